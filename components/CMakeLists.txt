@@ -1,0 +1,1 @@
+# One add_subdirectory() per component folder.

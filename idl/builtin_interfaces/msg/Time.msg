@@ -1,0 +1,3 @@
+# A point in time: whole seconds plus nanoseconds (0 <= nanosec < 1e9).
+int32 sec
+uint32 nanosec

@@ -1,0 +1,3 @@
+# Position and orientation.
+Point position
+Quaternion orientation

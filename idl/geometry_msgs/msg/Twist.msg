@@ -1,0 +1,3 @@
+# Linear and angular velocity.
+Vector3 linear
+Vector3 angular

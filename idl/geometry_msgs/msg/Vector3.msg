@@ -1,0 +1,4 @@
+# A free vector (direction and magnitude).
+float64 x
+float64 y
+float64 z

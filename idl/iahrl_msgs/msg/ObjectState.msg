@@ -1,0 +1,11 @@
+# One surrounding vehicle (map frame, centre of the footprint). Plain.
+uint64 id               # numeric id, stable within an episode
+int64 lane_index        # index into LaneMap.lanes, -1 when not on a lane
+float64 lane_s_m        # distance along that lane
+float64 x_m
+float64 y_m
+float64 yaw_rad
+float64 speed_mps
+float64 accel_mps2
+float64 length_m
+float64 width_m

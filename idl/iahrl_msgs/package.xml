@@ -1,0 +1,25 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>iahrl_msgs</name>
+  <version>0.1.0</version>
+  <description>Messages of the iahrl driving graph (ego state, objects, predictions, imagined
+    behaviours, decisions, commands, step results, task and lane map), so ROS 2 tools and rclpy
+    nodes can decode iahrl topics.</description>
+  <maintainer email="dev@iahrl.org">iahrl developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+
+  <depend>builtin_interfaces</depend>
+  <depend>geometry_msgs</depend>
+
+  <exec_depend>rosidl_default_runtime</exec_depend>
+
+  <member_of_group>rosidl_interface_packages</member_of_group>
+
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>

@@ -1,0 +1,5 @@
+# One node of a participant and the GIDs of its readers and writers.
+string<=256 node_namespace
+string<=256 node_name
+Gid[] reader_gid_seq
+Gid[] writer_gid_seq

@@ -1,0 +1,14 @@
+find_package(GTest REQUIRED)
+include(IahrlTesting)
+
+# Shared test helpers: loopback-only participants, per-test domain ids, field patterns.
+add_library(iahrl_test_support STATIC support/src/isolation.cpp support/src/pattern.cpp)
+target_include_directories(iahrl_test_support PUBLIC support/include)
+target_link_libraries(iahrl_test_support PUBLIC iahrl_idl_headers fastrtps PRIVATE iahrl_warnings)
+
+# Messages that exist only to prove the checks have teeth (not part of iahrl::interfaces).
+iahrl_add_interfaces(iahrl_test_msgs DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/interop/msg/iahrl_test_msgs
+                     NO_LAYOUT_CHECK)
+
+add_subdirectory(interfaces)
+add_subdirectory(interop)

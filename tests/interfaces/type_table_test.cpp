@@ -1,0 +1,167 @@
+// The interface pipeline: ROS 2 names, plain layouts equal to XCDR1, ros2msg definitions.
+
+#include <algorithm>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "geometry_msgs/msg/Quaternion.h"
+#include "iahrl/idl/type_info.hpp"
+#include "iahrl/testing/pattern.hpp"
+#include "iahrl_msgs/msg/EgoState.h"
+
+namespace iahrl::idl {
+std::span<const TypeInfo> types_of_iahrl_test_msgs();
+std::span<const TypeInfo> types_of_rmw_dds_common_humble();
+}  // namespace iahrl::idl
+
+namespace {
+
+using iahrl::idl::find_type;
+using iahrl::idl::TypeInfo;
+
+const char* const kHotPath[] = {"iahrl_msgs/msg/EgoState",    "iahrl_msgs/msg/ObjectArray",
+                                "iahrl_msgs/msg/PredictedObjects", "iahrl_msgs/msg/Behaviors",
+                                "iahrl_msgs/msg/Decision",    "iahrl_msgs/msg/ControlCommand"};
+
+const TypeInfo& get(const char* name) {
+  const TypeInfo* t = find_type(name);
+  if (!t) throw std::runtime_error(std::string("unknown type ") + name);
+  return *t;
+}
+
+TEST(TypeTable, EveryPlainTypeMatchesItsCdrSize) {
+  std::size_t plain = 0;
+  for (const TypeInfo* t : iahrl::idl::all_types()) {
+    if (!t->plain) continue;
+    ++plain;
+    EXPECT_NO_THROW(iahrl::idl::check_plain_layout(*t)) << t->ros_name;
+  }
+  EXPECT_GE(plain, 15u);
+}
+
+TEST(TypeTable, HotPathTypesArePlainWithoutAnyPadding) {
+  for (const char* name : kHotPath) {
+    const TypeInfo& t = get(name);
+    ASSERT_TRUE(t.plain) << name;
+    std::size_t leaves = 0;
+    for (const auto& f : t.fields) leaves += iahrl::idl::prim_size(f.prim) * f.count;
+    EXPECT_EQ(leaves, t.cpp_size) << name << " has padding";
+    EXPECT_EQ(t.cpp_size, t.cdr_size) << name;
+  }
+}
+
+TEST(TypeTable, SerializedBytesEqualTheSampleMemory) {
+  // What a loaned write sends (the raw sample) is exactly what the serializer produces.
+  for (const char* name : kHotPath) {
+    const TypeInfo& t = get(name);
+    std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type(t.make_type());
+    void* sample = type->createData();
+    iahrl::testing::fill_pattern(t, sample, t.cpp_size, 3);
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(type->m_typeSize);
+    ASSERT_TRUE(type->serialize(sample, &payload)) << name;
+    ASSERT_GE(payload.length, 4 + t.cdr_size) << name;
+    EXPECT_EQ(payload.data[1], 1) << name << ": little-endian CDR";
+    EXPECT_EQ(0, std::memcmp(payload.data + 4, sample, t.cdr_size)) << name;
+    type->deleteData(sample);
+  }
+}
+
+TEST(TypeTable, RegistersRos2DdsNames) {
+  const TypeInfo& header = get("std_msgs/msg/Header");
+  EXPECT_STREQ(header.dds_name, "std_msgs::msg::dds_::Header_");
+  EXPECT_FALSE(header.plain);
+  EXPECT_EQ(&header, find_type("std_msgs::msg::dds_::Header_"));
+  for (const TypeInfo* t : iahrl::idl::all_types()) {
+    std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type(t->make_type());
+    EXPECT_STREQ(type->getName(), t->dds_name);
+  }
+  EXPECT_EQ(find_type("no_such/msg/Type"), nullptr);
+}
+
+TEST(TypeTable, StandardPackagesArePresent) {
+  for (const char* name :
+       {"builtin_interfaces/msg/Time", "builtin_interfaces/msg/Duration", "std_msgs/msg/Header",
+        "geometry_msgs/msg/Point", "geometry_msgs/msg/Quaternion", "geometry_msgs/msg/Pose",
+        "geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/Twist", "geometry_msgs/msg/Vector3",
+        "nav_msgs/msg/Path", "rosgraph_msgs/msg/Clock", "rmw_dds_common/msg/Gid",
+        "rmw_dds_common/msg/NodeEntitiesInfo", "rmw_dds_common/msg/ParticipantEntitiesInfo"}) {
+    EXPECT_NE(find_type(name), nullptr) << name;
+  }
+  EXPECT_EQ(get("builtin_interfaces/msg/Time").cdr_size, 8u);
+  EXPECT_EQ(get("geometry_msgs/msg/Pose").cdr_size, 56u);
+  geometry_msgs::msg::Quaternion q;
+  EXPECT_EQ(q.w(), 1.0) << "the .msg default of w";
+}
+
+TEST(TypeTable, GidLayoutsOfJazzyAndHumble) {
+  EXPECT_EQ(get("rmw_dds_common/msg/Gid").cdr_size, 16u);
+  const auto humble = iahrl::idl::types_of_rmw_dds_common_humble();
+  const auto gid = std::find_if(humble.begin(), humble.end(), [](const TypeInfo& t) {
+    return std::string(t.ros_name) == "rmw_dds_common/msg/Gid";
+  });
+  ASSERT_NE(gid, humble.end());
+  EXPECT_EQ(gid->cdr_size, 24u);
+  EXPECT_STREQ(gid->dds_name, "rmw_dds_common::msg::dds_::Gid_");
+  std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type(gid->make_type());
+  EXPECT_STREQ(type->getName(), "rmw_dds_common::msg::dds_::Gid_");
+}
+
+TEST(TypeTable, DefinitionsFollowTheRos2msgSchemaEncoding) {
+  const std::string sep = "\n" + std::string(80, '=') + "\n";
+  const std::string header = get("std_msgs/msg/Header").definition;
+  EXPECT_EQ(header.find("builtin_interfaces/Time stamp"), header.find("# ") == 0 ?
+            header.find("builtin_interfaces/Time stamp") : 0u);
+  EXPECT_NE(header.find(sep + "MSG: builtin_interfaces/Time\n"), std::string::npos);
+
+  const std::string path = get("nav_msgs/msg/Path").definition;
+  for (const char* dep : {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseStamped",
+                          "geometry_msgs/Pose", "geometry_msgs/Point", "geometry_msgs/Quaternion"}) {
+    const std::string line = sep + "MSG: " + dep + "\n";
+    const auto first = path.find(line);
+    EXPECT_NE(first, std::string::npos) << dep;
+    EXPECT_EQ(path.find(line, first + 1), std::string::npos) << dep << " listed twice";
+  }
+  const std::string humble_info = iahrl::idl::types_of_rmw_dds_common_humble()[2].definition;
+  EXPECT_NE(humble_info.find("MSG: rmw_dds_common/Gid"), std::string::npos);
+  EXPECT_EQ(humble_info.find("rmw_dds_common_humble"), std::string::npos);
+}
+
+TEST(TypeTable, EveryTopicMessageCarriesItsStep) {
+  for (const TypeInfo* t : iahrl::idl::all_types()) {
+    const std::string name = t->ros_name;
+    if (name.rfind("iahrl_msgs/", 0) != 0) continue;
+    // Element types are parts of messages, not messages on topics.
+    if (name.ends_with("/StepStamp") || name.ends_with("/ObjectState") ||
+        name.ends_with("/PredictedTrajectory") || name.ends_with("/Behavior") ||
+        name.ends_with("/Lane")) {
+      continue;
+    }
+    EXPECT_NE(std::string(t->definition).find("StepStamp stamp"), std::string::npos) << name;
+    if (t->plain) EXPECT_STREQ(t->fields[0].path, "stamp.step") << name;
+  }
+}
+
+TEST(LayoutCheck, RejectsAPaddedPlainTypeNamingIt) {
+  const auto types = iahrl::idl::types_of_iahrl_test_msgs();
+  const auto padded = std::find_if(types.begin(), types.end(), [](const TypeInfo& t) {
+    return std::string(t.ros_name) == "iahrl_test_msgs/msg/Padded";
+  });
+  ASSERT_NE(padded, types.end());
+  EXPECT_TRUE(padded->plain);
+  EXPECT_EQ(padded->cpp_size, 40u);
+  EXPECT_EQ(padded->cdr_size, 28u);
+  try {
+    iahrl::idl::check_plain_layout(*padded);
+    FAIL() << "a padded type passed the layout check";
+  } catch (const iahrl::idl::LayoutError& e) {
+    EXPECT_NE(std::string(e.what()).find("iahrl_test_msgs/msg/Padded"), std::string::npos);
+  }
+  EXPECT_THROW(iahrl::idl::check_plain_layout(get("std_msgs/msg/Header")),
+               iahrl::idl::LayoutError);
+}
+
+}  // namespace

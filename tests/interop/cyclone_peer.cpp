@@ -1,0 +1,133 @@
+#include "cyclone_peer.hpp"
+
+#include <cstring>
+#include <deque>
+#include <map>
+#include <stdexcept>
+#include <thread>
+
+#include <dds/dds.h>
+
+#include "cyclone_types.hpp"  // generated: kCycloneTypes[] = {ros name, descriptor}
+#include "iahrl/testing/isolation.hpp"
+
+namespace iahrl::testing {
+
+struct CyclonePeer::Impl {
+  dds_entity_t domain = 0;
+  dds_entity_t participant = 0;
+  // Descriptors re-registered under the ROS 2 DDS type name, and the storage of those names.
+  std::deque<std::string> names;
+  std::deque<dds_topic_descriptor_t> descriptors;
+  std::map<std::string, std::size_t> sizes;
+  std::map<int32_t, std::size_t> reader_sizes;
+
+  const dds_topic_descriptor_t* find(const std::string& ros_type) const {
+    for (const auto& t : kCycloneTypes) {
+      if (ros_type == t.ros_name) return t.descriptor;
+    }
+    throw std::runtime_error("cyclone peer: no Cyclone type for " + ros_type);
+  }
+
+  // The same type with m_typename replaced; the XTypes metadata (which names the IDL type) is
+  // dropped so matching is by name only, as with rmw_fastrtps.
+  const dds_topic_descriptor_t* renamed(const std::string& ros_type, const std::string& dds_type) {
+    const dds_topic_descriptor_t* d = find(ros_type);
+    names.push_back(dds_type);
+    descriptors.push_back(dds_topic_descriptor_t{
+        d->m_size, d->m_align, d->m_flagset & ~uint32_t{DDS_TOPIC_XTYPES_METADATA}, d->m_nkeys,
+        names.back().c_str(), d->m_keys, d->m_nops, d->m_ops, d->m_meta, {nullptr, 0},
+        {nullptr, 0}, d->restrict_data_representation});
+    return &descriptors.back();
+  }
+
+  dds_entity_t topic(const std::string& ros_type, const std::string& dds_type,
+                     const std::string& name) {
+    const dds_entity_t t =
+        dds_create_topic(participant, renamed(ros_type, dds_type), name.c_str(), nullptr, nullptr);
+    if (t < 0) throw std::runtime_error("cyclone peer: cannot create topic " + name);
+    return t;
+  }
+
+  static dds_qos_t* qos() {
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+    const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+    dds_qset_data_representation(q, 1, &xcdr1);
+    return q;
+  }
+};
+
+CyclonePeer::CyclonePeer(uint32_t domain) : impl_(std::make_unique<Impl>()) {
+  const std::string config = cyclone_loopback_config(domain);
+  impl_->domain = dds_create_domain(domain, config.c_str());
+  if (impl_->domain < 0) throw std::runtime_error("cyclone peer: cannot create domain");
+  impl_->participant = dds_create_participant(domain, nullptr, nullptr);
+  if (impl_->participant < 0) throw std::runtime_error("cyclone peer: cannot create participant");
+}
+
+CyclonePeer::~CyclonePeer() {
+  dds_delete(impl_->participant);
+  dds_delete(impl_->domain);
+}
+
+std::size_t CyclonePeer::c_size(const std::string& ros_type) const {
+  return impl_->find(ros_type)->m_size;
+}
+
+int32_t CyclonePeer::create_reader(const std::string& ros_type, const std::string& dds_type,
+                                   const std::string& topic) {
+  dds_qos_t* q = Impl::qos();
+  const dds_entity_t r =
+      dds_create_reader(impl_->participant, impl_->topic(ros_type, dds_type, topic), q, nullptr);
+  dds_delete_qos(q);
+  if (r < 0) throw std::runtime_error("cyclone peer: cannot create reader on " + topic);
+  impl_->reader_sizes[r] = c_size(ros_type);
+  return r;
+}
+
+int32_t CyclonePeer::create_writer(const std::string& ros_type, const std::string& dds_type,
+                                   const std::string& topic) {
+  dds_qos_t* q = Impl::qos();
+  const dds_entity_t w =
+      dds_create_writer(impl_->participant, impl_->topic(ros_type, dds_type, topic), q, nullptr);
+  dds_delete_qos(q);
+  if (w < 0) throw std::runtime_error("cyclone peer: cannot create writer on " + topic);
+  return w;
+}
+
+bool CyclonePeer::take(int32_t reader, std::vector<uint64_t>& out,
+                       std::chrono::milliseconds timeout) {
+  const std::size_t size = impl_->reader_sizes.at(reader);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    void* samples[1] = {nullptr};
+    dds_sample_info_t info;
+    const dds_return_t n = dds_take(reader, samples, &info, 1, 1);
+    if (n > 0) {
+      const bool valid = info.valid_data;
+      if (valid) {
+        out.assign((size + 7) / 8, 0);
+        std::memcpy(out.data(), samples[0], size);
+      }
+      dds_return_loan(reader, samples, n);
+      if (valid) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
+uint32_t CyclonePeer::matched_readers(int32_t writer) const {
+  dds_publication_matched_status_t s;
+  if (dds_get_publication_matched_status(writer, &s) < 0) return 0;
+  return s.current_count;
+}
+
+void CyclonePeer::write(int32_t writer, const void* sample) {
+  if (dds_write(writer, sample) < 0) throw std::runtime_error("cyclone peer: write failed");
+}
+
+}  // namespace iahrl::testing

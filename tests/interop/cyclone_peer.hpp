@@ -1,0 +1,45 @@
+#pragma once
+// A Cyclone DDS participant used as an independent peer: it knows our types only through the
+// C code Cyclone's idlc generated from the same .idl files, and registers them under their
+// ROS 2 type names. No iahrl or Fast DDS header is visible here (the generated C headers have
+// the same paths as fastddsgen's).
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace iahrl::testing {
+
+class CyclonePeer {
+ public:
+  // Creates a participant on `domain`, restricted to loopback. Throws std::runtime_error.
+  explicit CyclonePeer(uint32_t domain);
+  ~CyclonePeer();
+  CyclonePeer(const CyclonePeer&) = delete;
+  CyclonePeer& operator=(const CyclonePeer&) = delete;
+
+  // Size of the C struct Cyclone uses for `ros_type` ("pkg/msg/T"); throws if unknown.
+  std::size_t c_size(const std::string& ros_type) const;
+
+  // Reliable, volatile endpoints on DDS topic `topic` with type name `dds_type`. Return handles.
+  int32_t create_reader(const std::string& ros_type, const std::string& dds_type,
+                        const std::string& topic);
+  int32_t create_writer(const std::string& ros_type, const std::string& dds_type,
+                        const std::string& topic);
+
+  // Takes one sample into `out` (resized to c_size); false when none arrived within `timeout`.
+  bool take(int32_t reader, std::vector<uint64_t>& out, std::chrono::milliseconds timeout);
+  // Number of readers matched by a writer.
+  uint32_t matched_readers(int32_t writer) const;
+  // Writes one sample laid out as the type's C struct.
+  void write(int32_t writer, const void* sample);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace iahrl::testing

@@ -1,0 +1,237 @@
+#!/usr/bin/python3
+"""Generates the type table and layout checks of one ROS 2 interface package.
+
+Reads the package's .msg files (and its dependencies') with rosidl_adapter's parser and writes,
+into OUT_DIR/<package>/:
+  type_table.cpp     the package's entries of iahrl::idl::TypeInfo: ROS and DDS names, whether
+                     the type is plain, its C++ and XCDR1 sizes, the full ros2msg definition
+                     (as rosbag2 writes it into MCAP schemas) and, for plain types, every
+                     primitive leaf with its C++ and CDR offsets.
+  layout_model.cpp   static_asserts that sizeof() of every plain generated class equals the size
+                     computed here from natural alignment (keeps the offsets above honest).
+  layout_check.cpp   static_asserts that sizeof() equals the XCDR1 size: a type whose C++ layout
+                     has padding that CDR does not have fails the build, naming the type.
+
+Usage: msg_meta.py --package P --out-dir D --msg-dir P=DIR [--msg-dir Q=DIR ...]
+                   [--dds-package NAME] MSG_FILE...
+"""
+
+import argparse
+import os
+import sys
+
+from rosidl_adapter.parser import parse_message_file
+
+# primitive -> (C++ type, size in bytes, enum name of iahrl::idl::Prim)
+PRIMITIVES = {
+    'bool': ('bool', 1, 'kBool'),
+    'byte': ('uint8_t', 1, 'kUint8'),
+    'char': ('uint8_t', 1, 'kUint8'),
+    'int8': ('int8_t', 1, 'kInt8'),
+    'uint8': ('uint8_t', 1, 'kUint8'),
+    'int16': ('int16_t', 2, 'kInt16'),
+    'uint16': ('uint16_t', 2, 'kUint16'),
+    'int32': ('int32_t', 4, 'kInt32'),
+    'uint32': ('uint32_t', 4, 'kUint32'),
+    'int64': ('int64_t', 8, 'kInt64'),
+    'uint64': ('uint64_t', 8, 'kUint64'),
+    'float32': ('float', 4, 'kFloat32'),
+    'float64': ('double', 8, 'kFloat64'),
+}
+UNBOUNDED_PRIMITIVES = ('string', 'wstring')
+
+
+class Universe:
+    """All message specs reachable from one package, parsed on demand."""
+
+    def __init__(self, msg_dirs):
+        self.msg_dirs = msg_dirs
+        self.specs = {}
+        self.texts = {}
+
+    def get(self, pkg, name):
+        key = (pkg, name)
+        if key not in self.specs:
+            if pkg not in self.msg_dirs:
+                sys.exit(f'msg_meta: {pkg}/msg/{name} is used but package {pkg} is not a '
+                         f'dependency (add it to DEPENDS)')
+            path = os.path.join(self.msg_dirs[pkg], name + '.msg')
+            if not os.path.exists(path):
+                sys.exit(f'msg_meta: {path}: no such message')
+            self.specs[key] = parse_message_file(pkg, path)
+            with open(path, encoding='utf-8') as f:
+                self.texts[key] = f.read()
+        return self.specs[key]
+
+    def nested(self, field_type, context_pkg):
+        pkg = field_type.pkg_name or context_pkg
+        return self.get(pkg, field_type.type)
+
+
+def is_plain(u, spec):
+    for f in spec.fields:
+        t = f.type
+        if t.is_array and (t.array_size is None or t.is_upper_bound):
+            return False
+        if t.is_primitive_type():
+            if t.type in UNBOUNDED_PRIMITIVES:
+                return False
+        elif not is_plain(u, u.nested(t, spec.base_type.pkg_name)):
+            return False
+    return True
+
+
+def cpp_layout(u, spec):
+    """(size, alignment) of the generated C++ class under natural alignment."""
+    off, align = 0, 1
+    for f in spec.fields:
+        t = f.type
+        if t.is_primitive_type():
+            size = a = PRIMITIVES[t.type][1]
+        else:
+            size, a = cpp_layout(u, u.nested(t, spec.base_type.pkg_name))
+        n = t.array_size if t.is_array else 1
+        off = (off + a - 1) // a * a + size * n
+        align = max(align, a)
+    return (off + align - 1) // align * align, align
+
+
+def leaves(u, spec, prefix, cpp_base, cdr_pos, out):
+    """Appends (path, prim, cpp_offset, cdr_offset, count) for every primitive leaf.
+
+    C++: members at natural alignment, nested classes aligned to their strictest member and
+    padded to a multiple of it. XCDR1: each primitive aligned to its own size measured from the
+    start of the payload, nested structs neither aligned nor padded. Returns the CDR end.
+    """
+    cpp_off = 0
+    for f in spec.fields:
+        t = f.type
+        n = t.array_size if t.is_array else 1
+        name = prefix + f.name
+        if t.is_primitive_type():
+            size = PRIMITIVES[t.type][1]
+            cpp_off = (cpp_off + size - 1) // size * size
+            cdr_pos = (cdr_pos + size - 1) // size * size
+            out.append((name, PRIMITIVES[t.type][2], cpp_base + cpp_off, cdr_pos, n))
+            cpp_off += size * n
+            cdr_pos += size * n
+        else:
+            sub = u.nested(t, spec.base_type.pkg_name)
+            size, a = cpp_layout(u, sub)
+            cpp_off = (cpp_off + a - 1) // a * a
+            for i in range(n):
+                sub_name = f'{name}[{i}].' if t.is_array else name + '.'
+                cdr_pos = leaves(u, sub, sub_name, cpp_base + cpp_off + i * size, cdr_pos, out)
+            cpp_off += size * n
+    return cdr_pos
+
+
+def dependencies(u, spec):
+    deps = set()
+    for f in spec.fields:
+        if not f.type.is_primitive_type():
+            pkg = f.type.pkg_name or spec.base_type.pkg_name
+            deps.add(f'{pkg}/{f.type.type}')
+    return sorted(deps)
+
+
+def definition(u, pkg, name, rename):
+    """The ros2msg schema text: the root .msg, then every dependency once, depth first.
+
+    `rename` maps a build package to the package name ROS tools know (distro variants).
+    """
+    u.get(pkg, name)
+    out = [u.texts[(pkg, name)]]
+    seen = set()
+
+    def visit(p, n):
+        for dep in dependencies(u, u.get(p, n)):
+            if dep in seen:
+                continue
+            seen.add(dep)
+            dp, dn = dep.split('/')
+            u.get(dp, dn)
+            out.append('\n' + '=' * 80 + '\nMSG: ' + rename.get(dp, dp) + '/' + dn + '\n' +
+                       u.texts[(dp, dn)])
+            visit(dp, dn)
+
+    visit(pkg, name)
+    return ''.join(out)
+
+
+def c_string(text):
+    """A C++ string literal for arbitrary text, split into lines for readability."""
+    parts = []
+    for line in text.splitlines(keepends=True):
+        esc = line.replace('\\', '\\\\').replace('"', '\\"').replace('\n', '\\n')
+        parts.append(f'"{esc}"')
+    return '\n      '.join(parts) if parts else '""'
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--package', required=True)
+    ap.add_argument('--dds-package', default=None)
+    ap.add_argument('--out-dir', required=True)
+    ap.add_argument('--msg-dir', action='append', default=[])
+    ap.add_argument('msgs', nargs='+')
+    args = ap.parse_args()
+
+    msg_dirs = dict(d.split('=', 1) for d in args.msg_dir)
+    u = Universe(msg_dirs)
+    pkg = args.package
+    dds_pkg = args.dds_package or pkg
+    names = [os.path.splitext(os.path.basename(m))[0] for m in args.msgs]
+    out_dir = os.path.join(args.out_dir, pkg)
+    os.makedirs(out_dir, exist_ok=True)
+
+    includes, model, check, table, entries = [], [], [], [], []
+    for name in names:
+        spec = u.get(pkg, name)
+        plain = is_plain(u, spec)
+        cls = f'{pkg}::msg::{name}'
+        includes.append(f'#include "{pkg}/msg/{name}.h"')
+        includes.append(f'#include "{pkg}/msg/{name}PubSubTypes.h"')
+        cpp_size, cdr_size, fields = 0, 0, []
+        if plain:
+            cpp_size, _ = cpp_layout(u, spec)
+            cdr_size = leaves(u, spec, '', 0, 0, fields)
+            model.append(f'static_assert(sizeof({cls}) == {cpp_size}, "{pkg}/msg/{name}: '
+                         f'sizeof differs from the natural-alignment model of msg_meta.py");')
+            check.append(f'static_assert(sizeof({cls}) == {cdr_size}, "{pkg}/msg/{name}: C++ '
+                         f'layout has padding: sizeof is {cpp_size} bytes but the XCDR1 size is '
+                         f'{cdr_size}; reorder or widen its fields");')
+            rows = ',\n'.join(f'    {{"{p}", Prim::{k}, {co}, {do}, {n}}}'
+                              for p, k, co, do, n in fields)
+            table.append(f'const Field k{name}Fields[] = {{\n{rows}\n}};')
+        else:
+            table.append(f'const std::span<const Field> k{name}Fields{{}};')
+        defn = c_string(definition(u, pkg, name, {pkg: dds_pkg}))
+        table.append(
+            f'eprosima::fastdds::dds::TopicDataType* make_{name}() {{\n'
+            f'  auto* t = new {cls}PubSubType();\n'
+            f'  t->setName("{dds_pkg}::msg::dds_::{name}_");\n'
+            f'  return t;\n}}')
+        entries.append(
+            f'  {{"{dds_pkg}/msg/{name}", "{dds_pkg}::msg::dds_::{name}_", "{pkg}", '
+            f'{str(plain).lower()}, {cpp_size}, {cdr_size},\n      {defn},\n'
+            f'      k{name}Fields, &make_{name}}}')
+
+    header = ('// generated by tools/cmake/msg_meta.py from idl/' + pkg + '; do not edit\n')
+    with open(os.path.join(out_dir, 'layout_model.cpp'), 'w', encoding='utf-8') as f:
+        f.write(header + '\n'.join(i for i in includes if 'PubSub' not in i) + '\n\n' +
+                '\n'.join(model) + '\n')
+    with open(os.path.join(out_dir, 'layout_check.cpp'), 'w', encoding='utf-8') as f:
+        f.write(header + '\n'.join(i for i in includes if 'PubSub' not in i) + '\n\n' +
+                '\n'.join(check) + '\n')
+    with open(os.path.join(out_dir, 'type_table.cpp'), 'w', encoding='utf-8') as f:
+        f.write(header + '#include "iahrl/idl/type_info.hpp"\n\n' + '\n'.join(includes) +
+                '\n\nnamespace iahrl::idl {\nnamespace {\n\n' + '\n\n'.join(table) +
+                '\n\nconst TypeInfo kTypes[] = {\n' + ',\n'.join(entries) +
+                '\n};\n\n}  // namespace\n\n'
+                f'std::span<const TypeInfo> types_of_{pkg}() {{ return kTypes; }}\n\n'
+                '}  // namespace iahrl::idl\n')
+
+
+if __name__ == '__main__':
+    main()

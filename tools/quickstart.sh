@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# iahrl quick start.
+#   tools/quickstart.sh demo   install missing Debian packages, build, run the main job
+#   tools/quickstart.sh test   install missing Debian packages, build, run the whole ctest suite
+# Both are idempotent: installed packages are skipped and the build is incremental.
+# Environment: IAHRL_BUILD_DIR (default: build), CI=true turns warnings into errors.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+build_dir=${IAHRL_BUILD_DIR:-build}
+packages_file=tools/deps/debian-packages.txt
+
+log() { printf '[quickstart] %s\n' "$*"; }
+die() { printf '[quickstart] error: %s\n' "$*" >&2; exit 1; }
+
+usage() {
+  sed -n '2,4p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  exit 2
+}
+
+# 1. Install the Debian packages of tools/deps/debian-packages.txt that are missing.
+install_packages() {
+  local missing=() pkg cmd
+  while read -r pkg cmd; do
+    [[ -z "$pkg" || "$pkg" == \#* ]] && continue
+    if [[ -n "${cmd:-}" ]] && command -v "$cmd" >/dev/null 2>&1; then
+      continue
+    fi
+    if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed'; then
+      missing+=("$pkg")
+    fi
+  done < "$packages_file"
+  if [[ ${#missing[@]} -eq 0 ]]; then
+    log "all Debian packages present"
+    return
+  fi
+  log "installing ${#missing[@]} Debian packages: ${missing[*]}"
+  local sudo=()
+  if [[ $(id -u) -ne 0 ]]; then
+    command -v sudo >/dev/null 2>&1 || die "not root and no sudo: install ${missing[*]} by hand"
+    sudo=(sudo)
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo[@]}" apt-get update -qq
+  "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# 2. Configure (once) and build incrementally, Release, all cores.
+build() {
+  local werror=OFF
+  [[ "${CI:-}" == "true" ]] && werror=ON
+  if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+    log "configuring $build_dir (Release, IAHRL_WERROR=$werror)"
+    cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIAHRL_WERROR="$werror"
+  else
+    cmake -S . -B "$build_dir" -DIAHRL_WERROR="$werror" >/dev/null
+  fi
+  log "building with $(nproc) jobs"
+  cmake --build "$build_dir" -j "$(nproc)"
+}
+
+# 3a. The main job: what the project can show end to end today.
+run_demo() {
+  log "main job: interoperability smoke (Fast DDS loaned samples <-> Cyclone DDS, loopback only)"
+  "$build_dir/tests/interop/iahrl_interop_smoke"
+}
+
+# 3b. The whole ctest suite; ctest's exit code is ours.
+run_tests() {
+  log "running ctest"
+  ctest --test-dir "$build_dir" --output-on-failure --timeout 600
+}
+
+[[ $# -eq 1 ]] || usage
+case "$1" in
+  demo) install_packages; build; run_demo ;;
+  test) install_packages; build; run_tests ;;
+  -h|--help) usage ;;
+  *) usage ;;
+esac
