@@ -12,3 +12,9 @@ iahrl_add_interfaces(iahrl_test_msgs DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/inter
 
 add_subdirectory(interfaces)
 add_subdirectory(interop)
+
+# House style: every tracked source is clang-formatted (.clang-format at the root).
+find_program(IAHRL_CLANG_FORMAT clang-format)
+if(IAHRL_CLANG_FORMAT)
+  add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/check_format.sh)
+endif()

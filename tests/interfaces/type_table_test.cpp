@@ -23,9 +23,9 @@ namespace {
 using iahrl::idl::find_type;
 using iahrl::idl::TypeInfo;
 
-const char* const kHotPath[] = {"iahrl_msgs/msg/EgoState",    "iahrl_msgs/msg/ObjectArray",
+const char* const kHotPath[] = {"iahrl_msgs/msg/EgoState",         "iahrl_msgs/msg/ObjectArray",
                                 "iahrl_msgs/msg/PredictedObjects", "iahrl_msgs/msg/Behaviors",
-                                "iahrl_msgs/msg/Decision",    "iahrl_msgs/msg/ControlCommand"};
+                                "iahrl_msgs/msg/Decision",         "iahrl_msgs/msg/ControlCommand"};
 
 const TypeInfo& get(const char* name) {
   const TypeInfo* t = find_type(name);
@@ -113,13 +113,14 @@ TEST(TypeTable, GidLayoutsOfJazzyAndHumble) {
 TEST(TypeTable, DefinitionsFollowTheRos2msgSchemaEncoding) {
   const std::string sep = "\n" + std::string(80, '=') + "\n";
   const std::string header = get("std_msgs/msg/Header").definition;
-  EXPECT_EQ(header.find("builtin_interfaces/Time stamp"), header.find("# ") == 0 ?
-            header.find("builtin_interfaces/Time stamp") : 0u);
+  EXPECT_EQ(header.find("builtin_interfaces/Time stamp"),
+            header.find("# ") == 0 ? header.find("builtin_interfaces/Time stamp") : 0u);
   EXPECT_NE(header.find(sep + "MSG: builtin_interfaces/Time\n"), std::string::npos);
 
   const std::string path = get("nav_msgs/msg/Path").definition;
-  for (const char* dep : {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseStamped",
-                          "geometry_msgs/Pose", "geometry_msgs/Point", "geometry_msgs/Quaternion"}) {
+  for (const char* dep :
+       {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseStamped",
+        "geometry_msgs/Pose", "geometry_msgs/Point", "geometry_msgs/Quaternion"}) {
     const std::string line = sep + "MSG: " + dep + "\n";
     const auto first = path.find(line);
     EXPECT_NE(first, std::string::npos) << dep;
@@ -160,8 +161,7 @@ TEST(LayoutCheck, RejectsAPaddedPlainTypeNamingIt) {
   } catch (const iahrl::idl::LayoutError& e) {
     EXPECT_NE(std::string(e.what()).find("iahrl_test_msgs/msg/Padded"), std::string::npos);
   }
-  EXPECT_THROW(iahrl::idl::check_plain_layout(get("std_msgs/msg/Header")),
-               iahrl::idl::LayoutError);
+  EXPECT_THROW(iahrl::idl::check_plain_layout(get("std_msgs/msg/Header")), iahrl::idl::LayoutError);
 }
 
 }  // namespace

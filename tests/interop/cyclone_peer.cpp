@@ -34,10 +34,19 @@ struct CyclonePeer::Impl {
   const dds_topic_descriptor_t* renamed(const std::string& ros_type, const std::string& dds_type) {
     const dds_topic_descriptor_t* d = find(ros_type);
     names.push_back(dds_type);
-    descriptors.push_back(dds_topic_descriptor_t{
-        d->m_size, d->m_align, d->m_flagset & ~uint32_t{DDS_TOPIC_XTYPES_METADATA}, d->m_nkeys,
-        names.back().c_str(), d->m_keys, d->m_nops, d->m_ops, d->m_meta, {nullptr, 0},
-        {nullptr, 0}, d->restrict_data_representation});
+    descriptors.push_back(
+        dds_topic_descriptor_t{d->m_size,
+                               d->m_align,
+                               d->m_flagset & ~uint32_t{DDS_TOPIC_XTYPES_METADATA},
+                               d->m_nkeys,
+                               names.back().c_str(),
+                               d->m_keys,
+                               d->m_nops,
+                               d->m_ops,
+                               d->m_meta,
+                               {nullptr, 0},
+                               {nullptr, 0},
+                               d->restrict_data_representation});
     return &descriptors.back();
   }
 

@@ -44,9 +44,8 @@ using namespace std::chrono_literals;
 constexpr auto kTimeout = 20s;
 
 const char* const kHotPathTypes[] = {
-    "iahrl_msgs/msg/EgoState",         "iahrl_msgs/msg/ObjectArray",
-    "iahrl_msgs/msg/PredictedObjects", "iahrl_msgs/msg/Behaviors",
-    "iahrl_msgs/msg/Decision",         "iahrl_msgs/msg/ControlCommand"};
+    "iahrl_msgs/msg/EgoState",  "iahrl_msgs/msg/ObjectArray", "iahrl_msgs/msg/PredictedObjects",
+    "iahrl_msgs/msg/Behaviors", "iahrl_msgs/msg/Decision",    "iahrl_msgs/msg/ControlCommand"};
 
 const TypeInfo* lookup(const std::string& name) {
   if (const TypeInfo* t = iahrl::idl::find_type(name)) return t;
@@ -145,8 +144,8 @@ bool forward(FastDdsSide& fast, iahrl::testing::CyclonePeer& cyclone, const Type
   }
   const int32_t reader = cyclone.create_reader(t.ros_name, t.dds_name, topic);
   dds::DataWriter* writer = fast.writer(fast.topic(t, topic));
-  if (!writer) throw std::runtime_error(std::string("fast dds: cannot create writer for ") +
-                                        t.ros_name);
+  if (!writer)
+    throw std::runtime_error(std::string("fast dds: cannot create writer for ") + t.ros_name);
   const unsigned seed = 1;
   std::vector<uint64_t> received;
   const auto deadline = std::chrono::steady_clock::now() + kTimeout;
@@ -158,8 +157,9 @@ bool forward(FastDdsSide& fast, iahrl::testing::CyclonePeer& cyclone, const Type
       continue;
     }
     void* sample = nullptr;
-    if (writer->loan_sample(sample, dds::DataWriter::LoanInitializationKind::
-                                        ZERO_LOAN_INITIALIZATION) != ReturnCode_t::RETCODE_OK) {
+    if (writer->loan_sample(sample,
+                            dds::DataWriter::LoanInitializationKind::ZERO_LOAN_INITIALIZATION) !=
+        ReturnCode_t::RETCODE_OK) {
       std::printf("  FAIL  %s: loan_sample refused (type not plain?)\n", t.ros_name);
       return false;
     }
@@ -169,8 +169,8 @@ bool forward(FastDdsSide& fast, iahrl::testing::CyclonePeer& cyclone, const Type
     iahrl::testing::fill_pattern(t, sample, loan_bytes, seed);
     writer->write(sample);
     if (cyclone.take(reader, received, 1000ms)) {
-      return report(t, "Fast DDS loan -> Cyclone", iahrl::testing::check_pattern(t, received.data(),
-                                                                                 seed)) &&
+      return report(t, "Fast DDS loan -> Cyclone",
+                    iahrl::testing::check_pattern(t, received.data(), seed)) &&
              layout;
     }
   }
@@ -183,8 +183,8 @@ bool forward(FastDdsSide& fast, iahrl::testing::CyclonePeer& cyclone, const Type
 bool reverse(FastDdsSide& fast, iahrl::testing::CyclonePeer& cyclone, const TypeInfo& t) {
   const std::string topic = "rt/iahrl_interop/reverse/" + short_name(t);
   dds::DataReader* reader = fast.reader(fast.topic(t, topic));
-  if (!reader) throw std::runtime_error(std::string("fast dds: cannot create reader for ") +
-                                        t.ros_name);
+  if (!reader)
+    throw std::runtime_error(std::string("fast dds: cannot create reader for ") + t.ros_name);
   const int32_t writer = cyclone.create_writer(t.ros_name, t.dds_name, topic);
   const unsigned seed = 2;
   std::vector<uint64_t> buffer((t.cpp_size + 7) / 8, 0);
@@ -239,8 +239,8 @@ int main(int argc, char** argv) {
   try {
     FastDdsSide fast(domain);
     iahrl::testing::CyclonePeer cyclone(domain);
-    for (const auto& list : {std::make_pair(&forward_types, true),
-                             std::make_pair(&reverse_types, false)}) {
+    for (const auto& list :
+         {std::make_pair(&forward_types, true), std::make_pair(&reverse_types, false)}) {
       for (const std::string& name : *list.first) {
         const TypeInfo* t = lookup(name);
         if (!t || !t->plain) {

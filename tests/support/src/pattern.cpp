@@ -14,34 +14,124 @@ using idl::Prim;
 void pattern_value(Prim p, uint64_t index, void* out) {
   const uint64_t n = index * 7 + 3;
   switch (p) {
-    case Prim::kBool: { bool v = (index % 2) == 1; std::memcpy(out, &v, 1); break; }
-    case Prim::kInt8: { int8_t v = static_cast<int8_t>(n % 127) - 60; std::memcpy(out, &v, 1); break; }
-    case Prim::kUint8: { uint8_t v = static_cast<uint8_t>(n % 251); std::memcpy(out, &v, 1); break; }
-    case Prim::kInt16: { int16_t v = static_cast<int16_t>(n % 30011) - 15000; std::memcpy(out, &v, 2); break; }
-    case Prim::kUint16: { uint16_t v = static_cast<uint16_t>(n % 65521); std::memcpy(out, &v, 2); break; }
-    case Prim::kInt32: { int32_t v = -static_cast<int32_t>(n % 2000000011); std::memcpy(out, &v, 4); break; }
-    case Prim::kUint32: { uint32_t v = static_cast<uint32_t>(n * 2654435761u); std::memcpy(out, &v, 4); break; }
-    case Prim::kInt64: { int64_t v = -static_cast<int64_t>(n * 1000003); std::memcpy(out, &v, 8); break; }
-    case Prim::kUint64: { uint64_t v = n * 0x9E3779B97F4A7C15ull; std::memcpy(out, &v, 8); break; }
-    case Prim::kFloat32: { float v = static_cast<float>(n % 100000) / 8.0f - 5.0f; std::memcpy(out, &v, 4); break; }
-    case Prim::kFloat64: { double v = static_cast<double>(n) / 8.0 - 1000.0; std::memcpy(out, &v, 8); break; }
+    case Prim::kBool: {
+      bool v = (index % 2) == 1;
+      std::memcpy(out, &v, 1);
+      break;
+    }
+    case Prim::kInt8: {
+      int8_t v = static_cast<int8_t>(n % 127) - 60;
+      std::memcpy(out, &v, 1);
+      break;
+    }
+    case Prim::kUint8: {
+      uint8_t v = static_cast<uint8_t>(n % 251);
+      std::memcpy(out, &v, 1);
+      break;
+    }
+    case Prim::kInt16: {
+      int16_t v = static_cast<int16_t>(n % 30011) - 15000;
+      std::memcpy(out, &v, 2);
+      break;
+    }
+    case Prim::kUint16: {
+      uint16_t v = static_cast<uint16_t>(n % 65521);
+      std::memcpy(out, &v, 2);
+      break;
+    }
+    case Prim::kInt32: {
+      int32_t v = -static_cast<int32_t>(n % 2000000011);
+      std::memcpy(out, &v, 4);
+      break;
+    }
+    case Prim::kUint32: {
+      uint32_t v = static_cast<uint32_t>(n * 2654435761u);
+      std::memcpy(out, &v, 4);
+      break;
+    }
+    case Prim::kInt64: {
+      int64_t v = -static_cast<int64_t>(n * 1000003);
+      std::memcpy(out, &v, 8);
+      break;
+    }
+    case Prim::kUint64: {
+      uint64_t v = n * 0x9E3779B97F4A7C15ull;
+      std::memcpy(out, &v, 8);
+      break;
+    }
+    case Prim::kFloat32: {
+      float v = static_cast<float>(n % 100000) / 8.0f - 5.0f;
+      std::memcpy(out, &v, 4);
+      break;
+    }
+    case Prim::kFloat64: {
+      double v = static_cast<double>(n) / 8.0 - 1000.0;
+      std::memcpy(out, &v, 8);
+      break;
+    }
   }
 }
 
 std::string format(Prim p, const void* v) {
   std::ostringstream s;
   switch (p) {
-    case Prim::kBool: s << (*static_cast<const uint8_t*>(v) ? "true" : "false"); break;
-    case Prim::kInt8: s << int{*static_cast<const int8_t*>(v)}; break;
-    case Prim::kUint8: s << unsigned{*static_cast<const uint8_t*>(v)}; break;
-    case Prim::kInt16: { int16_t x; std::memcpy(&x, v, 2); s << x; break; }
-    case Prim::kUint16: { uint16_t x; std::memcpy(&x, v, 2); s << x; break; }
-    case Prim::kInt32: { int32_t x; std::memcpy(&x, v, 4); s << x; break; }
-    case Prim::kUint32: { uint32_t x; std::memcpy(&x, v, 4); s << x; break; }
-    case Prim::kInt64: { int64_t x; std::memcpy(&x, v, 8); s << x; break; }
-    case Prim::kUint64: { uint64_t x; std::memcpy(&x, v, 8); s << x; break; }
-    case Prim::kFloat32: { float x; std::memcpy(&x, v, 4); s << x; break; }
-    case Prim::kFloat64: { double x; std::memcpy(&x, v, 8); s << x; break; }
+    case Prim::kBool:
+      s << (*static_cast<const uint8_t*>(v) ? "true" : "false");
+      break;
+    case Prim::kInt8:
+      s << int{*static_cast<const int8_t*>(v)};
+      break;
+    case Prim::kUint8:
+      s << unsigned{*static_cast<const uint8_t*>(v)};
+      break;
+    case Prim::kInt16: {
+      int16_t x;
+      std::memcpy(&x, v, 2);
+      s << x;
+      break;
+    }
+    case Prim::kUint16: {
+      uint16_t x;
+      std::memcpy(&x, v, 2);
+      s << x;
+      break;
+    }
+    case Prim::kInt32: {
+      int32_t x;
+      std::memcpy(&x, v, 4);
+      s << x;
+      break;
+    }
+    case Prim::kUint32: {
+      uint32_t x;
+      std::memcpy(&x, v, 4);
+      s << x;
+      break;
+    }
+    case Prim::kInt64: {
+      int64_t x;
+      std::memcpy(&x, v, 8);
+      s << x;
+      break;
+    }
+    case Prim::kUint64: {
+      uint64_t x;
+      std::memcpy(&x, v, 8);
+      s << x;
+      break;
+    }
+    case Prim::kFloat32: {
+      float x;
+      std::memcpy(&x, v, 4);
+      s << x;
+      break;
+    }
+    case Prim::kFloat64: {
+      double x;
+      std::memcpy(&x, v, 8);
+      s << x;
+      break;
+    }
   }
   return s.str();
 }
