@@ -113,8 +113,9 @@ TEST(TypeTable, GidLayoutsOfJazzyAndHumble) {
 TEST(TypeTable, DefinitionsFollowTheRos2msgSchemaEncoding) {
   const std::string sep = "\n" + std::string(80, '=') + "\n";
   const std::string header = get("std_msgs/msg/Header").definition;
-  EXPECT_EQ(header.find("builtin_interfaces/Time stamp"),
-            header.find("# ") == 0 ? header.find("builtin_interfaces/Time stamp") : 0u);
+  // The root .msg text comes first, verbatim, then its dependency.
+  EXPECT_EQ(header.rfind("# Stamp and coordinate frame", 0), 0u);
+  EXPECT_LT(header.find("string frame_id"), header.find("MSG: "));
   EXPECT_NE(header.find(sep + "MSG: builtin_interfaces/Time\n"), std::string::npos);
 
   const std::string path = get("nav_msgs/msg/Path").definition;
@@ -142,7 +143,9 @@ TEST(TypeTable, EveryTopicMessageCarriesItsStep) {
       continue;
     }
     EXPECT_NE(std::string(t->definition).find("StepStamp stamp"), std::string::npos) << name;
-    if (t->plain) EXPECT_STREQ(t->fields[0].path, "stamp.step") << name;
+    if (t->plain) {
+      EXPECT_STREQ(t->fields[0].path, "stamp.step") << name;
+    }
   }
 }
 

@@ -166,10 +166,11 @@ std::vector<std::string> check_pattern(const idl::TypeInfo& type, const void* sa
     pattern_value(f.prim, i, expected);
     const std::size_t size = idl::prim_size(f.prim);
     if (std::memcmp(expected, base + off, size) != 0) {
-      std::string path = f.path;
-      if (f.count > 1) path += "[" + std::to_string(k) + "]";
-      diffs.push_back(path + ": expected " + format(f.prim, expected) + ", got " +
-                      format(f.prim, base + off));
+      std::ostringstream line;
+      line << f.path;
+      if (f.count > 1) line << '[' << k << ']';
+      line << ": expected " << format(f.prim, expected) << ", got " << format(f.prim, base + off);
+      diffs.push_back(line.str());
     }
   });
   return diffs;
