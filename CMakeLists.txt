@@ -21,14 +21,21 @@ target_compile_options(iahrl_warnings INTERFACE -Wall -Wextra $<$<BOOL:${IAHRL_W
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 
+set(IAHRL_LIB_DIR ${CMAKE_BINARY_DIR}/lib)
+set(IAHRL_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
 include(IahrlInterfaces)
+include(IahrlComponents)
 
 add_subdirectory(idl)
 add_subdirectory(graph)
 add_subdirectory(components)
+add_subdirectory(tools)
 
 if(IAHRL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+iahrl_write_plugin_index()

@@ -1,1 +1,2 @@
 # One add_subdirectory() per component folder.
+add_subdirectory(demo)

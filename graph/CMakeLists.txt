@@ -1,1 +1,24 @@
-# The component framework (container, loader, executor, bringup, ROS 2 graph presence) lands here.
+# The component framework: libiahrl_graph (container, executor, loader, bringup, ROS 2 graph).
+find_package(yaml-cpp REQUIRED)
+
+add_library(iahrl_graph SHARED
+  src/basics.cpp
+  src/bringup.cpp
+  src/container.cpp
+  src/context.cpp
+  src/executor.cpp
+  src/loader.cpp
+  src/params.cpp
+  src/probe.cpp
+  src/raw_type.cpp
+  src/ros_graph.cpp)
+add_library(iahrl::graph ALIAS iahrl_graph)
+target_include_directories(iahrl_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(iahrl_graph PUBLIC iahrl::interfaces fastrtps fastcdr
+                                  PRIVATE yaml-cpp dl iahrl_warnings)
+# Next to the plugin index, which the loader finds through this library's location.
+set_target_properties(iahrl_graph PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IAHRL_LIB_DIR})
+
+# Compiled into every component library (see tools/cmake/IahrlComponents.cmake).
+set(IAHRL_COMPONENT_ENTRY_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/component_entry.cpp
+    CACHE INTERNAL "")

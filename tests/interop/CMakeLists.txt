@@ -12,6 +12,11 @@ foreach(pkg IN ITEMS builtin_interfaces std_msgs geometry_msgs rmw_dds_common ia
   get_property(idls GLOBAL PROPERTY IAHRL_IFACE_IDLS_${pkg})
   foreach(idl IN LISTS idls)
     get_filename_component(name ${idl} NAME_WE)
+    # Cyclone's idlc (0.10) rejects a struct named like an IDL keyword, case-insensitively
+    # (std_msgs/String); such types are not needed here.
+    if(name STREQUAL "String")
+      continue()
+    endif()
     set(out ${cy_root}/${pkg}/msg)
     add_custom_command(
       OUTPUT ${out}/${name}.c ${out}/${name}.h

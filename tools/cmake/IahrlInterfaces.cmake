@@ -14,7 +14,8 @@
 #      offsets) and static layout checks: a plain type whose sizeof differs from its XCDR1 size
 #      fails the build with the type's name.
 # Result: shared library target iahrl_<pkg> (alias iahrl::<pkg>) with the generated headers on its
-# include path. Call iahrl_finalize_interfaces() once after the last package: it builds
+# include path: <pkg>/msg/<snake_name>.hpp (class, type support, iahrl::idl::MsgTraits), as in
+# ROS 2. Call iahrl_finalize_interfaces() once after the last package: it builds
 # iahrl::interfaces, which lists every package's types (iahrl/idl/type_info.hpp).
 
 set(IAHRL_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3, which has python3-rosidl")
@@ -70,6 +71,7 @@ function(iahrl_add_interfaces pkg)
   set(idls)
   set(own_cpp)
   set(sources)
+  set(traits)
   foreach(msg IN LISTS msgs)
     get_filename_component(name ${msg} NAME_WE)
     list(APPEND rel_msgs ${ARG_DIRECTORY}:msg/${name}.msg)
@@ -78,6 +80,11 @@ function(iahrl_add_interfaces pkg)
       list(APPEND own_cpp ${tmp_dir}/${name}${suffix})
     endforeach()
     list(APPEND sources ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.cxx)
+    # rosidl's snake_case rule, as msg_meta.py applies it
+    string(REGEX REPLACE "([a-z0-9])([A-Z])" "\\1_\\2" snake "${name}")
+    string(REGEX REPLACE "([A-Z])([A-Z][a-z])" "\\1_\\2" snake "${snake}")
+    string(TOLOWER "${snake}" snake)
+    list(APPEND traits ${gen_dir}/${snake}.hpp)
   endforeach()
   set_property(GLOBAL PROPERTY IAHRL_IFACE_IDLS_${pkg} ${idls})
   set(gen_files)
@@ -107,7 +114,7 @@ function(iahrl_add_interfaces pkg)
 
   # 3. type table and layout checks
   set(meta_out ${meta_dir}/${pkg}/type_table.cpp ${meta_dir}/${pkg}/layout_model.cpp
-               ${meta_dir}/${pkg}/layout_check.cpp)
+               ${meta_dir}/${pkg}/layout_check.cpp ${traits})
   set(dds_args)
   if(ARG_DDS_PACKAGE)
     set(dds_args --dds-package ${ARG_DDS_PACKAGE})
@@ -115,7 +122,7 @@ function(iahrl_add_interfaces pkg)
   add_custom_command(
     OUTPUT ${meta_out}
     COMMAND ${IAHRL_PYTHON} ${IAHRL_MSG_META} --package ${pkg} ${dds_args} --out-dir ${meta_dir}
-            ${msg_dir_args} ${msgs}
+            --cpp-dir ${root}/cpp ${msg_dir_args} ${msgs}
     DEPENDS ${msgs} ${dep_inputs} ${IAHRL_MSG_META}
     COMMENT "msg_meta: ${pkg}"
     VERBATIM)

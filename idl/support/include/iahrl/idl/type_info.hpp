@@ -75,6 +75,17 @@ struct TypeInfo {
   eprosima::fastdds::dds::TopicDataType* (*make_type)();
 };
 
+// Compile-time facts of a generated message class T, specialised in <pkg>/msg/<snake_name>.hpp:
+//   using PubSubType;  static constexpr bool plain;  static const TypeInfo& info();
+template <class T>
+struct MsgTraits;
+
+// A message class from idl/ whose <pkg>/msg/<snake_name>.hpp is included.
+template <class T>
+concept Message = requires {
+  MsgTraits<T>::plain;
+};
+
 // Thrown when a plain type's generated type support or layout disagrees with its description.
 class LayoutError : public std::runtime_error {
  public:

@@ -1,0 +1,1 @@
+iahrl_add_component(iahrl_demo_components SOURCES demo_components.cpp)

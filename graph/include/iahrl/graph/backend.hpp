@@ -1,0 +1,28 @@
+#pragma once
+// What a Context asks of whoever hosts the component: the container (real entities) or the
+// bringup describer (records declarations, creates nothing). Not for component code.
+
+#include <chrono>
+#include <functional>
+
+#include "iahrl/graph/component.hpp"
+
+namespace iahrl::graph {
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual bool describing() const = 0;
+  virtual WriterPort* create_writer(Context& ctx, const EndpointRequest& request) = 0;
+  virtual void create_reader(Context& ctx, const EndpointRequest& request,
+                             SampleHandler handler) = 0;
+  virtual void create_timer(Context& ctx, std::chrono::nanoseconds period, ClockKind clock,
+                            std::function<void()> callback) = 0;
+  virtual Time now(ClockKind clock) const = 0;
+  virtual void request_shutdown(Context& ctx, int exit_code) = 0;
+  // A parameter that is missing or malformed ("file:line:col: component 'x' (P): ..."): the
+  // container throws ParameterError, the describer records it and construction goes on.
+  virtual void parameter_problem(Context& ctx, const std::string& message) = 0;
+};
+
+}  // namespace iahrl::graph

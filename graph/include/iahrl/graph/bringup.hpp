@@ -1,0 +1,95 @@
+#pragma once
+// Bringup files (YAML): which containers to start, which components they hold, with which
+// parameters and remaps. Parsed and validated completely before anything starts; every problem
+// becomes one "file:line:col: message" line.
+//
+//   domain_id: 0            # optional; default ROS_DOMAIN_ID, else 0
+//   ros_distro: jazzy       # jazzy (16-byte Gid, default) | humble (24-byte Gid)
+//   localhost_only: false   # optional; also ROS_LOCALHOST_ONLY=1 / ROS_AUTOMATIC_DISCOVERY_RANGE
+//   use_sim_time: false     # optional default for every container
+//   containers:
+//     - name: driving
+//       threads: 1          # optional
+//       on_error: shutdown  # optional: shutdown (non-zero exit) | continue
+//       use_sim_time: false # optional
+//       components:
+//         - plugin: sim::SumoBridge
+//           name: sim
+//           namespace: /                    # optional
+//           params_file: sim.params.yaml    # optional, ROS 2 parameter-file format
+//           params: {task: four_way}        # optional, override the file
+//           remap: {/control/command: /ctl/command}
+
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/params.hpp"
+#include "iahrl/graph/ros_graph.hpp"
+
+namespace iahrl::graph {
+
+class PluginIndex;
+
+enum class OnError : uint8_t { kShutdown, kContinue };
+
+struct ComponentSpec {
+  std::string plugin;
+  std::string name;
+  std::string ns = "/";
+  Parameters params;
+  Remaps remaps;
+  std::string location;  // "file:line:col" of the entry
+};
+
+struct ContainerSpec {
+  std::string name;
+  int threads = 1;
+  OnError on_error = OnError::kShutdown;
+  bool use_sim_time = false;
+  std::vector<ComponentSpec> components;
+  std::set<std::string> shared_topics;  // resolved topics with endpoints in other containers
+  std::string location;
+};
+
+struct Endpoint {
+  std::string topic;      // resolved ROS name
+  std::string type;       // ROS type "pkg/msg/T"
+  bool publisher;
+  std::string container;
+  std::string component;  // instance fqn
+};
+
+struct Bringup {
+  std::string file;
+  uint32_t domain_id = 0;
+  RosDistro distro = RosDistro::kJazzy;
+  bool localhost_only = false;
+  std::vector<ContainerSpec> containers;
+  std::vector<Endpoint> endpoints;  // filled by validation (describe pass)
+};
+
+// "component.param=value" overrides from the command line.
+struct Override {
+  std::string component;
+  std::string param;
+  std::string value;  // YAML scalar text
+};
+// Parses "a.b.c=v" (component "a", parameter "b.c"). Throws BringupError when malformed.
+Override parse_override(const std::string& text);
+
+// Reads, checks and describes a bringup: YAML shape and types, duplicate names, unknown
+// plugins, parameter files, overrides, and then (loading each plugin and constructing it with a
+// describing context) missing required parameters, parameters a component does not declare, and
+// topics whose type differs between endpoints. Throws BringupError listing every problem.
+Bringup load_bringup(const std::string& file, const std::vector<Override>& overrides,
+                     const PluginIndex& index);
+
+// Graphviz: components as boxes (clustered by container), topics as ellipses, edges writer ->
+// topic -> reader.
+std::string to_dot(const Bringup& bringup);
+
+}  // namespace iahrl::graph

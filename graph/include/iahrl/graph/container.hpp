@@ -1,0 +1,76 @@
+#pragma once
+// A container: one DomainParticipant, an executor, and the components loaded into it.
+// The exception boundary (STYLE 11): construction and every callback are caught and reported
+// with the component's name; by default the container then stops with exit code 1.
+
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "iahrl/graph/bringup.hpp"
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/loader.hpp"
+#include "iahrl/graph/ros_graph.hpp"
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+}
+
+namespace iahrl::graph {
+
+struct ContainerOptions {
+  std::string name = "container";
+  uint32_t domain_id = 0;
+  RosDistro distro = RosDistro::kJazzy;
+  bool localhost_only = false;
+  int threads = 1;
+  OnError on_error = OnError::kShutdown;
+  bool use_sim_time = false;
+  // Topics that cross containers: their endpoints use data sharing (zero-copy between
+  // processes); all others keep it off (zero-copy inside the process on Fast DDS 2.9).
+  std::set<std::string> shared_topics;
+};
+
+class Container {
+ public:
+  // Creates the participant and starts the executor. Throws GraphError.
+  Container(ContainerOptions options, PluginIndex index);
+  ~Container();  // stops, destroys components, then every DDS entity and the participant
+  Container(const Container&) = delete;
+  Container& operator=(const Container&) = delete;
+
+  // Loads `spec.plugin` and constructs it. Throws PluginError, ParameterError, or GraphError
+  // wrapping what the constructor threw, naming the component.
+  void add(const ComponentSpec& spec);
+
+  // Blocks until stop() is called, a component requests shutdown or fails (on_error: shutdown).
+  // Returns the exit code.
+  int spin();
+  // Asks spin() to return `exit_code` (any thread, also from a signal-watching thread).
+  void stop(int exit_code = 0);
+  bool stopped() const;
+  int exit_code() const;
+
+  // Components that failed so far ("name (plugin): what"), for reports.
+  std::vector<std::string> failures() const;
+
+  const ContainerOptions& options() const;
+  eprosima::fastdds::dds::DomainParticipant* participant() const;
+
+  // A context for code that is not a loaded component (tests, tools): its endpoints, timers and
+  // callbacks run on this container's executor like a component named `name`.
+  Context& make_context(const std::string& name, const std::string& ns = "/");
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Runs one container of a bringup in this process: builds it, adds its components, stops on
+// SIGINT/SIGTERM. Prints a failure line "iahrl-container-failed: <component> (<plugin>): <what>"
+// on stderr when a component fails. Returns the exit code.
+int run_container(const Bringup& bringup, const std::string& container_name,
+                  const PluginIndex& index);
+
+}  // namespace iahrl::graph

@@ -1,0 +1,24 @@
+#pragma once
+// Participant transport setups.
+
+#include <string>
+
+namespace eprosima::fastdds::dds {
+class DomainParticipantQos;
+}
+
+namespace iahrl::graph {
+
+// Restricts a participant to this host: no builtin transports; shared memory plus UDPv4
+// whitelisted to 127.0.0.1; discovery by unicast to localhost (an explicit metatraffic unicast
+// locator replaces the default multicast one), so nothing is ever sent to the LAN.
+void make_localhost_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
+
+// True when the environment asks for localhost-only discovery, as ROS 2 does:
+// ROS_LOCALHOST_ONLY=1 (Humble) or ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (Jazzy).
+bool localhost_only_from_env();
+
+// ROS_DOMAIN_ID when set and valid, else 0. Throws GraphError for a malformed value.
+unsigned domain_id_from_env();
+
+}  // namespace iahrl::graph

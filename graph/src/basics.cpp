@@ -1,0 +1,254 @@
+// Small pieces of the framework: errors, names, QoS mapping, logging, transports.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <mutex>
+
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/logger.hpp"
+#include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/qos.hpp"
+#include "iahrl/graph/transport.hpp"
+
+namespace iahrl::graph {
+
+namespace {
+std::string join(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += (out.empty() ? "" : "\n") + l;
+  return out;
+}
+}  // namespace
+
+BringupError::BringupError(std::vector<std::string> problems)
+    : GraphError(join(problems)), problems_(std::move(problems)) {}
+
+// --- names ---------------------------------------------------------------------------------
+
+namespace {
+bool token_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+}  // namespace
+
+std::string topic_name_problem(std::string_view name) {
+  if (name.empty()) return "topic name is empty";
+  std::string_view body = name;
+  if (body.starts_with("~/")) {
+    body.remove_prefix(2);
+  } else if (body == "~") {
+    return {};
+  } else if (body.starts_with('/')) {
+    body.remove_prefix(1);
+  }
+  if (body.empty()) return "topic name '" + std::string(name) + "' has no tokens";
+  if (body.ends_with('/')) return "topic name '" + std::string(name) + "' ends with '/'";
+  bool token_start = true;
+  for (char c : body) {
+    if (c == '/') {
+      if (token_start) return "topic name '" + std::string(name) + "' has an empty token";
+      token_start = true;
+      continue;
+    }
+    if (!token_char(c)) {
+      return "topic name '" + std::string(name) + "' has the character '" + std::string(1, c) +
+             "' (allowed: letters, digits, '_', '/')";
+    }
+    if (token_start && std::isdigit(static_cast<unsigned char>(c))) {
+      return "topic name '" + std::string(name) + "' has a token starting with a digit";
+    }
+    token_start = false;
+  }
+  return {};
+}
+
+std::string namespace_problem(std::string_view ns) {
+  if (ns == "/") return {};
+  if (!ns.starts_with('/')) return "namespace '" + std::string(ns) + "' must start with '/'";
+  std::string p = topic_name_problem(ns);
+  return p.empty() ? p : "namespace '" + std::string(ns) + "' is invalid: " + p;
+}
+
+std::string node_name_problem(std::string_view node) {
+  if (node.empty()) return "node name is empty";
+  if (std::isdigit(static_cast<unsigned char>(node[0]))) {
+    return "node name '" + std::string(node) + "' starts with a digit";
+  }
+  for (char c : node) {
+    if (!token_char(c)) {
+      return "node name '" + std::string(node) + "' has the character '" + std::string(1, c) +
+             "' (allowed: letters, digits, '_')";
+    }
+  }
+  return {};
+}
+
+std::string node_fqn(std::string_view ns, std::string_view node) {
+  std::string out(ns);
+  if (out.empty() || out.back() != '/') out += '/';
+  return out + std::string(node);
+}
+
+std::string resolve_topic(std::string_view name, std::string_view ns, std::string_view node,
+                          const Remaps& remaps) {
+  if (std::string p = topic_name_problem(name); !p.empty()) throw GraphError(p);
+  std::string resolved;
+  if (name.starts_with('/')) {
+    resolved = std::string(name);
+  } else if (name.starts_with('~')) {
+    resolved = node_fqn(ns, node) + std::string(name.substr(1));
+  } else {
+    resolved = node_fqn(ns, name);
+  }
+  if (auto it = remaps.find(resolved); it != remaps.end()) return it->second;
+  return resolved;
+}
+
+std::string dds_topic(std::string_view ros) { return "rt" + std::string(ros); }
+
+std::string ros_topic(std::string_view dds) {
+  if (!dds.starts_with("rt/")) return {};
+  return std::string(dds.substr(2));
+}
+
+std::string ros_type(std::string_view dds) {
+  const auto marker = dds.find("::dds_::");
+  if (marker == std::string_view::npos || !dds.ends_with('_')) return std::string(dds);
+  std::string scope(dds.substr(0, marker));
+  std::string name(dds.substr(marker + 8, dds.size() - marker - 9));
+  std::string out;
+  for (std::size_t i = 0; i < scope.size(); ++i) {
+    if (scope.compare(i, 2, "::") == 0) {
+      out += '/';
+      ++i;
+    } else {
+      out += scope[i];
+    }
+  }
+  return out + "/" + name;
+}
+
+// --- QoS -----------------------------------------------------------------------------------
+
+std::string Qos::to_string() const {
+  std::string s = reliability == Reliability::kReliable ? "reliable" : "best_effort";
+  s += durability == Durability::kVolatile ? ", volatile" : ", transient_local";
+  s += history == History::kKeepLast ? ", keep_last(" + std::to_string(depth) + ")" : ", keep_all";
+  return s;
+}
+
+namespace {
+namespace dds = eprosima::fastdds::dds;
+
+template <class Q>
+void apply_common(const Qos& qos, DataSharing ds, Q& out) {
+  out.reliability().kind = qos.reliability == Qos::Reliability::kReliable
+                               ? dds::RELIABLE_RELIABILITY_QOS
+                               : dds::BEST_EFFORT_RELIABILITY_QOS;
+  out.durability().kind = qos.durability == Qos::Durability::kVolatile
+                              ? dds::VOLATILE_DURABILITY_QOS
+                              : dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  out.history().kind =
+      qos.history == Qos::History::kKeepLast ? dds::KEEP_LAST_HISTORY_QOS : dds::KEEP_ALL_HISTORY_QOS;
+  out.history().depth = static_cast<int32_t>(std::max<uint32_t>(qos.depth, 1));
+  // One memory policy for writers and readers: in-process they then share a payload pool.
+  out.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  if (ds == DataSharing::kOff) {
+    out.data_sharing().off();
+  } else {
+    out.data_sharing().automatic();
+  }
+}
+}  // namespace
+
+void apply(const Qos& qos, DataSharing ds, bool loans, dds::DataWriterQos& out) {
+  apply_common(qos, ds, out);
+  out.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  if (loans) out.resource_limits().extra_samples = 8;
+}
+
+void apply(const Qos& qos, DataSharing ds, dds::DataReaderQos& out) { apply_common(qos, ds, out); }
+
+// --- logging -------------------------------------------------------------------------------
+
+namespace {
+LogLevel level_from_env() {
+  const char* env = std::getenv("IAHRL_LOG_LEVEL");
+  if (!env) return LogLevel::kInfo;
+  const std::string v = env;
+  if (v == "debug") return LogLevel::kDebug;
+  if (v == "warn") return LogLevel::kWarn;
+  if (v == "error") return LogLevel::kError;
+  return LogLevel::kInfo;
+}
+std::mutex& log_mutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
+Logger::Logger(std::string tag) : tag_(std::move(tag)), threshold_(level_from_env()) {}
+
+bool Logger::enabled(LogLevel level) const noexcept { return level >= threshold_; }
+
+void Logger::write(LogLevel level, const std::string& message) const {
+  static const char* const kNames[] = {"DEBUG", "INFO", "WARN", "ERROR"};
+  std::lock_guard lock(log_mutex());
+  std::fprintf(stderr, "[%s] [%s]: %s\n", kNames[static_cast<int>(level)], tag_.c_str(),
+               message.c_str());
+}
+
+// --- transports ----------------------------------------------------------------------------
+
+void make_localhost_only(dds::DomainParticipantQos& qos) {
+  using eprosima::fastrtps::rtps::IPLocator;
+  using eprosima::fastrtps::rtps::Locator_t;
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList = {"127.0.0.1"};
+  qos.transport().user_transports.push_back(
+      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  qos.transport().user_transports.push_back(udp);
+
+  Locator_t local;
+  local.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(local, 127, 0, 0, 1);
+  local.port = 0;  // the well-known port of this participant id
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(local);
+  builtin.initialPeersList.clear();
+  builtin.initialPeersList.push_back(local);
+}
+
+bool localhost_only_from_env() {
+  const char* humble = std::getenv("ROS_LOCALHOST_ONLY");
+  if (humble && std::string(humble) == "1") return true;
+  const char* jazzy = std::getenv("ROS_AUTOMATIC_DISCOVERY_RANGE");
+  return jazzy && std::string(jazzy) == "LOCALHOST";
+}
+
+unsigned domain_id_from_env() {
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long d = std::strtol(env, &end, 10);
+  if (*end != '\0' || d < 0 || d > 232) {
+    throw GraphError(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id in [0, 232]");
+  }
+  return static_cast<unsigned>(d);
+}
+
+}  // namespace iahrl::graph

@@ -1,0 +1,496 @@
+#include "iahrl/graph/bringup.hpp"
+
+#include <algorithm>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "iahrl/graph/backend.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/loader.hpp"
+#include "iahrl/graph/transport.hpp"
+
+namespace iahrl::graph {
+
+namespace fs = std::filesystem;
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  const auto dot = text.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 >= eq) {
+    throw BringupError({"--set " + text + ": expected <component>.<param>=<value>"});
+  }
+  return {text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1)};
+}
+
+namespace {
+
+std::string where(const std::string& file, const YAML::Mark& m) {
+  return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// Collects problems while walking the YAML tree.
+class Checker {
+ public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+
+  void add(const YAML::Node& at, const std::string& message) {
+    problems.push_back(where(file_, at.Mark()) + ": " + message);
+  }
+  void add(const std::string& location, const std::string& message) {
+    problems.push_back(location + ": " + message);
+  }
+
+  // Reports keys of `map` that are not in `allowed`, with a suggestion for near misses.
+  void keys(const YAML::Node& map, const std::vector<std::string>& allowed,
+            const std::string& what) {
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      std::string hint;
+      for (const auto& a : allowed) {
+        if (edit_distance(key, a) <= 2) hint = "; did you mean '" + a + "'?";
+      }
+      add(kv.first, "unknown key '" + key + "' in " + what + " (expected: " + join(allowed) +
+                        ")" + hint);
+    }
+  }
+
+  bool is_map(const YAML::Node& n, const std::string& what) {
+    if (n.IsMap()) return true;
+    add(n, what + " must be a map");
+    return false;
+  }
+
+  std::optional<std::string> string(const YAML::Node& map, const char* key, bool required,
+                                    const std::string& what) {
+    const YAML::Node n = map[key];
+    if (!n) {
+      if (required) add(map, what + ": '" + key + "' is required");
+      return std::nullopt;
+    }
+    if (!n.IsScalar()) {
+      add(n, what + ": '" + key + "' must be a string");
+      return std::nullopt;
+    }
+    return n.Scalar();
+  }
+
+  std::optional<bool> boolean(const YAML::Node& map, const char* key, const std::string& what) {
+    const YAML::Node n = map[key];
+    if (!n) return std::nullopt;
+    if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) {
+      return n.Scalar() == "true";
+    }
+    add(n, what + ": '" + key + "' must be true or false, got '" + YAML::Dump(n) + "'");
+    return std::nullopt;
+  }
+
+  std::optional<int64_t> integer(const YAML::Node& map, const char* key, int64_t lo, int64_t hi,
+                                 const std::string& what) {
+    const YAML::Node n = map[key];
+    if (!n) return std::nullopt;
+    int64_t v = 0;
+    try {
+      if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "");
+      v = n.as<int64_t>();
+    } catch (const YAML::Exception&) {
+      add(n, what + ": '" + key + "' must be an integer, got '" + YAML::Dump(n) + "'");
+      return std::nullopt;
+    }
+    if (v < lo || v > hi) {
+      add(n, what + ": '" + key + "' must be in [" + std::to_string(lo) + ", " +
+                 std::to_string(hi) + "], got " + std::to_string(v));
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  const std::string& file() const { return file_; }
+  std::vector<std::string> problems;
+
+ private:
+  std::string file_;
+};
+
+// Applies a ROS 2 parameter file to one component: "/**" first, then entries naming the node.
+void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& path,
+                       ComponentSpec& c) {
+  YAML::Node root;
+  const std::string file = path.string();
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    check.add(at, "component '" + c.name + "': params_file " + file + " cannot be read");
+    return;
+  } catch (const YAML::ParserException& e) {
+    check.add(where(file, e.mark), "YAML error: " + e.msg);
+    return;
+  }
+  if (!root.IsMap()) {
+    check.add(where(file, root.Mark()), "a parameter file must be a map of node names");
+    return;
+  }
+  const std::string fqn = node_fqn(c.ns, c.name);
+  const std::vector<std::string> wildcard = {"/**"};
+  const std::vector<std::string> specific = {c.name, fqn, fqn.substr(1), "/**/" + c.name};
+  bool matched = false;
+  for (const auto* keys : {&wildcard, &specific}) {
+    for (const auto& kv : root) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(keys->begin(), keys->end(), key) == keys->end()) continue;
+      matched = true;
+      const YAML::Node params = kv.second["ros__parameters"];
+      if (!kv.second.IsMap() || !params || !params.IsMap()) {
+        check.add(where(file, kv.second.Mark()),
+                  "entry '" + key + "' must hold a 'ros__parameters' map");
+        continue;
+      }
+      for (const auto& p : kv.second) {
+        if (p.first.Scalar() != "ros__parameters") {
+          check.add(where(file, p.first.Mark()),
+                    "unknown key '" + p.first.Scalar() + "' (expected: ros__parameters)");
+        }
+      }
+      c.params.set_map(params, file);
+    }
+  }
+  if (!matched) {
+    check.add(at, "component '" + c.name + "': params_file " + file + " has no entry for " +
+                      fqn + " (nor /**)");
+  }
+}
+
+ComponentSpec parse_component(Checker& check, const YAML::Node& n, const fs::path& dir,
+                              const PluginIndex& index) {
+  ComponentSpec c;
+  c.location = where(check.file(), n.Mark());
+  if (!check.is_map(n, "a component")) return c;
+  check.keys(n, {"plugin", "name", "namespace", "params_file", "params", "remap"}, "a component");
+  c.plugin = check.string(n, "plugin", true, "component").value_or("");
+  c.name = check.string(n, "name", true, "component").value_or("");
+  if (!c.name.empty()) {
+    if (std::string p = node_name_problem(c.name); !p.empty()) check.add(n["name"], p);
+  }
+  if (!c.plugin.empty() && !index.library_for(c.plugin)) {
+    check.add(n["plugin"], unknown_plugin_message(c.plugin, index));
+  }
+  if (auto ns = check.string(n, "namespace", false, "component '" + c.name + "'")) {
+    if (std::string p = namespace_problem(*ns); !p.empty()) {
+      check.add(n["namespace"], p);
+    } else {
+      c.ns = *ns;
+    }
+  }
+  if (auto pf = check.string(n, "params_file", false, "component '" + c.name + "'")) {
+    const fs::path path = fs::path(*pf).is_absolute() ? fs::path(*pf) : dir / *pf;
+    apply_params_file(check, n["params_file"], path, c);
+  }
+  if (const YAML::Node params = n["params"]) {
+    if (check.is_map(params, "component '" + c.name + "': params")) {
+      c.params.set_map(params, check.file());
+    }
+  }
+  if (const YAML::Node remap = n["remap"]) {
+    if (check.is_map(remap, "component '" + c.name + "': remap")) {
+      for (const auto& kv : remap) {
+        if (!kv.second.IsScalar()) {
+          check.add(kv.second, "remap targets must be topic names");
+          continue;
+        }
+        try {
+          c.remaps[resolve_topic(kv.first.Scalar(), c.ns, c.name)] =
+              resolve_topic(kv.second.Scalar(), c.ns, c.name);
+        } catch (const GraphError& e) {
+          check.add(kv.first, std::string("remap: ") + e.what());
+        }
+      }
+    }
+  }
+  return c;
+}
+
+// Records what a component declares, creating nothing.
+class Describer final : public Backend {
+ public:
+  struct Declared {
+    std::string topic;
+    const idl::TypeInfo* type;
+    bool publisher;
+  };
+
+  explicit Describer(const ComponentSpec& spec) : spec_(spec) {}
+  bool describing() const override { return true; }
+  WriterPort* create_writer(Context&, const EndpointRequest& r) override {
+    declare(r, true);
+    ports_.emplace_back(resolve(r.topic));
+    return &ports_.back();
+  }
+  void create_reader(Context&, const EndpointRequest& r, SampleHandler) override {
+    declare(r, false);
+  }
+  void create_timer(Context&, std::chrono::nanoseconds, ClockKind, std::function<void()>) override {}
+  Time now(ClockKind) const override { return {}; }
+  void request_shutdown(Context&, int) override {}
+  void parameter_problem(Context&, const std::string& message) override {
+    problems.push_back(message);
+  }
+
+  std::vector<Declared> declared;
+  std::vector<std::string> problems;
+
+ private:
+  class NullPort final : public WriterPort {
+   public:
+    explicit NullPort(std::string topic) : topic_(std::move(topic)) {}
+    void* loan(bool) override { throw GraphError("cannot publish while describing"); }
+    void publish_loan(void*) override { throw GraphError("cannot publish while describing"); }
+    void discard_loan(void*) noexcept override {}
+    void publish_copy(const void*) override {
+      throw GraphError("cannot publish while describing");
+    }
+    std::size_t matched_readers() const override { return 0; }
+    const std::string& topic() const override { return topic_; }
+
+   private:
+    std::string topic_;
+  };
+
+  std::string resolve(const std::string& topic) const {
+    return resolve_topic(topic, spec_.ns, spec_.name, spec_.remaps);
+  }
+  void declare(const EndpointRequest& r, bool publisher) {
+    declared.push_back({resolve(r.topic), r.type, publisher});
+  }
+
+  const ComponentSpec& spec_;
+  std::deque<NullPort> ports_;
+};
+
+void describe(Checker& check, Bringup& b, PluginLoader& loader) {
+  for (ContainerSpec& cs : b.containers) {
+    for (ComponentSpec& c : cs.components) {
+      if (c.plugin.empty() || !loader.index().library_for(c.plugin)) continue;
+      const std::string who = "component '" + c.name + "' (" + c.plugin + ")";
+      Describer d(c);
+      Parameters params = c.params;
+      try {
+        const ComponentFactory factory = loader.factory(c.plugin);
+        Context ctx(d, c.name, c.ns, c.plugin, params, c.location);
+        ComponentPtr object = factory(ctx);
+      } catch (const std::exception& e) {
+        check.add(c.location, who + ": " + e.what());
+      }
+      for (const auto& p : d.problems) check.problems.push_back(p);
+      std::vector<std::string> declared;
+      for (const auto& decl : params.declarations()) declared.push_back(decl.name);
+      for (const auto& name : params.undeclared()) {
+        check.add(params.location(name), who + " does not declare parameter '" + name +
+                                             "' (it declares: " + join(declared) + ")");
+      }
+      for (const auto& e : d.declared) {
+        b.endpoints.push_back({e.topic, e.type->ros_name, e.publisher, cs.name,
+                               node_fqn(c.ns, c.name)});
+      }
+    }
+  }
+}
+
+void check_topics(Checker& check, Bringup& b) {
+  std::map<std::string, const Endpoint*> first;
+  std::map<std::string, std::set<std::string>> containers;
+  std::set<std::string> reported;
+  for (const Endpoint& e : b.endpoints) {
+    containers[e.topic].insert(e.container);
+    auto [it, inserted] = first.emplace(e.topic, &e);
+    if (inserted || it->second->type == e.type) continue;
+    const std::string key = e.topic + "|" + e.component;
+    if (!reported.insert(key).second) continue;
+    check.add(b.file, "topic " + e.topic + " has type " + it->second->type + " at " +
+                          it->second->component + " but " + e.type + " at " + e.component);
+  }
+  for (ContainerSpec& cs : b.containers) {
+    for (const auto& [topic, names] : containers) {
+      if (names.size() > 1 && names.count(cs.name)) cs.shared_topics.insert(topic);
+    }
+  }
+}
+
+}  // namespace
+
+Bringup load_bringup(const std::string& file, const std::vector<Override>& overrides,
+                     const PluginIndex& index) {
+  Bringup b;
+  b.file = file;
+  Checker check(file);
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw BringupError({file + ": cannot read the bringup file"});
+  } catch (const YAML::ParserException& e) {
+    throw BringupError({where(file, e.mark) + ": YAML error: " + e.msg});
+  }
+  if (!root.IsMap()) throw BringupError({file + ":1:1: a bringup must be a map"});
+  const fs::path dir = fs::absolute(file).parent_path();
+
+  // 1. Top level.
+  check.keys(root, {"domain_id", "ros_distro", "localhost_only", "use_sim_time", "containers"},
+             "the bringup");
+  try {
+    b.domain_id = static_cast<uint32_t>(
+        check.integer(root, "domain_id", 0, 232, "bringup").value_or(domain_id_from_env()));
+  } catch (const GraphError& e) {
+    check.add(root, e.what());
+  }
+  if (auto d = check.string(root, "ros_distro", false, "bringup")) {
+    if (*d == "jazzy") {
+      b.distro = RosDistro::kJazzy;
+    } else if (*d == "humble") {
+      b.distro = RosDistro::kHumble;
+    } else {
+      check.add(root["ros_distro"], "ros_distro must be jazzy or humble, got '" + *d + "'");
+    }
+  }
+  b.localhost_only =
+      check.boolean(root, "localhost_only", "bringup").value_or(localhost_only_from_env());
+  const bool sim_time = check.boolean(root, "use_sim_time", "bringup").value_or(false);
+
+  // 2. Containers and their components.
+  const YAML::Node containers = root["containers"];
+  if (!containers || !containers.IsSequence() || containers.size() == 0) {
+    check.add(containers ? containers : root, "'containers' must be a non-empty list");
+  } else {
+    for (const YAML::Node& cn : containers) {
+      ContainerSpec cs;
+      cs.location = where(file, cn.Mark());
+      if (!check.is_map(cn, "a container")) continue;
+      check.keys(cn, {"name", "threads", "on_error", "use_sim_time", "components"},
+                 "a container");
+      cs.name = check.string(cn, "name", true, "container").value_or("");
+      if (!cs.name.empty()) {
+        if (std::string p = node_name_problem(cs.name); !p.empty()) {
+          check.add(cn["name"], "container " + p);
+        }
+      }
+      const std::string what = "container '" + cs.name + "'";
+      cs.threads = static_cast<int>(check.integer(cn, "threads", 1, 64, what).value_or(1));
+      if (auto e = check.string(cn, "on_error", false, what)) {
+        if (*e == "continue") {
+          cs.on_error = OnError::kContinue;
+        } else if (*e != "shutdown") {
+          check.add(cn["on_error"], "on_error must be shutdown or continue, got '" + *e + "'");
+        }
+      }
+      cs.use_sim_time = check.boolean(cn, "use_sim_time", what).value_or(sim_time);
+      const YAML::Node comps = cn["components"];
+      if (!comps || !comps.IsSequence() || comps.size() == 0) {
+        check.add(comps ? comps : cn, what + ": 'components' must be a non-empty list");
+      } else {
+        for (const YAML::Node& n : comps) cs.components.push_back(parse_component(check, n, dir, index));
+      }
+      b.containers.push_back(std::move(cs));
+    }
+  }
+
+  // 3. Unique names.
+  std::map<std::string, std::string> seen_containers, seen_nodes;
+  for (const ContainerSpec& cs : b.containers) {
+    if (!cs.name.empty() && !seen_containers.emplace(cs.name, cs.location).second) {
+      check.add(cs.location, "duplicate container name '" + cs.name + "' (first at " +
+                                 seen_containers[cs.name] + ")");
+    }
+    for (const ComponentSpec& c : cs.components) {
+      if (c.name.empty()) continue;
+      const std::string fqn = node_fqn(c.ns, c.name);
+      if (!seen_nodes.emplace(fqn, c.location).second) {
+        check.add(c.location, "duplicate component name " + fqn + " (first at " +
+                                  seen_nodes[fqn] + ")");
+      }
+    }
+  }
+
+  // 4. Command-line overrides.
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    const Override& o = overrides[i];
+    ComponentSpec* target = nullptr;
+    for (ContainerSpec& cs : b.containers) {
+      for (ComponentSpec& c : cs.components) {
+        if (c.name == o.component || node_fqn(c.ns, c.name) == o.component) target = &c;
+      }
+    }
+    const std::string loc = "--set " + o.component + "." + o.param + "=" + o.value;
+    if (!target) {
+      check.add(loc, "no component named '" + o.component + "'");
+      continue;
+    }
+    try {
+      target->params.set(o.param, YAML::Load(o.value), loc);
+    } catch (const YAML::Exception& e) {
+      check.add(loc, "value is not YAML: " + e.msg);
+    }
+  }
+
+  // 5. What each component declares (components with a known plugin).
+  PluginLoader loader(index);
+  describe(check, b, loader);
+  check_topics(check, b);
+  if (!check.problems.empty()) throw BringupError(check.problems);
+  return b;
+}
+
+std::string to_dot(const Bringup& b) {
+  std::ostringstream s;
+  auto quote = [](const std::string& x) { return "\"" + x + "\""; };
+  s << "digraph iahrl {\n  rankdir=LR;\n  node [fontname=\"Helvetica\"];\n";
+  int cluster = 0;
+  for (const ContainerSpec& cs : b.containers) {
+    s << "  subgraph cluster_" << cluster++ << " {\n    label=" << quote("container " + cs.name)
+      << ";\n    style=rounded;\n";
+    for (const ComponentSpec& c : cs.components) {
+      const std::string fqn = node_fqn(c.ns, c.name);
+      s << "    " << quote("node:" + fqn) << " [shape=box, label=" << quote(fqn + "\\n" + c.plugin)
+        << "];\n";
+    }
+    s << "  }\n";
+  }
+  std::map<std::string, std::string> topics;
+  for (const Endpoint& e : b.endpoints) topics[e.topic] = e.type;
+  for (const auto& [topic, type] : topics) {
+    s << "  " << quote("topic:" + topic) << " [shape=ellipse, label=" << quote(topic + "\\n" + type)
+      << "];\n";
+  }
+  for (const Endpoint& e : b.endpoints) {
+    if (e.publisher) {
+      s << "  " << quote("node:" + e.component) << " -> " << quote("topic:" + e.topic) << ";\n";
+    } else {
+      s << "  " << quote("topic:" + e.topic) << " -> " << quote("node:" + e.component) << ";\n";
+    }
+  }
+  s << "}\n";
+  return s.str();
+}
+
+}  // namespace iahrl::graph

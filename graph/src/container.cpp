@@ -1,0 +1,570 @@
+#include "iahrl/graph/container.hpp"
+
+#include <atomic>
+#include <condition_variable>
+#include <csignal>
+#include <cstring>
+#include <future>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/dds/core/LoanableSequence.hpp>
+
+#include "iahrl/graph/backend.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/executor.hpp"
+#include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/transport.hpp"
+#include "rosgraph_msgs/msg/clock.hpp"
+
+namespace iahrl::graph {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+int64_t to_ns(const eprosima::fastrtps::rtps::Time_t& t) {
+  return static_cast<int64_t>(t.seconds()) * 1000000000LL + t.nanosec();
+}
+
+}  // namespace
+
+struct Container::Impl : Backend {
+  // One loaded component (or a tool context) and everything it owns.
+  struct Record {
+    std::string plugin;
+    std::string name;
+    std::string ns;
+    Remaps remaps;
+    Parameters params;
+    std::unique_ptr<Context> ctx;
+    ComponentPtr object{nullptr, [](void*) {}};
+    Executor::Group* group = nullptr;
+    std::vector<Guid> readers;
+    std::vector<Guid> writers;
+    std::atomic<bool> failed{false};
+  };
+
+  class Writer final : public WriterPort {
+   public:
+    Writer(dds::DataWriter* w, const idl::TypeInfo& type, std::string topic)
+        : writer_(w), type_(type), topic_(std::move(topic)) {}
+    void* loan(bool zeroed) override {
+      void* sample = nullptr;
+      const auto init = zeroed ? dds::DataWriter::LoanInitializationKind::ZERO_LOAN_INITIALIZATION
+                               : dds::DataWriter::LoanInitializationKind::NO_LOAN_INITIALIZATION;
+      const ReturnCode_t rc = writer_->loan_sample(sample, init);
+      if (rc != ReturnCode_t::RETCODE_OK) {
+        throw GraphError("cannot loan a sample on " + topic_ + " (" + type_.ros_name +
+                         "): pool exhausted or type not plain (code " +
+                         std::to_string(rc()) + ")");
+      }
+      return sample;
+    }
+    void publish_loan(void* sample) override {
+      if (!writer_->write(sample)) {
+        writer_->discard_loan(sample);
+        throw GraphError("publishing on " + topic_ + " failed");
+      }
+    }
+    void discard_loan(void* sample) noexcept override { writer_->discard_loan(sample); }
+    void publish_copy(const void* sample) override {
+      if (!writer_->write(const_cast<void*>(sample))) {
+        throw GraphError("publishing on " + topic_ + " failed");
+      }
+    }
+    std::size_t matched_readers() const override {
+      dds::PublicationMatchedStatus s;
+      writer_->get_publication_matched_status(s);
+      return static_cast<std::size_t>(s.current_count);
+    }
+    const std::string& topic() const override { return topic_; }
+
+   private:
+    dds::DataWriter* writer_;
+    const idl::TypeInfo& type_;
+    std::string topic_;
+  };
+
+  // A subscription: the DDS listener schedules one drain task per burst on the executor.
+  struct Reader final : dds::DataReaderListener {
+    Impl* impl = nullptr;
+    Record* owner = nullptr;
+    dds::DataReader* reader = nullptr;
+    const idl::TypeInfo* type = nullptr;
+    std::string topic;
+    SampleHandler handler;
+    bool copy = false;
+    void* copy_buffer = nullptr;  // copy mode: a private sample
+    std::unique_ptr<dds::TopicDataType> copy_type;
+    std::atomic<bool> scheduled{false};
+
+    void on_data_available(dds::DataReader*) override {
+      if (!scheduled.exchange(true)) {
+        impl->executor.post(owner->group, [this] { impl->guarded(*owner, topic, [this] { drain(); }); });
+      }
+    }
+
+    void drain() {
+      scheduled.store(false);
+      dds::SampleInfo info;
+      if (copy) {
+        while (reader->take_next_sample(copy_buffer, &info) == ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data) deliver(copy_buffer, info);
+        }
+        return;
+      }
+      dds::LoanableSequence<uint8_t> samples;
+      dds::SampleInfoSeq infos;
+      while (reader->take(samples, infos, 16) == ReturnCode_t::RETCODE_OK) {
+        struct ReturnLoan {
+          dds::DataReader* r;
+          dds::LoanableSequence<uint8_t>& s;
+          dds::SampleInfoSeq& i;
+          ~ReturnLoan() { r->return_loan(s, i); }
+        } guard{reader, samples, infos};
+        for (dds::LoanableCollection::size_type k = 0; k < infos.length(); ++k) {
+          if (infos[k].valid_data) deliver(samples.buffer()[k], infos[k]);
+        }
+      }
+    }
+
+    void deliver(const void* sample, const dds::SampleInfo& info) {
+      if (owner->failed.load() || impl->executor.stopping()) return;
+      handler(sample, SampleMeta{to_ns(info.source_timestamp), to_ns(info.reception_timestamp)});
+    }
+  };
+
+  struct SimTimer {
+    Record* owner;
+    int64_t period_ns;
+    int64_t due_ns;
+    std::function<void()> callback;
+  };
+
+  Impl(ContainerOptions o, PluginIndex index)
+      : loader(std::move(index)), options(std::move(o)), executor(options.threads) {}
+
+  // --- Backend ---------------------------------------------------------------------------
+
+  bool describing() const override { return false; }
+
+  Record& record_of(Context& ctx) {
+    std::lock_guard lock(mutex);
+    return *by_context.at(&ctx);
+  }
+
+  WriterPort* create_writer(Context& ctx, const EndpointRequest& r) override {
+    Record& rec = record_of(ctx);
+    const std::string ros = resolve_topic(r.topic, rec.ns, rec.name, rec.remaps);
+    dds::Topic* t = topic_for(ros, *r.type);
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    apply(r.qos, sharing(ros), r.type->plain, q);
+    dds::DataWriter* w = publisher->create_datawriter(t, q);
+    if (!w) throw GraphError("cannot create a writer on " + ros + " (" + r.type->ros_name + ")");
+    std::lock_guard lock(mutex);
+    rec.writers.push_back(w->guid());
+    writers.push_back(std::make_unique<Writer>(w, *r.type, ros));
+    graph_dirty = true;
+    return writers.back().get();
+  }
+
+  void create_reader(Context& ctx, const EndpointRequest& r, SampleHandler handler) override {
+    Record& rec = record_of(ctx);
+    const std::string ros = resolve_topic(r.topic, rec.ns, rec.name, rec.remaps);
+    dds::Topic* t = topic_for(ros, *r.type);
+    auto entry = std::make_unique<Reader>();
+    entry->impl = this;
+    entry->owner = &rec;
+    entry->type = r.type;
+    entry->topic = ros;
+    entry->handler = std::move(handler);
+    entry->copy = r.copy_on_take;
+    if (entry->copy) {
+      entry->copy_type.reset(r.type->make_type());
+      entry->copy_buffer = entry->copy_type->createData();
+    }
+    dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+    apply(r.qos, sharing(ros), q);
+    entry->reader = subscriber->create_datareader(t, q, entry.get());
+    if (!entry->reader) {
+      throw GraphError("cannot create a reader on " + ros + " (" + r.type->ros_name + ")");
+    }
+    std::lock_guard lock(mutex);
+    rec.readers.push_back(entry->reader->guid());
+    readers.push_back(std::move(entry));
+    graph_dirty = true;
+  }
+
+  void create_timer(Context& ctx, std::chrono::nanoseconds period, ClockKind clock,
+                    std::function<void()> callback) override {
+    Record& rec = record_of(ctx);
+    auto guarded_cb = [this, &rec, cb = std::move(callback)] {
+      if (!rec.failed.load()) guarded(rec, "timer", cb);
+    };
+    if (clock == ClockKind::kWall) {
+      executor.add_timer(rec.group, period, std::move(guarded_cb));
+      return;
+    }
+    std::lock_guard lock(sim_mutex);
+    sim_timers.push_back({&rec, period.count(), sim_now_ns.load() + period.count(),
+                          std::move(guarded_cb)});
+  }
+
+  Time now(ClockKind clock) const override {
+    return Time{clock == ClockKind::kWall ? wall_ns() : sim_now_ns.load()};
+  }
+
+  void request_shutdown(Context&, int exit_code) override { stop(exit_code); }
+
+  void parameter_problem(Context&, const std::string& message) override {
+    throw ParameterError(message);
+  }
+
+  // --- internals -------------------------------------------------------------------------
+
+  DataSharing sharing(const std::string& ros_topic) const {
+    return options.shared_topics.count(ros_topic) ? DataSharing::kOn : DataSharing::kOff;
+  }
+
+  dds::Topic* topic_for(const std::string& ros, const idl::TypeInfo& type) {
+    std::lock_guard lock(mutex);
+    const std::string name = dds_topic(ros);
+    if (auto it = topics.find(name); it != topics.end()) {
+      if (it->second.second != type.dds_name) {
+        throw GraphError("topic " + ros + " has type " + ros_type(it->second.second) +
+                         " in this container, not " + type.ros_name);
+      }
+      return it->second.first;
+    }
+    if (!registered_types.count(type.dds_name)) {
+      if (type.plain) idl::check_plain_layout(type);
+      dds::TypeSupport ts(type.make_type());
+      if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+        throw GraphError(std::string("cannot register type ") + type.ros_name);
+      }
+      registered_types.insert(type.dds_name);
+    }
+    dds::Topic* t = participant->create_topic(name, type.dds_name, dds::TOPIC_QOS_DEFAULT);
+    if (!t) throw GraphError("cannot create topic " + ros);
+    topics[name] = {t, type.dds_name};
+    return t;
+  }
+
+  // Runs `fn` for component `rec`, turning an exception into a reported failure.
+  void guarded(Record& rec, const std::string& what, const std::function<void()>& fn) {
+    try {
+      fn();
+    } catch (const std::exception& e) {
+      fail(rec, what + ": " + e.what());
+    } catch (...) {
+      fail(rec, what + ": unknown exception");
+    }
+  }
+
+  void fail(Record& rec, const std::string& why) {
+    rec.failed.store(true);
+    const std::string line = "component '" + rec.name + "' (" + rec.plugin + "): " + why;
+    Logger(options.name).error(line);
+    {
+      std::lock_guard lock(mutex);
+      failures.push_back(line);
+    }
+    if (options.on_error == OnError::kShutdown) stop(1);
+  }
+
+  void on_clock(const rosgraph_msgs::msg::Clock& c) {
+    const int64_t t = static_cast<int64_t>(c.clock().sec()) * 1000000000LL + c.clock().nanosec();
+    sim_now_ns.store(t);
+    std::lock_guard lock(sim_mutex);
+    for (SimTimer& timer : sim_timers) {
+      if (timer.due_ns > t) continue;
+      executor.post(timer.owner->group, timer.callback);
+      while (timer.due_ns <= t) timer.due_ns += timer.period_ns;
+    }
+  }
+
+  void publish_graph() {
+    std::vector<NodeEntities> nodes;
+    {
+      std::lock_guard lock(mutex);
+      if (!graph_dirty) return;
+      graph_dirty = false;
+      for (const auto& rec : records) {
+        nodes.push_back({rec->ns, rec->name, rec->readers, rec->writers});
+      }
+    }
+    discovery->publish(nodes);
+  }
+
+  Record& new_record(const std::string& plugin, const std::string& name, const std::string& ns,
+                     Remaps remaps, Parameters params) {
+    auto rec = std::make_unique<Record>();
+    rec->plugin = plugin;
+    rec->name = name;
+    rec->ns = ns;
+    rec->remaps = std::move(remaps);
+    rec->params = std::move(params);
+    rec->group = executor.create_group();
+    std::lock_guard lock(mutex);
+    records.push_back(std::move(rec));
+    return *records.back();
+  }
+
+  void stop(int code) {
+    {
+      std::lock_guard lock(stop_mutex);
+      if (stop_requested) return;
+      stop_requested = true;
+      exit_code = code;
+    }
+    stop_cv.notify_all();
+  }
+
+  // First member, destroyed last: every callback below may hold code of a plugin library.
+  PluginLoader loader;
+  ContainerOptions options;
+  Executor executor;
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::unique_ptr<DiscoveryInfoWriter> discovery;
+
+  mutable std::mutex mutex;  // records, topics, endpoints, failures
+  std::vector<std::unique_ptr<Record>> records;
+  std::map<const Context*, Record*> by_context;
+  std::map<std::string, std::pair<dds::Topic*, std::string>> topics;  // dds name -> topic, type
+  std::set<std::string> registered_types;
+  std::vector<std::unique_ptr<Writer>> writers;
+  std::vector<std::unique_ptr<Reader>> readers;
+  std::vector<std::string> failures;
+  bool graph_dirty = true;
+
+  std::atomic<int64_t> sim_now_ns{0};
+  std::mutex sim_mutex;
+  std::vector<SimTimer> sim_timers;
+
+  std::mutex stop_mutex;
+  std::condition_variable stop_cv;
+  bool stop_requested = false;
+  int exit_code = 0;
+};
+
+Container::Container(ContainerOptions options, PluginIndex index)
+    : impl_(std::make_unique<Impl>(std::move(options), std::move(index))) {
+  Impl& m = *impl_;
+  dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
+  set_ros_participant_identity(q);
+  if (m.options.localhost_only) make_localhost_only(q);
+  m.participant =
+      dds::DomainParticipantFactory::get_instance()->create_participant(m.options.domain_id, q);
+  if (!m.participant) {
+    throw GraphError("container '" + m.options.name + "': cannot create a participant on domain " +
+                     std::to_string(m.options.domain_id));
+  }
+  m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  m.discovery = std::make_unique<DiscoveryInfoWriter>(m.participant, m.options.distro);
+  m.executor.start();
+
+  // The container is a node of its own; it holds the /clock subscription.
+  if (m.options.use_sim_time) {
+    Context& self = make_context(m.options.name);
+    SubscriptionOptions<rosgraph_msgs::msg::Clock> clock_options;
+    clock_options.qos = Qos::ros_default().keep_last(1);
+    self.subscribe<rosgraph_msgs::msg::Clock>(
+        "/clock", [&m](const rosgraph_msgs::msg::Clock& c) { m.on_clock(c); }, clock_options);
+  }
+  m.publish_graph();
+}
+
+Container::~Container() {
+  Impl& m = *impl_;
+  m.executor.stop();
+  m.executor.join();
+  // Components go first (their handles point at entities), then every entity, then the
+  // participant; Fast DDS removes its /dev/shm files with it.
+  for (auto it = m.records.rbegin(); it != m.records.rend(); ++it) (*it)->object.reset();
+  for (auto& r : m.readers) {
+    if (r->reader) r->reader->set_listener(nullptr);
+    if (r->copy_buffer) r->copy_type->deleteData(r->copy_buffer);
+  }
+  m.discovery.reset();
+  m.participant->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
+}
+
+Context& Container::make_context(const std::string& name, const std::string& ns) {
+  Impl& m = *impl_;
+  if (std::string p = node_name_problem(name); !p.empty()) throw GraphError(p);
+  Impl::Record& rec = m.new_record("", name, ns, {}, {});
+  rec.ctx = std::make_unique<Context>(m, name, ns, "(tool)", rec.params, "");
+  std::lock_guard lock(m.mutex);
+  m.by_context[rec.ctx.get()] = &rec;
+  m.graph_dirty = true;
+  return *rec.ctx;
+}
+
+void Container::add(const ComponentSpec& spec) {
+  Impl& m = *impl_;
+  const ComponentFactory factory = m.loader.factory(spec.plugin);
+  Impl::Record& rec = m.new_record(spec.plugin, spec.name, spec.ns, spec.remaps, spec.params);
+  rec.ctx = std::make_unique<Context>(m, spec.name, spec.ns, spec.plugin, rec.params,
+                                      spec.location);
+  {
+    std::lock_guard lock(m.mutex);
+    m.by_context[rec.ctx.get()] = &rec;
+  }
+  // Construct on the component's own group so its constructor never races its callbacks.
+  std::promise<void> done;
+  auto fut = done.get_future();
+  m.executor.post(rec.group, [&] {
+    try {
+      rec.object = factory(*rec.ctx);
+      done.set_value();
+    } catch (...) {
+      done.set_exception(std::current_exception());
+    }
+  });
+  try {
+    if (fut.wait_for(std::chrono::minutes(5)) != std::future_status::ready) {
+      throw GraphError("constructor did not return within 5 minutes");
+    }
+    fut.get();
+  } catch (const ParameterError&) {
+    rec.failed.store(true);
+    throw;
+  } catch (const std::exception& e) {
+    rec.failed.store(true);
+    throw GraphError("component '" + spec.name + "' (" + spec.plugin +
+                     "): constructor threw: " + e.what());
+  }
+  m.publish_graph();
+}
+
+int Container::spin() {
+  Impl& m = *impl_;
+  std::unique_lock lock(m.stop_mutex);
+  while (!m.stop_requested) {
+    m.stop_cv.wait_for(lock, std::chrono::milliseconds(200));
+    lock.unlock();
+    m.publish_graph();  // endpoints created after construction (rare) are announced too
+    lock.lock();
+  }
+  return m.exit_code;
+}
+
+void Container::stop(int exit_code) { impl_->stop(exit_code); }
+
+bool Container::stopped() const {
+  std::lock_guard lock(impl_->stop_mutex);
+  return impl_->stop_requested;
+}
+
+int Container::exit_code() const {
+  std::lock_guard lock(impl_->stop_mutex);
+  return impl_->exit_code;
+}
+
+std::vector<std::string> Container::failures() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->failures;
+}
+
+const ContainerOptions& Container::options() const { return impl_->options; }
+
+dds::DomainParticipant* Container::participant() const { return impl_->participant; }
+
+// --- running a bringup's container ---------------------------------------------------------
+
+namespace {
+
+// Blocks SIGINT/SIGTERM in every thread (DDS threads inherit the mask) and turns them into a
+// clean stop from one watcher thread.
+class SignalWatcher {
+ public:
+  SignalWatcher() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    sigaddset(&set_, SIGUSR1);  // used to wake the watcher at exit
+    pthread_sigmask(SIG_BLOCK, &set_, nullptr);
+  }
+  void watch(Container& c) {
+    thread_ = std::thread([this, &c] {
+      int sig = 0;
+      sigwait(&set_, &sig);
+      if (sig != SIGUSR1) c.stop(0);
+    });
+  }
+  ~SignalWatcher() {
+    if (thread_.joinable()) {
+      pthread_kill(thread_.native_handle(), SIGUSR1);
+      thread_.join();
+    }
+  }
+
+ private:
+  sigset_t set_;
+  std::thread thread_;
+};
+
+}  // namespace
+
+int run_container(const Bringup& bringup, const std::string& container_name,
+                  const PluginIndex& index) {
+  const ContainerSpec* spec = nullptr;
+  for (const auto& c : bringup.containers) {
+    if (c.name == container_name) spec = &c;
+  }
+  if (!spec) throw GraphError("bringup " + bringup.file + " has no container '" + container_name + "'");
+
+  SignalWatcher signals;
+  ContainerOptions o;
+  o.name = spec->name;
+  o.domain_id = bringup.domain_id;
+  o.distro = bringup.distro;
+  o.localhost_only = bringup.localhost_only;
+  o.threads = spec->threads;
+  o.on_error = spec->on_error;
+  o.use_sim_time = spec->use_sim_time;
+  o.shared_topics = spec->shared_topics;
+  Container container(o, index);
+  signals.watch(container);
+  Logger log(spec->name);
+  for (const ComponentSpec& c : spec->components) {
+    try {
+      container.add(c);
+      log.info("loaded ", c.plugin, " as ", node_fqn(c.ns, c.name));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iahrl-container-failed: %s\n", e.what());
+      if (spec->on_error == OnError::kShutdown) return 1;
+    }
+  }
+  const int code = container.spin();
+  for (const std::string& f : container.failures()) {
+    std::fprintf(stderr, "iahrl-container-failed: %s\n", f.c_str());
+  }
+  return code;
+}
+
+}  // namespace iahrl::graph

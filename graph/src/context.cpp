@@ -1,0 +1,80 @@
+#include <chrono>
+
+#include "iahrl/graph/backend.hpp"
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/params.hpp"
+
+namespace iahrl::graph {
+
+Context::Context(Backend& backend, std::string name, std::string ns, std::string plugin,
+                 Parameters& params, std::string location)
+    : backend_(backend),
+      name_(std::move(name)),
+      ns_(std::move(ns)),
+      plugin_(std::move(plugin)),
+      params_(params),
+      location_(std::move(location)),
+      logger_(node_fqn(ns_, name_)) {}
+
+std::string Context::fully_qualified_name() const { return node_fqn(ns_, name_); }
+
+bool Context::describing() const { return backend_.describing(); }
+
+template <class T>
+T Context::param(const std::string& name) {
+  try {
+    return params_.require<T>(name);
+  } catch (const ParameterError& e) {
+    const std::string where = params_.has(name) ? params_.location(name) : location_;
+    backend_.parameter_problem(*this, where + ": component '" + name_ + "' (" + plugin_ +
+                                          "): " + e.what());
+    return T{};
+  }
+}
+
+template <class T>
+T Context::param(const std::string& name, const T& default_value) {
+  try {
+    return params_.get_or<T>(name, default_value);
+  } catch (const ParameterError& e) {
+    backend_.parameter_problem(*this, params_.location(name) + ": component '" + name_ + "' (" +
+                                          plugin_ + "): " + e.what());
+    return default_value;
+  }
+}
+
+#define IAHRL_CONTEXT_PARAM(T)                               \
+  template T Context::param<T>(const std::string&);          \
+  template T Context::param<T>(const std::string&, const T&);
+IAHRL_CONTEXT_PARAM(bool)
+IAHRL_CONTEXT_PARAM(int64_t)
+IAHRL_CONTEXT_PARAM(int)
+IAHRL_CONTEXT_PARAM(double)
+IAHRL_CONTEXT_PARAM(std::string)
+IAHRL_CONTEXT_PARAM(std::vector<int64_t>)
+IAHRL_CONTEXT_PARAM(std::vector<double>)
+IAHRL_CONTEXT_PARAM(std::vector<std::string>)
+#undef IAHRL_CONTEXT_PARAM
+
+void Context::timer(std::chrono::nanoseconds period, std::function<void()> callback,
+                    ClockKind clock) {
+  if (period.count() <= 0) {
+    throw GraphError("component '" + name_ + "': timer period must be positive");
+  }
+  backend_.create_timer(*this, period, clock, std::move(callback));
+}
+
+Time Context::now(ClockKind clock) const { return backend_.now(clock); }
+
+void Context::request_shutdown(int exit_code) { backend_.request_shutdown(*this, exit_code); }
+
+WriterPort* Context::create_writer(const EndpointRequest& request) {
+  return backend_.create_writer(*this, request);
+}
+
+void Context::create_reader(const EndpointRequest& request, SampleHandler handler) {
+  backend_.create_reader(*this, request, std::move(handler));
+}
+
+}  // namespace iahrl::graph

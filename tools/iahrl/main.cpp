@@ -1,0 +1,160 @@
+// iahrl: launch and inspect component graphs.
+
+#include <cstdio>
+#include <cstdlib>
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "iahrl/graph/bringup.hpp"
+#include "iahrl/graph/container.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/loader.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: iahrl <command> ...
+
+  launch FILE [--set component.param=value]...   start the bringup's containers
+  graph FILE --check [--set ...]                 validate a bringup, start nothing
+  graph FILE --dot [OUT] [--set ...]             write the graph for Graphviz (stdout or OUT)
+  container FILE NAME [--set ...]                run one container of a bringup in this process
+  plugins                                        list the component classes this build provides
+  node list [--wait S]                           nodes on the domain (ours and ROS 2's)
+  topic list [-t] [--wait S]                     topics on the domain, with -t their types
+  topic echo TOPIC [--count N] [--timeout S] [--full]
+  topic hz TOPIC [--duration S] [--timeout S]
+
+The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 or
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep discovery on this host.
+Exit codes: 0 ok, 1 a failure at run time, 2 bad usage or an invalid bringup.
+)";
+
+int usage() {
+  std::fputs(kUsage, stderr);
+  return 2;
+}
+
+struct Args {
+  std::vector<std::string> positional;
+  std::vector<std::string> sets;
+  std::vector<std::string> flags;
+  std::map<std::string, std::string> values;
+};
+
+// Flags that take a value.
+bool takes_value(const std::string& f) {
+  return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" ||
+         f == "--duration";
+}
+
+Args parse(int argc, char** argv, int from) {
+  Args a;
+  for (int i = from; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s.rfind("-", 0) == 0 && s.size() > 1) {
+      if (takes_value(s)) {
+        if (i + 1 >= argc) throw iahrl::graph::GraphError(s + " needs a value");
+        (s == "--set" ? a.sets.emplace_back() : a.values[s]) = argv[++i];
+      } else {
+        a.flags.push_back(s);
+      }
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+bool has(const Args& a, const char* flag) {
+  return std::find(a.flags.begin(), a.flags.end(), flag) != a.flags.end();
+}
+
+double number(const Args& a, const char* key, double fallback) {
+  auto it = a.values.find(key);
+  return it == a.values.end() ? fallback : std::stod(it->second);
+}
+
+std::vector<iahrl::graph::Override> overrides(const Args& a) {
+  std::vector<iahrl::graph::Override> out;
+  for (const auto& s : a.sets) out.push_back(iahrl::graph::parse_override(s));
+  return out;
+}
+
+int run(int argc, char** argv) {
+  using namespace iahrl;
+  if (argc < 2) return usage();
+  const std::string cmd = argv[1];
+  if (cmd == "-h" || cmd == "--help") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  const Args a = parse(argc, argv, 2);
+  if (cmd == "launch" && a.positional.size() == 1) return cli::launch(a.positional[0], a.sets);
+  if (cmd == "graph" && a.positional.size() >= 1 && (has(a, "--check") || has(a, "--dot"))) {
+    const auto index = graph::PluginIndex::load_default();
+    const graph::Bringup b = graph::load_bringup(a.positional[0], overrides(a), index);
+    if (has(a, "--dot")) {
+      const std::string dot = graph::to_dot(b);
+      if (a.positional.size() == 2) {
+        std::ofstream(a.positional[1]) << dot;
+      } else {
+        std::fputs(dot.c_str(), stdout);
+      }
+      return 0;
+    }
+    std::size_t n = 0;
+    for (const auto& c : b.containers) n += c.components.size();
+    std::printf("%s: ok (%zu containers, %zu components, %zu endpoints)\n", b.file.c_str(),
+                b.containers.size(), n, b.endpoints.size());
+    return 0;
+  }
+  if (cmd == "container" && a.positional.size() == 2) {
+    const auto index = graph::PluginIndex::load_default();
+    const graph::Bringup b = graph::load_bringup(a.positional[0], overrides(a), index);
+    return graph::run_container(b, a.positional[1], index);
+  }
+  if (cmd == "plugins") {
+    const auto index = graph::PluginIndex::load_default();
+    for (const auto& c : index.classes()) {
+      std::printf("%s\t%s\n", c.c_str(), index.library_for(c)->c_str());
+    }
+    return 0;
+  }
+  const double wait = number(a, "--wait", 2.0);
+  if (cmd == "node" && a.positional == std::vector<std::string>{"list"}) {
+    return cli::node_list(wait);
+  }
+  if (cmd == "topic" && !a.positional.empty()) {
+    const std::string verb = a.positional[0];
+    if (verb == "list" && a.positional.size() == 1) return cli::topic_list(wait, has(a, "-t"));
+    if (verb == "echo" && a.positional.size() == 2) {
+      return cli::topic_echo(a.positional[1], static_cast<int>(number(a, "--count", 0)),
+                             number(a, "--timeout", 10), has(a, "--full"));
+    }
+    if (verb == "hz" && a.positional.size() == 2) {
+      return cli::topic_hz(a.positional[1], number(a, "--duration", 0),
+                           number(a, "--timeout", 10));
+    }
+  }
+  return usage();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const iahrl::graph::BringupError& e) {
+    for (const auto& p : e.problems()) std::fprintf(stderr, "%s\n", p.c_str());
+    std::fprintf(stderr, "iahrl: %zu problem%s; nothing started\n", e.problems().size(),
+                 e.problems().size() == 1 ? "" : "s");
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iahrl: %s\n", e.what());
+    return 1;
+  }
+}
