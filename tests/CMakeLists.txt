@@ -2,9 +2,12 @@ find_package(GTest REQUIRED)
 include(IahrlTesting)
 
 # Shared test helpers: loopback-only participants, per-test domain ids, field patterns.
-add_library(iahrl_test_support STATIC support/src/isolation.cpp support/src/pattern.cpp)
+find_package(yaml-cpp REQUIRED)
+add_library(iahrl_test_support STATIC support/src/isolation.cpp support/src/pattern.cpp
+                                      support/src/harness.cpp)
 target_include_directories(iahrl_test_support PUBLIC support/include)
-target_link_libraries(iahrl_test_support PUBLIC iahrl_idl_headers fastrtps PRIVATE iahrl_warnings)
+target_link_libraries(iahrl_test_support PUBLIC iahrl::graph GTest::gtest fastrtps
+                                         PRIVATE yaml-cpp iahrl_warnings)
 
 # Messages that exist only to prove the checks have teeth (not part of iahrl::interfaces).
 iahrl_add_interfaces(iahrl_test_msgs DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/interop/msg/iahrl_test_msgs
@@ -12,6 +15,7 @@ iahrl_add_interfaces(iahrl_test_msgs DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/inter
 
 add_subdirectory(interfaces)
 add_subdirectory(interop)
+add_subdirectory(graph)
 
 # House style: every tracked source is clang-formatted (.clang-format at the root).
 find_program(IAHRL_CLANG_FORMAT clang-format)

@@ -73,7 +73,8 @@ class Listener {
       if (p.sent_steady_ns() <= 0) return "sent_steady_ns is not set";
       return std::nullopt;
     };
-    ctx.subscribe<Ping>("ping", [this](const Ping& p) { on_ping(p); }, options);
+    ctx.subscribe<Ping>(
+        "ping", [this](const Ping& p) { on_ping(p); }, options);
   }
 
  private:

@@ -157,8 +157,8 @@ void apply_common(const Qos& qos, DataSharing ds, Q& out) {
   out.durability().kind = qos.durability == Qos::Durability::kVolatile
                               ? dds::VOLATILE_DURABILITY_QOS
                               : dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  out.history().kind =
-      qos.history == Qos::History::kKeepLast ? dds::KEEP_LAST_HISTORY_QOS : dds::KEEP_ALL_HISTORY_QOS;
+  out.history().kind = qos.history == Qos::History::kKeepLast ? dds::KEEP_LAST_HISTORY_QOS
+                                                              : dds::KEEP_ALL_HISTORY_QOS;
   out.history().depth = static_cast<int32_t>(std::max<uint32_t>(qos.depth, 1));
   // One memory policy for writers and readers: in-process they then share a payload pool.
   out.endpoint().history_memory_policy =

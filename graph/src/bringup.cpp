@@ -73,8 +73,8 @@ class Checker {
       for (const auto& a : allowed) {
         if (edit_distance(key, a) <= 2) hint = "; did you mean '" + a + "'?";
       }
-      add(kv.first, "unknown key '" + key + "' in " + what + " (expected: " + join(allowed) +
-                        ")" + hint);
+      add(kv.first,
+          "unknown key '" + key + "' in " + what + " (expected: " + join(allowed) + ")" + hint);
     }
   }
 
@@ -178,8 +178,8 @@ void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& pat
     }
   }
   if (!matched) {
-    check.add(at, "component '" + c.name + "': params_file " + file + " has no entry for " +
-                      fqn + " (nor /**)");
+    check.add(at, "component '" + c.name + "': params_file " + file + " has no entry for " + fqn +
+                      " (nor /**)");
   }
 }
 
@@ -251,7 +251,8 @@ class Describer final : public Backend {
   void create_reader(Context&, const EndpointRequest& r, SampleHandler) override {
     declare(r, false);
   }
-  void create_timer(Context&, std::chrono::nanoseconds, ClockKind, std::function<void()>) override {}
+  void create_timer(Context&, std::chrono::nanoseconds, ClockKind, std::function<void()>) override {
+  }
   Time now(ClockKind) const override { return {}; }
   void request_shutdown(Context&, int) override {}
   void parameter_problem(Context&, const std::string& message) override {
@@ -268,9 +269,7 @@ class Describer final : public Backend {
     void* loan(bool) override { throw GraphError("cannot publish while describing"); }
     void publish_loan(void*) override { throw GraphError("cannot publish while describing"); }
     void discard_loan(void*) noexcept override {}
-    void publish_copy(const void*) override {
-      throw GraphError("cannot publish while describing");
-    }
+    void publish_copy(const void*) override { throw GraphError("cannot publish while describing"); }
     std::size_t matched_readers() const override { return 0; }
     const std::string& topic() const override { return topic_; }
 
@@ -301,7 +300,9 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
         Context ctx(d, c.name, c.ns, c.plugin, params, c.location);
         ComponentPtr object = factory(ctx);
       } catch (const std::exception& e) {
-        check.add(c.location, who + ": " + e.what());
+        // After a parameter problem the constructor ran on placeholders (zero values): what it
+        // threw then follows from the problem already reported.
+        if (d.problems.empty()) check.add(c.location, who + ": " + e.what());
       }
       for (const auto& p : d.problems) check.problems.push_back(p);
       std::vector<std::string> declared;
@@ -311,8 +312,8 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
                                              "' (it declares: " + join(declared) + ")");
       }
       for (const auto& e : d.declared) {
-        b.endpoints.push_back({e.topic, e.type->ros_name, e.publisher, cs.name,
-                               node_fqn(c.ns, c.name)});
+        b.endpoints.push_back(
+            {e.topic, e.type->ros_name, e.publisher, cs.name, node_fqn(c.ns, c.name)});
       }
     }
   }
@@ -387,8 +388,7 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       ContainerSpec cs;
       cs.location = where(file, cn.Mark());
       if (!check.is_map(cn, "a container")) continue;
-      check.keys(cn, {"name", "threads", "on_error", "use_sim_time", "components"},
-                 "a container");
+      check.keys(cn, {"name", "threads", "on_error", "use_sim_time", "components"}, "a container");
       cs.name = check.string(cn, "name", true, "container").value_or("");
       if (!cs.name.empty()) {
         if (std::string p = node_name_problem(cs.name); !p.empty()) {
@@ -409,7 +409,8 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       if (!comps || !comps.IsSequence() || comps.size() == 0) {
         check.add(comps ? comps : cn, what + ": 'components' must be a non-empty list");
       } else {
-        for (const YAML::Node& n : comps) cs.components.push_back(parse_component(check, n, dir, index));
+        for (const YAML::Node& n : comps)
+          cs.components.push_back(parse_component(check, n, dir, index));
       }
       b.containers.push_back(std::move(cs));
     }
@@ -426,8 +427,8 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       if (c.name.empty()) continue;
       const std::string fqn = node_fqn(c.ns, c.name);
       if (!seen_nodes.emplace(fqn, c.location).second) {
-        check.add(c.location, "duplicate component name " + fqn + " (first at " +
-                                  seen_nodes[fqn] + ")");
+        check.add(c.location,
+                  "duplicate component name " + fqn + " (first at " + seen_nodes[fqn] + ")");
       }
     }
   }

@@ -75,8 +75,7 @@ struct Container::Impl : Backend {
       const ReturnCode_t rc = writer_->loan_sample(sample, init);
       if (rc != ReturnCode_t::RETCODE_OK) {
         throw GraphError("cannot loan a sample on " + topic_ + " (" + type_.ros_name +
-                         "): pool exhausted or type not plain (code " +
-                         std::to_string(rc()) + ")");
+                         "): pool exhausted or type not plain (code " + std::to_string(rc()) + ")");
       }
       return sample;
     }
@@ -120,7 +119,8 @@ struct Container::Impl : Backend {
 
     void on_data_available(dds::DataReader*) override {
       if (!scheduled.exchange(true)) {
-        impl->executor.post(owner->group, [this] { impl->guarded(*owner, topic, [this] { drain(); }); });
+        impl->executor.post(owner->group,
+                            [this] { impl->guarded(*owner, topic, [this] { drain(); }); });
       }
     }
 
@@ -226,8 +226,8 @@ struct Container::Impl : Backend {
       return;
     }
     std::lock_guard lock(sim_mutex);
-    sim_timers.push_back({&rec, period.count(), sim_now_ns.load() + period.count(),
-                          std::move(guarded_cb)});
+    sim_timers.push_back(
+        {&rec, period.count(), sim_now_ns.load() + period.count(), std::move(guarded_cb)});
   }
 
   Time now(ClockKind clock) const override {
@@ -428,8 +428,8 @@ void Container::add(const ComponentSpec& spec) {
   Impl& m = *impl_;
   const ComponentFactory factory = m.loader.factory(spec.plugin);
   Impl::Record& rec = m.new_record(spec.plugin, spec.name, spec.ns, spec.remaps, spec.params);
-  rec.ctx = std::make_unique<Context>(m, spec.name, spec.ns, spec.plugin, rec.params,
-                                      spec.location);
+  rec.ctx =
+      std::make_unique<Context>(m, spec.name, spec.ns, spec.plugin, rec.params, spec.location);
   {
     std::lock_guard lock(m.mutex);
     m.by_context[rec.ctx.get()] = &rec;
@@ -536,7 +536,8 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   for (const auto& c : bringup.containers) {
     if (c.name == container_name) spec = &c;
   }
-  if (!spec) throw GraphError("bringup " + bringup.file + " has no container '" + container_name + "'");
+  if (!spec)
+    throw GraphError("bringup " + bringup.file + " has no container '" + container_name + "'");
 
   SignalWatcher signals;
   ContainerOptions o;

@@ -27,8 +27,8 @@ T Context::param(const std::string& name) {
     return params_.require<T>(name);
   } catch (const ParameterError& e) {
     const std::string where = params_.has(name) ? params_.location(name) : location_;
-    backend_.parameter_problem(*this, where + ": component '" + name_ + "' (" + plugin_ +
-                                          "): " + e.what());
+    backend_.parameter_problem(
+        *this, where + ": component '" + name_ + "' (" + plugin_ + "): " + e.what());
     return T{};
   }
 }
@@ -44,8 +44,8 @@ T Context::param(const std::string& name, const T& default_value) {
   }
 }
 
-#define IAHRL_CONTEXT_PARAM(T)                               \
-  template T Context::param<T>(const std::string&);          \
+#define IAHRL_CONTEXT_PARAM(T)                      \
+  template T Context::param<T>(const std::string&); \
   template T Context::param<T>(const std::string&, const T&);
 IAHRL_CONTEXT_PARAM(bool)
 IAHRL_CONTEXT_PARAM(int64_t)

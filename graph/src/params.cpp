@@ -11,13 +11,20 @@ namespace iahrl::graph {
 
 const char* to_string(ParamType t) noexcept {
   switch (t) {
-    case ParamType::kBool: return "bool";
-    case ParamType::kInt: return "integer";
-    case ParamType::kDouble: return "double";
-    case ParamType::kString: return "string";
-    case ParamType::kIntArray: return "integer array";
-    case ParamType::kDoubleArray: return "double array";
-    case ParamType::kStringArray: return "string array";
+    case ParamType::kBool:
+      return "bool";
+    case ParamType::kInt:
+      return "integer";
+    case ParamType::kDouble:
+      return "double";
+    case ParamType::kString:
+      return "string";
+    case ParamType::kIntArray:
+      return "integer array";
+    case ParamType::kDoubleArray:
+      return "double array";
+    case ParamType::kStringArray:
+      return "string array";
   }
   return "?";
 }
@@ -93,14 +100,36 @@ namespace {
 
 template <class T>
 constexpr ParamType type_of();
-template <> constexpr ParamType type_of<bool>() { return ParamType::kBool; }
-template <> constexpr ParamType type_of<int64_t>() { return ParamType::kInt; }
-template <> constexpr ParamType type_of<int>() { return ParamType::kInt; }
-template <> constexpr ParamType type_of<double>() { return ParamType::kDouble; }
-template <> constexpr ParamType type_of<std::string>() { return ParamType::kString; }
-template <> constexpr ParamType type_of<std::vector<int64_t>>() { return ParamType::kIntArray; }
-template <> constexpr ParamType type_of<std::vector<double>>() { return ParamType::kDoubleArray; }
-template <> constexpr ParamType type_of<std::vector<std::string>>() {
+template <>
+constexpr ParamType type_of<bool>() {
+  return ParamType::kBool;
+}
+template <>
+constexpr ParamType type_of<int64_t>() {
+  return ParamType::kInt;
+}
+template <>
+constexpr ParamType type_of<int>() {
+  return ParamType::kInt;
+}
+template <>
+constexpr ParamType type_of<double>() {
+  return ParamType::kDouble;
+}
+template <>
+constexpr ParamType type_of<std::string>() {
+  return ParamType::kString;
+}
+template <>
+constexpr ParamType type_of<std::vector<int64_t>>() {
+  return ParamType::kIntArray;
+}
+template <>
+constexpr ParamType type_of<std::vector<double>>() {
+  return ParamType::kDoubleArray;
+}
+template <>
+constexpr ParamType type_of<std::vector<std::string>>() {
   return ParamType::kStringArray;
 }
 
@@ -172,7 +201,7 @@ T Parameters::require(const std::string& name) {
   }
   T out{};
   if (!convert(it->second.node, out)) {
-    throw ParameterError("parameter '" + name + "' must be a " + to_string(type_of<T>()) +
+    throw ParameterError("parameter '" + name + "' must be of type " + to_string(type_of<T>()) +
                          ", got '" + YAML::Dump(it->second.node) + "'");
   }
   return out;
@@ -185,14 +214,14 @@ T Parameters::get_or(const std::string& name, const T& fallback) {
   if (it == impl_->values.end()) return fallback;
   T out{};
   if (!convert(it->second.node, out)) {
-    throw ParameterError("parameter '" + name + "' must be a " + to_string(type_of<T>()) +
+    throw ParameterError("parameter '" + name + "' must be of type " + to_string(type_of<T>()) +
                          ", got '" + YAML::Dump(it->second.node) + "'");
   }
   return out;
 }
 
-#define IAHRL_PARAM_TYPE(T)                                        \
-  template T Parameters::require<T>(const std::string&);           \
+#define IAHRL_PARAM_TYPE(T)                              \
+  template T Parameters::require<T>(const std::string&); \
   template T Parameters::get_or<T>(const std::string&, const T&);
 IAHRL_PARAM_TYPE(bool)
 IAHRL_PARAM_TYPE(int64_t)

@@ -56,9 +56,9 @@ using Schema = std::map<std::string, std::vector<FieldDef>>;  // "pkg/Type" -> f
 
 const std::map<std::string, std::size_t>& primitive_sizes() {
   static const std::map<std::string, std::size_t> m = {
-      {"bool", 1},   {"byte", 1},    {"char", 1},   {"int8", 1},   {"uint8", 1},
-      {"int16", 2},  {"uint16", 2},  {"int32", 4},  {"uint32", 4}, {"float32", 4},
-      {"int64", 8},  {"uint64", 8},  {"float64", 8}, {"string", 0}, {"wstring", 0}};
+      {"bool", 1},  {"byte", 1},   {"char", 1},    {"int8", 1},   {"uint8", 1},
+      {"int16", 2}, {"uint16", 2}, {"int32", 4},   {"uint32", 4}, {"float32", 4},
+      {"int64", 8}, {"uint64", 8}, {"float64", 8}, {"string", 0}, {"wstring", 0}};
   return m;
 }
 
@@ -110,8 +110,8 @@ Schema parse_definition(const std::string& definition, const std::string& root) 
   std::size_t pos = 0;
   while (true) {
     const std::size_t next = definition.find(sep, pos);
-    const std::string chunk = definition.substr(pos, next == std::string::npos ? std::string::npos
-                                                                               : next - pos);
+    const std::string chunk =
+        definition.substr(pos, next == std::string::npos ? std::string::npos : next - pos);
     schema[current] = parse_msg(chunk, package_of(current));
     if (next == std::string::npos) break;
     pos = next + sep.size();
@@ -160,8 +160,18 @@ std::string primitive(CdrReader& r, const std::string& type) {
   const std::size_t size = primitive_sizes().at(type);
   const uint8_t* b = r.take(size, size);
   if (type == "bool") return *b ? "true" : "false";
-  if (type == "float32") { float v; std::memcpy(&v, b, 4); s << v; return s.str(); }
-  if (type == "float64") { double v; std::memcpy(&v, b, 8); s << v; return s.str(); }
+  if (type == "float32") {
+    float v;
+    std::memcpy(&v, b, 4);
+    s << v;
+    return s.str();
+  }
+  if (type == "float64") {
+    double v;
+    std::memcpy(&v, b, 8);
+    s << v;
+    return s.str();
+  }
   const bool is_signed = type[0] == 'i';
   uint64_t u = 0;
   std::memcpy(&u, b, size);

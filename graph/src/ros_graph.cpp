@@ -33,8 +33,8 @@ std::vector<uint8_t> gid_bytes(const Guid& guid, RosDistro distro) {
 
 void set_ros_participant_identity(dds::DomainParticipantQos& qos) {
   static const char kUserData[] = "enclave=/;";  // sizeof includes the NUL, as rmw writes it
-  qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(
-      kUserData, kUserData + sizeof(kUserData)));
+  qos.user_data().data_vec(
+      std::vector<eprosima::fastrtps::rtps::octet>(kUserData, kUserData + sizeof(kUserData)));
   qos.name("/");
 }
 
@@ -115,8 +115,10 @@ struct DiscoveryInfoWriter::Impl {
       typename L::Node node;
       node.node_namespace(n.ns);
       node.node_name(n.name);
-      for (const Guid& g : n.readers) node.reader_gid_seq().push_back(to_gid<typename L::Gid>(g, distro));
-      for (const Guid& g : n.writers) node.writer_gid_seq().push_back(to_gid<typename L::Gid>(g, distro));
+      for (const Guid& g : n.readers)
+        node.reader_gid_seq().push_back(to_gid<typename L::Gid>(g, distro));
+      for (const Guid& g : n.writers)
+        node.writer_gid_seq().push_back(to_gid<typename L::Gid>(g, distro));
       msg.node_entities_info_seq().push_back(std::move(node));
     }
     writer->write(&msg);

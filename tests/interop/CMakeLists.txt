@@ -7,7 +7,8 @@ set(cy_root ${CMAKE_CURRENT_BINARY_DIR}/cyclone)
 set(cy_sources)
 set(cy_includes "")
 set(cy_entries "")
-foreach(pkg IN ITEMS builtin_interfaces std_msgs geometry_msgs rmw_dds_common iahrl_msgs
+foreach(pkg IN ITEMS builtin_interfaces std_msgs geometry_msgs rmw_dds_common
+                     rmw_dds_common_humble iahrl_msgs
                      iahrl_test_msgs)
   get_property(idls GLOBAL PROPERTY IAHRL_IFACE_IDLS_${pkg})
   foreach(idl IN LISTS idls)

@@ -139,4 +139,74 @@ void CyclonePeer::write(int32_t writer, const void* sample) {
   if (dds_write(writer, sample) < 0) throw std::runtime_error("cyclone peer: write failed");
 }
 
+namespace {
+
+// Decodes one ParticipantEntitiesInfo of either layout (the C types differ in the Gid size).
+template <class Info>
+CycloneParticipantInfo decode(const Info& msg) {
+  constexpr std::size_t n = sizeof(msg.gid.data);
+  CycloneParticipantInfo p;
+  p.gid.assign(msg.gid.data, msg.gid.data + n);
+  for (uint32_t k = 0; k < msg.node_entities_info_seq._length; ++k) {
+    const auto& node = msg.node_entities_info_seq._buffer[k];
+    CycloneNodeInfo out{node.node_namespace, node.node_name, {}, {}};
+    for (uint32_t r = 0; r < node.reader_gid_seq._length; ++r) {
+      const auto& g = node.reader_gid_seq._buffer[r].data;
+      out.readers.emplace_back(g, g + n);
+    }
+    for (uint32_t w = 0; w < node.writer_gid_seq._length; ++w) {
+      const auto& g = node.writer_gid_seq._buffer[w].data;
+      out.writers.emplace_back(g, g + n);
+    }
+    p.nodes.push_back(std::move(out));
+  }
+  return p;
+}
+
+}  // namespace
+
+std::vector<CycloneParticipantInfo> CyclonePeer::read_discovery_info(
+    std::chrono::milliseconds timeout, bool humble, const std::vector<uint8_t>& until_gid) {
+  const std::string ros_type = humble ? "rmw_dds_common_humble/msg/ParticipantEntitiesInfo"
+                                      : "rmw_dds_common/msg/ParticipantEntitiesInfo";
+  const dds_entity_t topic = impl_->topic(
+      ros_type, "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &xcdr1);
+  const dds_entity_t reader = dds_create_reader(impl_->participant, topic, q, nullptr);
+  dds_delete_qos(q);
+  if (reader < 0) throw std::runtime_error("cyclone peer: cannot read ros_discovery_info");
+
+  std::map<std::string, CycloneParticipantInfo> latest;  // key: gid bytes
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    void* samples[8] = {};
+    dds_sample_info_t infos[8];
+    const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      CycloneParticipantInfo p =
+          humble
+              ? decode(*static_cast<const rmw_dds_common_humble_msg_ParticipantEntitiesInfo*>(
+                    samples[i]))
+              : decode(*static_cast<const rmw_dds_common_msg_ParticipantEntitiesInfo*>(samples[i]));
+      latest[std::string(p.gid.begin(), p.gid.end())] = std::move(p);
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+    if (!until_gid.empty()) {
+      auto it = latest.find(std::string(until_gid.begin(), until_gid.end()));
+      if (it != latest.end() && !it->second.nodes.empty()) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  dds_delete(reader);
+  std::vector<CycloneParticipantInfo> out;
+  for (auto& [gid, p] : latest) out.push_back(std::move(p));
+  return out;
+}
+
 }  // namespace iahrl::testing

@@ -13,6 +13,18 @@
 
 namespace iahrl::testing {
 
+// ros_discovery_info as Cyclone decodes it (16-byte GIDs for Jazzy, 24 for Humble).
+struct CycloneNodeInfo {
+  std::string ns;
+  std::string name;
+  std::vector<std::vector<uint8_t>> readers;
+  std::vector<std::vector<uint8_t>> writers;
+};
+struct CycloneParticipantInfo {
+  std::vector<uint8_t> gid;
+  std::vector<CycloneNodeInfo> nodes;
+};
+
 class CyclonePeer {
  public:
   // Creates a participant on `domain`, restricted to loopback. Throws std::runtime_error.
@@ -36,6 +48,14 @@ class CyclonePeer {
   uint32_t matched_readers(int32_t writer) const;
   // Writes one sample laid out as the type's C struct.
   void write(int32_t writer, const void* sample);
+
+  // Reads ros_discovery_info (reliable, transient local, keep all, as ROS 2 does) for up to
+  // `timeout` in Jazzy's or Humble's layout, returning the latest announcement of every
+  // participant heard.
+  // Returns early once a participant with GID `until_gid` (if given) has announced a node.
+  std::vector<CycloneParticipantInfo> read_discovery_info(
+      std::chrono::milliseconds timeout, bool humble = false,
+      const std::vector<uint8_t>& until_gid = {});
 
  private:
   struct Impl;

@@ -29,7 +29,7 @@ function(iahrl_add_isolated_test name)
   add_test(NAME ${name} COMMAND ${ARG_COMMAND})
   set_tests_properties(${name} PROPERTIES
     TIMEOUT ${ARG_TIMEOUT}
-    ENVIRONMENT "IAHRL_TEST_DOMAIN=${domain};${ARG_ENVIRONMENT}"
+    ENVIRONMENT "IAHRL_TEST_DOMAIN=${domain};ROS_DOMAIN_ID=${domain};ROS_LOCALHOST_ONLY=1;${ARG_ENVIRONMENT}"
     LABELS "${ARG_LABELS}")
   if(ARG_WILL_FAIL)
     set_tests_properties(${name} PROPERTIES WILL_FAIL TRUE)

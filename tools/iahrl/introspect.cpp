@@ -42,8 +42,8 @@ graph::RosDistro distro_from_env() {
 }
 
 std::unique_ptr<GraphProbe> make_probe() {
-  return std::make_unique<GraphProbe>(graph::domain_id_from_env(),
-                                      graph::localhost_only_from_env(), distro_from_env());
+  return std::make_unique<GraphProbe>(graph::domain_id_from_env(), graph::localhost_only_from_env(),
+                                      distro_from_env());
 }
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
@@ -70,14 +70,16 @@ struct RawReader : dds::DataReaderListener {
       : participant(probe.participant()), type_name(w.front().dds_type) {
     dds::TypeSupport ts(new graph::RawType(type_name));
     ts.register_type(participant);
-    dds::Topic* t = participant->create_topic(graph::dds_topic(topic), type_name,
-                                              dds::TOPIC_QOS_DEFAULT);
+    dds::Topic* t =
+        participant->create_topic(graph::dds_topic(topic), type_name, dds::TOPIC_QOS_DEFAULT);
     if (!t) throw graph::GraphError("cannot create topic " + topic + " with type " + type_name);
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     const bool reliable = std::all_of(w.begin(), w.end(), [](auto& e) { return e.reliable; });
     const bool latched = std::all_of(w.begin(), w.end(), [](auto& e) { return e.transient_local; });
-    q.reliability().kind = reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-    q.durability().kind = latched ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+    q.reliability().kind =
+        reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind =
+        latched ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
     q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = 100;
     q.endpoint().history_memory_policy =
@@ -94,7 +96,9 @@ struct RawReader : dds::DataReaderListener {
     while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       std::lock_guard lock(mutex);
-      arrivals.push_back(std::chrono::steady_clock::now());
+      // The writer's timestamp: a burst delivered at once (a retransmission, a late match)
+      // does not distort the rate.
+      arrivals.push_back(info.source_timestamp.to_ns());
       samples.push_back(std::move(s.data));
     }
   }
@@ -105,7 +109,7 @@ struct RawReader : dds::DataReaderListener {
   dds::DataReader* reader = nullptr;
   std::mutex mutex;
   std::vector<std::vector<uint8_t>> samples;
-  std::vector<std::chrono::steady_clock::time_point> arrivals;
+  std::vector<int64_t> arrivals;  // source timestamps, ns
 };
 
 }  // namespace
@@ -173,9 +177,9 @@ int topic_echo(const std::string& topic, int count, double timeout_s, bool full)
     for (const auto& payload : batch) {
       if (count > 0 && printed >= count) break;
       if (info) {
-        std::printf("%s---\n",
-                    graph::cdr_to_yaml(info->definition, info->ros_name, payload, full ? 0 : 16)
-                        .c_str());
+        std::printf(
+            "%s---\n",
+            graph::cdr_to_yaml(info->definition, info->ros_name, payload, full ? 0 : 16).c_str());
       } else {
         std::printf("<%zu bytes of %s; type unknown to this build>\n---\n", payload.size(),
                     graph::ros_type(reader.type_name).c_str());
@@ -201,7 +205,7 @@ int topic_hz(const std::string& topic, double duration_s, double timeout_s) {
   while (duration_s <= 0 ||
          std::chrono::steady_clock::now() - start < std::chrono::duration<double>(duration_s)) {
     sleep_s(1.0);
-    std::vector<std::chrono::steady_clock::time_point> t;
+    std::vector<int64_t> t;
     {
       std::lock_guard lock(reader.mutex);
       t = reader.arrivals;
@@ -214,7 +218,7 @@ int topic_hz(const std::string& topic, double duration_s, double timeout_s) {
     reported = t.size();
     std::vector<double> dt;
     for (std::size_t i = 1; i < t.size(); ++i) {
-      dt.push_back(std::chrono::duration<double>(t[i] - t[i - 1]).count());
+      dt.push_back(static_cast<double>(t[i] - t[i - 1]) * 1e-9);
     }
     double mean = 0, var = 0;
     for (double d : dt) mean += d;

@@ -30,9 +30,9 @@ void on_signal(int sig) {
 struct Child {
   std::string name;
   pid_t pid = -1;
-  int out = -1;          // read end of its stdout+stderr
-  std::string partial;   // an unfinished line
-  std::string failure;   // the component it reported as failed
+  int out = -1;         // read end of its stdout+stderr
+  std::string partial;  // an unfinished line
+  std::string failure;  // the component it reported as failed
   bool exited = false;
   int status = 0;
 };
@@ -164,10 +164,11 @@ int launch(const std::string& file, const std::vector<std::string>& sets) {
           std::fprintf(stderr, "iahrl launch: container '%s' failed (%s)%s%s\n", c.name.c_str(),
                        how.c_str(), c.failure.empty() ? "" : ": ", c.failure.c_str());
           result = 1;
-          if (!stopping) {
-            stopping = true;
-            stop_all(SIGTERM);
-          }
+        }
+        // A container that ends, done or failed, ends the launch: the others are stopped.
+        if (!stopping) {
+          stopping = true;
+          stop_all(SIGTERM);
         }
       }
     }

@@ -47,8 +47,7 @@ struct Args {
 
 // Flags that take a value.
 bool takes_value(const std::string& f) {
-  return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" ||
-         f == "--duration";
+  return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" || f == "--duration";
 }
 
 Args parse(int argc, char** argv, int from) {
@@ -136,8 +135,7 @@ int run(int argc, char** argv) {
                              number(a, "--timeout", 10), has(a, "--full"));
     }
     if (verb == "hz" && a.positional.size() == 2) {
-      return cli::topic_hz(a.positional[1], number(a, "--duration", 0),
-                           number(a, "--timeout", 10));
+      return cli::topic_hz(a.positional[1], number(a, "--duration", 0), number(a, "--timeout", 10));
     }
   }
   return usage();

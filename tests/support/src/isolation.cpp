@@ -6,9 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
+#include "iahrl/graph/transport.hpp"
 
 namespace iahrl::testing {
 
@@ -26,31 +24,9 @@ uint32_t test_domain() {
 }
 
 eprosima::fastdds::dds::DomainParticipantQos loopback_participant_qos(const std::string& name) {
-  using eprosima::fastrtps::rtps::IPLocator;
-  using eprosima::fastrtps::rtps::Locator_t;
   eprosima::fastdds::dds::DomainParticipantQos qos;
   qos.name(name);
-
-  // 1. Transports: shared memory and UDPv4 on loopback only.
-  qos.transport().use_builtin_transports = false;
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList = {"127.0.0.1"};
-  qos.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-  qos.transport().user_transports.push_back(udp);
-
-  // 2. Discovery: an explicit unicast metatraffic locator (port 0 = the well-known port of this
-  //    participant id) replaces the default multicast one; peers are found on localhost.
-  Locator_t local;
-  local.kind = LOCATOR_KIND_UDPv4;
-  IPLocator::setIPv4(local, 127, 0, 0, 1);
-  local.port = 0;
-  auto& builtin = qos.wire_protocol().builtin;
-  builtin.metatrafficUnicastLocatorList.clear();
-  builtin.metatrafficMulticastLocatorList.clear();
-  builtin.metatrafficUnicastLocatorList.push_back(local);
-  builtin.initialPeersList.clear();
-  builtin.initialPeersList.push_back(local);
+  graph::make_localhost_only(qos);
   return qos;
 }
 

@@ -56,8 +56,8 @@ struct ContainerSpec {
 };
 
 struct Endpoint {
-  std::string topic;      // resolved ROS name
-  std::string type;       // ROS type "pkg/msg/T"
+  std::string topic;  // resolved ROS name
+  std::string type;   // ROS type "pkg/msg/T"
   bool publisher;
   std::string container;
   std::string component;  // instance fqn

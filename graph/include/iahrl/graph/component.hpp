@@ -61,7 +61,7 @@ struct Time {
 
 // Everything a subscription callback may want to know about a sample besides its content.
 struct SampleMeta {
-  int64_t source_timestamp_ns = 0;   // writer's clock at write()
+  int64_t source_timestamp_ns = 0;  // writer's clock at write()
   int64_t reception_timestamp_ns = 0;
 };
 
@@ -70,7 +70,7 @@ struct SampleMeta {
 class WriterPort {
  public:
   virtual ~WriterPort() = default;
-  virtual void* loan(bool zeroed) = 0;      // a sample in DDS memory (plain types)
+  virtual void* loan(bool zeroed) = 0;  // a sample in DDS memory (plain types)
   virtual void publish_loan(void* sample) = 0;
   virtual void discard_loan(void* sample) noexcept = 0;
   virtual void publish_copy(const void* sample) = 0;
@@ -81,10 +81,10 @@ class WriterPort {
 using SampleHandler = std::function<void(const void* sample, const SampleMeta& meta)>;
 
 struct EndpointRequest {
-  std::string topic;                  // as the component wrote it ("~/output/x", "/sim/ego")
+  std::string topic;  // as the component wrote it ("~/output/x", "/sim/ego")
   const idl::TypeInfo* type = nullptr;
   Qos qos;
-  bool copy_on_take = false;          // subscriptions: deserialize into a private sample
+  bool copy_on_take = false;  // subscriptions: deserialize into a private sample
 };
 
 class Backend;  // implemented by the container and by the bringup describer

@@ -1,6 +1,7 @@
 #pragma once
 // A logger tagged with a component's instance name (STYLE 12). Lines go to stderr as
-// "[LEVEL] [name]: message"; the level threshold comes from IAHRL_LOG_LEVEL (debug|info|warn|error).
+// "[LEVEL] [name]: message"; the level threshold comes from IAHRL_LOG_LEVEL
+// (debug|info|warn|error).
 
 #include <sstream>
 #include <string>
@@ -19,13 +20,21 @@ class Logger {
   void write(LogLevel level, const std::string& message) const;
 
   template <class... Args>
-  void debug(Args&&... args) const { log(LogLevel::kDebug, std::forward<Args>(args)...); }
+  void debug(Args&&... args) const {
+    log(LogLevel::kDebug, std::forward<Args>(args)...);
+  }
   template <class... Args>
-  void info(Args&&... args) const { log(LogLevel::kInfo, std::forward<Args>(args)...); }
+  void info(Args&&... args) const {
+    log(LogLevel::kInfo, std::forward<Args>(args)...);
+  }
   template <class... Args>
-  void warn(Args&&... args) const { log(LogLevel::kWarn, std::forward<Args>(args)...); }
+  void warn(Args&&... args) const {
+    log(LogLevel::kWarn, std::forward<Args>(args)...);
+  }
   template <class... Args>
-  void error(Args&&... args) const { log(LogLevel::kError, std::forward<Args>(args)...); }
+  void error(Args&&... args) const {
+    log(LogLevel::kError, std::forward<Args>(args)...);
+  }
 
  private:
   template <class... Args>

@@ -18,7 +18,13 @@ class Node;
 namespace iahrl::graph {
 
 enum class ParamType : uint8_t {
-  kBool, kInt, kDouble, kString, kIntArray, kDoubleArray, kStringArray
+  kBool,
+  kInt,
+  kDouble,
+  kString,
+  kIntArray,
+  kDoubleArray,
+  kStringArray
 };
 const char* to_string(ParamType t) noexcept;
 

@@ -1,0 +1,19 @@
+iahrl_add_gtest(graph_basics_test SOURCES basics_test.cpp LIBS yaml-cpp)
+iahrl_add_gtest(graph_bringup_test SOURCES bringup_test.cpp)
+target_compile_definitions(graph_bringup_test PRIVATE
+  IAHRL_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bringup_corpus"
+  IAHRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+iahrl_add_gtest(graph_container_test SOURCES container_test.cpp LIBS iahrl::interfaces TIMEOUT 180)
+iahrl_add_gtest(graph_ros_presence_test SOURCES ros_presence_test.cpp
+                LIBS iahrl_cyclone_peer iahrl::interfaces TIMEOUT 120)
+
+# The CLI and launcher against live graphs.
+iahrl_add_isolated_test(graph_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR}
+  TIMEOUT 180)
+file(GLOB smoke_graphs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/bringup/*.yaml)
+foreach(graph IN LISTS smoke_graphs)
+  get_filename_component(name ${graph} NAME_WE)
+  iahrl_add_isolated_test(bringup_${name}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:iahrl> ${graph} TIMEOUT 120)
+endforeach()

@@ -1,0 +1,122 @@
+// Names, parameters and the executor: the framework's pure parts.
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/executor.hpp"
+#include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/params.hpp"
+#include "iahrl/testing/harness.hpp"
+
+namespace {
+
+using namespace iahrl::graph;
+using namespace std::chrono_literals;
+
+TEST(Naming, ResolvesRelativePrivateAndAbsoluteNames) {
+  EXPECT_EQ(resolve_topic("/sim/ego", "/ns", "node"), "/sim/ego");
+  EXPECT_EQ(resolve_topic("chatter", "/", "talker"), "/chatter");
+  EXPECT_EQ(resolve_topic("chatter", "/robot", "talker"), "/robot/chatter");
+  EXPECT_EQ(resolve_topic("~/output/x", "/robot", "talker"), "/robot/talker/output/x");
+  EXPECT_EQ(resolve_topic("~/input", "/", "echo"), "/echo/input");
+}
+
+TEST(Naming, AppliesRemapsToResolvedNames) {
+  const Remaps remaps = {{"/echo/input", "/ping"}};
+  EXPECT_EQ(resolve_topic("~/input", "/", "echo", remaps), "/ping");
+  EXPECT_EQ(resolve_topic("~/output", "/", "echo", remaps), "/echo/output");
+}
+
+TEST(Naming, RejectsInvalidNames) {
+  EXPECT_THROW(resolve_topic("", "/", "n"), GraphError);
+  EXPECT_THROW(resolve_topic("a b", "/", "n"), GraphError);
+  EXPECT_THROW(resolve_topic("a//b", "/", "n"), GraphError);
+  EXPECT_THROW(resolve_topic("/a/", "/", "n"), GraphError);
+  EXPECT_THROW(resolve_topic("1abc", "/", "n"), GraphError);
+  EXPECT_NE(node_name_problem("talker-1"), "");
+  EXPECT_EQ(node_name_problem("talker_1"), "");
+  EXPECT_NE(namespace_problem("relative"), "");
+  EXPECT_EQ(namespace_problem("/a/b"), "");
+}
+
+TEST(Naming, MapsToRmwFastrtpsDdsNames) {
+  EXPECT_EQ(dds_topic("/sim/ego"), "rt/sim/ego");
+  EXPECT_EQ(ros_topic("rt/sim/ego"), "/sim/ego");
+  EXPECT_EQ(ros_topic("ros_discovery_info"), "");
+  EXPECT_EQ(ros_type("iahrl_msgs::msg::dds_::EgoState_"), "iahrl_msgs/msg/EgoState");
+  EXPECT_EQ(ros_type("plain_name"), "plain_name");
+}
+
+TEST(Parameters, ConvertsStrictlyAndRemembersWhereValuesCameFrom) {
+  Parameters p = iahrl::testing::parameters(
+      "{rate: 10, ratio: 0.5, name: x, flag: true, quoted: '7', list: [1.0, 2], n: 3}", "f.yaml");
+  EXPECT_DOUBLE_EQ(p.require<double>("rate"), 10.0);  // an integer where a double is declared
+  EXPECT_DOUBLE_EQ(p.require<double>("ratio"), 0.5);
+  EXPECT_EQ(p.require<std::string>("name"), "x");
+  EXPECT_TRUE(p.require<bool>("flag"));
+  EXPECT_EQ(p.require<std::string>("quoted"), "7");
+  EXPECT_THROW(p.require<int64_t>("quoted"), ParameterError);  // a quoted number is a string
+  EXPECT_THROW(p.require<int64_t>("ratio"), ParameterError);   // no double -> integer
+  EXPECT_THROW(p.require<bool>("n"), ParameterError);
+  EXPECT_EQ(p.require<std::vector<double>>("list"), (std::vector<double>{1.0, 2.0}));
+  EXPECT_THROW(p.require<double>("missing"), ParameterError);
+  EXPECT_EQ(p.get_or<int64_t>("absent", 42), 42);
+  EXPECT_EQ(p.location("rate"), "f.yaml:1:8");
+}
+
+TEST(Parameters, FlattensNestedMapsAndReportsUndeclaredNames) {
+  Parameters p = iahrl::testing::parameters("{sac: {lr: 0.001, batch: 128}, extra: 1}");
+  EXPECT_DOUBLE_EQ(p.require<double>("sac.lr"), 0.001);
+  EXPECT_EQ(p.get_or<int64_t>("sac.batch", 1), 128);
+  EXPECT_EQ(p.undeclared(), std::vector<std::string>{"extra"});
+  ASSERT_EQ(p.declarations().size(), 2u);
+  EXPECT_TRUE(p.declarations()[0].required);
+  EXPECT_FALSE(p.declarations()[1].required);
+}
+
+TEST(Executor, SerialisesTasksOfOneGroupAndRunsGroupsInParallel) {
+  Executor ex(2);
+  auto* a = ex.create_group();
+  auto* b = ex.create_group();
+  ex.start();
+  std::atomic<int> in_a{0}, max_in_a{0}, done{0};
+  std::atomic<bool> b_ran_while_a_busy{false};
+  for (int i = 0; i < 20; ++i) {
+    ex.post(a, [&] {
+      const int now = ++in_a;
+      max_in_a = std::max(max_in_a.load(), now);
+      std::this_thread::sleep_for(1ms);
+      --in_a;
+      ++done;
+    });
+  }
+  ex.post(b, [&] {
+    if (in_a.load() > 0) b_ran_while_a_busy = true;
+    ++done;
+  });
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (done < 21 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(done, 21);
+  EXPECT_EQ(max_in_a, 1);
+  EXPECT_TRUE(b_ran_while_a_busy);
+}
+
+TEST(Executor, FiresWallTimersPeriodically) {
+  Executor ex(1);
+  auto* g = ex.create_group();
+  std::atomic<int> ticks{0};
+  ex.add_timer(g, 10ms, [&] { ++ticks; });
+  ex.start();
+  std::this_thread::sleep_for(205ms);
+  ex.stop();
+  ex.join();
+  EXPECT_GE(ticks, 10);
+  EXPECT_LE(ticks, 21);
+}
+
+}  // namespace

@@ -1,0 +1,123 @@
+// Bringup validation: every malformed file of bringup_corpus/ fails with exactly the problems its
+// "# expect:" lines name (file:line:col: message), and the project's own graphs pass.
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "iahrl/graph/bringup.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/loader.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace iahrl::graph;
+
+std::vector<std::string> expectations(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> out;
+  std::string line;
+  const std::string tag = "# expect: ";
+  while (std::getline(in, line)) {
+    if (line.rfind(tag, 0) == 0) out.push_back(line.substr(tag.size()));
+  }
+  return out;
+}
+
+std::vector<std::string> problems_of(const std::string& file,
+                                     const std::vector<Override>& overrides = {}) {
+  try {
+    load_bringup(file, overrides, PluginIndex::load_default());
+  } catch (const BringupError& e) {
+    return e.problems();
+  }
+  return {};
+}
+
+TEST(Bringup, EveryMalformedFileFailsWithItsExpectedProblems) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(IAHRL_CORPUS_DIR)) {
+    const fs::path path = entry.path();
+    if (path.extension() != ".yaml" || path.string().ends_with(".params.yaml")) continue;
+    ++files;
+    const auto expected = expectations(path);
+    ASSERT_FALSE(expected.empty()) << path << " has no '# expect:' line";
+    const auto problems = problems_of(path.string());
+    std::string all;
+    for (const auto& p : problems) all += "\n  " + p;
+    EXPECT_EQ(problems.size(), expected.size()) << path.filename() << " reported:" << all;
+    for (const auto& want : expected) {
+      const bool found = std::any_of(problems.begin(), problems.end(), [&](const std::string& p) {
+        return p.find(want) != std::string::npos;
+      });
+      EXPECT_TRUE(found) << path.filename() << ": no problem contains\n  " << want
+                         << "\nreported:" << all;
+    }
+    for (const auto& p : problems) {
+      EXPECT_TRUE(p.find(path.parent_path().string()) == 0) << "not located in a file: " << p;
+    }
+  }
+  EXPECT_GE(files, 12);
+}
+
+TEST(Bringup, ProjectGraphsAreValid) {
+  for (const char* dir : {"/bringup", "/tests/bringup"}) {
+    for (const auto& entry : fs::directory_iterator(std::string(IAHRL_SOURCE_DIR) + dir)) {
+      if (entry.path().extension() != ".yaml") continue;
+      EXPECT_EQ(problems_of(entry.path().string()), std::vector<std::string>{}) << entry.path();
+    }
+  }
+}
+
+TEST(Bringup, OverridesApplyAndAreChecked) {
+  const std::string demo = std::string(IAHRL_SOURCE_DIR) + "/bringup/talker_listener.yaml";
+  const Bringup b = load_bringup(demo, {parse_override("talker.rate_hz=50.0")},
+                                 PluginIndex::load_default());
+  Parameters p = b.containers[0].components[0].params;
+  EXPECT_DOUBLE_EQ(p.require<double>("rate_hz"), 50.0);
+  EXPECT_EQ(p.location("rate_hz"), "--set talker.rate_hz=50.0");
+
+  const auto bad = problems_of(demo, {parse_override("talker.rate_hz=fast"),
+                                      parse_override("nobody.x=1"),
+                                      parse_override("listener.nope=1")});
+  ASSERT_EQ(bad.size(), 3u);
+  EXPECT_NE(bad[0].find("no component named 'nobody'"), std::string::npos);
+  EXPECT_NE(bad[1].find("--set talker.rate_hz=fast: component 'talker' (demo::Talker): "
+                        "parameter 'rate_hz' must be of type double"),
+            std::string::npos);
+  EXPECT_NE(bad[2].find("does not declare parameter 'nope'"), std::string::npos);
+  EXPECT_THROW(parse_override("no_equals_sign"), BringupError);
+  EXPECT_THROW(parse_override("nodot=1"), BringupError);
+}
+
+TEST(Bringup, RecordsEndpointsAndTopicsThatCrossContainers) {
+  const std::string file = std::string(IAHRL_SOURCE_DIR) + "/tests/bringup/two_containers.yaml";
+  const Bringup b = load_bringup(file, {}, PluginIndex::load_default());
+  ASSERT_EQ(b.containers.size(), 2u);
+  EXPECT_TRUE(b.containers[0].shared_topics.count("/ping"));
+  EXPECT_TRUE(b.containers[1].shared_topics.count("/ping"));
+  const std::string dot = to_dot(b);
+  EXPECT_NE(dot.find("\"node:/talker\" -> \"topic:/ping\""), std::string::npos) << dot;
+  EXPECT_NE(dot.find("\"topic:/ping\" -> \"node:/listener\""), std::string::npos) << dot;
+}
+
+TEST(Bringup, ParameterFilesFollowTheRos2Format) {
+  const fs::path dir = fs::temp_directory_path() / ("iahrl_params_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "p.yaml") << "/**:\n  ros__parameters:\n    count: 7\n"
+                                   "talker:\n  ros__parameters:\n    rate_hz: 3.0\n";
+  std::ofstream(dir / "g.yaml") << "containers:\n  - name: c\n    components:\n"
+                                   "      - {plugin: demo::Talker, name: talker, params_file: p.yaml,"
+                                   " params: {count: 9}}\n";
+  const Bringup b = load_bringup((dir / "g.yaml").string(), {}, PluginIndex::load_default());
+  Parameters p = b.containers[0].components[0].params;
+  EXPECT_DOUBLE_EQ(p.require<double>("rate_hz"), 3.0);
+  EXPECT_EQ(p.require<int64_t>("count"), 9);  // inline params override the file
+  EXPECT_NE(p.location("rate_hz").find("p.yaml:6:14"), std::string::npos) << p.location("rate_hz");
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The CLI against a live demo graph: node/topic list, echo, hz, --dot through Graphviz, Ctrl-C.
+# usage: cli_test.sh IAHRL SOURCE_DIR   (ROS_DOMAIN_ID and ROS_LOCALHOST_ONLY come from ctest)
+set -u
+iahrl=$1 src=$2
+fail=0
+check() {  # check NAME COMMAND... : runs, shows output on failure
+  local name=$1; shift
+  local out
+  if out=$("$@" 2>&1); then echo "ok: $name"; else echo "FAIL: $name"; echo "$out" | tail -20; fail=1; fi
+}
+
+"$iahrl" launch "$src/bringup/talker_listener.yaml" --set listener.expect=0 > launch.log 2>&1 &
+pid=$!
+sleep 2
+
+check "node list shows both components" bash -c \
+  "'$iahrl' node list --wait 2 | tee /dev/stderr | grep -qx /talker && '$iahrl' node list --wait 2 | grep -qx /listener"
+check "topic list -t shows names and ROS types" bash -c \
+  "'$iahrl' topic list -t --wait 2 | tee /dev/stderr | grep -qxF '/chatter [std_msgs/msg/String]'"
+check "topic echo decodes std_msgs/String" bash -c \
+  "'$iahrl' topic echo /chatter --count 2 --timeout 10 | tee /dev/stderr | grep -q \"^data: 'hello world: \""
+check "topic echo decodes a plain iahrl message" bash -c \
+  "'$iahrl' topic echo /ping --count 1 --timeout 10 | tee /dev/stderr | grep -q '^seq: '"
+check "topic hz measures the talker's 20 Hz" bash -c \
+  "'$iahrl' topic hz /chatter --duration 3 | tee /dev/stderr | grep -qE 'average rate: (19|20|21)\.'"
+check "graph --dot renders with Graphviz" bash -c \
+  "'$iahrl' graph '$src/bringup/talker_listener.yaml' --dot | dot -Tsvg | grep -q '<svg'"
+
+kill -INT $pid
+wait $pid
+rc=$?
+if [[ $rc -eq 0 ]]; then echo "ok: Ctrl-C stops the launch with exit 0"; else
+  echo "FAIL: launch exited $rc after SIGINT"; cat launch.log | tail -20; fail=1; fi
+grep -q "^\[demo\] " launch.log && echo "ok: output is prefixed with the container name" || {
+  echo "FAIL: no [demo] prefix"; fail=1; }
+
+check "an invalid bringup is rejected before anything starts" bash -c \
+  "! '$iahrl' graph '$src/tests/graph/bringup_corpus/unknown_key.yaml' --check 2>&1 | grep -q 'did you mean'; \
+   '$iahrl' launch '$src/tests/graph/bringup_corpus/unknown_key.yaml'; test \$? -eq 2"
+exit $fail

@@ -1,0 +1,201 @@
+// The container through the component test harness: loading, delivery, loans without copies,
+// validation, the exception boundary, sim time.
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/testing/harness.hpp"
+#include "iahrl_msgs/msg/ping.hpp"
+#include "rosgraph_msgs/msg/clock.hpp"
+#include "std_msgs/msg/string.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using iahrl::graph::ClockKind;
+using iahrl::graph::GraphError;
+using iahrl_msgs::msg::Ping;
+
+class Container : public iahrl::testing::ComponentHarness {
+ protected:
+  // Publishes a loaned Ping with this sequence number.
+  static void send(iahrl::graph::Publisher<Ping>& pub, uint64_t seq) {
+    auto s = pub.loan_zeroed();
+    s->seq(seq);
+    s->sent_steady_ns(1);
+    pub.publish(std::move(s));
+  }
+  static bool eventually(const std::function<bool()>& f, std::chrono::milliseconds t = 10s) {
+    const auto deadline = std::chrono::steady_clock::now() + t;
+    while (!f()) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
+  }
+};
+
+TEST_F(Container, TalkerPublishesToListenersInOrder) {
+  auto& pings = inbox<Ping>("/ping");
+  auto& chatter = inbox<std_msgs::msg::String>("/chatter");
+  load("demo::Talker", "talker", "{rate_hz: 50.0, count: 3}");
+  ASSERT_TRUE(pings.wait(3));
+  ASSERT_TRUE(chatter.wait(3));
+  const auto got = pings.samples();
+  for (uint64_t i = 0; i < 3; ++i) EXPECT_EQ(got[i].seq(), i);
+  EXPECT_EQ(chatter.samples()[0].data(), "hello world: 0");
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(pings.size(), 3u) << "count: 3 stops the talker";
+}
+
+TEST_F(Container, EchoRelaysThroughRemappedTopics) {
+  load("demo::Echo", "relay", "{}", "/", {{"/relay/input", "/in"}, {"/relay/output", "/out"}});
+  auto& out = inbox<Ping>("/out");
+  auto in = publisher<Ping>("/in");
+  ASSERT_TRUE(wait_matched(in));
+  send(in, 7);
+  ASSERT_TRUE(out.wait(1));
+  EXPECT_EQ(out.samples()[0].seq(), 7u);
+}
+
+TEST_F(Container, LoanedSamplesReachInProcessReadersWithoutACopy) {
+  std::atomic<const void*> seen{nullptr}, seen_copy{nullptr};
+  context().subscribe<Ping>("/zc", [&](const Ping& m) { seen = &m; });
+  iahrl::graph::SubscriptionOptions<Ping> copy;
+  copy.copy = true;
+  context().subscribe<Ping>("/zc", [&](const Ping& m) { seen_copy = &m; }, copy);
+  auto pub = publisher<Ping>("/zc");
+  ASSERT_TRUE(wait_matched(pub, 2));
+  auto s = pub.loan_zeroed();
+  const void* loaned = s.get();
+  s->sent_steady_ns(1);
+  pub.publish(std::move(s));
+  ASSERT_TRUE(eventually([&] { return seen.load() && seen_copy.load(); }));
+  EXPECT_EQ(seen.load(), loaned) << "the reader got the writer's own sample memory";
+  EXPECT_NE(seen_copy.load(), loaned) << "copy: true deserializes into a private sample";
+}
+
+TEST_F(Container, ValidationHookDropsBadSamplesWithAWarning) {
+  iahrl::graph::SubscriptionOptions<Ping> options;
+  options.validate = [](const Ping& p) -> std::optional<std::string> {
+    if (p.seq() == 13) return "seq 13 is unlucky";
+    return std::nullopt;
+  };
+  auto& box = inbox<Ping>("/checked", options);
+  auto pub = publisher<Ping>("/checked");
+  ASSERT_TRUE(wait_matched(pub));
+  send(pub, 13);
+  send(pub, 14);
+  ASSERT_TRUE(box.wait(1));
+  std::this_thread::sleep_for(50ms);
+  ASSERT_EQ(box.size(), 1u);
+  EXPECT_EQ(box.samples()[0].seq(), 14u);
+}
+
+TEST_F(Container, ConstructorFailureNamesTheComponent) {
+  try {
+    load("demo::Thrower", "thrower", "{where: constructor}");
+    FAIL() << "the constructor's exception was swallowed";
+  } catch (const GraphError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("component 'thrower' (demo::Thrower)"), std::string::npos) << what;
+    EXPECT_NE(what.find("thrown in the constructor, as asked"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(container().stopped());
+}
+
+TEST_F(Container, CallbackFailureStopsTheContainerWithExitCode1) {
+  load("demo::Thrower", "thrower", "{where: callback}");
+  auto pub = publisher<Ping>("/thrower/input");
+  ASSERT_TRUE(wait_matched(pub));
+  send(pub, 1);
+  ASSERT_TRUE(eventually([&] { return container().stopped(); }));
+  EXPECT_EQ(container().exit_code(), 1);
+  ASSERT_EQ(container().failures().size(), 1u);
+  EXPECT_NE(container().failures()[0].find("component 'thrower' (demo::Thrower): "
+                                           "/thrower/input: thrown in a callback"),
+            std::string::npos)
+      << container().failures()[0];
+}
+
+TEST_F(Container, ContinuePolicyIsolatesTheFailingComponent) {
+  start({.threads = 1, .on_error = iahrl::graph::OnError::kContinue, .use_sim_time = false});
+  load("demo::Thrower", "thrower", "{where: timer}");
+  load("demo::Echo", "relay", "{}", "/", {{"/relay/input", "/in"}, {"/relay/output", "/out"}});
+  ASSERT_TRUE(eventually([&] { return !container().failures().empty(); }));
+  auto& out = inbox<Ping>("/out");
+  auto in = publisher<Ping>("/in");
+  ASSERT_TRUE(wait_matched(in));
+  send(in, 5);
+  ASSERT_TRUE(out.wait(1));
+  EXPECT_FALSE(container().stopped());
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(container().failures().size(), 1u) << "a failed component gets no more callbacks";
+}
+
+TEST_F(Container, UnknownPluginsAndMissingParametersAreClearErrors) {
+  try {
+    load("demo::Nope", "x");
+    FAIL();
+  } catch (const iahrl::graph::PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown plugin 'demo::Nope' (known: demo::Echo"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    load("demo::Talker", "talker", "{count: 1}");
+    FAIL();
+  } catch (const iahrl::graph::ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("parameter 'rate_hz' (double) is required"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(Container, OneTopicHasOneType) {
+  auto pub = publisher<Ping>("/typed");
+  EXPECT_EQ(pub.topic(), "/typed");
+  EXPECT_THROW(inbox<std_msgs::msg::String>("/typed"), GraphError);
+}
+
+TEST_F(Container, SimTimersFollowTheClockTopic) {
+  start({.threads = 1, .on_error = iahrl::graph::OnError::kShutdown, .use_sim_time = true});
+  std::atomic<int> ticks{0};
+  context().timer(100ms, [&] { ++ticks; }, ClockKind::kSim);
+  auto clock = publisher<rosgraph_msgs::msg::Clock>("/clock");
+  ASSERT_TRUE(wait_matched(clock));
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(ticks, 0) << "no /clock, no sim time";
+  for (int i = 1; i <= 10; ++i) {
+    rosgraph_msgs::msg::Clock c;
+    c.clock().sec(i / 10);
+    c.clock().nanosec((i % 10) * 100000000u);
+    clock.publish(c);
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_TRUE(eventually([&] { return ticks.load() == 10; }, 5s)) << ticks;
+  EXPECT_EQ(context().now(ClockKind::kSim).ns, 1000000000);
+}
+
+TEST_F(Container, MultiThreadedExecutorRunsAChain) {
+  start({.threads = 2, .on_error = iahrl::graph::OnError::kShutdown, .use_sim_time = false});
+  load("demo::Echo", "a", "{}", "/", {{"/a/input", "/in"}, {"/a/output", "/mid"}});
+  load("demo::Echo", "b", "{}", "/", {{"/b/input", "/mid"}, {"/b/output", "/out"}});
+  auto& out = inbox<Ping>("/out");
+  auto in = publisher<Ping>("/in");
+  ASSERT_TRUE(wait_matched(in));
+  std::this_thread::sleep_for(200ms);  // the middle edge matches too
+  for (uint64_t i = 0; i < 50; ++i) {
+    send(in, i);
+    std::this_thread::sleep_for(1ms);  // within keep_last(10) of every hop
+  }
+  ASSERT_TRUE(out.wait(50));
+  const auto got = out.samples();
+  for (uint64_t i = 0; i < 50; ++i) EXPECT_EQ(got[i].seq(), i);
+}
+
+}  // namespace

@@ -1,0 +1,131 @@
+// ROS 2 graph presence: an independent Cyclone DDS reader decodes ros_discovery_info and finds
+// every component as a node with its GIDs; USER_DATA carries the enclave; Humble's layout.
+
+#include <chrono>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include "cyclone_peer.hpp"
+#include "iahrl/graph/loader.hpp"
+#include "iahrl/graph/probe.hpp"
+#include "iahrl/graph/ros_graph.hpp"
+#include "iahrl/testing/harness.hpp"
+#include "iahrl/testing/isolation.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace dds = eprosima::fastdds::dds;
+using iahrl::graph::Guid;
+
+// GID bytes as a string (a map key; GCC 12 warns wrongly on maps keyed by byte vectors).
+std::string key(const std::vector<uint8_t>& v) { return std::string(v.begin(), v.end()); }
+std::string bytes(const Guid& g) {
+  return key(iahrl::graph::gid_bytes(g, iahrl::graph::RosDistro::kJazzy));
+}
+
+class RosPresence : public iahrl::testing::ComponentHarness {};
+
+TEST_F(RosPresence, CycloneFindsEveryComponentAsANodeWithItsGids) {
+  load("demo::Talker", "talker", "{rate_hz: 5.0}");
+  load("demo::Listener", "listener", "{}", "/robot");
+  iahrl::testing::CyclonePeer cyclone(iahrl::testing::test_domain());
+  const std::string own = bytes(container().participant()->guid());
+  const auto participants = cyclone.read_discovery_info(
+      20s, false, std::vector<uint8_t>(own.begin(), own.end()));
+  const iahrl::testing::CycloneParticipantInfo* ours = nullptr;
+  for (const auto& p : participants) {
+    if (key(p.gid) == own) ours = &p;
+  }
+  ASSERT_NE(ours, nullptr) << "no ros_discovery_info from the container's participant";
+  std::map<std::string, const iahrl::testing::CycloneNodeInfo*> nodes;
+  for (const auto& n : ours->nodes) nodes[n.ns + (n.ns == "/" ? "" : "/") + n.name] = &n;
+  ASSERT_TRUE(nodes.count("/talker"));
+  ASSERT_TRUE(nodes.count("/robot/listener"));
+  EXPECT_EQ(nodes["/talker"]->writers.size(), 2u);
+  EXPECT_EQ(nodes["/talker"]->readers.size(), 0u);
+  EXPECT_EQ(nodes["/robot/listener"]->readers.size(), 2u);
+
+  // The GIDs are the DataWriter/DataReader GUIDs that DDS discovery reports for those topics.
+  iahrl::graph::GraphProbe probe(iahrl::testing::test_domain(), true,
+                                 iahrl::graph::RosDistro::kJazzy);
+  std::map<std::string, std::string> topic_of;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (topic_of.size() < 4 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(50ms);
+    topic_of.clear();
+    for (const auto& e : probe.endpoints()) {
+      if (e.dds_topic.rfind("rt/", 0) == 0) topic_of[bytes(e.guid)] = e.dds_topic;
+    }
+  }
+  std::set<std::string> talker_topics, listener_topics;
+  for (const auto& g : nodes["/talker"]->writers) talker_topics.insert(topic_of[key(g)]);
+  for (const auto& g : nodes["/robot/listener"]->readers) {
+    listener_topics.insert(topic_of[key(g)]);
+  }
+  EXPECT_EQ(talker_topics, (std::set<std::string>{"rt/chatter", "rt/ping"}));
+  EXPECT_EQ(listener_topics, (std::set<std::string>{"rt/robot/chatter", "rt/robot/ping"}));
+}
+
+TEST_F(RosPresence, ParticipantUserDataCarriesTheEnclave) {
+  struct Listener : dds::DomainParticipantListener {
+    std::mutex m;
+    std::map<std::string, std::string> user_data;
+    void on_participant_discovery(dds::DomainParticipant*,
+                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+      std::lock_guard lock(m);
+      const auto& d = info.info.m_userData;
+      user_data[bytes(Guid(info.info.m_guid.guidPrefix, eprosima::fastrtps::rtps::c_EntityId_RTPSParticipant))] =
+          std::string(d.begin(), d.end());
+    }
+  } listener;
+  auto* p = dds::DomainParticipantFactory::get_instance()->create_participant(
+      iahrl::testing::test_domain(), iahrl::testing::loopback_participant_qos("probe"), &listener);
+  ASSERT_NE(p, nullptr);
+  const auto own = bytes(container().participant()->guid());
+  std::string data;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (data.empty() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+    std::lock_guard lock(listener.m);
+    if (listener.user_data.count(own)) data = listener.user_data[own];
+  }
+  p->set_listener(nullptr);
+  dds::DomainParticipantFactory::get_instance()->delete_participant(p);
+  EXPECT_EQ(data, std::string("enclave=/;\0", 11));
+}
+
+TEST(RosPresenceHumble, AnnouncesTwentyFourByteGids) {
+  iahrl::graph::ContainerOptions o;
+  o.name = "humble";
+  o.domain_id = iahrl::testing::test_domain();
+  o.localhost_only = true;
+  o.distro = iahrl::graph::RosDistro::kHumble;
+  iahrl::graph::Container c(o, iahrl::graph::PluginIndex::load_default());
+  iahrl::graph::ComponentSpec spec;
+  spec.plugin = "demo::Echo";
+  spec.name = "relay";
+  c.add(spec);
+  iahrl::testing::CyclonePeer cyclone(o.domain_id);
+  const auto own =
+      iahrl::graph::gid_bytes(c.participant()->guid(), iahrl::graph::RosDistro::kHumble);
+  const auto seen = cyclone.read_discovery_info(20s, /*humble=*/true, own);
+  ASSERT_EQ(seen.size(), 1u);
+  ASSERT_EQ(seen[0].gid.size(), 24u);
+  EXPECT_EQ(key(seen[0].gid), key(own));
+  EXPECT_EQ(std::vector<uint8_t>(seen[0].gid.begin() + 16, seen[0].gid.end()),
+            std::vector<uint8_t>(8, 0));
+  bool relay = false;
+  for (const auto& n : seen[0].nodes) {
+    relay |= n.name == "relay" && n.readers.size() == 1 && n.readers[0].size() == 24;
+  }
+  EXPECT_TRUE(relay);
+}
+
+}  // namespace
