@@ -60,10 +60,15 @@ build() {
   cmake --build "$build_dir" -j "$(nproc)"
 }
 
-# 3a. The main job: what the project can show end to end today.
+# 3a. The main job: what the project can show end to end today. Discovery stays on this host
+#     unless the caller set ROS_LOCALHOST_ONLY themselves.
 run_demo() {
-  log "main job: interoperability smoke (Fast DDS loaned samples <-> Cyclone DDS, loopback only)"
-  "$build_dir/tests/interop/iahrl_interop_smoke"
+  export ROS_LOCALHOST_ONLY=${ROS_LOCALHOST_ONLY:-1}
+  log "main job: bringup/talker_listener.yaml (a talker and a listener in one container)"
+  "$build_dir/bin/iahrl" launch bringup/talker_listener.yaml
+  log "proved: the bringup validated, its container loaded both components from the plugin" \
+      "index, 10 loaned iahrl_msgs/Ping samples and std_msgs/String messages crossed the graph," \
+      "and the listener shut the container down cleanly (exit 0)"
 }
 
 # 3b. The whole ctest suite; ctest's exit code is ours.

@@ -1,0 +1,8 @@
+# Benchmarks: each prints ratios measured in one run (never timing assertions in ctest).
+iahrl_add_interfaces(iahrl_bench_msgs DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/msg/iahrl_bench_msgs)
+
+iahrl_add_component(iahrl_bench_components SOURCES hop_latency/bench_components.cpp
+                    LIBS iahrl_iahrl_bench_msgs)
+add_executable(iahrl_bench_hop_latency hop_latency/hop_latency.cpp)
+target_link_libraries(iahrl_bench_hop_latency PRIVATE iahrl::graph iahrl_warnings)
+set_target_properties(iahrl_bench_hop_latency PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})

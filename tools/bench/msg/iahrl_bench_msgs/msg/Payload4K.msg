@@ -1,0 +1,4 @@
+# A plain benchmark sample of exactly 4096 bytes.
+int64 sent_steady_ns     # CLOCK_MONOTONIC at publish
+uint64 seq
+uint8[4080] data
