@@ -1,6 +1,8 @@
 // Names, parameters and the executor: the framework's pure parts.
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <chrono>
 #include <thread>
 
@@ -9,6 +11,7 @@
 
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/executor.hpp"
+#include "iahrl/graph/loader.hpp"
 #include "iahrl/graph/naming.hpp"
 #include "iahrl/graph/params.hpp"
 #include "iahrl/testing/harness.hpp"
@@ -117,6 +120,70 @@ TEST(Executor, FiresWallTimersPeriodically) {
   ex.join();
   EXPECT_GE(ticks, 10);
   EXPECT_LE(ticks, 21);
+}
+
+}  // namespace
+
+namespace {
+
+using namespace iahrl::graph;
+
+// An index whose entries point at a missing library and at a library without components.
+std::string write_index(const std::string& name, const std::string& lines) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << lines;
+  return path;
+}
+
+TEST(PluginLoader, NamesTheLibraryAndTheSymbolThatAreMissing) {
+  const std::string real = PluginIndex::default_path();
+  const std::string graph_lib = std::filesystem::path(real).parent_path() / "libiahrl_graph.so";
+  PluginLoader loader(PluginIndex(write_index(
+      "/iahrl_bad.index", "a::Gone\tno_such_lib.so\nb::NoSymbol\t" + graph_lib + "\n")));
+  try {
+    loader.factory("a::Gone");
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("plugin 'a::Gone': library "), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no_such_lib.so does not exist"), std::string::npos);
+  }
+  try {
+    loader.factory("b::NoSymbol");
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("libiahrl_graph.so has no symbol iahrl_components"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    loader.factory("c::Unknown");
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("unknown plugin 'c::Unknown' (known: a::Gone, b::NoSymbol)"),
+        std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(PluginLoader, ReportsAClassTheLibraryDoesNotRegister) {
+  const PluginIndex real = PluginIndex::load_default();
+  const std::string lib = *real.library_for("demo::Talker");
+  PluginLoader loader(PluginIndex(write_index("/iahrl_wrong.index", "demo::Ghost\t" + lib + "\n")));
+  try {
+    loader.factory("demo::Ghost");
+    FAIL();
+  } catch (const PluginError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("does not register it (it registers: demo::Talker"), std::string::npos)
+        << what;
+  }
+  EXPECT_THROW(PluginIndex("/no/such/index"), PluginError);
+}
+
+TEST(PluginLoader, EveryIndexedClassLoads) {
+  PluginLoader loader(PluginIndex::load_default());
+  for (const auto& c : loader.index().classes()) EXPECT_NE(loader.factory(c), nullptr) << c;
 }
 
 }  // namespace

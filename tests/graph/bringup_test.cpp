@@ -74,15 +74,15 @@ TEST(Bringup, ProjectGraphsAreValid) {
 
 TEST(Bringup, OverridesApplyAndAreChecked) {
   const std::string demo = std::string(IAHRL_SOURCE_DIR) + "/bringup/talker_listener.yaml";
-  const Bringup b = load_bringup(demo, {parse_override("talker.rate_hz=50.0")},
-                                 PluginIndex::load_default());
+  const Bringup b =
+      load_bringup(demo, {parse_override("talker.rate_hz=50.0")}, PluginIndex::load_default());
   Parameters p = b.containers[0].components[0].params;
   EXPECT_DOUBLE_EQ(p.require<double>("rate_hz"), 50.0);
   EXPECT_EQ(p.location("rate_hz"), "--set talker.rate_hz=50.0");
 
-  const auto bad = problems_of(demo, {parse_override("talker.rate_hz=fast"),
-                                      parse_override("nobody.x=1"),
-                                      parse_override("listener.nope=1")});
+  const auto bad =
+      problems_of(demo, {parse_override("talker.rate_hz=fast"), parse_override("nobody.x=1"),
+                         parse_override("listener.nope=1")});
   ASSERT_EQ(bad.size(), 3u);
   EXPECT_NE(bad[0].find("no component named 'nobody'"), std::string::npos);
   EXPECT_NE(bad[1].find("--set talker.rate_hz=fast: component 'talker' (demo::Talker): "
@@ -109,9 +109,10 @@ TEST(Bringup, ParameterFilesFollowTheRos2Format) {
   fs::create_directories(dir);
   std::ofstream(dir / "p.yaml") << "/**:\n  ros__parameters:\n    count: 7\n"
                                    "talker:\n  ros__parameters:\n    rate_hz: 3.0\n";
-  std::ofstream(dir / "g.yaml") << "containers:\n  - name: c\n    components:\n"
-                                   "      - {plugin: demo::Talker, name: talker, params_file: p.yaml,"
-                                   " params: {count: 9}}\n";
+  std::ofstream(dir / "g.yaml")
+      << "containers:\n  - name: c\n    components:\n"
+         "      - {plugin: demo::Talker, name: talker, params_file: p.yaml,"
+         " params: {count: 9}}\n";
   const Bringup b = load_bringup((dir / "g.yaml").string(), {}, PluginIndex::load_default());
   Parameters p = b.containers[0].components[0].params;
   EXPECT_DOUBLE_EQ(p.require<double>("rate_hz"), 3.0);

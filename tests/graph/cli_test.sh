@@ -10,6 +10,13 @@ check() {  # check NAME COMMAND... : runs, shows output on failure
   if out=$("$@" 2>&1); then echo "ok: $name"; else echo "FAIL: $name"; echo "$out" | tail -20; fail=1; fi
 }
 
+# Shared-memory port files of this domain (Fast DDS: fastrtps_port<N>), to check cleanup; files
+# a crashed earlier run left behind do not count.
+d=${ROS_DOMAIN_ID:-0}
+shm_of_domain() { ls /dev/shm 2>/dev/null | sed -n 's/^fastrtps_port\([0-9]*\)$/\1/p' |
+  awk -v lo=$((7400 + 250 * d)) -v hi=$((7400 + 250 * d + 249)) '$1 >= lo && $1 <= hi' | sort; }
+shm_before=$(shm_of_domain)
+
 "$iahrl" launch "$src/bringup/talker_listener.yaml" --set listener.expect=0 > launch.log 2>&1 &
 pid=$!
 sleep 2
@@ -27,9 +34,14 @@ check "topic hz measures the talker's 20 Hz" bash -c \
 check "graph --dot renders with Graphviz" bash -c \
   "'$iahrl' graph '$src/bringup/talker_listener.yaml' --dot | dot -Tsvg | grep -q '<svg'"
 
+[[ "$(shm_of_domain)" != "$shm_before" ]] && echo "ok: the running graph holds shared-memory ports" ||
+  echo "note: no shared-memory port files seen while running"
+
 kill -INT $pid
 wait $pid
 rc=$?
+if [[ "$(shm_of_domain)" == "$shm_before" ]]; then echo "ok: no /dev/shm port files left after Ctrl-C"; else
+  echo "FAIL: /dev/shm port files left: $(comm -13 <(echo "$shm_before") <(shm_of_domain))"; fail=1; fi
 if [[ $rc -eq 0 ]]; then echo "ok: Ctrl-C stops the launch with exit 0"; else
   echo "FAIL: launch exited $rc after SIGINT"; cat launch.log | tail -20; fail=1; fi
 grep -q "^\[demo\] " launch.log && echo "ok: output is prefixed with the container name" || {

@@ -67,7 +67,8 @@ TEST_F(Container, LoanedSamplesReachInProcessReadersWithoutACopy) {
   context().subscribe<Ping>("/zc", [&](const Ping& m) { seen = &m; });
   iahrl::graph::SubscriptionOptions<Ping> copy;
   copy.copy = true;
-  context().subscribe<Ping>("/zc", [&](const Ping& m) { seen_copy = &m; }, copy);
+  context().subscribe<Ping>(
+      "/zc", [&](const Ping& m) { seen_copy = &m; }, copy);
   auto pub = publisher<Ping>("/zc");
   ASSERT_TRUE(wait_matched(pub, 2));
   auto s = pub.loan_zeroed();
@@ -142,8 +143,7 @@ TEST_F(Container, UnknownPluginsAndMissingParametersAreClearErrors) {
     load("demo::Nope", "x");
     FAIL();
   } catch (const iahrl::graph::PluginError& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown plugin 'demo::Nope' (known: demo::Echo"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("unknown plugin 'demo::Nope' (known: "), std::string::npos)
         << e.what();
   }
   try {
@@ -165,7 +165,8 @@ TEST_F(Container, OneTopicHasOneType) {
 TEST_F(Container, SimTimersFollowTheClockTopic) {
   start({.threads = 1, .on_error = iahrl::graph::OnError::kShutdown, .use_sim_time = true});
   std::atomic<int> ticks{0};
-  context().timer(100ms, [&] { ++ticks; }, ClockKind::kSim);
+  context().timer(
+      100ms, [&] { ++ticks; }, ClockKind::kSim);
   auto clock = publisher<rosgraph_msgs::msg::Clock>("/clock");
   ASSERT_TRUE(wait_matched(clock));
   std::this_thread::sleep_for(300ms);

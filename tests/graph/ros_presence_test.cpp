@@ -13,6 +13,7 @@
 
 #include "cyclone_peer.hpp"
 #include "iahrl/graph/loader.hpp"
+#include "iahrl/graph/naming.hpp"
 #include "iahrl/graph/probe.hpp"
 #include "iahrl/graph/ros_graph.hpp"
 #include "iahrl/testing/harness.hpp"
@@ -37,8 +38,8 @@ TEST_F(RosPresence, CycloneFindsEveryComponentAsANodeWithItsGids) {
   load("demo::Listener", "listener", "{}", "/robot");
   iahrl::testing::CyclonePeer cyclone(iahrl::testing::test_domain());
   const std::string own = bytes(container().participant()->guid());
-  const auto participants = cyclone.read_discovery_info(
-      20s, false, std::vector<uint8_t>(own.begin(), own.end()));
+  const auto participants =
+      cyclone.read_discovery_info(20s, false, std::vector<uint8_t>(own.begin(), own.end()));
   const iahrl::testing::CycloneParticipantInfo* ours = nullptr;
   for (const auto& p : participants) {
     if (key(p.gid) == own) ours = &p;
@@ -77,11 +78,13 @@ TEST_F(RosPresence, ParticipantUserDataCarriesTheEnclave) {
   struct Listener : dds::DomainParticipantListener {
     std::mutex m;
     std::map<std::string, std::string> user_data;
-    void on_participant_discovery(dds::DomainParticipant*,
-                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    void on_participant_discovery(
+        dds::DomainParticipant*,
+        eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
       std::lock_guard lock(m);
       const auto& d = info.info.m_userData;
-      user_data[bytes(Guid(info.info.m_guid.guidPrefix, eprosima::fastrtps::rtps::c_EntityId_RTPSParticipant))] =
+      user_data[bytes(Guid(info.info.m_guid.guidPrefix,
+                           eprosima::fastrtps::rtps::c_EntityId_RTPSParticipant))] =
           std::string(d.begin(), d.end());
     }
   } listener;
@@ -99,6 +102,25 @@ TEST_F(RosPresence, ParticipantUserDataCarriesTheEnclave) {
   p->set_listener(nullptr);
   dds::DomainParticipantFactory::get_instance()->delete_participant(p);
   EXPECT_EQ(data, std::string("enclave=/;\0", 11));
+}
+
+TEST(RosPresenceForeign, NodesOfOtherRos2ParticipantsAreListed) {
+  // A Cyclone participant announcing a node as rmw_cyclonedds does: our probe (the base of
+  // `iahrl node list`) lists it beside nothing of ours.
+  iahrl::testing::CyclonePeer cyclone(iahrl::testing::test_domain());
+  cyclone.announce_nodes({{"/", "rclpy_listener"}, {"/tools", "bag_player"}});
+  iahrl::graph::GraphProbe probe(iahrl::testing::test_domain(), true,
+                                 iahrl::graph::RosDistro::kJazzy);
+  std::set<std::string> names;
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (names.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(50ms);
+    names.clear();
+    for (const auto& p : probe.nodes()) {
+      for (const auto& n : p.nodes) names.insert(iahrl::graph::node_fqn(n.ns, n.name));
+    }
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"/rclpy_listener", "/tools/bag_player"}));
 }
 
 TEST(RosPresenceHumble, AnnouncesTwentyFourByteGids) {

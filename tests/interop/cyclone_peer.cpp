@@ -1,5 +1,6 @@
 #include "cyclone_peer.hpp"
 
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <map>
@@ -164,6 +165,40 @@ CycloneParticipantInfo decode(const Info& msg) {
 }
 
 }  // namespace
+
+void CyclonePeer::announce_nodes(
+    const std::vector<std::pair<std::string, std::string>>& ns_and_names) {
+  const dds_entity_t topic =
+      impl_->topic("rmw_dds_common/msg/ParticipantEntitiesInfo",
+                   "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &xcdr1);
+  const dds_entity_t writer = dds_create_writer(impl_->participant, topic, q, nullptr);
+  dds_delete_qos(q);
+  if (writer < 0) throw std::runtime_error("cyclone peer: cannot write ros_discovery_info");
+  dds_guid_t guid;
+  dds_get_guid(impl_->participant, &guid);
+  std::vector<rmw_dds_common_msg_NodeEntitiesInfo> nodes(ns_and_names.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    std::memset(&nodes[i], 0, sizeof(nodes[i]));
+    std::snprintf(nodes[i].node_namespace, sizeof(nodes[i].node_namespace), "%s",
+                  ns_and_names[i].first.c_str());
+    std::snprintf(nodes[i].node_name, sizeof(nodes[i].node_name), "%s",
+                  ns_and_names[i].second.c_str());
+  }
+  rmw_dds_common_msg_ParticipantEntitiesInfo msg;
+  std::memset(&msg, 0, sizeof(msg));
+  std::memcpy(msg.gid.data, guid.v, 16);
+  msg.node_entities_info_seq._length = static_cast<uint32_t>(nodes.size());
+  msg.node_entities_info_seq._maximum = static_cast<uint32_t>(nodes.size());
+  msg.node_entities_info_seq._buffer = nodes.data();
+  msg.node_entities_info_seq._release = false;
+  if (dds_write(writer, &msg) < 0) throw std::runtime_error("cyclone peer: write failed");
+}
 
 std::vector<CycloneParticipantInfo> CyclonePeer::read_discovery_info(
     std::chrono::milliseconds timeout, bool humble, const std::vector<uint8_t>& until_gid) {

@@ -49,6 +49,10 @@ class CyclonePeer {
   // Writes one sample laid out as the type's C struct.
   void write(int32_t writer, const void* sample);
 
+  // Announces nodes on ros_discovery_info the way a ROS 2 participant does (Jazzy layout, the
+  // participant GID taken from this Cyclone participant's GUID).
+  void announce_nodes(const std::vector<std::pair<std::string, std::string>>& ns_and_names);
+
   // Reads ros_discovery_info (reliable, transient local, keep all, as ROS 2 does) for up to
   // `timeout` in Jazzy's or Humble's layout, returning the latest announcement of every
   // participant heard.

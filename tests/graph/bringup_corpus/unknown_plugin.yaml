@@ -1,4 +1,4 @@
-# expect: unknown_plugin.yaml:5:17: unknown plugin 'demo::Talkr' (known: demo::Echo, demo::Listener, demo::Talker, demo::Thrower
+# expect: unknown_plugin.yaml:5:17: unknown plugin 'demo::Talkr'; did you mean 'demo::Talker'? (known: 
 containers:
   - name: demo
     components:

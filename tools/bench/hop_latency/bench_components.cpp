@@ -84,12 +84,15 @@ class Relay {
   explicit Relay(Context& ctx) : pub_(ctx.publisher<T>("~/out", bench_qos(ctx))) {
     iahrl::graph::SubscriptionOptions<T> o;
     o.qos = bench_qos(ctx);
-    ctx.subscribe<T>("~/in", [this](const T& in) {
-      auto s = pub_.loan();
-      s->seq(in.seq());
-      s->sent_steady_ns(in.sent_steady_ns());
-      pub_.publish(std::move(s));
-    }, o);
+    ctx.subscribe<T>(
+        "~/in",
+        [this](const T& in) {
+          auto s = pub_.loan();
+          s->seq(in.seq());
+          s->sent_steady_ns(in.sent_steady_ns());
+          pub_.publish(std::move(s));
+        },
+        o);
   }
 
  private:
@@ -109,7 +112,8 @@ class Sink {
     iahrl::graph::SubscriptionOptions<T> o;
     o.qos = bench_qos(ctx);
     o.copy = ctx.param<bool>("copy");
-    ctx.subscribe<T>("~/in", [this](const T& s) { on_sample(s); }, o);
+    ctx.subscribe<T>(
+        "~/in", [this](const T& s) { on_sample(s); }, o);
     latencies_.reserve(static_cast<std::size_t>(count_));
   }
 
@@ -122,7 +126,9 @@ class Sink {
     done_ = true;
     std::vector<double> v = latencies_;
     std::sort(v.begin(), v.end());
-    auto q = [&](double p) { return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))]; };
+    auto q = [&](double p) {
+      return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+    };
     std::ofstream(result_file_) << q(0.5) << " " << q(0.9) << " " << q(0.99) << " " << v.front()
                                 << " " << v.back() << " " << v.size() << "\n";
     ctx_.request_shutdown(0);
@@ -136,7 +142,7 @@ class Sink {
   bool done_ = false;
 };
 
-#define IAHRL_BENCH_SIZE(N)                                   \
+#define IAHRL_BENCH_SIZE(N)                                    \
   using Source##N = Source<iahrl_bench_msgs::msg::Payload##N>; \
   using Relay##N = Relay<iahrl_bench_msgs::msg::Payload##N>;   \
   using Sink##N = Sink<iahrl_bench_msgs::msg::Payload##N>;

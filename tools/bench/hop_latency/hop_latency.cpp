@@ -112,12 +112,14 @@ int main(int argc, char** argv) {
   // Benchmark traffic stays on this machine, on its own domain.
   setenv("ROS_LOCALHOST_ONLY", "1", 1);
   if (!std::getenv("ROS_DOMAIN_ID")) setenv("ROS_DOMAIN_ID", "201", 1);
-  const fs::path dir = fs::temp_directory_path() / ("iahrl_hop_latency_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("iahrl_hop_latency_" + std::to_string(getpid()));
   fs::create_directories(dir);
 
-  std::printf("hop latency: median one-way µs (p99), %d samples every %d µs, domain %s, "
-              "loopback only\n\n",
-              samples, period_us, std::getenv("ROS_DOMAIN_ID"));
+  std::printf(
+      "hop latency: median one-way µs (p99), %d samples every %d µs, domain %s, "
+      "loopback only\n\n",
+      samples, period_us, std::getenv("ROS_DOMAIN_ID"));
   std::printf("| placement | reliability | transfer |");
   for (const auto& s : sizes) std::printf(" %s |", s.c_str());
   std::printf(" %s / %s |\n|---|---|---|", sizes.back().c_str(), sizes.front().c_str());
@@ -148,9 +150,10 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("\nthree-component chain (source -> relay -> sink, one container, loans): "
-              "end-to-end median µs (p99)\n\n| reliability | %s | %s |\n|---|---:|---:|\n",
-              sizes.front().c_str(), sizes.back().c_str());
+  std::printf(
+      "\nthree-component chain (source -> relay -> sink, one container, loans): "
+      "end-to-end median µs (p99)\n\n| reliability | %s | %s |\n|---|---:|---:|\n",
+      sizes.front().c_str(), sizes.back().c_str());
   for (bool reliable : {true, false}) {
     const Config c{false, reliable, true};
     const Result a = run(dir, sizes.front(), c, samples, period_us, true);

@@ -90,7 +90,8 @@ class ComponentHarness : public ::testing::Test {
   Inbox<Msg>& inbox(const std::string& topic,
                     graph::SubscriptionOptions<Msg> options = graph::SubscriptionOptions<Msg>{}) {
     auto box = std::make_shared<Inbox<Msg>>();
-    context().subscribe<Msg>(topic, [box](const Msg& m) { box->push(m); }, std::move(options));
+    context().subscribe<Msg>(
+        topic, [box](const Msg& m) { box->push(m); }, std::move(options));
     inboxes_.push_back(box);
     return *box;
   }
