@@ -210,15 +210,24 @@ void Logger::write(LogLevel level, const std::string& message) const {
 
 // --- transports ----------------------------------------------------------------------------
 
-void make_localhost_only(dds::DomainParticipantQos& qos) {
+void make_udp_only(dds::DomainParticipantQos& qos) {
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  qos.transport().user_transports.push_back(
+      std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+}
+
+void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
   using eprosima::fastrtps::rtps::IPLocator;
   using eprosima::fastrtps::rtps::Locator_t;
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.clear();
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = {"127.0.0.1"};
-  qos.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  if (shared_memory) {
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  }
   qos.transport().user_transports.push_back(udp);
 
   Locator_t local;

@@ -17,9 +17,19 @@ namespace {
 
 // Record opcodes and the magic (MCAP specification, "Records").
 enum Op : uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05,
-  kChunk = 0x06, kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B,
-  kMetadata = 0x0C, kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kMetadata = 0x0C,
+  kMetadataIndex = 0x0D,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F
 };
 constexpr char kMagic[] = "\x89MCAP0\r\n";
 constexpr std::size_t kMagicSize = 8;
@@ -70,9 +80,12 @@ std::string channel_record(const Channel& ch) {
 
 std::string compression_name(Compression c) {
   switch (c) {
-    case Compression::kZstd: return "zstd";
-    case Compression::kLz4: return "lz4";
-    case Compression::kNone: return "";
+    case Compression::kZstd:
+      return "zstd";
+    case Compression::kLz4:
+      return "lz4";
+    case Compression::kNone:
+      return "";
   }
   return "";
 }
@@ -110,14 +123,16 @@ std::string decompress(const std::string& name, const uint8_t* in, std::size_t s
     std::size_t dst = out.size(), src = size;
     const std::size_t rc = LZ4F_decompress(ctx, out.data(), &dst, in, &src, nullptr);
     LZ4F_freeDecompressionContext(ctx);
-    if (LZ4F_isError(rc) || dst != uncompressed) throw McapError("an lz4 chunk does not decompress");
+    if (LZ4F_isError(rc) || dst != uncompressed)
+      throw McapError("an lz4 chunk does not decompress");
     return out;
   }
   throw McapError("unsupported chunk compression '" + name + "'");
 }
 
 uint32_t crc(uint32_t seed, const void* data, std::size_t size) {
-  return static_cast<uint32_t>(crc32(seed, static_cast<const Bytef*>(data), static_cast<uInt>(size)));
+  return static_cast<uint32_t>(
+      crc32(seed, static_cast<const Bytef*>(data), static_cast<uInt>(size)));
 }
 
 // --- decoding -------------------------------------------------------------------------------
@@ -487,9 +502,8 @@ struct Reader::Impl {
     f.get<uint64_t>();
     const auto summary_crc = f.get<uint32_t>();
     if (summary_start == 0 || summary_start > footer_at) return false;
-    if (summary_crc != 0 &&
-        crc(0, bytes.data() + summary_start, footer_at + kFooterSize - 4 - summary_start) !=
-            summary_crc) {
+    if (summary_crc != 0 && crc(0, bytes.data() + summary_start,
+                                footer_at + kFooterSize - 4 - summary_start) != summary_crc) {
       throw McapError(path + ": the summary fails its CRC check");
     }
     Cursor s(reinterpret_cast<const uint8_t*>(bytes.data()) + summary_start,
@@ -543,7 +557,8 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   if (fd < 0) throw McapError(system_error(path, "cannot open"));
   char buf[1 << 16];
   ssize_t n;
-  while ((n = ::read(fd, buf, sizeof(buf))) > 0) impl_->bytes.append(buf, static_cast<std::size_t>(n));
+  while ((n = ::read(fd, buf, sizeof(buf))) > 0)
+    impl_->bytes.append(buf, static_cast<std::size_t>(n));
   ::close(fd);
   const std::string& b = impl_->bytes;
   if (b.size() < kMagicSize || b.compare(0, kMagicSize, kMagic, kMagicSize) != 0) {
@@ -615,7 +630,8 @@ uint64_t reindex(const std::string& path, Compression compression) {
   {
     Writer out(tmp, {in.profile(), compression, 1 << 20});
     std::map<uint16_t, uint16_t> schema_ids, channel_ids;
-    for (const Schema& sc : s.schemas) schema_ids[sc.id] = out.add_schema(sc.name, sc.encoding, sc.data);
+    for (const Schema& sc : s.schemas)
+      schema_ids[sc.id] = out.add_schema(sc.name, sc.encoding, sc.data);
     for (const Channel& ch : s.channels) {
       channel_ids[ch.id] =
           out.add_channel(schema_ids[ch.schema_id], ch.topic, ch.message_encoding, ch.metadata);

@@ -51,7 +51,12 @@ GraphProbe::GraphProbe(uint32_t domain_id, bool localhost_only, RosDistro distro
     : impl_(std::make_unique<Impl>()) {
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   set_ros_participant_identity(q);
-  if (localhost_only) make_localhost_only(q);
+  // No shared memory: a probe is short-lived (see make_localhost_only).
+  if (localhost_only) {
+    make_localhost_only(q, false);
+  } else {
+    make_udp_only(q);
+  }
   dds::StatusMask mask = dds::StatusMask::none();
   impl_->participant = dds::DomainParticipantFactory::get_instance()->create_participant(
       domain_id, q, impl_.get(), mask);

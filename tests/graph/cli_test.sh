@@ -17,12 +17,25 @@ shm_of_domain() { ls /dev/shm 2>/dev/null | sed -n 's/^fastrtps_port\([0-9]*\)$/
   awk -v lo=$((7400 + 250 * d)) -v hi=$((7400 + 250 * d + 249)) '$1 >= lo && $1 <= hi' | sort; }
 shm_before=$(shm_of_domain)
 
+# 1. A container cleans up its shared memory on Ctrl-C (checked with no other process on the
+#    domain: a peer that sent to its ports may keep them open longer).
+"$iahrl" launch "$src/bringup/talker_listener.yaml" --set listener.expect=0 > shm.log 2>&1 &
+pid=$!
+sleep 2
+[[ "$(shm_of_domain)" != "$shm_before" ]] && echo "ok: the running graph holds shared-memory ports" ||
+  echo "note: no shared-memory port files seen while running"
+kill -INT $pid
+wait $pid
+if [[ "$(shm_of_domain)" == "$shm_before" ]]; then echo "ok: no /dev/shm port files left after Ctrl-C"; else
+  echo "FAIL: /dev/shm port files left: $(comm -13 <(echo "$shm_before") <(shm_of_domain))"; fail=1; fi
+
+# 2. Introspection of a live graph.
 "$iahrl" launch "$src/bringup/talker_listener.yaml" --set listener.expect=0 > launch.log 2>&1 &
 pid=$!
 sleep 2
 
 check "node list shows both components" bash -c \
-  "'$iahrl' node list --wait 2 | tee /dev/stderr | grep -qx /talker && '$iahrl' node list --wait 2 | grep -qx /listener"
+  "nodes=\$('$iahrl' node list --wait 2); echo \"\$nodes\"; grep -qx /talker <<<\"\$nodes\" && grep -qx /listener <<<\"\$nodes\""
 check "topic list -t shows names and ROS types" bash -c \
   "'$iahrl' topic list -t --wait 2 | tee /dev/stderr | grep -qxF '/chatter [std_msgs/msg/String]'"
 check "topic echo decodes std_msgs/String" bash -c \
@@ -34,14 +47,9 @@ check "topic hz measures the talker's 20 Hz" bash -c \
 check "graph --dot renders with Graphviz" bash -c \
   "'$iahrl' graph '$src/bringup/talker_listener.yaml' --dot | dot -Tsvg | grep -q '<svg'"
 
-[[ "$(shm_of_domain)" != "$shm_before" ]] && echo "ok: the running graph holds shared-memory ports" ||
-  echo "note: no shared-memory port files seen while running"
-
 kill -INT $pid
 wait $pid
 rc=$?
-if [[ "$(shm_of_domain)" == "$shm_before" ]]; then echo "ok: no /dev/shm port files left after Ctrl-C"; else
-  echo "FAIL: /dev/shm port files left: $(comm -13 <(echo "$shm_before") <(shm_of_domain))"; fail=1; fi
 if [[ $rc -eq 0 ]]; then echo "ok: Ctrl-C stops the launch with exit 0"; else
   echo "FAIL: launch exited $rc after SIGINT"; cat launch.log | tail -20; fail=1; fi
 grep -q "^\[demo\] " launch.log && echo "ok: output is prefixed with the container name" || {

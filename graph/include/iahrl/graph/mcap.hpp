@@ -36,8 +36,8 @@ struct Schema {
 struct Channel {
   uint16_t id = 0;
   uint16_t schema_id = 0;
-  std::string topic;             // ROS name
-  std::string message_encoding;  // "cdr"
+  std::string topic;                            // ROS name
+  std::string message_encoding;                 // "cdr"
   std::map<std::string, std::string> metadata;  // "offered_qos_profiles": YAML
 };
 

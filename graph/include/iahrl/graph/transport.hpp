@@ -12,7 +12,13 @@ namespace iahrl::graph {
 // Restricts a participant to this host: no builtin transports; shared memory plus UDPv4
 // whitelisted to 127.0.0.1; discovery by unicast to localhost (an explicit metatraffic unicast
 // locator replaces the default multicast one), so nothing is ever sent to the LAN.
-void make_localhost_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
+// `shared_memory: false` leaves SHM out (short-lived tools: Fast DDS 2.9 leaves /dev/shm port
+// files behind when a process that opened a peer's port exits soon after).
+void make_localhost_only(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                         bool shared_memory = true);
+
+// UDPv4 only (no shared memory), on every interface: for short-lived tools.
+void make_udp_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
 
 // True when the environment asks for localhost-only discovery, as ROS 2 does:
 // ROS_LOCALHOST_ONLY=1 (Humble) or ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (Jazzy).
