@@ -1,2 +1,3 @@
 # One add_subdirectory() per component folder.
 add_subdirectory(demo)
+add_subdirectory(recorder)

@@ -1,4 +1,5 @@
-add_executable(iahrl iahrl/main.cpp iahrl/launch.cpp iahrl/introspect.cpp)
-target_link_libraries(iahrl PRIVATE iahrl::graph iahrl_warnings)
+find_package(yaml-cpp REQUIRED)
+add_executable(iahrl iahrl/main.cpp iahrl/bag.cpp iahrl/launch.cpp iahrl/introspect.cpp)
+target_link_libraries(iahrl PRIVATE iahrl::graph yaml-cpp iahrl_warnings)
 set_target_properties(iahrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
 add_subdirectory(bench)

@@ -120,6 +120,18 @@ std::string ros_topic(std::string_view dds) {
   return std::string(dds.substr(2));
 }
 
+std::string dds_type(std::string_view ros) {
+  const auto a = ros.find('/');
+  const auto b = ros.rfind('/');
+  if (a == std::string_view::npos || a == b || ros.find("::") != std::string_view::npos) {
+    return std::string(ros);
+  }
+  std::string out(ros.substr(0, a));
+  out += "::" + std::string(ros.substr(a + 1, b - a - 1)) +
+         "::dds_::" + std::string(ros.substr(b + 1)) + "_";
+  return out;
+}
+
 std::string ros_type(std::string_view dds) {
   const auto marker = dds.find("::dds_::");
   if (marker == std::string_view::npos || !dds.ends_with('_')) return std::string(dds);

@@ -237,7 +237,7 @@ class Describer final : public Backend {
  public:
   struct Declared {
     std::string topic;
-    const idl::TypeInfo* type;
+    std::string type;  // ROS type
     bool publisher;
   };
 
@@ -251,6 +251,14 @@ class Describer final : public Backend {
   void create_reader(Context&, const EndpointRequest& r, SampleHandler) override {
     declare(r, false);
   }
+  void create_serialized_reader(Context&, const SerializedRequest& r, SerializedHandler) override {
+    declared.push_back({resolve(r.topic), ros_type(dds_type(r.type)), false});
+  }
+  SerializedWriterPort& create_serialized_writer(Context&, const SerializedRequest& r) override {
+    declared.push_back({resolve(r.topic), ros_type(dds_type(r.type)), true});
+    return null_serialized_;
+  }
+  void watch_topics(Context&, std::function<void(const TopicInfo&)>) override {}
   void create_timer(Context&, std::chrono::nanoseconds, ClockKind, std::function<void()>) override {
   }
   Time now(ClockKind) const override { return {}; }
@@ -281,11 +289,20 @@ class Describer final : public Backend {
     return resolve_topic(topic, spec_.ns, spec_.name, spec_.remaps);
   }
   void declare(const EndpointRequest& r, bool publisher) {
-    declared.push_back({resolve(r.topic), r.type, publisher});
+    declared.push_back({resolve(r.topic), r.type->ros_name, publisher});
   }
+
+  class NullSerialized final : public SerializedWriterPort {
+   public:
+    void publish(const std::vector<uint8_t>&) override {
+      throw GraphError("cannot publish while describing");
+    }
+    std::size_t matched_readers() const override { return 0; }
+  };
 
   const ComponentSpec& spec_;
   std::deque<NullPort> ports_;
+  NullSerialized null_serialized_;
 };
 
 void describe(Checker& check, Bringup& b, PluginLoader& loader) {
@@ -312,8 +329,7 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
                                              "' (it declares: " + join(declared) + ")");
       }
       for (const auto& e : d.declared) {
-        b.endpoints.push_back(
-            {e.topic, e.type->ros_name, e.publisher, cs.name, node_fqn(c.ns, c.name)});
+        b.endpoints.push_back({e.topic, e.type, e.publisher, cs.name, node_fqn(c.ns, c.name)});
       }
     }
   }

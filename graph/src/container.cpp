@@ -12,6 +12,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -22,11 +23,13 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "iahrl/graph/backend.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/executor.hpp"
 #include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/raw_type.hpp"
 #include "iahrl/graph/transport.hpp"
 #include "rosgraph_msgs/msg/clock.hpp"
 
@@ -48,7 +51,7 @@ int64_t to_ns(const eprosima::fastrtps::rtps::Time_t& t) {
 
 }  // namespace
 
-struct Container::Impl : Backend {
+struct Container::Impl : Backend, dds::DomainParticipantListener {
   // One loaded component (or a tool context) and everything it owns.
   struct Record {
     std::string plugin;
@@ -154,6 +157,90 @@ struct Container::Impl : Backend {
     }
   };
 
+  // A subscription delivering serialized payloads. Types this container also uses typed are
+  // taken typed and serialized again (a participant has one type support per name); all others
+  // arrive as the bytes the writer sent.
+  struct SerialReader final : dds::DataReaderListener {
+    Impl* impl = nullptr;
+    Record* owner = nullptr;
+    dds::DataReader* reader = nullptr;
+    std::string topic;
+    SerializedHandler handler;
+    std::unique_ptr<dds::TopicDataType> typed;  // set when the type is registered typed
+    void* typed_sample = nullptr;
+    std::atomic<bool> scheduled{false};
+
+    void on_data_available(dds::DataReader*) override {
+      if (!scheduled.exchange(true)) {
+        impl->executor.post(owner->group,
+                            [this] { impl->guarded(*owner, topic, [this] { drain(); }); });
+      }
+    }
+    void drain() {
+      scheduled.store(false);
+      dds::SampleInfo info;
+      RawSample raw;
+      void* into = typed ? typed_sample : &raw;
+      while (reader->take_next_sample(into, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data || owner->failed.load() || impl->executor.stopping()) continue;
+        if (typed) {
+          eprosima::fastrtps::rtps::SerializedPayload_t payload(
+              typed->getSerializedSizeProvider(typed_sample)());
+          if (!typed->serialize(typed_sample, &payload)) {
+            throw GraphError("cannot serialize a sample of " + topic);
+          }
+          raw.data.assign(payload.data, payload.data + payload.length);
+        }
+        handler(raw.data,
+                SampleMeta{to_ns(info.source_timestamp), to_ns(info.reception_timestamp)});
+      }
+    }
+  };
+
+  class SerialWriter final : public SerializedWriterPort {
+   public:
+    SerialWriter(dds::DataWriter* w, std::string topic, std::unique_ptr<dds::TopicDataType> typed)
+        : writer_(w), topic_(std::move(topic)), typed_(std::move(typed)) {
+      if (typed_) typed_sample_ = typed_->createData();
+    }
+    ~SerialWriter() override {
+      if (typed_) typed_->deleteData(typed_sample_);
+    }
+    void publish(const std::vector<uint8_t>& payload) override {
+      bool ok;
+      if (typed_) {
+        eprosima::fastrtps::rtps::SerializedPayload_t p(static_cast<uint32_t>(payload.size()));
+        std::memcpy(p.data, payload.data(), payload.size());
+        p.length = static_cast<uint32_t>(payload.size());
+        if (!typed_->deserialize(&p, typed_sample_)) {
+          throw GraphError("a payload for " + topic_ + " does not decode as its type");
+        }
+        ok = writer_->write(typed_sample_);
+      } else {
+        sample_.data = payload;
+        ok = writer_->write(&sample_);
+      }
+      if (!ok) throw GraphError("publishing on " + topic_ + " failed");
+    }
+    std::size_t matched_readers() const override {
+      dds::PublicationMatchedStatus s;
+      writer_->get_publication_matched_status(s);
+      return static_cast<std::size_t>(s.current_count);
+    }
+
+   private:
+    dds::DataWriter* writer_;
+    std::string topic_;
+    std::unique_ptr<dds::TopicDataType> typed_;
+    void* typed_sample_ = nullptr;
+    RawSample sample_;
+  };
+
+  struct Watcher {
+    Record* owner;
+    std::function<void(const TopicInfo&)> callback;
+  };
+
   struct SimTimer {
     Record* owner;
     int64_t period_ns;
@@ -181,11 +268,18 @@ struct Container::Impl : Backend {
     apply(r.qos, sharing(ros), r.type->plain, q);
     dds::DataWriter* w = publisher->create_datawriter(t, q);
     if (!w) throw GraphError("cannot create a writer on " + ros + " (" + r.type->ros_name + ")");
-    std::lock_guard lock(mutex);
-    rec.writers.push_back(w->guid());
-    writers.push_back(std::make_unique<Writer>(w, *r.type, ros));
-    graph_dirty = true;
-    return writers.back().get();
+    Writer* port = nullptr;
+    {
+      std::lock_guard lock(mutex);
+      rec.writers.push_back(w->guid());
+      writers.push_back(std::make_unique<Writer>(w, *r.type, ros));
+      graph_dirty = true;
+      port = writers.back().get();
+    }
+    // Writers of this participant are not reported by discovery; watchers hear of them here.
+    topic_seen({ros, r.type->ros_name, r.qos.reliability == Qos::Reliability::kReliable,
+                r.qos.durability == Qos::Durability::kTransientLocal});
+    return port;
   }
 
   void create_reader(Context& ctx, const EndpointRequest& r, SampleHandler handler) override {
@@ -213,6 +307,100 @@ struct Container::Impl : Backend {
     rec.readers.push_back(entry->reader->guid());
     readers.push_back(std::move(entry));
     graph_dirty = true;
+  }
+
+  // The topic of a serialized endpoint and, when the type is registered typed here, a type
+  // support to convert with.
+  std::pair<dds::Topic*, std::unique_ptr<dds::TopicDataType>> serialized_topic(
+      const std::string& ros, const std::string& type) {
+    const std::string name = dds_type(type);
+    std::unique_ptr<dds::TopicDataType> typed;
+    {
+      std::lock_guard lock(mutex);
+      auto reg = registered_types.find(name);
+      if (reg == registered_types.end()) {
+        dds::TypeSupport ts(new RawType(name));
+        if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+          throw GraphError("cannot register serialized type " + name);
+        }
+        registered_types[name] = true;
+      } else if (!reg->second) {
+        const idl::TypeInfo* info = idl::find_type(name);
+        if (!info) throw GraphError("type " + name + " is registered but unknown");
+        typed.reset(info->make_type());
+      }
+    }
+    return {topic_named(ros, name), std::move(typed)};
+  }
+
+  void create_serialized_reader(Context& ctx, const SerializedRequest& r,
+                                SerializedHandler handler) override {
+    Record& rec = record_of(ctx);
+    const std::string ros = resolve_topic(r.topic, rec.ns, rec.name, rec.remaps);
+    auto [topic, typed] = serialized_topic(ros, r.type);
+    auto entry = std::make_unique<SerialReader>();
+    entry->impl = this;
+    entry->owner = &rec;
+    entry->topic = ros;
+    entry->handler = std::move(handler);
+    entry->typed = std::move(typed);
+    if (entry->typed) entry->typed_sample = entry->typed->createData();
+    dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+    apply(r.qos, DataSharing::kOff, q);
+    entry->reader = subscriber->create_datareader(topic, q, entry.get());
+    if (!entry->reader) throw GraphError("cannot create a serialized reader on " + ros);
+    std::lock_guard lock(mutex);
+    rec.readers.push_back(entry->reader->guid());
+    serial_readers.push_back(std::move(entry));
+    graph_dirty = true;
+  }
+
+  SerializedWriterPort& create_serialized_writer(Context& ctx,
+                                                 const SerializedRequest& r) override {
+    Record& rec = record_of(ctx);
+    const std::string ros = resolve_topic(r.topic, rec.ns, rec.name, rec.remaps);
+    auto [topic, typed] = serialized_topic(ros, r.type);
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    apply(r.qos, DataSharing::kOff, false, q);
+    dds::DataWriter* w = publisher->create_datawriter(topic, q);
+    if (!w) throw GraphError("cannot create a serialized writer on " + ros);
+    std::lock_guard lock(mutex);
+    rec.writers.push_back(w->guid());
+    serial_writers.push_back(std::make_unique<SerialWriter>(w, ros, std::move(typed)));
+    graph_dirty = true;
+    return *serial_writers.back();
+  }
+
+  void watch_topics(Context& ctx, std::function<void(const TopicInfo&)> callback) override {
+    Record& rec = record_of(ctx);
+    std::lock_guard lock(watch_mutex);
+    watchers.push_back({&rec, std::move(callback)});
+    for (const auto& [key, info] : discovered) {
+      executor.post(rec.group, [this, &rec, cb = watchers.back().callback, info = info] {
+        guarded(rec, "topic watch", [&] { cb(info); });
+      });
+    }
+  }
+
+  // A writer on a ROS topic exists (discovered remotely or created here).
+  void topic_seen(const TopicInfo& info) {
+    std::lock_guard lock(watch_mutex);
+    if (!discovered.emplace(info.topic + "|" + info.type, info).second) return;
+    for (const Watcher& w : watchers) {
+      executor.post(w.owner->group, [this, w, info] {
+        guarded(*w.owner, "topic watch", [&] { w.callback(info); });
+      });
+    }
+  }
+
+  void on_publisher_discovery(dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) return;
+    const std::string ros = ros_topic(info.info.topicName().to_string());
+    if (ros.empty()) return;
+    topic_seen({ros, ros_type(info.info.typeName().to_string()),
+                info.info.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS,
+                info.info.m_qos.m_durability.kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS});
   }
 
   void create_timer(Context& ctx, std::chrono::nanoseconds period, ClockKind clock,
@@ -246,28 +434,41 @@ struct Container::Impl : Backend {
     return options.shared_topics.count(ros_topic) ? DataSharing::kOn : DataSharing::kOff;
   }
 
-  dds::Topic* topic_for(const std::string& ros, const idl::TypeInfo& type) {
+  // The topic `ros` with DDS type `type_name`, created on first use; a topic has one type.
+  dds::Topic* topic_named(const std::string& ros, const std::string& type_name) {
     std::lock_guard lock(mutex);
     const std::string name = dds_topic(ros);
     if (auto it = topics.find(name); it != topics.end()) {
-      if (it->second.second != type.dds_name) {
+      if (it->second.second != type_name) {
         throw GraphError("topic " + ros + " has type " + ros_type(it->second.second) +
-                         " in this container, not " + type.ros_name);
+                         " in this container, not " + ros_type(type_name));
       }
       return it->second.first;
     }
-    if (!registered_types.count(type.dds_name)) {
-      if (type.plain) idl::check_plain_layout(type);
-      dds::TypeSupport ts(type.make_type());
-      if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK) {
-        throw GraphError(std::string("cannot register type ") + type.ros_name);
-      }
-      registered_types.insert(type.dds_name);
-    }
-    dds::Topic* t = participant->create_topic(name, type.dds_name, dds::TOPIC_QOS_DEFAULT);
+    dds::Topic* t = participant->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
     if (!t) throw GraphError("cannot create topic " + ros);
-    topics[name] = {t, type.dds_name};
+    topics[name] = {t, type_name};
     return t;
+  }
+
+  dds::Topic* topic_for(const std::string& ros, const idl::TypeInfo& type) {
+    {
+      std::lock_guard lock(mutex);
+      auto reg = registered_types.find(type.dds_name);
+      if (reg == registered_types.end()) {
+        if (type.plain) idl::check_plain_layout(type);
+        dds::TypeSupport ts(type.make_type());
+        if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+          throw GraphError(std::string("cannot register type ") + type.ros_name);
+        }
+        registered_types[type.dds_name] = false;
+      } else if (reg->second) {
+        throw GraphError(std::string("type ") + type.ros_name +
+                         " is registered for serialized access in this container (a recorder?);"
+                         " run that component in a container of its own");
+      }
+    }
+    return topic_named(ros, type.dds_name);
   }
 
   // Runs `fn` for component `rec`, turning an exception into a reported failure.
@@ -353,10 +554,16 @@ struct Container::Impl : Backend {
   std::vector<std::unique_ptr<Record>> records;
   std::map<const Context*, Record*> by_context;
   std::map<std::string, std::pair<dds::Topic*, std::string>> topics;  // dds name -> topic, type
-  std::set<std::string> registered_types;
+  std::map<std::string, bool> registered_types;  // DDS type name -> registered raw
   std::vector<std::unique_ptr<Writer>> writers;
   std::vector<std::unique_ptr<Reader>> readers;
+  std::vector<std::unique_ptr<SerialReader>> serial_readers;
+  std::vector<std::unique_ptr<SerialWriter>> serial_writers;
   std::vector<std::string> failures;
+
+  std::mutex watch_mutex;
+  std::vector<Watcher> watchers;
+  std::map<std::string, TopicInfo> discovered;  // "topic|type" -> info
   bool graph_dirty = true;
 
   std::atomic<int64_t> sim_now_ns{0};
@@ -375,8 +582,8 @@ Container::Container(ContainerOptions options, PluginIndex index)
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   set_ros_participant_identity(q);
   if (m.options.localhost_only) make_localhost_only(q);
-  m.participant =
-      dds::DomainParticipantFactory::get_instance()->create_participant(m.options.domain_id, q);
+  m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
+      m.options.domain_id, q, &m, dds::StatusMask::none());
   if (!m.participant) {
     throw GraphError("container '" + m.options.name + "': cannot create a participant on domain " +
                      std::to_string(m.options.domain_id));
@@ -404,10 +611,16 @@ Container::~Container() {
   // Components go first (their handles point at entities), then every entity, then the
   // participant; Fast DDS removes its /dev/shm files with it.
   for (auto it = m.records.rbegin(); it != m.records.rend(); ++it) (*it)->object.reset();
+  m.participant->set_listener(nullptr);
   for (auto& r : m.readers) {
     if (r->reader) r->reader->set_listener(nullptr);
     if (r->copy_buffer) r->copy_type->deleteData(r->copy_buffer);
   }
+  for (auto& r : m.serial_readers) {
+    if (r->reader) r->reader->set_listener(nullptr);
+    if (r->typed_sample) r->typed->deleteData(r->typed_sample);
+  }
+  m.serial_writers.clear();
   m.discovery.reset();
   m.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
@@ -539,7 +752,6 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   if (!spec)
     throw GraphError("bringup " + bringup.file + " has no container '" + container_name + "'");
 
-  SignalWatcher signals;
   ContainerOptions o;
   o.name = spec->name;
   o.domain_id = bringup.domain_id;
@@ -549,16 +761,22 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   o.on_error = spec->on_error;
   o.use_sim_time = spec->use_sim_time;
   o.shared_topics = spec->shared_topics;
+  return run_components(o, spec->components, index);
+}
+
+int run_components(const ContainerOptions& o, const std::vector<ComponentSpec>& components,
+                   const PluginIndex& index) {
+  SignalWatcher signals;
   Container container(o, index);
   signals.watch(container);
-  Logger log(spec->name);
-  for (const ComponentSpec& c : spec->components) {
+  Logger log(o.name);
+  for (const ComponentSpec& c : components) {
     try {
       container.add(c);
       log.info("loaded ", c.plugin, " as ", node_fqn(c.ns, c.name));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "iahrl-container-failed: %s\n", e.what());
-      if (spec->on_error == OnError::kShutdown) return 1;
+      if (o.on_error == OnError::kShutdown) return 1;
     }
   }
   const int code = container.spin();

@@ -65,6 +65,20 @@ void Context::timer(std::chrono::nanoseconds period, std::function<void()> callb
   backend_.create_timer(*this, period, clock, std::move(callback));
 }
 
+void Context::subscribe_serialized(const std::string& topic, const std::string& type,
+                                   const Qos& qos, SerializedHandler callback) {
+  backend_.create_serialized_reader(*this, {topic, type, qos}, std::move(callback));
+}
+
+SerializedWriterPort& Context::publisher_serialized(const std::string& topic,
+                                                    const std::string& type, const Qos& qos) {
+  return backend_.create_serialized_writer(*this, {topic, type, qos});
+}
+
+void Context::watch_topics(std::function<void(const TopicInfo&)> callback) {
+  backend_.watch_topics(*this, std::move(callback));
+}
+
 Time Context::now(ClockKind clock) const { return backend_.now(clock); }
 
 void Context::request_shutdown(int exit_code) { backend_.request_shutdown(*this, exit_code); }

@@ -1,6 +1,7 @@
 #pragma once
 // The `iahrl` command line: one function per verb.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -11,5 +12,12 @@ int node_list(double wait_s);
 int topic_list(double wait_s, bool types);
 int topic_echo(const std::string& topic, int count, double timeout_s, bool full);
 int topic_hz(const std::string& topic, double duration_s, double timeout_s);
+int bag_record(const std::string& out, const std::vector<std::string>& topics,
+               const std::string& regex, const std::string& compression, double duration_s,
+               int64_t chunk_size);
+int bag_info(const std::string& bag);
+int bag_reindex(const std::string& bag);
+int bag_play(const std::string& bag, double rate, bool loop, const std::vector<std::string>& only,
+             double delay_s, bool clock);
 
 }  // namespace iahrl::cli

@@ -27,6 +27,11 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   topic list [-t] [--wait S]                     topics on the domain, with -t their types
   topic echo TOPIC [--count N] [--timeout S] [--full]
   topic hz TOPIC [--duration S] [--timeout S]
+  bag record OUT [TOPIC...] [--regex R] [--compression zstd|lz4|none] [--duration S]
+                 [--chunk-size BYTES]               record topics into a bag directory
+  bag info BAG                                      topics, types, counts, duration, size
+  bag play BAG [--rate R] [--loop] [--topics T...] [--delay S] [--no-clock]
+  bag reindex BAG                                   rebuild the summary of a killed recording
 
 The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 or
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep discovery on this host.
@@ -47,7 +52,9 @@ struct Args {
 
 // Flags that take a value.
 bool takes_value(const std::string& f) {
-  return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" || f == "--duration";
+  return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" || f == "--duration" ||
+         f == "--regex" || f == "--compression" || f == "--rate" || f == "--delay" ||
+         f == "--chunk-size";
 }
 
 Args parse(int argc, char** argv, int from) {
@@ -136,6 +143,28 @@ int run(int argc, char** argv) {
     }
     if (verb == "hz" && a.positional.size() == 2) {
       return cli::topic_hz(a.positional[1], number(a, "--duration", 0), number(a, "--timeout", 10));
+    }
+  }
+  if (cmd == "bag" && a.positional.size() >= 2) {
+    const std::string verb = a.positional[0];
+    const std::string bag = a.positional[1];
+    const std::vector<std::string> rest(a.positional.begin() + 2, a.positional.end());
+    auto text = [&](const char* k, const char* d) {
+      auto it = a.values.find(k);
+      return it == a.values.end() ? std::string(d) : it->second;
+    };
+    if (verb == "record") {
+      return cli::bag_record(bag, rest, text("--regex", ""), text("--compression", "zstd"),
+                             number(a, "--duration", 0),
+                             static_cast<int64_t>(number(a, "--chunk-size", 1 << 20)));
+    }
+    if (verb == "info" && rest.empty()) return cli::bag_info(bag);
+    if (verb == "reindex" && rest.empty()) return cli::bag_reindex(bag);
+    if (verb == "play") {
+      std::vector<std::string> topics;
+      if (has(a, "--topics")) topics = rest;
+      return cli::bag_play(bag, number(a, "--rate", 1.0), has(a, "--loop"), topics,
+                           number(a, "--delay", 1.0), !has(a, "--no-clock"));
     }
   }
   return usage();

@@ -16,6 +16,11 @@ class Backend {
   virtual WriterPort* create_writer(Context& ctx, const EndpointRequest& request) = 0;
   virtual void create_reader(Context& ctx, const EndpointRequest& request,
                              SampleHandler handler) = 0;
+  virtual void create_serialized_reader(Context& ctx, const SerializedRequest& request,
+                                        SerializedHandler handler) = 0;
+  virtual SerializedWriterPort& create_serialized_writer(Context& ctx,
+                                                         const SerializedRequest& request) = 0;
+  virtual void watch_topics(Context& ctx, std::function<void(const TopicInfo&)> callback) = 0;
   virtual void create_timer(Context& ctx, std::chrono::nanoseconds period, ClockKind clock,
                             std::function<void()> callback) = 0;
   virtual Time now(ClockKind clock) const = 0;

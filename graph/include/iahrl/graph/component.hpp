@@ -87,6 +87,31 @@ struct EndpointRequest {
   bool copy_on_take = false;  // subscriptions: deserialize into a private sample
 };
 
+// Serialized samples: the whole CDR payload with its 4-byte encapsulation header.
+using SerializedHandler =
+    std::function<void(const std::vector<uint8_t>& payload, const SampleMeta& meta)>;
+
+class SerializedWriterPort {
+ public:
+  virtual ~SerializedWriterPort() = default;
+  virtual void publish(const std::vector<uint8_t>& payload) = 0;
+  virtual std::size_t matched_readers() const = 0;
+};
+
+struct SerializedRequest {
+  std::string topic;  // as the component wrote it
+  std::string type;   // ROS type "pkg/msg/T", or a DDS type name
+  Qos qos;
+};
+
+// A topic some writer on the domain offers, as DDS discovery reports it.
+struct TopicInfo {
+  std::string topic;  // ROS name "/chatter"
+  std::string type;   // ROS type "std_msgs/msg/String" (or the DDS name if not ROS-mangled)
+  bool reliable = true;
+  bool transient_local = false;
+};
+
 class Backend;  // implemented by the container and by the bringup describer
 
 // --- typed endpoints -------------------------------------------------------------------------
@@ -226,6 +251,17 @@ class Context {
     create_reader({topic, &idl::MsgTraits<Msg>::info(), options.qos, options.copy},
                   std::move(handler));
   }
+
+  // Subscribes to a topic of any type, known to this build or not, delivering serialized
+  // payloads (as rclcpp's GenericSubscription): for recorders and bridges.
+  void subscribe_serialized(const std::string& topic, const std::string& type, const Qos& qos,
+                            SerializedHandler callback);
+  // Publishes serialized payloads of any type (bag playback).
+  SerializedWriterPort& publisher_serialized(const std::string& topic, const std::string& type,
+                                             const Qos& qos);
+  // Calls `callback` on the executor for every ROS topic a writer on the domain offers: those
+  // already discovered at once, later ones as they appear (one call per topic and type).
+  void watch_topics(std::function<void(const TopicInfo&)> callback);
 
   // Calls `callback` every `period` of wall time or of sim time (/clock).
   void timer(std::chrono::nanoseconds period, std::function<void()> callback,

@@ -73,4 +73,8 @@ class Container {
 int run_container(const Bringup& bringup, const std::string& container_name,
                   const PluginIndex& index);
 
+// The same for components given in code (tools such as `iahrl bag record`).
+int run_components(const ContainerOptions& options, const std::vector<ComponentSpec>& components,
+                   const PluginIndex& index);
+
 }  // namespace iahrl::graph

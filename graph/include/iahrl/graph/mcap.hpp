@@ -102,7 +102,6 @@ class Writer {
   bool closed_ = false;
   std::vector<Schema> schemas_;
   std::vector<Channel> channels_;
-  struct ChunkIndex;
   std::vector<std::string> chunk_indexes_;  // serialized Chunk Index records
   std::vector<std::string> metadata_indexes_;
   std::string chunk_;  // uncompressed records of the open chunk

@@ -33,6 +33,10 @@ std::string dds_topic(std::string_view ros_topic);
 // ROS topic of a DDS topic, or empty when it is not a ROS topic ("rt/x" -> "/x").
 std::string ros_topic(std::string_view dds_topic);
 
+// DDS type name of a ROS type ("pkg/msg/T" -> "pkg::msg::dds_::T_"); a name that is not of that
+// form is returned unchanged (it is taken to be a DDS type name already).
+std::string dds_type(std::string_view ros_type);
+
 // ROS type of a DDS type name ("pkg::msg::dds_::T_" -> "pkg/msg/T"), else the name unchanged.
 std::string ros_type(std::string_view dds_type);
 

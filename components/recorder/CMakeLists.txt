@@ -1,0 +1,1 @@
+iahrl_add_component(iahrl_recorder SOURCES recorder_component.cpp recorder_core.cpp)

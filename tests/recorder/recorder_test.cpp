@@ -1,0 +1,103 @@
+// recorder::McapRecorder in the component harness, and its topic filter.
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "iahrl/graph/bag.hpp"
+#include "iahrl/graph/mcap.hpp"
+#include "iahrl/graph/raw_type.hpp"
+#include "iahrl/testing/harness.hpp"
+#include "iahrl_msgs/msg/ping.hpp"
+#include "recorder_core.hpp"
+#include "std_msgs/msg/string.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+TEST(TopicFilter, AllOrListedOrMatching) {
+  EXPECT_TRUE(recorder::TopicFilter({}, "").accepts("/anything"));
+  const recorder::TopicFilter listed({"/a", "/b"}, "");
+  EXPECT_TRUE(listed.accepts("/a"));
+  EXPECT_FALSE(listed.accepts("/c"));
+  const recorder::TopicFilter regex({}, "/sim/.*");
+  EXPECT_TRUE(regex.accepts("/sim/ego"));
+  EXPECT_FALSE(regex.accepts("/x/sim/ego"));
+  EXPECT_THROW(recorder::TopicFilter({}, "("), std::invalid_argument);
+}
+
+class Recorder : public iahrl::testing::ComponentHarness {};
+
+TEST_F(Recorder, RecordsEveryTopicWithDefinitionsAndQos) {
+  const std::string dir =
+      (fs::path(::testing::TempDir()) / ("iahrl_rec_" + std::to_string(getpid()))).string();
+  fs::remove_all(dir);
+  auto ping = publisher<iahrl_msgs::msg::Ping>("/ping");
+  auto text = publisher<std_msgs::msg::String>("/text", iahrl::graph::Qos::latched());
+  load("recorder::McapRecorder", "recorder",
+       "{output: " + dir + ", compression: lz4, chunk_size_bytes: 1000}");
+  ASSERT_TRUE(wait_matched(ping));
+  ASSERT_TRUE(wait_matched(text));
+  for (uint64_t i = 0; i < 50; ++i) {
+    auto s = ping.loan_zeroed();
+    s->seq(i);
+    ping.publish(std::move(s));
+    std::this_thread::sleep_for(1ms);
+  }
+  std_msgs::msg::String t;
+  t.data("latched");
+  text.publish(t);
+  std::this_thread::sleep_for(300ms);
+  start({});  // stops the container: the recorder closes its bag
+
+  const std::string file = iahrl::graph::bag::mcap_file(dir);
+  iahrl::graph::mcap::Reader r(file);
+  const auto s = r.summary();
+  ASSERT_TRUE(s.has_summary);
+  EXPECT_EQ(s.statistics.message_count, 51u);
+  std::map<std::string, std::string> types;
+  for (const auto& ch : s.channels) {
+    for (const auto& sc : s.schemas) {
+      if (sc.id == ch.schema_id) types[ch.topic] = sc.name;
+    }
+    bool reliable = false, latched = false;
+    iahrl::graph::bag::parse_offered_qos(ch.metadata.at("offered_qos_profiles"), reliable, latched);
+    EXPECT_TRUE(reliable);
+    EXPECT_EQ(latched, ch.topic == "/text") << ch.topic;
+  }
+  EXPECT_EQ(types["/ping"], "iahrl_msgs/msg/Ping");
+  EXPECT_EQ(types["/text"], "std_msgs/msg/String");
+  const auto ping_schema = std::find_if(s.schemas.begin(), s.schemas.end(),
+                                        [](auto& x) { return x.name == "iahrl_msgs/msg/Ping"; });
+  ASSERT_NE(ping_schema, s.schemas.end());
+  EXPECT_NE(ping_schema->data.find("MSG: iahrl_msgs/StepStamp"), std::string::npos);
+
+  uint64_t expected = 0;
+  r.for_each_message([&](const iahrl::graph::mcap::Channel& ch, const iahrl::graph::mcap::Message& m) {
+    if (ch.topic != "/ping") return;
+    const std::string yaml = iahrl::graph::cdr_to_yaml(
+        ping_schema->data, "iahrl_msgs/msg/Ping", std::vector<uint8_t>(m.data, m.data + m.size));
+    EXPECT_NE(yaml.find("seq: " + std::to_string(expected)), std::string::npos) << yaml;
+    EXPECT_GT(m.log_time, 0u);
+    ++expected;
+  });
+  EXPECT_EQ(expected, 50u);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "metadata.yaml"));
+  fs::remove_all(dir);
+}
+
+TEST_F(Recorder, RefusesToOverwriteABag) {
+  const std::string dir =
+      (fs::path(::testing::TempDir()) / ("iahrl_rec2_" + std::to_string(getpid()))).string();
+  fs::create_directories(dir);
+  std::ofstream(fs::path(dir) / "metadata.yaml") << "x";
+  EXPECT_THROW(load("recorder::McapRecorder", "recorder", "{output: " + dir + "}"),
+               iahrl::graph::GraphError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
