@@ -187,6 +187,9 @@ void apply(const Qos& qos, DataSharing ds, bool loans, dds::DataWriterQos& out) 
   apply_common(qos, ds, out);
   out.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   if (loans) out.resource_limits().extra_samples = 8;
+  // Fast DDS heartbeats every 3 s by default; a keep-all writer whose history is full then waits
+  // up to that long for acknowledgements. 50 ms keeps a fast reliable stream flowing.
+  out.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 50000000);
 }
 
 void apply(const Qos& qos, DataSharing ds, dds::DataReaderQos& out) { apply_common(qos, ds, out); }
@@ -222,6 +225,24 @@ void Logger::write(LogLevel level, const std::string& message) const {
 
 // --- transports ----------------------------------------------------------------------------
 
+namespace {
+// Fast DDS's default shared-memory segment is 512 KiB, and a larger sample silently falls back
+// to UDP (ros2/rmw_fastrtps#576): 16 MiB carries 4 MiB samples with room for a queue.
+std::shared_ptr<eprosima::fastdds::rtps::SharedMemTransportDescriptor> shared_memory_transport() {
+  auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+  shm->segment_size(16u << 20);
+  return shm;
+}
+}  // namespace
+
+void make_default_transports(dds::DomainParticipantQos& qos) {
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  qos.transport().user_transports.push_back(shared_memory_transport());
+  qos.transport().user_transports.push_back(
+      std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+}
+
 void make_udp_only(dds::DomainParticipantQos& qos) {
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.clear();
@@ -236,10 +257,7 @@ void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
   qos.transport().user_transports.clear();
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = {"127.0.0.1"};
-  if (shared_memory) {
-    qos.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-  }
+  if (shared_memory) qos.transport().user_transports.push_back(shared_memory_transport());
   qos.transport().user_transports.push_back(udp);
 
   Locator_t local;

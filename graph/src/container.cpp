@@ -581,7 +581,11 @@ Container::Container(ContainerOptions options, PluginIndex index)
   Impl& m = *impl_;
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   set_ros_participant_identity(q);
-  if (m.options.localhost_only) make_localhost_only(q);
+  if (m.options.localhost_only) {
+    make_localhost_only(q);
+  } else {
+    make_default_transports(q);
+  }
   m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
       m.options.domain_id, q, &m, dds::StatusMask::none());
   if (!m.participant) {

@@ -9,7 +9,10 @@
 #include "iahrl/graph/bag.hpp"
 #include "iahrl/graph/mcap.hpp"
 #include "iahrl/graph/raw_type.hpp"
+#include "cyclone_peer.hpp"
 #include "iahrl/testing/harness.hpp"
+#include "iahrl/testing/isolation.hpp"
+#include "iahrl/testing/pattern.hpp"
 #include "iahrl_msgs/msg/ping.hpp"
 #include "recorder_core.hpp"
 #include "std_msgs/msg/string.hpp"
@@ -97,6 +100,45 @@ TEST_F(Recorder, RefusesToOverwriteABag) {
   std::ofstream(fs::path(dir) / "metadata.yaml") << "x";
   EXPECT_THROW(load("recorder::McapRecorder", "recorder", "{output: " + dir + "}"),
                iahrl::graph::GraphError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Recorder, RecordsTopicsOfAForeignDdsParticipant) {
+  // A Cyclone DDS writer (another vendor, its own C types) offers a topic; the recorder finds
+  // it through discovery and keeps its bytes as sent.
+  const std::string dir =
+      (fs::path(::testing::TempDir()) / ("iahrl_rec3_" + std::to_string(getpid()))).string();
+  fs::remove_all(dir);
+  load("recorder::McapRecorder", "recorder", "{output: " + dir + ", regex: /cyclone/.*}");
+  iahrl::testing::CyclonePeer cyclone(iahrl::testing::test_domain());
+  const auto& type = *iahrl::idl::find_type("iahrl_msgs/msg/ControlCommand");
+  const int32_t w = cyclone.create_writer(type.ros_name, type.dds_name, "rt/cyclone/command");
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (cyclone.matched_readers(w) == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GT(cyclone.matched_readers(w), 0u) << "the recorder never subscribed";
+  std::vector<uint64_t> sample((type.cpp_size + 7) / 8, 0);
+  for (unsigned i = 0; i < 5; ++i) {
+    iahrl::testing::fill_pattern(type, sample.data(), type.cpp_size, i);
+    cyclone.write(w, sample.data());
+  }
+  std::this_thread::sleep_for(500ms);
+  start({});
+
+  iahrl::graph::mcap::Reader r(iahrl::graph::bag::mcap_file(dir));
+  unsigned n = 0;
+  r.for_each_message([&](const iahrl::graph::mcap::Channel& ch, const iahrl::graph::mcap::Message& m) {
+    EXPECT_EQ(ch.topic, "/cyclone/command");
+    ASSERT_EQ(m.size, 4 + type.cdr_size);
+    EXPECT_EQ(iahrl::testing::check_pattern(type, m.data + 4, n), std::vector<std::string>{});
+    ++n;
+  });
+  EXPECT_EQ(n, 5u);
   fs::remove_all(dir);
 }
 

@@ -6,3 +6,7 @@ iahrl_add_component(iahrl_bench_components SOURCES hop_latency/bench_components.
 add_executable(iahrl_bench_hop_latency hop_latency/hop_latency.cpp)
 target_link_libraries(iahrl_bench_hop_latency PRIVATE iahrl::graph iahrl_warnings)
 set_target_properties(iahrl_bench_hop_latency PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
+
+add_executable(iahrl_bench_record record/record_bench.cpp)
+target_link_libraries(iahrl_bench_record PRIVATE iahrl::graph iahrl_warnings)
+set_target_properties(iahrl_bench_record PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})

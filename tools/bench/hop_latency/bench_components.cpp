@@ -5,9 +5,11 @@
 #include <chrono>
 #include <fstream>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "iahrl/graph/component.hpp"
+#include "iahrl/graph/errors.hpp"
 #include "iahrl_bench_msgs/msg/payload16_k.hpp"
 #include "iahrl_bench_msgs/msg/payload1_k.hpp"
 #include "iahrl_bench_msgs/msg/payload1_m.hpp"
@@ -15,6 +17,7 @@
 #include "iahrl_bench_msgs/msg/payload4_k.hpp"
 #include "iahrl_bench_msgs/msg/payload4_m.hpp"
 #include "iahrl_bench_msgs/msg/payload64_k.hpp"
+#include "iahrl_msgs/msg/ping.hpp"
 
 namespace bench {
 
@@ -142,10 +145,63 @@ class Sink {
   bool done_ = false;
 };
 
+// Publishes `count` samples as fast as the reliable keep-all writer accepts them (a write that
+// times out on a full history is retried), then stays `drain_s` seconds so the readers get the
+// rest, and stops the container. For recording throughput.
+template <class T>
+class Flood {
+ public:
+  explicit Flood(Context& ctx)
+      : ctx_(ctx),
+        count_(ctx.param<int64_t>("count")),
+        drain_s_(ctx.param<double>("drain_s", 2.0)),
+        pub_(ctx.publisher<T>("~/out", Qos{Qos::Reliability::kReliable, Qos::Durability::kVolatile,
+                                            Qos::History::kKeepAll, 1})) {
+    if (ctx.describing()) return;
+    ctx.timer(std::chrono::milliseconds(10), [this] { tick(); });
+  }
+
+ private:
+  void tick() {
+    if (done_ || pub_.matched_readers() == 0) return;
+    if (++settle_ < 50) return;  // let the reader's side finish matching
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int64_t i = 0; i < count_; ++i) {
+      while (true) {
+        try {
+          auto s = pub_.loan();
+          s->seq(static_cast<uint64_t>(i));
+          s->sent_steady_ns(steady_ns());
+          pub_.publish(std::move(s));
+          break;
+        } catch (const iahrl::graph::GraphError&) {
+          std::this_thread::sleep_for(std::chrono::microseconds(100));  // history full
+        }
+      }
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ctx_.log().info("published ", count_, " samples in ", s, " s");
+    done_ = true;
+    ctx_.timer(std::chrono::nanoseconds(static_cast<int64_t>(drain_s_ * 1e9)),
+               [this] { ctx_.request_shutdown(0); });
+  }
+
+  Context& ctx_;
+  int64_t count_;
+  double drain_s_;
+  iahrl::graph::Publisher<T> pub_;
+  int settle_ = 0;
+  bool done_ = false;
+};
+
+// A small sample: iahrl_msgs/Ping (40 bytes); its fields match the payloads' (seq, sent time).
+using FloodPing = Flood<iahrl_msgs::msg::Ping>;
+
 #define IAHRL_BENCH_SIZE(N)                                    \
   using Source##N = Source<iahrl_bench_msgs::msg::Payload##N>; \
   using Relay##N = Relay<iahrl_bench_msgs::msg::Payload##N>;   \
-  using Sink##N = Sink<iahrl_bench_msgs::msg::Payload##N>;
+  using Sink##N = Sink<iahrl_bench_msgs::msg::Payload##N>;     \
+  using Flood##N = Flood<iahrl_bench_msgs::msg::Payload##N>;
 IAHRL_BENCH_SIZE(1K)
 IAHRL_BENCH_SIZE(4K)
 IAHRL_BENCH_SIZE(16K)
@@ -171,6 +227,10 @@ IAHRL_REGISTER_COMPONENT(bench::Relay64K)
 IAHRL_REGISTER_COMPONENT(bench::Relay256K)
 IAHRL_REGISTER_COMPONENT(bench::Relay1M)
 IAHRL_REGISTER_COMPONENT(bench::Relay4M)
+IAHRL_REGISTER_COMPONENT(bench::FloodPing)
+IAHRL_REGISTER_COMPONENT(bench::Flood1K)
+IAHRL_REGISTER_COMPONENT(bench::Flood64K)
+IAHRL_REGISTER_COMPONENT(bench::Flood1M)
 IAHRL_REGISTER_COMPONENT(bench::Sink1K)
 IAHRL_REGISTER_COMPONENT(bench::Sink4K)
 IAHRL_REGISTER_COMPONENT(bench::Sink16K)

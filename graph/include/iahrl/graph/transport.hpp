@@ -17,6 +17,10 @@ namespace iahrl::graph {
 void make_localhost_only(eprosima::fastdds::dds::DomainParticipantQos& qos,
                          bool shared_memory = true);
 
+// Fast DDS's builtin transports (shared memory, UDPv4 on every interface) with a 16 MiB
+// shared-memory segment, so large samples stay on shared memory between processes.
+void make_default_transports(eprosima::fastdds::dds::DomainParticipantQos& qos);
+
 // UDPv4 only (no shared memory), on every interface: for short-lived tools.
 void make_udp_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
 

@@ -1,0 +1,119 @@
+// Sustained recording throughput: a flood container publishes N samples as fast as a reliable
+// keep-all writer takes them and a recorder container (recorder::McapRecorder) writes them to a
+// bag. Every run is a real bringup through `iahrl launch`, loopback only. The bag is then read
+// back: "lost" counts samples published but not recorded; the rate is over the recorded span.
+//
+// usage: iahrl_bench_record [--small N] [--large N] [--compression zstd|lz4|none]...
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "iahrl/graph/bag.hpp"
+#include "iahrl/graph/mcap.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace mcap = iahrl::graph::mcap;
+
+std::string self_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  buf[n > 0 ? n : 0] = '\0';
+  return fs::path(buf).parent_path().string();
+}
+
+struct Run {
+  uint64_t recorded = 0;
+  uint64_t bytes = 0;
+  double seconds = 0;
+  bool ok = false;
+};
+
+Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std::string& comp) {
+  const fs::path bag = dir / ("bag_" + plugin.substr(plugin.find("::") + 2) + "_" + comp);
+  fs::remove_all(bag);
+  std::ostringstream y;
+  y << "localhost_only: true\ncontainers:\n"
+    << "  - name: flood\n    components:\n"
+    << "      - {plugin: " << plugin << ", name: flood, params: {count: " << count
+    << ", drain_s: 3.0}, remap: {~/out: /flood}}\n"
+    << "  - name: rec\n    components:\n"
+    << "      - {plugin: recorder::McapRecorder, name: recorder, params: {output: "
+    << bag.string() << ", compression: " << comp << ", topics: [/flood]}}\n";
+  const fs::path file = dir / "record.yaml";
+  std::ofstream(file) << y.str();
+  const std::string cmd = "timeout 300 " + self_dir() + "/iahrl launch " + file.string() + " > " +
+                          (dir / "launch.log").string() + " 2>&1";
+  Run r;
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "launch failed; see %s\n", (dir / "launch.log").c_str());
+    return r;
+  }
+  mcap::Reader reader(iahrl::graph::bag::mcap_file(bag.string()));
+  uint64_t first = 0, last = 0;
+  reader.for_each_message([&](const mcap::Channel&, const mcap::Message& m) {
+    if (r.recorded == 0) first = m.log_time;
+    last = m.log_time;
+    ++r.recorded;
+    r.bytes += m.size;
+  });
+  r.seconds = static_cast<double>(last - first) * 1e-9;
+  r.ok = r.recorded > 1;
+  fs::remove_all(bag);
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int64_t small = 200000, large = 1500;
+  std::vector<std::string> compressions;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--small") {
+      small = std::atoll(argv[i + 1]);
+    } else if (a == "--large") {
+      large = std::atoll(argv[i + 1]);
+    } else if (a == "--compression") {
+      compressions.push_back(argv[i + 1]);
+    } else {
+      std::fprintf(stderr, "usage: %s [--small N] [--large N] [--compression C]...\n", argv[0]);
+      return 2;
+    }
+  }
+  if (compressions.empty()) compressions = {"zstd", "lz4", "none"};
+  setenv("ROS_LOCALHOST_ONLY", "1", 1);
+  if (!std::getenv("ROS_DOMAIN_ID")) setenv("ROS_DOMAIN_ID", "202", 1);
+  const fs::path dir = fs::temp_directory_path() / ("iahrl_record_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+
+  std::printf("recording throughput (flood container -> recorder container, loopback only)\n\n"
+              "| sample | compression | published | recorded | lost | seconds | msgs/s | MB/s |\n"
+              "|---|---|---:|---:|---:|---:|---:|---:|\n");
+  int failures = 0;
+  const std::pair<const char*, int64_t> cases[] = {{"bench::FloodPing", small},
+                                                   {"bench::Flood1M", large}};
+  for (const auto& [plugin, count] : cases) {
+    for (const auto& comp : compressions) {
+      const Run r = run(dir, plugin, count, comp);
+      failures += !r.ok;
+      const char* name = std::string(plugin) == "bench::FloodPing" ? "Ping (40 B)" : "Payload1M (1 MiB)";
+      std::printf("| %s | %s | %lld | %llu | %lld | %.2f | %.0f | %.1f |\n", name, comp.c_str(),
+                  static_cast<long long>(count), static_cast<unsigned long long>(r.recorded),
+                  static_cast<long long>(count) - static_cast<long long>(r.recorded), r.seconds,
+                  r.seconds > 0 ? static_cast<double>(r.recorded) / r.seconds : 0.0,
+                  r.seconds > 0 ? static_cast<double>(r.bytes) / r.seconds / 1e6 : 0.0);
+      std::fflush(stdout);
+    }
+  }
+  fs::remove_all(dir);
+  return failures == 0 ? 0 : 1;
+}
