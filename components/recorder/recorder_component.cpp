@@ -23,14 +23,14 @@ class McapRecorder {
         output_(ctx.param<std::string>("output")),
         filter_(ctx.param<std::vector<std::string>>("topics", {}),
                 ctx.param<std::string>("regex", "")),
-        compression_(iahrl::graph::mcap::parse_compression(
-            ctx.param<std::string>("compression", "zstd"))),
+        compression_(
+            iahrl::graph::mcap::parse_compression(ctx.param<std::string>("compression", "zstd"))),
         chunk_size_(ctx.param<int64_t>("chunk_size_bytes", 1 << 20)),
         duration_s_(ctx.param<double>("duration_s", 0.0)) {
     if (chunk_size_ < 1) throw std::invalid_argument("chunk_size_bytes must be positive");
     if (ctx.describing()) return;
-    recording_ = std::make_unique<Recording>(output_, compression_,
-                                             static_cast<std::size_t>(chunk_size_));
+    recording_ =
+        std::make_unique<Recording>(output_, compression_, static_cast<std::size_t>(chunk_size_));
     ctx.log().info("recording to ", recording_->mcap_path());
     ctx.watch_topics([this](const TopicInfo& t) { on_topic(t); });
     if (duration_s_ > 0) {

@@ -52,8 +52,7 @@ Recording::~Recording() {
 }
 
 uint16_t Recording::add_topic(const std::string& topic, const std::string& type,
-                              const std::string& definition, bool reliable,
-                              bool transient_local) {
+                              const std::string& definition, bool reliable, bool transient_local) {
   uint16_t schema = 0;
   for (const auto& [t, id] : schemas_) {
     if (t == type) schema = id;

@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 std::string mcap_file(const std::string& path) {
   std::error_code ec;
   if (fs::is_regular_file(path, ec)) return path;
-  if (!fs::is_directory(path, ec)) throw mcap::McapError(path + ": no such bag (file or directory)");
+  if (!fs::is_directory(path, ec))
+    throw mcap::McapError(path + ": no such bag (file or directory)");
   std::vector<std::string> found;
   for (const auto& e : fs::directory_iterator(path)) {
     if (e.path().extension() == ".mcap") found.push_back(e.path().string());
@@ -77,7 +78,8 @@ void write_metadata(const std::string& bag_dir, const std::string& mcap_path) {
   const std::string file = fs::path(mcap_path).filename().string();
 
   YAML::Emitter e;
-  e << YAML::BeginMap << YAML::Key << "rosbag2_bagfile_information" << YAML::Value << YAML::BeginMap;
+  e << YAML::BeginMap << YAML::Key << "rosbag2_bagfile_information" << YAML::Value
+    << YAML::BeginMap;
   e << YAML::Key << "version" << YAML::Value << 5;
   e << YAML::Key << "storage_identifier" << YAML::Value << "mcap";
   e << YAML::Key << "duration" << YAML::Value << YAML::BeginMap << YAML::Key << "nanoseconds"

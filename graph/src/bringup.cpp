@@ -280,6 +280,7 @@ class Describer final : public Backend {
     void publish_copy(const void*) override { throw GraphError("cannot publish while describing"); }
     std::size_t matched_readers() const override { return 0; }
     const std::string& topic() const override { return topic_; }
+    bool wait_for_all_acked(std::chrono::nanoseconds) override { return true; }
 
    private:
     std::string topic_;

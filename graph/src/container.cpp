@@ -100,6 +100,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
       return static_cast<std::size_t>(s.current_count);
     }
     const std::string& topic() const override { return topic_; }
+    bool wait_for_all_acked(std::chrono::nanoseconds timeout) override {
+      const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+      return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+                 static_cast<int32_t>(s.count()), static_cast<uint32_t>((timeout - s).count()))) ==
+             ReturnCode_t::RETCODE_OK;
+    }
 
    private:
     dds::DataWriter* writer_;
@@ -176,13 +182,16 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
                             [this] { impl->guarded(*owner, topic, [this] { drain(); }); });
       }
     }
-    void drain() {
+    // `final`: the last drain at shutdown, after the executor stopped.
+    void drain(bool final = false) {
       scheduled.store(false);
       dds::SampleInfo info;
       RawSample raw;
       void* into = typed ? typed_sample : &raw;
-      while (reader->take_next_sample(into, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data || owner->failed.load() || impl->executor.stopping()) continue;
+      // At a stop, leave what has not been taken for the final drain.
+      while ((final || !impl->executor.stopping()) &&
+             reader->take_next_sample(into, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data || owner->failed.load()) continue;
         if (typed) {
           eprosima::fastrtps::rtps::SerializedPayload_t payload(
               typed->getSerializedSizeProvider(typed_sample)());
@@ -612,6 +621,11 @@ Container::~Container() {
   Impl& m = *impl_;
   m.executor.stop();
   m.executor.join();
+  // Serialized subscriptions (recorders) get what already arrived, so a stop loses nothing
+  // received before it; no thread runs callbacks any more.
+  for (auto& r : m.serial_readers) {
+    if (!r->owner->failed.load()) m.guarded(*r->owner, r->topic, [&] { r->drain(true); });
+  }
   // Components go first (their handles point at entities), then every entity, then the
   // participant; Fast DDS removes its /dev/shm files with it.
   for (auto it = m.records.rbegin(); it != m.records.rend(); ++it) (*it)->object.reset();

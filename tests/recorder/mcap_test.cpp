@@ -136,8 +136,7 @@ TEST(Mcap, WriteErrorsNameThePathAndTheReason) {
     mcap::Writer w("/dev/full", {});
     FAIL();
   } catch (const mcap::McapError& e) {
-    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
   }
 }
 

@@ -80,7 +80,8 @@ TEST_F(Recorder, RecordsEveryTopicWithDefinitionsAndQos) {
   EXPECT_NE(ping_schema->data.find("MSG: iahrl_msgs/StepStamp"), std::string::npos);
 
   uint64_t expected = 0;
-  r.for_each_message([&](const iahrl::graph::mcap::Channel& ch, const iahrl::graph::mcap::Message& m) {
+  r.for_each_message([&](const iahrl::graph::mcap::Channel& ch,
+                         const iahrl::graph::mcap::Message& m) {
     if (ch.topic != "/ping") return;
     const std::string yaml = iahrl::graph::cdr_to_yaml(
         ping_schema->data, "iahrl_msgs/msg/Ping", std::vector<uint8_t>(m.data, m.data + m.size));
@@ -132,12 +133,13 @@ TEST_F(Recorder, RecordsTopicsOfAForeignDdsParticipant) {
 
   iahrl::graph::mcap::Reader r(iahrl::graph::bag::mcap_file(dir));
   unsigned n = 0;
-  r.for_each_message([&](const iahrl::graph::mcap::Channel& ch, const iahrl::graph::mcap::Message& m) {
-    EXPECT_EQ(ch.topic, "/cyclone/command");
-    ASSERT_EQ(m.size, 4 + type.cdr_size);
-    EXPECT_EQ(iahrl::testing::check_pattern(type, m.data + 4, n), std::vector<std::string>{});
-    ++n;
-  });
+  r.for_each_message(
+      [&](const iahrl::graph::mcap::Channel& ch, const iahrl::graph::mcap::Message& m) {
+        EXPECT_EQ(ch.topic, "/cyclone/command");
+        ASSERT_EQ(m.size, 4 + type.cdr_size);
+        EXPECT_EQ(iahrl::testing::check_pattern(type, m.data + 4, n), std::vector<std::string>{});
+        ++n;
+      });
   EXPECT_EQ(n, 5u);
   fs::remove_all(dir);
 }

@@ -79,7 +79,8 @@ int bag_info(const std::string& bag) {
   const auto& st = s.statistics;
   std::map<uint16_t, std::string> types;
   for (const auto& sc : s.schemas) types[sc.id] = sc.name;
-  const double duration = st.message_count ? (st.message_end_time - st.message_start_time) * 1e-9 : 0;
+  const double duration =
+      st.message_count ? (st.message_end_time - st.message_start_time) * 1e-9 : 0;
   std::printf("Files:             %s\n", file.c_str());
   std::printf("Bag size:          %.1f KiB\n", static_cast<double>(fs::file_size(file)) / 1024.0);
   std::printf("Storage id:        mcap (profile %s)\n", reader.profile().c_str());
@@ -98,10 +99,11 @@ int bag_info(const std::string& bag) {
   bool first = true;
   for (const auto& ch : s.channels) {
     auto n = st.channel_message_counts.find(ch.id);
-    std::printf("%s Topic: %s | Type: %s | Count: %llu | Serialization Format: %s\n",
-                first ? "" : "                  ", ch.topic.c_str(), types[ch.schema_id].c_str(),
-                static_cast<unsigned long long>(n == st.channel_message_counts.end() ? 0 : n->second),
-                ch.message_encoding.c_str());
+    std::printf(
+        "%s Topic: %s | Type: %s | Count: %llu | Serialization Format: %s\n",
+        first ? "" : "                  ", ch.topic.c_str(), types[ch.schema_id].c_str(),
+        static_cast<unsigned long long>(n == st.channel_message_counts.end() ? 0 : n->second),
+        ch.message_encoding.c_str());
     first = false;
   }
   if (first) std::printf("\n");
@@ -136,7 +138,8 @@ int bag_play(const std::string& bag, double rate, bool loop, const std::vector<s
     if (!only.empty() && std::find(only.begin(), only.end(), ch.topic) == only.end()) continue;
     bool reliable = true, latched = false;
     auto qos_text = ch.metadata.find("offered_qos_profiles");
-    if (qos_text != ch.metadata.end()) graph::bag::parse_offered_qos(qos_text->second, reliable, latched);
+    if (qos_text != ch.metadata.end())
+      graph::bag::parse_offered_qos(qos_text->second, reliable, latched);
     graph::Qos qos = reliable ? graph::Qos::ros_default() : graph::Qos::sensor_data();
     if (latched) qos = graph::Qos::latched();
     writers[ch.id] = &ctx.publisher_serialized(ch.topic, types[ch.schema_id], qos);
@@ -158,8 +161,8 @@ int bag_play(const std::string& bag, double rate, bool loop, const std::vector<s
         started = true;
         first = m.log_time;
       }
-      const auto due = t0 + std::chrono::nanoseconds(
-                                static_cast<int64_t>(static_cast<double>(m.log_time - first) / rate));
+      const auto due = t0 + std::chrono::nanoseconds(static_cast<int64_t>(
+                                static_cast<double>(m.log_time - first) / rate));
       std::this_thread::sleep_until(due);
       if (clock) {
         rosgraph_msgs::msg::Clock c;

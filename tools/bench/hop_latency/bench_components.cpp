@@ -146,8 +146,8 @@ class Sink {
 };
 
 // Publishes `count` samples as fast as the reliable keep-all writer accepts them (a write that
-// times out on a full history is retried), then stays `drain_s` seconds so the readers get the
-// rest, and stops the container. For recording throughput.
+// times out on a full history is retried), waits until the readers acknowledged them all (at
+// most drain_s seconds), and stops the container. For recording throughput.
 template <class T>
 class Flood {
  public:
@@ -156,7 +156,7 @@ class Flood {
         count_(ctx.param<int64_t>("count")),
         drain_s_(ctx.param<double>("drain_s", 2.0)),
         pub_(ctx.publisher<T>("~/out", Qos{Qos::Reliability::kReliable, Qos::Durability::kVolatile,
-                                            Qos::History::kKeepAll, 1})) {
+                                           Qos::History::kKeepAll, 1})) {
     if (ctx.describing()) return;
     ctx.timer(std::chrono::milliseconds(10), [this] { tick(); });
   }
@@ -182,8 +182,11 @@ class Flood {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ctx_.log().info("published ", count_, " samples in ", s, " s");
     done_ = true;
-    ctx_.timer(std::chrono::nanoseconds(static_cast<int64_t>(drain_s_ * 1e9)),
-               [this] { ctx_.request_shutdown(0); });
+    // Stop once the readers have everything (or after drain_s): nothing is lost to the stop.
+    if (!pub_.wait_for_all_acked(std::chrono::nanoseconds(static_cast<int64_t>(drain_s_ * 1e9)))) {
+      ctx_.log().warn("readers did not acknowledge everything within ", drain_s_, " s");
+    }
+    ctx_.request_shutdown(0);
   }
 
   Context& ctx_;

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -34,6 +35,7 @@ struct Run {
   uint64_t recorded = 0;
   uint64_t bytes = 0;
   double seconds = 0;
+  uint64_t first_seq = 0;  // a late start shows here
   bool ok = false;
 };
 
@@ -44,10 +46,10 @@ Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std
   y << "localhost_only: true\ncontainers:\n"
     << "  - name: flood\n    components:\n"
     << "      - {plugin: " << plugin << ", name: flood, params: {count: " << count
-    << ", drain_s: 3.0}, remap: {~/out: /flood}}\n"
+    << ", drain_s: 120.0}, remap: {~/out: /flood}}\n"
     << "  - name: rec\n    components:\n"
-    << "      - {plugin: recorder::McapRecorder, name: recorder, params: {output: "
-    << bag.string() << ", compression: " << comp << ", topics: [/flood]}}\n";
+    << "      - {plugin: recorder::McapRecorder, name: recorder, params: {output: " << bag.string()
+    << ", compression: " << comp << ", topics: [/flood]}}\n";
   const fs::path file = dir / "record.yaml";
   std::ofstream(file) << y.str();
   const std::string cmd = "timeout 300 " + self_dir() + "/iahrl launch " + file.string() + " > " +
@@ -60,6 +62,9 @@ Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std
   mcap::Reader reader(iahrl::graph::bag::mcap_file(bag.string()));
   uint64_t first = 0, last = 0;
   reader.for_each_message([&](const mcap::Channel&, const mcap::Message& m) {
+    uint64_t seq = 0;  // after the 4-byte header and the int64 send time
+    if (m.size >= 20) std::memcpy(&seq, m.data + 12, 8);
+    if (r.recorded == 0) r.first_seq = seq;
     if (r.recorded == 0) first = m.log_time;
     last = m.log_time;
     ++r.recorded;
@@ -95,9 +100,10 @@ int main(int argc, char** argv) {
   const fs::path dir = fs::temp_directory_path() / ("iahrl_record_" + std::to_string(getpid()));
   fs::create_directories(dir);
 
-  std::printf("recording throughput (flood container -> recorder container, loopback only)\n\n"
-              "| sample | compression | published | recorded | lost | seconds | msgs/s | MB/s |\n"
-              "|---|---|---:|---:|---:|---:|---:|---:|\n");
+  std::printf(
+      "recording throughput (flood container -> recorder container, loopback only)\n\n"
+      "| sample | compression | published | recorded | lost | seconds | msgs/s | MB/s |\n"
+      "|---|---|---:|---:|---:|---:|---:|---:|\n");
   int failures = 0;
   const std::pair<const char*, int64_t> cases[] = {{"bench::FloodPing", small},
                                                    {"bench::Flood1M", large}};
@@ -105,7 +111,8 @@ int main(int argc, char** argv) {
     for (const auto& comp : compressions) {
       const Run r = run(dir, plugin, count, comp);
       failures += !r.ok;
-      const char* name = std::string(plugin) == "bench::FloodPing" ? "Ping (40 B)" : "Payload1M (1 MiB)";
+      const char* name =
+          std::string(plugin) == "bench::FloodPing" ? "Ping (40 B)" : "Payload1M (1 MiB)";
       std::printf("| %s | %s | %lld | %llu | %lld | %.2f | %.0f | %.1f |\n", name, comp.c_str(),
                   static_cast<long long>(count), static_cast<unsigned long long>(r.recorded),
                   static_cast<long long>(count) - static_cast<long long>(r.recorded), r.seconds,

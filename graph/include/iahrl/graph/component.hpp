@@ -76,6 +76,8 @@ class WriterPort {
   virtual void publish_copy(const void* sample) = 0;
   virtual std::size_t matched_readers() const = 0;
   virtual const std::string& topic() const = 0;
+  // True once every matched reliable reader acknowledged everything written, false at timeout.
+  virtual bool wait_for_all_acked(std::chrono::nanoseconds timeout) = 0;
 };
 
 using SampleHandler = std::function<void(const void* sample, const SampleMeta& meta)>;
@@ -170,6 +172,11 @@ class Publisher {
 
   std::size_t matched_readers() const { return port_->matched_readers(); }
   const std::string& topic() const { return port_->topic(); }  // resolved ROS name
+  // Blocks until every matched reliable reader acknowledged all samples (rclcpp's
+  // wait_for_all_acked); false after `timeout`.
+  bool wait_for_all_acked(std::chrono::nanoseconds timeout) {
+    return port_->wait_for_all_acked(timeout);
+  }
   explicit operator bool() const noexcept { return port_ != nullptr; }
 
  private:
