@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,7 @@
 #include "iahrl/graph/naming.hpp"
 #include "iahrl/graph/qos.hpp"
 #include "iahrl/graph/transport.hpp"
+#include "suggest.hpp"
 
 namespace iahrl::graph {
 
@@ -33,6 +35,38 @@ std::string join(const std::vector<std::string>& lines) {
 
 BringupError::BringupError(std::vector<std::string> problems)
     : GraphError(join(problems)), problems_(std::move(problems)) {}
+
+// --- suggestions ---------------------------------------------------------------------------
+
+namespace detail {
+
+std::string closest(const std::string& word, const std::vector<std::string>& candidates,
+                    std::size_t max_distance) {
+  auto distance = [](const std::string& a, const std::string& b) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+      }
+      std::swap(prev, cur);
+    }
+    return prev[b.size()];
+  };
+  std::string best;
+  std::size_t best_d = max_distance + 1;
+  for (const auto& c : candidates) {
+    const std::size_t d = distance(word, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+}  // namespace detail
 
 // --- names ---------------------------------------------------------------------------------
 

@@ -12,6 +12,7 @@
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/loader.hpp"
 #include "iahrl/graph/transport.hpp"
+#include "suggest.hpp"
 
 namespace iahrl::graph {
 
@@ -30,19 +31,6 @@ namespace {
 
 std::string where(const std::string& file, const YAML::Mark& m) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-}
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
 }
 
 std::string join(const std::vector<std::string>& items) {
@@ -69,10 +57,8 @@ class Checker {
     for (const auto& kv : map) {
       const std::string key = kv.first.Scalar();
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-      std::string hint;
-      for (const auto& a : allowed) {
-        if (edit_distance(key, a) <= 2) hint = "; did you mean '" + a + "'?";
-      }
+      const std::string near = detail::closest(key, allowed);
+      const std::string hint = near.empty() ? "" : "; did you mean '" + near + "'?";
       add(kv.first,
           "unknown key '" + key + "' in " + what + " (expected: " + join(allowed) + ")" + hint);
     }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "iahrl/graph/errors.hpp"
+#include "suggest.hpp"
 
 namespace iahrl::graph {
 
@@ -54,31 +55,11 @@ std::vector<std::string> PluginIndex::classes() const {
   return out;
 }
 
-namespace {
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-}  // namespace
-
 std::string unknown_plugin_message(const std::string& class_name, const PluginIndex& index) {
   std::ostringstream s;
   s << "unknown plugin '" << class_name << "'";
   const auto known = index.classes();
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto& k : known) {
-    const std::size_t d = edit_distance(class_name, k);
-    if (d < best_d) best_d = d, best = k;
-  }
+  const std::string best = detail::closest(class_name, known);
   if (!best.empty()) s << "; did you mean '" << best << "'?";
   s << " (known: ";
   for (std::size_t i = 0; i < known.size(); ++i) s << (i ? ", " : "") << known[i];

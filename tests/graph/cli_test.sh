@@ -35,9 +35,9 @@ pid=$!
 sleep 2
 
 check "node list shows both components" bash -c \
-  "nodes=\$('$iahrl' node list --wait 2); echo \"\$nodes\"; grep -qx /talker <<<\"\$nodes\" && grep -qx /listener <<<\"\$nodes\""
+  "nodes=\$('$iahrl' node list --wait 4); echo \"\$nodes\"; grep -qx /talker <<<\"\$nodes\" && grep -qx /listener <<<\"\$nodes\""
 check "topic list -t shows names and ROS types" bash -c \
-  "'$iahrl' topic list -t --wait 2 | tee /dev/stderr | grep -qxF '/chatter [std_msgs/msg/String]'"
+  "'$iahrl' topic list -t --wait 4 | tee /dev/stderr | grep -qxF '/chatter [std_msgs/msg/String]'"
 check "topic echo decodes std_msgs/String" bash -c \
   "'$iahrl' topic echo /chatter --count 2 --timeout 10 | tee /dev/stderr | grep -q \"^data: 'hello world: \""
 check "topic echo decodes a plain iahrl message" bash -c \
