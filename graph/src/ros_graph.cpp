@@ -78,8 +78,13 @@ Guid from_gid(const Gid& g) {
   return guid;
 }
 
-dds::Topic* discovery_topic(dds::DomainParticipant* p, const idl::TypeInfo& type) {
+// The ros_discovery_info topic of this participant, with the distro's Gid layout.
+dds::Topic* discovery_topic(dds::DomainParticipant* p, RosDistro distro) {
   if (dds::Topic* t = dynamic_cast<dds::Topic*>(p->lookup_topicdescription(kTopic))) return t;
+  const idl::TypeInfo& type =
+      distro == RosDistro::kJazzy
+          ? Layout<rmw_dds_common::msg::ParticipantEntitiesInfo>::info()
+          : Layout<rmw_dds_common_humble::msg::ParticipantEntitiesInfo>::info();
   dds::TypeSupport ts(type.make_type());
   if (ts.register_type(p) != ReturnCode_t::RETCODE_OK) {
     throw GraphError("cannot register the ros_discovery_info type");
@@ -129,11 +134,7 @@ DiscoveryInfoWriter::DiscoveryInfoWriter(dds::DomainParticipant* participant, Ro
     : impl_(std::make_unique<Impl>()) {
   impl_->participant = participant;
   impl_->distro = distro;
-  const idl::TypeInfo& type =
-      distro == RosDistro::kJazzy
-          ? Layout<rmw_dds_common::msg::ParticipantEntitiesInfo>::info()
-          : Layout<rmw_dds_common_humble::msg::ParticipantEntitiesInfo>::info();
-  dds::Topic* topic = discovery_topic(participant, type);
+  dds::Topic* topic = discovery_topic(participant, distro);
   impl_->publisher = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   discovery_qos(q);
@@ -186,11 +187,7 @@ DiscoveryInfoReader::DiscoveryInfoReader(dds::DomainParticipant* participant, Ro
     : impl_(std::make_unique<Impl>()) {
   impl_->participant = participant;
   impl_->distro = distro;
-  const idl::TypeInfo& type =
-      distro == RosDistro::kJazzy
-          ? Layout<rmw_dds_common::msg::ParticipantEntitiesInfo>::info()
-          : Layout<rmw_dds_common_humble::msg::ParticipantEntitiesInfo>::info();
-  dds::Topic* topic = discovery_topic(participant, type);
+  dds::Topic* topic = discovery_topic(participant, distro);
   impl_->subscriber = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   discovery_qos(q);
