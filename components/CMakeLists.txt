@@ -1,3 +1,4 @@
 # One add_subdirectory() per component folder.
 add_subdirectory(demo)
 add_subdirectory(recorder)
+add_subdirectory(sim)
