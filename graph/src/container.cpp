@@ -113,25 +113,32 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     std::string topic_;
   };
 
-  // A subscription: the DDS listener schedules one drain task per burst on the executor.
-  struct Reader final : dds::DataReaderListener {
+  // The DDS listener of a subscription schedules one drain task per burst on the owner's
+  // executor group; Derived::drain() takes what arrived.
+  template <class Derived>
+  struct ScheduledReader : dds::DataReaderListener {
     Impl* impl = nullptr;
     Record* owner = nullptr;
     dds::DataReader* reader = nullptr;
-    const idl::TypeInfo* type = nullptr;
     std::string topic;
-    SampleHandler handler;
-    bool copy = false;
-    void* copy_buffer = nullptr;  // copy mode: a private sample
-    std::unique_ptr<dds::TopicDataType> copy_type;
     std::atomic<bool> scheduled{false};
 
     void on_data_available(dds::DataReader*) override {
       if (!scheduled.exchange(true)) {
-        impl->executor.post(owner->group,
-                            [this] { impl->guarded(*owner, topic, [this] { drain(); }); });
+        impl->executor.post(owner->group, [this] {
+          impl->guarded(*owner, topic, [this] { static_cast<Derived*>(this)->drain(); });
+        });
       }
     }
+  };
+
+  // A typed subscription.
+  struct Reader final : ScheduledReader<Reader> {
+    const idl::TypeInfo* type = nullptr;
+    SampleHandler handler;
+    bool copy = false;
+    void* copy_buffer = nullptr;  // copy mode: a private sample
+    std::unique_ptr<dds::TopicDataType> copy_type;
 
     void drain() {
       scheduled.store(false);
@@ -166,22 +173,10 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   // A subscription delivering serialized payloads. Types this container also uses typed are
   // taken typed and serialized again (a participant has one type support per name); all others
   // arrive as the bytes the writer sent.
-  struct SerialReader final : dds::DataReaderListener {
-    Impl* impl = nullptr;
-    Record* owner = nullptr;
-    dds::DataReader* reader = nullptr;
-    std::string topic;
+  struct SerialReader final : ScheduledReader<SerialReader> {
     SerializedHandler handler;
     std::unique_ptr<dds::TopicDataType> typed;  // set when the type is registered typed
     void* typed_sample = nullptr;
-    std::atomic<bool> scheduled{false};
-
-    void on_data_available(dds::DataReader*) override {
-      if (!scheduled.exchange(true)) {
-        impl->executor.post(owner->group,
-                            [this] { impl->guarded(*owner, topic, [this] { drain(); }); });
-      }
-    }
     // `final`: the last drain at shutdown, after the executor stopped.
     void drain(bool final = false) {
       scheduled.store(false);

@@ -313,11 +313,7 @@ void Writer::write(const Message& m) {
   chunk_.append(reinterpret_cast<const char*>(m.data), m.size);
   chunk_start_ = std::min(chunk_start_, m.log_time);
   chunk_end_ = std::max(chunk_end_, m.log_time);
-  if (stats_.message_count == 0) stats_.message_start_time = m.log_time;
-  ++stats_.message_count;
-  stats_.message_start_time = std::min(stats_.message_start_time, m.log_time);
-  stats_.message_end_time = std::max(stats_.message_end_time, m.log_time);
-  ++stats_.channel_message_counts[m.channel_id];
+  stats_.add(m.channel_id, m.log_time);
   if (chunk_.size() >= options_.chunk_size) flush_chunk();
 }
 
@@ -591,12 +587,7 @@ Summary Reader::summary() {
     }
     if (op == kMessage) {
       const Message m = parse_message(c);
-      Statistics& st = out.statistics;
-      if (st.message_count == 0) st.message_start_time = m.log_time;
-      ++st.message_count;
-      st.message_start_time = std::min(st.message_start_time, m.log_time);
-      st.message_end_time = std::max(st.message_end_time, m.log_time);
-      ++st.channel_message_counts[m.channel_id];
+      out.statistics.add(m.channel_id, m.log_time);
     }
     if (op == kChunk) ++out.statistics.chunk_count;
   });

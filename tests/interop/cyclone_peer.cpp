@@ -59,11 +59,13 @@ struct CyclonePeer::Impl {
     return t;
   }
 
-  static dds_qos_t* qos() {
+  // Reliable XCDR1 endpoints, as ROS 2 peers use; volatile keep-last 10 unless told otherwise.
+  static dds_qos_t* qos(dds_durability_kind_t durability = DDS_DURABILITY_VOLATILE,
+                        dds_history_kind_t history = DDS_HISTORY_KEEP_LAST, int32_t depth = 10) {
     dds_qos_t* q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+    dds_qset_durability(q, durability);
+    dds_qset_history(q, history, depth);
     const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
     dds_qset_data_representation(q, 1, &xcdr1);
     return q;
@@ -171,12 +173,7 @@ void CyclonePeer::announce_nodes(
   const dds_entity_t topic =
       impl_->topic("rmw_dds_common/msg/ParticipantEntitiesInfo",
                    "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
-  dds_qset_data_representation(q, 1, &xcdr1);
+  dds_qos_t* q = Impl::qos(DDS_DURABILITY_TRANSIENT_LOCAL, DDS_HISTORY_KEEP_LAST, 1);
   const dds_entity_t writer = dds_create_writer(impl_->participant, topic, q, nullptr);
   dds_delete_qos(q);
   if (writer < 0) throw std::runtime_error("cyclone peer: cannot write ros_discovery_info");
@@ -206,12 +203,7 @@ std::vector<CycloneParticipantInfo> CyclonePeer::read_discovery_info(
                                       : "rmw_dds_common/msg/ParticipantEntitiesInfo";
   const dds_entity_t topic = impl_->topic(
       ros_type, "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
-  dds_qset_data_representation(q, 1, &xcdr1);
+  dds_qos_t* q = Impl::qos(DDS_DURABILITY_TRANSIENT_LOCAL, DDS_HISTORY_KEEP_ALL, 0);
   const dds_entity_t reader = dds_create_reader(impl_->participant, topic, q, nullptr);
   dds_delete_qos(q);
   if (reader < 0) throw std::runtime_error("cyclone peer: cannot read ros_discovery_info");

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "../bench_launch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -30,13 +32,6 @@ struct Config {
   bool reliable;
   bool loan;
 };
-
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  buf[n > 0 ? n : 0] = '\0';
-  return fs::path(buf).parent_path().string();
-}
 
 std::string yes(bool b) { return b ? "true" : "false"; }
 
@@ -66,9 +61,7 @@ Result run(const fs::path& dir, const std::string& size, const Config& c, int sa
     << "        remap: {~/in: " << sink_in << "}\n";
   const fs::path bringup = dir / "bench.yaml";
   std::ofstream(bringup) << y.str();
-  const std::string cmd = "timeout 120 " + self_dir() + "/iahrl launch " + bringup.string() +
-                          " > " + (dir / "launch.log").string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
+  const int rc = bench::launch(bringup, dir / "launch.log", 120);
   Result r;
   std::ifstream in(result);
   double mn, mx, n;
@@ -110,8 +103,7 @@ int main(int argc, char** argv) {
     }
   }
   // Benchmark traffic stays on this machine, on its own domain.
-  setenv("ROS_LOCALHOST_ONLY", "1", 1);
-  if (!std::getenv("ROS_DOMAIN_ID")) setenv("ROS_DOMAIN_ID", "201", 1);
+  bench::isolate("201");
   const fs::path dir =
       fs::temp_directory_path() / ("iahrl_hop_latency_" + std::to_string(getpid()));
   fs::create_directories(dir);

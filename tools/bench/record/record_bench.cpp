@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "../bench_launch.hpp"
+
 #include "iahrl/graph/bag.hpp"
 #include "iahrl/graph/mcap.hpp"
 
@@ -23,13 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace mcap = iahrl::graph::mcap;
-
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  buf[n > 0 ? n : 0] = '\0';
-  return fs::path(buf).parent_path().string();
-}
 
 struct Run {
   uint64_t recorded = 0;
@@ -52,10 +47,8 @@ Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std
     << ", compression: " << comp << ", topics: [/flood]}}\n";
   const fs::path file = dir / "record.yaml";
   std::ofstream(file) << y.str();
-  const std::string cmd = "timeout 300 " + self_dir() + "/iahrl launch " + file.string() + " > " +
-                          (dir / "launch.log").string() + " 2>&1";
   Run r;
-  if (std::system(cmd.c_str()) != 0) {
+  if (bench::launch(file, dir / "launch.log", 300) != 0) {
     std::fprintf(stderr, "launch failed; see %s\n", (dir / "launch.log").c_str());
     return r;
   }
@@ -95,8 +88,7 @@ int main(int argc, char** argv) {
     }
   }
   if (compressions.empty()) compressions = {"zstd", "lz4", "none"};
-  setenv("ROS_LOCALHOST_ONLY", "1", 1);
-  if (!std::getenv("ROS_DOMAIN_ID")) setenv("ROS_DOMAIN_ID", "202", 1);
+  bench::isolate("202");
   const fs::path dir = fs::temp_directory_path() / ("iahrl_record_" + std::to_string(getpid()));
   fs::create_directories(dir);
 

@@ -6,6 +6,7 @@
 // indexes) with summary offsets and a footer. The reader also scans files without a summary
 // (a recording killed mid-way), stopping at the first incomplete record.
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -56,6 +57,14 @@ struct Statistics {
   uint64_t message_end_time = 0;
   uint32_t chunk_count = 0;
   std::map<uint16_t, uint64_t> channel_message_counts;
+
+  // Counts one message of `channel` logged at `log_time`.
+  void add(uint16_t channel, uint64_t log_time) {
+    message_start_time = message_count == 0 ? log_time : std::min(message_start_time, log_time);
+    message_end_time = std::max(message_end_time, log_time);
+    ++message_count;
+    ++channel_message_counts[channel];
+  }
 };
 
 class Writer {
