@@ -1,0 +1,345 @@
+// sim::SumoBridge: the SUMO environment as a component. It publishes the observation of each
+// step (/sim/ego, /sim/objects, /sim/step, /clock), the task and road map at each episode start
+// (/sim/task, /sim/map, transient local), and advances SUMO by one step when the
+// /control/command for the current step has arrived (lockstep), or every step_s of wall time
+// (real_time). With ego_driver: sumo no command is needed: SUMO drives the ego and the bridge
+// steps as fast as its readers allow. Episodes reset automatically with the next seed.
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl_msgs/msg/control_command.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/lane_map.hpp"
+#include "iahrl_msgs/msg/object_array.hpp"
+#include "iahrl_msgs/msg/step_result.hpp"
+#include "iahrl_msgs/msg/task_info.hpp"
+#include "rosgraph_msgs/msg/clock.hpp"
+#include "sumo_env.hpp"
+
+namespace sim {
+
+using iahrl::graph::Context;
+using iahrl::graph::GraphError;
+using iahrl::graph::Publisher;
+using iahrl::graph::Qos;
+using iahrl::sim::EnvConfig;
+using iahrl::sim::SumoEnv;
+namespace msg = iahrl_msgs::msg;
+
+namespace {
+
+EnvConfig read_config(Context& ctx) {
+  EnvConfig c;
+  const std::string task = ctx.param<std::string>("task");
+  auto spec = iahrl::sim::find_task(task);
+  if (!spec && !ctx.describing()) {
+    std::string names;
+    for (const auto& n : iahrl::sim::task_names()) names += (names.empty() ? "" : ", ") + n;
+    throw GraphError("unknown task '" + task + "' (one of " + names + ")");
+  }
+  c.task = spec.value_or(iahrl::sim::TaskSpec{});
+  c.task.name = task;
+  c.task.spawn_count = static_cast<int>(ctx.param<int64_t>("spawn_count", c.task.spawn_count));
+  c.task.spawn_radius_m = ctx.param<double>("spawn_radius_m", c.task.spawn_radius_m);
+  c.task.target_speed_mps = ctx.param<double>("target_speed_mps", c.task.target_speed_mps);
+  c.network_file = ctx.param<std::string>("network_file", "");
+  c.network_dir = ctx.param<std::string>("network_dir", "");
+  c.connection.backend = ctx.param<std::string>("backend", "libsumo");
+  c.connection.binary = ctx.param<std::string>("sumo_binary", "sumo");
+  c.connection.host = ctx.param<std::string>("sumo_host", "localhost");
+  c.connection.port = static_cast<int>(ctx.param<int64_t>("sumo_port", 0));
+  const std::string driver = ctx.param<std::string>("ego_driver", "model");
+  if (driver != "model" && driver != "sumo")
+    throw GraphError("ego_driver must be 'model' or 'sumo' (got '" + driver + "')");
+  c.ego_driver = driver == "sumo" ? iahrl::sim::EgoDriver::kSumo : iahrl::sim::EgoDriver::kModel;
+  auto& v = c.vehicle;
+  v.wheelbase_m = ctx.param<double>("vehicle.wheelbase_m", v.wheelbase_m);
+  v.length_m = ctx.param<double>("vehicle.length_m", v.length_m);
+  v.width_m = ctx.param<double>("vehicle.width_m", v.width_m);
+  v.rear_overhang_m = ctx.param<double>("vehicle.rear_overhang_m", v.rear_overhang_m);
+  v.max_steer_rad = ctx.param<double>("vehicle.max_steer_rad", v.max_steer_rad);
+  v.max_steer_rate_radps = ctx.param<double>("vehicle.max_steer_rate_radps", v.max_steer_rate_radps);
+  v.max_accel_mps2 = ctx.param<double>("vehicle.max_accel_mps2", v.max_accel_mps2);
+  v.max_brake_mps2 = ctx.param<double>("vehicle.max_brake_mps2", v.max_brake_mps2);
+  v.max_speed_mps = ctx.param<double>("vehicle.max_speed_mps", v.max_speed_mps);
+  auto& r = c.reward;
+  r = iahrl::sim::reward_for(c.task);
+  r.lambda_v = ctx.param<double>("reward.lambda_v", r.lambda_v);
+  r.lambda_c = ctx.param<double>("reward.lambda_c", r.lambda_c);
+  r.lambda_s = ctx.param<double>("reward.lambda_s", r.lambda_s);
+  r.v_max_mps = ctx.param<double>("reward.v_max_mps", r.v_max_mps);
+  r.v_des_mps = ctx.param<double>("reward.v_des_mps", r.v_des_mps);
+  const std::string survive = ctx.param<std::string>("reward.survive_penalty", "on_failure");
+  if (survive != "on_failure" && survive != "per_step")
+    throw GraphError("reward.survive_penalty must be 'on_failure' or 'per_step'");
+  r.survive_per_step = survive == "per_step";
+  c.step_s = ctx.param<double>("step_s", c.step_s);
+  c.max_steps = static_cast<int>(ctx.param<int64_t>("max_steps", c.max_steps));
+  c.safe_distance_m = ctx.param<double>("safe_distance_m", c.safe_distance_m);
+  c.off_route_m = ctx.param<double>("off_route_m", c.off_route_m);
+  c.task.min_spawn_gap_m = ctx.param<double>("min_spawn_gap_m", c.task.min_spawn_gap_m);
+  c.ignore_foe_prob = ctx.param<double>("background.ignore_foe_prob", c.ignore_foe_prob);
+  c.impatience = ctx.param<double>("background.impatience", c.impatience);
+  c.driver_sigma = ctx.param<double>("background.sigma", c.driver_sigma);
+  c.lc_assertive = ctx.param<double>("background.lc_assertive", c.lc_assertive);
+  return c;
+}
+
+void set_time(builtin_interfaces::msg::Time& t, int64_t ns) {
+  t.sec(static_cast<int32_t>(ns / 1000000000LL));
+  t.nanosec(static_cast<uint32_t>(ns % 1000000000LL));
+}
+
+void set_pose(geometry_msgs::msg::Pose& p, const iahrl::sim::Pose2& q) {
+  p.position().x(q.x);
+  p.position().y(q.y);
+  p.position().z(0);
+  p.orientation().x(0);
+  p.orientation().y(0);
+  p.orientation().z(std::sin(q.yaw / 2));
+  p.orientation().w(std::cos(q.yaw / 2));
+}
+
+}  // namespace
+
+class SumoBridge {
+ public:
+  explicit SumoBridge(Context& ctx)
+      : ctx_(ctx),
+        config_(read_config(ctx)),
+        seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
+        episodes_(ctx.param<int64_t>("episodes", 0)),
+        real_time_(ctx.param<std::string>("mode", "lockstep") == "real_time"),
+        command_timeout_s_(ctx.param<double>("command_timeout_s", 10.0)),
+        wait_for_readers_(ctx.param<int64_t>("wait_for_readers", 1)),
+        ego_pub_(ctx.publisher<msg::EgoState>("/sim/ego")),
+        objects_pub_(ctx.publisher<msg::ObjectArray>("/sim/objects")),
+        step_pub_(ctx.publisher<msg::StepResult>("/sim/step", Qos::ros_default().keep_last(1000))),
+        task_pub_(ctx.publisher<msg::TaskInfo>("/sim/task", Qos::latched())),
+        map_pub_(ctx.publisher<msg::LaneMap>("/sim/map", Qos::latched())),
+        clock_pub_(ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
+    const std::string mode = ctx.param<std::string>("mode", "lockstep");
+    if (mode != "lockstep" && mode != "real_time")
+      throw GraphError("mode must be 'lockstep' or 'real_time' (got '" + mode + "')");
+    if (episodes_ < 0) throw GraphError("episodes must be >= 0 (0: until stopped)");
+    if (!(command_timeout_s_ > 0)) throw GraphError("command_timeout_s must be > 0");
+    if (const std::string problems = config_.validate(); !problems.empty() && !ctx.describing())
+      throw GraphError(problems);
+    model_driver_ = config_.ego_driver == iahrl::sim::EgoDriver::kModel;
+    iahrl::graph::SubscriptionOptions<msg::ControlCommand> opts;
+    opts.validate = [](const msg::ControlCommand& c) -> std::optional<std::string> {
+      if (!std::isfinite(c.throttle()) || !std::isfinite(c.brake()) || !std::isfinite(c.steering_rad()))
+        return "non-finite command";
+      return std::nullopt;
+    };
+    ctx.subscribe<msg::ControlCommand>(
+        "/control/command", [this](const msg::ControlCommand& c) { on_command(c); }, opts);
+    if (ctx.describing()) return;
+    env_ = std::make_unique<SumoEnv>(config_);
+    ctx.log().info("task ", config_.task.name, " on ", env_->network_file(), " (",
+                   config_.connection.backend, ", ego driven by ",
+                   model_driver_ ? "the bicycle model" : "SUMO", ", ",
+                   real_time_ ? "real time" : "lockstep", ")");
+    // Start once the readers are there (a sample before that would be lost), then step.
+    ctx.timer(std::chrono::milliseconds(20), [this] { tick(); });
+    if (real_time_ || !model_driver_) {
+      const auto period = real_time_ ? std::chrono::nanoseconds(static_cast<int64_t>(config_.step_s * 1e9))
+                                     : std::chrono::nanoseconds(1000);
+      ctx.timer(period, [this] { free_step(); });
+    }
+  }
+
+ private:
+  // Startup and the lockstep watchdog.
+  void tick() {
+    if (!started_) {
+      if (static_cast<int64_t>(step_pub_.matched_readers()) < wait_for_readers_) return;
+      if (model_driver_ && !real_time_ && ego_pub_.matched_readers() == 0) return;
+      started_ = true;
+      begin_episode();
+      return;
+    }
+    if (!model_driver_ || real_time_ || finished_) return;
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - published_at_).count();
+    if (waited > command_timeout_s_)
+      throw GraphError("no /control/command for step " + std::to_string(step_) + " within " +
+                       std::to_string(command_timeout_s_) + " s (lockstep: a controller must answer every step)");
+  }
+
+  void on_command(const msg::ControlCommand& c) {
+    last_command_ = {c.throttle(), c.brake(), c.steering_rad()};
+    have_command_ = true;
+    if (!started_ || finished_ || real_time_ || !model_driver_) return;
+    if (c.stamp().step() != step_) return;  // an answer to an earlier step
+    advance(last_command_);
+  }
+
+  void free_step() {
+    if (!started_ || finished_) return;
+    iahrl::sim::Actuation u = have_command_ ? last_command_ : iahrl::sim::Actuation{0, 1, 0};
+    advance(u);
+  }
+
+  void advance(const iahrl::sim::Actuation& u) {
+    const iahrl::sim::StepOutcome out = env_->step(u);
+    ++step_;
+    publish_step(out);
+    if (!out.done) return;
+    ctx_.log().info("episode ", episode_, " (seed ", env_->task().seed, "): ",
+                    iahrl::sim::to_string(out.reason), " after ", env_->episode_steps(),
+                    " steps, return ", env_->episode_return());
+    ++episode_;
+    if (episodes_ > 0 && episode_ >= static_cast<uint64_t>(episodes_)) {
+      finished_ = true;
+      ctx_.request_shutdown(0);
+      return;
+    }
+    ++step_;
+    begin_episode();
+  }
+
+  void begin_episode() {
+    env_->reset(seed_ + episode_);
+    publish_task();
+    publish_step(iahrl::sim::StepOutcome{});
+  }
+
+  int64_t sim_ns() const { return static_cast<int64_t>(std::llround(static_cast<double>(step_) * config_.step_s * 1e9)); }
+
+  template <class Stamp>
+  void stamp(Stamp& s) const {
+    s.step(step_);
+    s.episode(episode_);
+    set_time(s.sim_time(), sim_ns());
+  }
+
+  void publish_task() {
+    const auto& t = env_->task();
+    msg::TaskInfo info;
+    stamp(info.stamp());
+    info.task(config_.task.name);
+    info.seed(t.seed);
+    info.action_count(static_cast<uint32_t>(config_.task.action_count));
+    info.target_speed_mps(config_.task.target_speed_mps);
+    set_pose(info.start(), t.start);
+    set_pose(info.goal(), t.goal);
+    info.goal_radius_m(t.goal_radius_m);
+    info.route_edges(t.route_edges);
+    info.route_lanes(t.route_lanes);
+    info.target_lane(t.target_lane);
+    task_pub_.publish(info);
+    if (!map_sent_) {
+      msg::LaneMap map;
+      stamp(map.stamp());
+      for (const auto& l : env_->lanes()) {
+        msg::Lane lane;
+        lane.id(l.id);
+        lane.edge_id(l.edge);
+        lane.internal(l.internal);
+        lane.width_m(l.width);
+        lane.speed_limit_mps(l.speed_limit);
+        for (std::size_t i = 0; i < l.centre.x.size(); ++i) {
+          geometry_msgs::msg::Point p;
+          p.x(l.centre.x[i]);
+          p.y(l.centre.y[i]);
+          lane.centerline().push_back(p);
+        }
+        lane.successors(l.successors);
+        map.lanes().push_back(std::move(lane));
+      }
+      map_pub_.publish(map);  // the network is the same every episode
+      map_sent_ = true;
+    }
+  }
+
+  void publish_step(const iahrl::sim::StepOutcome& out) {
+    const auto& e = env_->ego();
+    {
+      auto s = ego_pub_.loan();
+      stamp(s->stamp());
+      s->lane_index(e.lane_index);
+      s->x_m(e.kin.x);
+      s->y_m(e.kin.y);
+      s->yaw_rad(e.kin.yaw);
+      s->speed_mps(e.kin.speed);
+      s->accel_mps2(e.kin.accel);
+      s->yaw_rate_radps(e.kin.yaw_rate);
+      s->steer_rad(e.kin.steer);
+      s->length_m(config_.vehicle.length_m);
+      s->width_m(config_.vehicle.width_m);
+      s->wheelbase_m(config_.vehicle.wheelbase_m);
+      ego_pub_.publish(std::move(s));
+    }
+    {
+      auto s = objects_pub_.loan();
+      stamp(s->stamp());
+      const auto& objs = env_->objects();
+      const std::size_t n = std::min<std::size_t>(objs.size(), msg::ObjectArray_Constants::CAPACITY);
+      s->count(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        auto& o = s->objects()[i];
+        o.id(objs[i].id);
+        o.lane_index(objs[i].lane_index);
+        o.lane_s_m(objs[i].lane_s);
+        o.x_m(objs[i].box.cx);
+        o.y_m(objs[i].box.cy);
+        o.yaw_rad(objs[i].box.yaw);
+        o.speed_mps(objs[i].speed);
+        o.accel_mps2(objs[i].accel);
+        o.length_m(objs[i].box.length);
+        o.width_m(objs[i].box.width);
+      }
+      objects_pub_.publish(std::move(s));
+    }
+    {
+      auto s = step_pub_.loan();
+      stamp(s->stamp());
+      s->reward(out.reward);
+      s->episode_return(env_->episode_return());
+      s->episode_steps(static_cast<uint32_t>(env_->episode_steps()));
+      s->done(out.done);
+      s->reason(static_cast<uint8_t>(out.reason));
+      s->collision(out.collision);
+      s->safe_distance_violation(out.safe_distance_violation);
+      step_pub_.publish(std::move(s));
+    }
+    {
+      rosgraph_msgs::msg::Clock c;
+      set_time(c.clock(), sim_ns());
+      clock_pub_.publish(c);
+    }
+    published_at_ = std::chrono::steady_clock::now();
+  }
+
+  Context& ctx_;
+  EnvConfig config_;
+  uint64_t seed_;
+  int64_t episodes_;
+  bool real_time_;
+  double command_timeout_s_;
+  int64_t wait_for_readers_;
+  bool model_driver_ = true;
+  Publisher<msg::EgoState> ego_pub_;
+  Publisher<msg::ObjectArray> objects_pub_;
+  Publisher<msg::StepResult> step_pub_;
+  Publisher<msg::TaskInfo> task_pub_;
+  Publisher<msg::LaneMap> map_pub_;
+  Publisher<rosgraph_msgs::msg::Clock> clock_pub_;
+  std::unique_ptr<SumoEnv> env_;
+  bool started_ = false;
+  bool finished_ = false;
+  bool map_sent_ = false;
+  bool have_command_ = false;
+  iahrl::sim::Actuation last_command_;
+  uint64_t step_ = 0;
+  uint64_t episode_ = 0;
+  std::chrono::steady_clock::time_point published_at_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace sim
+
+IAHRL_REGISTER_COMPONENT(sim::SumoBridge)
