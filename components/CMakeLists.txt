@@ -2,3 +2,5 @@
 add_subdirectory(demo)
 add_subdirectory(recorder)
 add_subdirectory(sim)
+add_subdirectory(control)
+add_subdirectory(eval)

@@ -62,7 +62,8 @@ EnvConfig read_config(Context& ctx) {
   v.width_m = ctx.param<double>("vehicle.width_m", v.width_m);
   v.rear_overhang_m = ctx.param<double>("vehicle.rear_overhang_m", v.rear_overhang_m);
   v.max_steer_rad = ctx.param<double>("vehicle.max_steer_rad", v.max_steer_rad);
-  v.max_steer_rate_radps = ctx.param<double>("vehicle.max_steer_rate_radps", v.max_steer_rate_radps);
+  v.max_steer_rate_radps =
+      ctx.param<double>("vehicle.max_steer_rate_radps", v.max_steer_rate_radps);
   v.max_accel_mps2 = ctx.param<double>("vehicle.max_accel_mps2", v.max_accel_mps2);
   v.max_brake_mps2 = ctx.param<double>("vehicle.max_brake_mps2", v.max_brake_mps2);
   v.max_speed_mps = ctx.param<double>("vehicle.max_speed_mps", v.max_speed_mps);
@@ -86,6 +87,8 @@ EnvConfig read_config(Context& ctx) {
   c.impatience = ctx.param<double>("background.impatience", c.impatience);
   c.driver_sigma = ctx.param<double>("background.sigma", c.driver_sigma);
   c.lc_assertive = ctx.param<double>("background.lc_assertive", c.lc_assertive);
+  c.lane_change_duration_s =
+      ctx.param<double>("background.lane_change_duration_s", c.lane_change_duration_s);
   return c;
 }
 
@@ -121,7 +124,8 @@ class SumoBridge {
         step_pub_(ctx.publisher<msg::StepResult>("/sim/step", Qos::ros_default().keep_last(1000))),
         task_pub_(ctx.publisher<msg::TaskInfo>("/sim/task", Qos::latched())),
         map_pub_(ctx.publisher<msg::LaneMap>("/sim/map", Qos::latched())),
-        clock_pub_(ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
+        clock_pub_(
+            ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
     const std::string mode = ctx.param<std::string>("mode", "lockstep");
     if (mode != "lockstep" && mode != "real_time")
       throw GraphError("mode must be 'lockstep' or 'real_time' (got '" + mode + "')");
@@ -132,7 +136,8 @@ class SumoBridge {
     model_driver_ = config_.ego_driver == iahrl::sim::EgoDriver::kModel;
     iahrl::graph::SubscriptionOptions<msg::ControlCommand> opts;
     opts.validate = [](const msg::ControlCommand& c) -> std::optional<std::string> {
-      if (!std::isfinite(c.throttle()) || !std::isfinite(c.brake()) || !std::isfinite(c.steering_rad()))
+      if (!std::isfinite(c.throttle()) || !std::isfinite(c.brake()) ||
+          !std::isfinite(c.steering_rad()))
         return "non-finite command";
       return std::nullopt;
     };
@@ -147,8 +152,9 @@ class SumoBridge {
     // Start once the readers are there (a sample before that would be lost), then step.
     ctx.timer(std::chrono::milliseconds(20), [this] { tick(); });
     if (real_time_ || !model_driver_) {
-      const auto period = real_time_ ? std::chrono::nanoseconds(static_cast<int64_t>(config_.step_s * 1e9))
-                                     : std::chrono::nanoseconds(1000);
+      const auto period = real_time_
+                              ? std::chrono::nanoseconds(static_cast<int64_t>(config_.step_s * 1e9))
+                              : std::chrono::nanoseconds(1000);
       ctx.timer(period, [this] { free_step(); });
     }
   }
@@ -164,10 +170,12 @@ class SumoBridge {
       return;
     }
     if (!model_driver_ || real_time_ || finished_) return;
-    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - published_at_).count();
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - published_at_).count();
     if (waited > command_timeout_s_)
       throw GraphError("no /control/command for step " + std::to_string(step_) + " within " +
-                       std::to_string(command_timeout_s_) + " s (lockstep: a controller must answer every step)");
+                       std::to_string(command_timeout_s_) +
+                       " s (lockstep: a controller must answer every step)");
   }
 
   void on_command(const msg::ControlCommand& c) {
@@ -189,8 +197,8 @@ class SumoBridge {
     ++step_;
     publish_step(out);
     if (!out.done) return;
-    ctx_.log().info("episode ", episode_, " (seed ", env_->task().seed, "): ",
-                    iahrl::sim::to_string(out.reason), " after ", env_->episode_steps(),
+    ctx_.log().info("episode ", episode_, " (seed ", env_->task().seed,
+                    "): ", iahrl::sim::to_string(out.reason), " after ", env_->episode_steps(),
                     " steps, return ", env_->episode_return());
     ++episode_;
     if (episodes_ > 0 && episode_ >= static_cast<uint64_t>(episodes_)) {
@@ -208,7 +216,9 @@ class SumoBridge {
     publish_step(iahrl::sim::StepOutcome{});
   }
 
-  int64_t sim_ns() const { return static_cast<int64_t>(std::llround(static_cast<double>(step_) * config_.step_s * 1e9)); }
+  int64_t sim_ns() const {
+    return static_cast<int64_t>(std::llround(static_cast<double>(step_) * config_.step_s * 1e9));
+  }
 
   template <class Stamp>
   void stamp(Stamp& s) const {
@@ -278,7 +288,8 @@ class SumoBridge {
       auto s = objects_pub_.loan();
       stamp(s->stamp());
       const auto& objs = env_->objects();
-      const std::size_t n = std::min<std::size_t>(objs.size(), msg::ObjectArray_Constants::CAPACITY);
+      const std::size_t n =
+          std::min<std::size_t>(objs.size(), msg::ObjectArray_Constants::CAPACITY);
       s->count(n);
       for (std::size_t i = 0; i < n; ++i) {
         auto& o = s->objects()[i];

@@ -143,7 +143,8 @@ TEST(SumoEnv, AScriptedCrashIsDetected) {
       EXPECT_EQ(out.min_gap_m, 0.0);
       const RewardConfig& r = c.reward;
       EXPECT_NEAR(out.reward,
-                  r.lambda_v * (env.ego().kin.speed - r.v_des_mps) / r.v_max_mps - r.lambda_c, 1e-12);
+                  r.lambda_v * (env.ego().kin.speed - r.v_des_mps) / r.v_max_mps - r.lambda_c,
+                  1e-12);
     }
   }
   EXPECT_GE(crashes, 4) << "of 5 seeds";
@@ -209,7 +210,34 @@ TEST(SumoEnv, TooManyVehiclesForTheRadiusIsAClearError) {
     env.reset(1);
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot place 40 vehicles"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot place 40 vehicles"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace iahrl::sim
+
+namespace iahrl::sim {
+namespace {
+
+// libtraci drives a `sumo` process over a local socket: an episode there is deterministic for
+// its seed too, and runs the same task (libsumo and a sumo process agree on the first steps and
+// then drift apart; see components/sim/README.md).
+TEST(SumoEnv, LibtraciToASumoProcessRunsTheTaskDeterministically) {
+  EnvConfig c = config_for("four_way");
+  SumoEnv in_process(c);
+  const Trace a = run(in_process, 21, 200, 6.0);
+  c.connection.backend = "libtraci";
+  SumoEnv remote(c);
+  const Trace b = run(remote, 21, 200, 6.0);
+  const Trace b2 = run(remote, 21, 200, 6.0);
+  EXPECT_TRUE(b == b2) << "same seed, same episode over TraCI";
+  ASSERT_GE(a.rewards.size(), 40u);
+  ASSERT_GE(b.rewards.size(), 40u);
+  for (std::size_t i = 0; i < 40; ++i) {
+    EXPECT_EQ(a.ego_x[i], b.ego_x[i]) << "step " << i;
+    EXPECT_EQ(a.obj_x[i], b.obj_x[i]) << "step " << i;
   }
 }
 

@@ -40,13 +40,15 @@ std::string VehicleLimits::validate() const {
 
 EgoKinematics BicycleModel::step(const EgoKinematics& s, const Actuation& u, double dt) const {
   auto clamp01 = [](double v) { return std::isfinite(v) ? std::clamp(v, 0.0, 1.0) : 0.0; };
-  const double target_steer = std::isfinite(u.steering_rad)
-                                  ? std::clamp(u.steering_rad, -lim_.max_steer_rad, lim_.max_steer_rad)
-                                  : s.steer;
+  const double target_steer =
+      std::isfinite(u.steering_rad)
+          ? std::clamp(u.steering_rad, -lim_.max_steer_rad, lim_.max_steer_rad)
+          : s.steer;
   const double max_delta = lim_.max_steer_rate_radps * dt;
   EgoKinematics n = s;
   n.steer = s.steer + std::clamp(target_steer - s.steer, -max_delta, max_delta);
-  const double a = clamp01(u.throttle) * lim_.max_accel_mps2 - clamp01(u.brake) * lim_.max_brake_mps2;
+  const double a =
+      clamp01(u.throttle) * lim_.max_accel_mps2 - clamp01(u.brake) * lim_.max_brake_mps2;
   const double v1 = std::clamp(s.speed + a * dt, 0.0, lim_.max_speed_mps);
   n.accel = (v1 - s.speed) / dt;
   n.speed = v1;
@@ -172,8 +174,8 @@ void point_at(const Polyline& line, double s, double& x, double& y, double& head
     heading = 0;
     return;
   }
-  std::size_t i = static_cast<std::size_t>(
-      std::upper_bound(line.s.begin(), line.s.end(), s) - line.s.begin());
+  std::size_t i =
+      static_cast<std::size_t>(std::upper_bound(line.s.begin(), line.s.end(), s) - line.s.begin());
   i = std::clamp<std::size_t>(i, 1, n - 1) - 1;
   const double len = line.s[i + 1] - line.s[i];
   const double t = (s - line.s[i]) / len;  // extrapolates beyond the ends

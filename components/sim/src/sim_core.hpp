@@ -21,13 +21,13 @@ struct VehicleLimits {
   double wheelbase_m = 2.7;
   double length_m = 4.5;
   double width_m = 1.8;
-  double rear_overhang_m = 0.8;    // rear bumper to rear axle
-  double max_steer_rad = 0.6;      // front-wheel angle
+  double rear_overhang_m = 0.8;  // rear bumper to rear axle
+  double max_steer_rad = 0.6;    // front-wheel angle
   double max_steer_rate_radps = 0.8;
-  double max_accel_mps2 = 3.0;     // at full throttle
-  double max_brake_mps2 = 6.0;     // at full brake
+  double max_accel_mps2 = 3.0;  // at full throttle
+  double max_brake_mps2 = 6.0;  // at full brake
   double max_speed_mps = 16.7;
-  std::string validate() const;    // empty when sane, else what is wrong
+  std::string validate() const;  // empty when sane, else what is wrong
 };
 
 struct EgoKinematics {
@@ -83,10 +83,10 @@ struct Polyline {
 };
 
 struct Projection {
-  double s = 0;        // arc length of the closest point
-  double lateral = 0;  // signed: positive to the left of the direction of travel
-  double distance = 0; // |lateral| inside, distance to the end point beyond the ends
-  double heading = 0;  // direction of the segment at the closest point
+  double s = 0;         // arc length of the closest point
+  double lateral = 0;   // signed: positive to the left of the direction of travel
+  double distance = 0;  // |lateral| inside, distance to the end point beyond the ends
+  double heading = 0;   // direction of the segment at the closest point
 };
 Projection project(const Polyline& line, double x, double y);
 void point_at(const Polyline& line, double s, double& x, double& y, double& heading);

@@ -63,8 +63,8 @@ class SumoApi {
   virtual XY position_on(const std::string& edge, double pos, int lane) = 0;
 
   virtual void add_route(const std::string& id, const std::vector<std::string>& edges) = 0;
-  virtual void add_vehicle(const std::string& id, const std::string& route,
-                           const std::string& type, int lane, double pos, double speed) = 0;
+  virtual void add_vehicle(const std::string& id, const std::string& route, const std::string& type,
+                           int lane, double pos, double speed) = 0;
   virtual void remove_vehicle(const std::string& id) = 0;
   virtual std::vector<std::string> vehicle_ids() = 0;
   virtual VehicleReading read(const std::string& id) = 0;

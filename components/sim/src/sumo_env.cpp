@@ -15,11 +15,16 @@ using SteadyClock = std::chrono::steady_clock;
 
 const char* to_string(EndReason r) {
   switch (r) {
-    case EndReason::kNone: return "none";
-    case EndReason::kSuccess: return "success";
-    case EndReason::kCollision: return "collision";
-    case EndReason::kTimeout: return "timeout";
-    case EndReason::kOffRoute: return "off_route";
+    case EndReason::kNone:
+      return "none";
+    case EndReason::kSuccess:
+      return "success";
+    case EndReason::kCollision:
+      return "collision";
+    case EndReason::kTimeout:
+      return "timeout";
+    case EndReason::kOffRoute:
+      return "off_route";
   }
   return "?";
 }
@@ -30,7 +35,8 @@ std::string EnvConfig::validate() const {
     if (!ok) o << what << "; ";
   };
   need(!task.name.empty(), "task must be set");
-  need(task.spawn_count >= 0, "spawn_count must be >= 0 (got " + std::to_string(task.spawn_count) + ")");
+  need(task.spawn_count >= 0,
+       "spawn_count must be >= 0 (got " + std::to_string(task.spawn_count) + ")");
   need(task.spawn_count <= 63, "spawn_count must be <= 63 (ObjectArray holds 64)");
   need(task.spawn_radius_m > 0, "spawn_radius_m must be > 0");
   need(task.spawn_speed_min_mps >= 0 && task.spawn_speed_max_mps >= task.spawn_speed_min_mps,
@@ -40,6 +46,7 @@ std::string EnvConfig::validate() const {
   need(max_steps > 0, "max_steps must be > 0");
   need(safe_distance_m >= 0, "safe_distance_m must be >= 0");
   need(off_route_m > 0, "off_route_m must be > 0");
+  need(lane_change_duration_s >= 0, "lane_change_duration_s must be >= 0");
   need(goal_lateral_m > 0 && goal_heading_rad > 0, "goal tolerances must be > 0");
   need(task.min_spawn_gap_m > 0, "min_spawn_gap_m must be > 0");
   need(ignore_foe_prob >= 0 && ignore_foe_prob <= 1, "ignore_foe_prob must be in [0, 1]");
@@ -66,10 +73,14 @@ std::string fmt(double v) {
 std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '&') o += "&amp;";
-    else if (c == '<') o += "&lt;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '&')
+      o += "&amp;";
+    else if (c == '<')
+      o += "&lt;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }
@@ -88,7 +99,9 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
   const double u = static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
   return lo + (hi - lo) * u;
 }
-std::size_t pick(std::mt19937_64& rng, std::size_t n) { return static_cast<std::size_t>(rng() % n); }
+std::size_t pick(std::mt19937_64& rng, std::size_t n) {
+  return static_cast<std::size_t>(rng() % n);
+}
 
 }  // namespace
 
@@ -100,8 +113,7 @@ struct SumoEnv::Clock {
 
 SumoEnv::SumoEnv(EnvConfig config) : cfg_(std::move(config)), model_(cfg_.vehicle) {
   if (std::string problems = cfg_.validate(); !problems.empty()) throw ConfigError(problems);
-  if (!find_task(cfg_.task.name))
-    throw ConfigError("unknown task '" + cfg_.task.name + "'");
+  if (!find_task(cfg_.task.name)) throw ConfigError("unknown task '" + cfg_.task.name + "'");
   if (cfg_.network_file.empty()) {
     const std::string dir = cfg_.network_dir.empty() ? default_network_dir() : cfg_.network_dir;
     net_file_ = (fs::path(dir) / (cfg_.task.name + ".net.xml")).string();
@@ -110,7 +122,8 @@ SumoEnv::SumoEnv(EnvConfig config) : cfg_(std::move(config)), model_(cfg_.vehicl
   }
   std::error_code ec;
   if (!fs::is_regular_file(net_file_, ec))
-    throw ConfigError("network file " + net_file_ + " does not exist (network_file / network_dir;"
+    throw ConfigError("network file " + net_file_ +
+                      " does not exist (network_file / network_dir;"
                       " the build converts components/sim/networks into build/sumo)");
   std::string tmpl = (fs::temp_directory_path() / "iahrl-sim-XXXXXX").string();
   if (!mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a temporary directory");
@@ -125,12 +138,32 @@ SumoEnv::~SumoEnv() {
 }
 
 std::vector<std::string> SumoEnv::load_args(uint64_t seed) const {
-  std::vector<std::string> a{"--net-file", net_file_, "--step-length", fmt(cfg_.step_s),
-                             "--seed", std::to_string(seed % 2147483647ULL), "--begin", "0",
-                             "--collision.check-junctions", "true", "--collision.action", "warn",
-                             "--collision.mingap-factor", "0", "--time-to-teleport", "-1",
-                             "--no-step-log", "true", "--no-warnings", "true",
-                             "--duration-log.disable", "true", "--xml-validation", "never"};
+  std::vector<std::string> a{"--net-file",
+                             net_file_,
+                             "--step-length",
+                             fmt(cfg_.step_s),
+                             "--seed",
+                             std::to_string(seed % 2147483647ULL),
+                             "--begin",
+                             "0",
+                             "--collision.check-junctions",
+                             "true",
+                             "--collision.action",
+                             "warn",
+                             "--collision.mingap-factor",
+                             "0",
+                             "--time-to-teleport",
+                             "-1",
+                             "--no-step-log",
+                             "true",
+                             "--no-warnings",
+                             "true",
+                             "--duration-log.disable",
+                             "true",
+                             "--xml-validation",
+                             "never",
+                             "--lanechange.duration",
+                             fmt(cfg_.lane_change_duration_s)};
   if (!vtypes_file_.empty()) {
     a.push_back("--route-files");
     a.push_back(vtypes_file_);
@@ -167,7 +200,8 @@ void SumoEnv::read_map() {
   for (auto& l : lanes_) {
     for (const LaneLink& k : api_->lane_links(l.id)) {
       const int64_t next = lane_index(k.internal.empty() ? k.to_lane : k.internal);
-      if (next >= 0 && std::find(l.successors.begin(), l.successors.end(), next) == l.successors.end())
+      if (next >= 0 &&
+          std::find(l.successors.begin(), l.successors.end(), next) == l.successors.end())
         l.successors.push_back(next);
     }
   }
@@ -194,11 +228,12 @@ void SumoEnv::plan_routes() {
       }
     }
   }
-  if (bg_routes_.empty()) throw std::runtime_error(net_file_ + ": no route for background vehicles");
+  if (bg_routes_.empty())
+    throw std::runtime_error(net_file_ + ": no route for background vehicles");
 
   // The ego's route, its lanes and its centreline.
-  task_.route_edges = t.lane_change ? std::vector<std::string>{t.ego_from}
-                                    : api_->find_route(t.ego_from, t.ego_to);
+  task_.route_edges =
+      t.lane_change ? std::vector<std::string>{t.ego_from} : api_->find_route(t.ego_from, t.ego_to);
   if (task_.route_edges.empty())
     throw std::runtime_error(net_file_ + ": no route from " + t.ego_from + " to " + t.ego_to);
   task_.route_lanes.clear();
@@ -214,7 +249,8 @@ void SumoEnv::plan_routes() {
       while (!via.empty() && via[0] == ':') {
         task_.route_lanes.push_back(lane_index(via));
         std::string after;
-        for (const LaneLink& v : api_->lane_links(via)) after = v.internal.empty() ? v.to_lane : v.internal;
+        for (const LaneLink& v : api_->lane_links(via))
+          after = v.internal.empty() ? v.to_lane : v.internal;
         via = after;
       }
       lane = k.to_lane;
@@ -255,8 +291,8 @@ void SumoEnv::plan_routes() {
 
 Box SumoEnv::ego_box(const EgoKinematics& k) const {
   const double off = model_.centre_offset();
-  return Box{k.x + off * std::cos(k.yaw), k.y + off * std::sin(k.yaw), k.yaw,
-             cfg_.vehicle.length_m, cfg_.vehicle.width_m};
+  return Box{k.x + off * std::cos(k.yaw), k.y + off * std::sin(k.yaw), k.yaw, cfg_.vehicle.length_m,
+             cfg_.vehicle.width_m};
 }
 
 void SumoEnv::reset(uint64_t seed) {
@@ -289,13 +325,20 @@ void SumoEnv::reset(uint64_t seed) {
   std::vector<Spawn> spawns;
   const double cx = t.lane_change ? ego_front.x : t.centre_x;
   const double cy = t.lane_change ? ego_front.y : t.centre_y;
-  int tries = 0;
+  // Random sequential placement; when a vehicle finds no free place, start over (the draws go
+  // on, so this stays deterministic for the seed).
+  int tries = 0, restarts = 0;
   while (static_cast<int>(spawns.size()) < t.spawn_count) {
-    if (++tries > 20000)
-      throw std::runtime_error("task " + t.name + ": cannot place " + std::to_string(t.spawn_count) +
-                               " vehicles " + fmt(t.min_spawn_gap_m) + " m apart within " +
-                               fmt(t.spawn_radius_m) + " m (placed " +
-                               std::to_string(spawns.size()) + ")");
+    if (++tries > 2000) {
+      spawns.clear();
+      tries = 0;
+      ++restarts;
+    }
+    if (restarts > 100)
+      throw std::runtime_error("task " + t.name + ": cannot place " +
+                               std::to_string(t.spawn_count) + " vehicles " +
+                               fmt(t.min_spawn_gap_m) + " m apart within " + fmt(t.spawn_radius_m) +
+                               " m (100 attempts)");
     Spawn s;
     s.route = pick(rng, bg_routes_.size());
     const std::string& edge = bg_routes_[s.route].front();
@@ -320,7 +363,10 @@ void SumoEnv::reset(uint64_t seed) {
     bool ok = true;
     for (const Spawn& o : spawns)
       ok = ok && clear(bg_routes_[o.route].front(), o.lane, o.pos, o.xy);
-    if (ok) spawns.push_back(s);
+    if (ok) {
+      spawns.push_back(s);
+      tries = 0;
+    }
   }
 
   // The episode as a SUMO route file: vehicle types, routes, vehicles, all departing at 0.
@@ -329,11 +375,11 @@ void SumoEnv::reset(uint64_t seed) {
     std::ofstream f(vtypes_file_);
     const VehicleLimits& v = cfg_.vehicle;
     f << "<routes>\n";
-    f << "  <vType id=\"background\" length=\"" << fmt(v.length_m) << "\" width=\"" << fmt(v.width_m)
-      << "\" sigma=\"" << fmt(cfg_.driver_sigma) << "\" jmIgnoreFoeProb=\"" << fmt(cfg_.ignore_foe_prob)
-      << "\" jmIgnoreFoeSpeed=\"100\" jmIgnoreJunctionFoeProb=\"" << fmt(cfg_.ignore_foe_prob)
-      << "\" impatience=\"" << fmt(cfg_.impatience) << "\" lcAssertive=\"" << fmt(cfg_.lc_assertive)
-      << "\" color=\"1,1,0\"/>\n";
+    f << "  <vType id=\"background\" length=\"" << fmt(v.length_m) << "\" width=\""
+      << fmt(v.width_m) << "\" sigma=\"" << fmt(cfg_.driver_sigma) << "\" jmIgnoreFoeProb=\""
+      << fmt(cfg_.ignore_foe_prob) << "\" jmIgnoreFoeSpeed=\"100\" jmIgnoreJunctionFoeProb=\""
+      << fmt(cfg_.ignore_foe_prob) << "\" impatience=\"" << fmt(cfg_.impatience)
+      << "\" lcAssertive=\"" << fmt(cfg_.lc_assertive) << "\" color=\"1,1,0\"/>\n";
     const bool sumo_ego = cfg_.ego_driver == EgoDriver::kSumo;
     f << "  <vType id=\"ego\" length=\"" << fmt(v.length_m) << "\" width=\"" << fmt(v.width_m)
       << "\" accel=\"" << fmt(v.max_accel_mps2) << "\" decel=\"" << fmt(v.max_brake_mps2)
@@ -359,8 +405,9 @@ void SumoEnv::reset(uint64_t seed) {
   const std::vector<std::string> present = api_->vehicle_ids();
   const auto expected = static_cast<std::size_t>(t.spawn_count) + 1;
   if (present.size() != expected)
-    throw std::runtime_error("task " + t.name + ": SUMO inserted " + std::to_string(present.size()) +
-                             " of " + std::to_string(expected) + " vehicles");
+    throw std::runtime_error("task " + t.name + ": SUMO inserted " +
+                             std::to_string(present.size()) + " of " + std::to_string(expected) +
+                             " vehicles");
 
   const VehicleReading r = api_->read("ego");
   ego_ = {};
@@ -394,8 +441,8 @@ void SumoEnv::observe() {
     o.lane_index = lane_index(r.lane);
     o.lane_s = r.lane_pos;
     const double yaw = nav_deg_to_yaw(r.angle_deg);
-    o.box = Box{r.front.x - 0.5 * r.length * std::cos(yaw), r.front.y - 0.5 * r.length * std::sin(yaw),
-                yaw, r.length, r.width};
+    o.box = Box{r.front.x - 0.5 * r.length * std::cos(yaw),
+                r.front.y - 0.5 * r.length * std::sin(yaw), yaw, r.length, r.width};
     o.speed = r.speed;
     o.accel = r.accel;
     objects_.push_back(std::move(o));
@@ -454,7 +501,8 @@ StepOutcome SumoEnv::step(const Actuation& u) {
       ego_.kin.accel = (r.speed - ego_.kin.speed) / cfg_.step_s;
       ego_.kin.speed = r.speed;
       ego_.kin.yaw_rate = wrap_angle(yaw - prev_yaw) / cfg_.step_s;
-      ego_.kin.steer = r.speed > 0.1 ? std::atan(ego_.kin.yaw_rate * cfg_.vehicle.wheelbase_m / r.speed) : 0.0;
+      ego_.kin.steer =
+          r.speed > 0.1 ? std::atan(ego_.kin.yaw_rate * cfg_.vehicle.wheelbase_m / r.speed) : 0.0;
     }
     observe();
   }
@@ -475,7 +523,9 @@ StepOutcome SumoEnv::step(const Actuation& u) {
   const Projection on_route = project(route_line_, ego_.box.cx, ego_.box.cy);
   double off = 1e18;
   for (int64_t li : drivable_)
-    off = std::min(off, project(lanes_[static_cast<std::size_t>(li)].centre, ego_.box.cx, ego_.box.cy).distance);
+    off = std::min(
+        off,
+        project(lanes_[static_cast<std::size_t>(li)].centre, ego_.box.cx, ego_.box.cy).distance);
   bool success = false;
   if (cfg_.task.lane_change) {
     const LaneInfo& target = lanes_[static_cast<std::size_t>(task_.target_lane)];
@@ -485,7 +535,8 @@ StepOutcome SumoEnv::step(const Actuation& u) {
   } else {
     success = on_route.s >= goal_s_ && on_route.distance <= cfg_.off_route_m;
   }
-  const bool road_end = cfg_.task.lane_change && on_route.s >= route_line_.length() - cfg_.vehicle.length_m;
+  const bool road_end =
+      cfg_.task.lane_change && on_route.s >= route_line_.length() - cfg_.vehicle.length_m;
   if (out.collision) {
     out.reason = EndReason::kCollision;
   } else if (success) {

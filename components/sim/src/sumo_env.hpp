@@ -33,7 +33,13 @@ class ConfigError : public std::runtime_error {
 };
 
 enum class EgoDriver : uint8_t { kModel, kSumo };
-enum class EndReason : uint8_t { kNone = 0, kSuccess = 1, kCollision = 2, kTimeout = 3, kOffRoute = 4 };
+enum class EndReason : uint8_t {
+  kNone = 0,
+  kSuccess = 1,
+  kCollision = 2,
+  kTimeout = 3,
+  kOffRoute = 4
+};
 const char* to_string(EndReason r);
 
 struct EnvConfig {
@@ -51,10 +57,11 @@ struct EnvConfig {
   double goal_lateral_m = 0.5;    // lane change: centred on the target lane within this
   double goal_heading_rad = 0.1;  // lane change: aligned with the target lane within this
   // Background traffic (SUMO vType attributes).
-  double ignore_foe_prob = 0.5;   // jmIgnoreFoeProb and jmIgnoreJunctionFoeProb
+  double ignore_foe_prob = 0.5;  // jmIgnoreFoeProb and jmIgnoreJunctionFoeProb
   double impatience = 0.5;
   double driver_sigma = 0.5;
-  double lc_assertive = 3.0;      // lane change task: lcAssertive of the background
+  double lc_assertive = 3.0;            // lane change task: lcAssertive of the background
+  double lane_change_duration_s = 3.0;  // SUMO's --lanechange.duration (0: instant)
   // Returns an empty string when valid, else every problem, each naming its parameter.
   std::string validate() const;
 };
@@ -161,7 +168,7 @@ class SumoEnv {
   std::vector<LaneInfo> lanes_;
   std::unordered_map<std::string, int64_t> lane_of_;
   std::vector<std::vector<std::string>> bg_routes_;
-  Polyline route_line_;     // centreline of the ego's route lanes
+  Polyline route_line_;  // centreline of the ego's route lanes
   double goal_s_ = 0;
   std::vector<int64_t> drivable_;
   TaskDescription task_;

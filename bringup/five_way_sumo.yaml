@@ -1,0 +1,14 @@
+# The SUMO baseline on five_way: SUMO's own driver model drives the ego on the task's route (the
+# paper's "CARLA autopilot"), 100 evaluation episodes (seeds 1000000...), then AR/AS/SR/CR are
+# written to results/five_way_sumo.{json,csv,md}.
+ros_distro: jazzy
+containers:
+  - name: five_way_sumo
+    threads: 2
+    components:
+      - plugin: sim::SumoBridge
+        name: sim
+        params: {task: five_way, ego_driver: sumo, seed: 1000000}
+      - plugin: eval::Metrics
+        name: metrics
+        params: {episodes: 100, task: five_way, method: sumo}

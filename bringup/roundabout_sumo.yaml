@@ -1,0 +1,14 @@
+# The SUMO baseline on roundabout: SUMO's own driver model drives the ego on the task's route (the
+# paper's "CARLA autopilot"), 100 evaluation episodes (seeds 1000000...), then AR/AS/SR/CR are
+# written to results/roundabout_sumo.{json,csv,md}.
+ros_distro: jazzy
+containers:
+  - name: roundabout_sumo
+    threads: 2
+    components:
+      - plugin: sim::SumoBridge
+        name: sim
+        params: {task: roundabout, ego_driver: sumo, seed: 1000000}
+      - plugin: eval::Metrics
+        name: metrics
+        params: {episodes: 100, task: roundabout, method: sumo}

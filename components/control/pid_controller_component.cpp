@@ -1,0 +1,113 @@
+// control::PidController: follows the selected behaviour's full-rate trajectory. For each step
+// it waits for both the ego state and the decision of that step (lockstep: matching stamps),
+// then publishes the command for that step. Gains in params.yaml.
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl_msgs/msg/control_command.hpp"
+#include "iahrl_msgs/msg/decision.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "tracking_controller.hpp"
+
+namespace control {
+
+using iahrl::graph::Context;
+using iahrl::graph::GraphError;
+namespace msg = iahrl_msgs::msg;
+
+class PidController {
+ public:
+  explicit PidController(Context& ctx) : ctx_(ctx), ctl_(read(ctx)), pub_(ctx.publisher<msg::ControlCommand>("/control/command")) {
+    step_s_ = ctx.param<double>("step_s", 0.1);
+    if (!(step_s_ > 0)) throw GraphError("step_s must be > 0");
+    iahrl::graph::SubscriptionOptions<msg::Decision> dopts;
+    dopts.validate = [](const msg::Decision& d) -> std::optional<std::string> {
+      const auto& b = d.behavior();
+      if (b.point_count() > msg::Behavior_Constants::MAX_TRAJECTORY_POINTS)
+        return "behavior.point_count " + std::to_string(b.point_count()) + " over capacity";
+      for (uint64_t i = 0; i < b.point_count(); ++i)
+        if (!std::isfinite(b.x_m()[i]) || !std::isfinite(b.y_m()[i]) || !std::isfinite(b.speed_mps()[i]))
+          return "non-finite trajectory point " + std::to_string(i);
+      return std::nullopt;
+    };
+    ctx.subscribe<msg::Decision>("/decision/behavior", [this](const msg::Decision& d) { on_decision(d); }, dopts);
+    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) { on_ego(e); });
+  }
+
+ private:
+  static iahrl::control::ControllerConfig read(Context& ctx) {
+    iahrl::control::ControllerConfig c;
+    c.speed.kp = ctx.param<double>("speed.kp");
+    c.speed.ki = ctx.param<double>("speed.ki");
+    c.speed.kd = ctx.param<double>("speed.kd");
+    c.speed.integral_limit = ctx.param<double>("speed.integral_limit", c.speed.integral_limit);
+    c.lookahead_min_m = ctx.param<double>("lookahead_min_m");
+    c.lookahead_time_s = ctx.param<double>("lookahead_time_s");
+    c.stop_speed_mps = ctx.param<double>("stop_speed_mps", c.stop_speed_mps);
+    c.hold_brake = ctx.param<double>("hold_brake", c.hold_brake);
+    auto& v = c.vehicle;
+    v.wheelbase_m = ctx.param<double>("vehicle.wheelbase_m", v.wheelbase_m);
+    v.max_steer_rad = ctx.param<double>("vehicle.max_steer_rad", v.max_steer_rad);
+    v.max_accel_mps2 = ctx.param<double>("vehicle.max_accel_mps2", v.max_accel_mps2);
+    v.max_brake_mps2 = ctx.param<double>("vehicle.max_brake_mps2", v.max_brake_mps2);
+    if (const std::string p = c.validate(); !p.empty() && !ctx.describing()) throw GraphError(p);
+    return c;
+  }
+
+  void on_decision(const msg::Decision& d) {
+    const auto& b = d.behavior();
+    traj_.x.assign(b.x_m().begin(), b.x_m().begin() + static_cast<long>(b.point_count()));
+    traj_.y.assign(b.y_m().begin(), b.y_m().begin() + static_cast<long>(b.point_count()));
+    traj_.speed.assign(b.speed_mps().begin(), b.speed_mps().begin() + static_cast<long>(b.point_count()));
+    traj_.accel.assign(b.accel_mps2().begin(), b.accel_mps2().begin() + static_cast<long>(b.point_count()));
+    traj_.dt = b.dt_s();
+    decision_step_ = d.stamp().step();
+    if (d.stamp().episode() != episode_) {
+      ctl_.reset();
+      episode_ = d.stamp().episode();
+    }
+    try_act();
+  }
+
+  void on_ego(const msg::EgoState& e) {
+    ego_.x = e.x_m();
+    ego_.y = e.y_m();
+    ego_.yaw = e.yaw_rad();
+    ego_.speed = e.speed_mps();
+    ego_.steer = e.steer_rad();
+    ego_step_ = e.stamp().step();
+    ego_stamp_ = e.stamp();
+    try_act();
+  }
+
+  void try_act() {
+    if (!ego_step_ || !decision_step_ || *ego_step_ != *decision_step_) return;
+    if (acted_ && *acted_ == *ego_step_) return;
+    const iahrl::control::Tracking t = ctl_.update(ego_, traj_, step_s_);
+    auto s = pub_.loan();
+    s->stamp(ego_stamp_);
+    s->throttle(t.command.throttle);
+    s->brake(t.command.brake);
+    s->steering_rad(t.command.steering_rad);
+    pub_.publish(std::move(s));
+    acted_ = *ego_step_;
+  }
+
+  Context& ctx_;
+  iahrl::control::TrackingController ctl_;
+  iahrl::graph::Publisher<msg::ControlCommand> pub_;
+  double step_s_ = 0.1;
+  iahrl::control::Trajectory traj_;
+  iahrl::sim::EgoKinematics ego_;
+  msg::StepStamp ego_stamp_;
+  std::optional<uint64_t> ego_step_, decision_step_, acted_;
+  uint64_t episode_ = ~0ULL;
+};
+
+}  // namespace control
+
+IAHRL_REGISTER_COMPONENT(control::PidController)
