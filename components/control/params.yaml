@@ -2,10 +2,11 @@
 controller:
   ros__parameters:
     speed:
-      kp: 1.0               # >= 0: acceleration (m/s^2) per m/s of speed error
-      ki: 0.1               # >= 0: per m of integrated speed error
+      kp: 1.5               # >= 0: acceleration (m/s^2) per m/s of speed error
+      ki: 0.3               # >= 0: per m of integrated speed error
       kd: 0.0               # >= 0
-      integral_limit: 5.0   # >= 0: anti-windup bound of the integrated error (m)
+      integral_limit: 2.0   # >= 0: bound of the integrated error (m)
+      integral_zone_mps: 0.5  # > 0: integrate only while |speed error| is below this
     lookahead_min_m: 3.0    # > 0: pure pursuit look-ahead at standstill
     lookahead_time_s: 0.6   # >= 0: look-ahead grows by this times the speed
     stop_speed_mps: 0.2     # a reference below this holds the vehicle with hold_brake

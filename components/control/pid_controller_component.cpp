@@ -21,7 +21,8 @@ namespace msg = iahrl_msgs::msg;
 
 class PidController {
  public:
-  explicit PidController(Context& ctx) : ctx_(ctx), ctl_(read(ctx)), pub_(ctx.publisher<msg::ControlCommand>("/control/command")) {
+  explicit PidController(Context& ctx)
+      : ctx_(ctx), ctl_(read(ctx)), pub_(ctx.publisher<msg::ControlCommand>("/control/command")) {
     step_s_ = ctx.param<double>("step_s", 0.1);
     if (!(step_s_ > 0)) throw GraphError("step_s must be > 0");
     iahrl::graph::SubscriptionOptions<msg::Decision> dopts;
@@ -30,11 +31,13 @@ class PidController {
       if (b.point_count() > msg::Behavior_Constants::MAX_TRAJECTORY_POINTS)
         return "behavior.point_count " + std::to_string(b.point_count()) + " over capacity";
       for (uint64_t i = 0; i < b.point_count(); ++i)
-        if (!std::isfinite(b.x_m()[i]) || !std::isfinite(b.y_m()[i]) || !std::isfinite(b.speed_mps()[i]))
+        if (!std::isfinite(b.x_m()[i]) || !std::isfinite(b.y_m()[i]) ||
+            !std::isfinite(b.speed_mps()[i]))
           return "non-finite trajectory point " + std::to_string(i);
       return std::nullopt;
     };
-    ctx.subscribe<msg::Decision>("/decision/behavior", [this](const msg::Decision& d) { on_decision(d); }, dopts);
+    ctx.subscribe<msg::Decision>(
+        "/decision/behavior", [this](const msg::Decision& d) { on_decision(d); }, dopts);
     ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) { on_ego(e); });
   }
 
@@ -45,6 +48,8 @@ class PidController {
     c.speed.ki = ctx.param<double>("speed.ki");
     c.speed.kd = ctx.param<double>("speed.kd");
     c.speed.integral_limit = ctx.param<double>("speed.integral_limit", c.speed.integral_limit);
+    c.speed.integral_zone_mps =
+        ctx.param<double>("speed.integral_zone_mps", c.speed.integral_zone_mps);
     c.lookahead_min_m = ctx.param<double>("lookahead_min_m");
     c.lookahead_time_s = ctx.param<double>("lookahead_time_s");
     c.stop_speed_mps = ctx.param<double>("stop_speed_mps", c.stop_speed_mps);
@@ -62,8 +67,10 @@ class PidController {
     const auto& b = d.behavior();
     traj_.x.assign(b.x_m().begin(), b.x_m().begin() + static_cast<long>(b.point_count()));
     traj_.y.assign(b.y_m().begin(), b.y_m().begin() + static_cast<long>(b.point_count()));
-    traj_.speed.assign(b.speed_mps().begin(), b.speed_mps().begin() + static_cast<long>(b.point_count()));
-    traj_.accel.assign(b.accel_mps2().begin(), b.accel_mps2().begin() + static_cast<long>(b.point_count()));
+    traj_.speed.assign(b.speed_mps().begin(),
+                       b.speed_mps().begin() + static_cast<long>(b.point_count()));
+    traj_.accel.assign(b.accel_mps2().begin(),
+                       b.accel_mps2().begin() + static_cast<long>(b.point_count()));
     traj_.dt = b.dt_s();
     decision_step_ = d.stamp().step();
     if (d.stamp().episode() != episode_) {

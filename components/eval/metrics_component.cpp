@@ -28,10 +28,10 @@ class Metrics {
         stem_(ctx.param<std::string>("file_stem", "")),
         end_launch_(ctx.param<bool>("end_launch", true)) {
     if (episodes_ <= 0) throw GraphError("episodes must be > 0");
-    if (stem_.empty()) stem_ = (task_.empty() ? "run" : task_) + (method_.empty() ? "" : "_" + method_);
-    ctx.subscribe<msg::StepResult>(
-        "/sim/step", [this](const msg::StepResult& r) { on_step(r); },
-        {iahrl::graph::Qos::ros_default().keep_last(1000), {}, false});
+    if (stem_.empty())
+      stem_ = (task_.empty() ? "run" : task_) + (method_.empty() ? "" : "_" + method_);
+    ctx.subscribe<msg::StepResult>("/sim/step", [this](const msg::StepResult& r) { on_step(r); },
+                                   {iahrl::graph::Qos::ros_default().keep_last(1000), {}, false});
   }
 
  private:
@@ -59,9 +59,10 @@ class Metrics {
     done_ = true;
     const iahrl::eval::Summary s = iahrl::eval::summarize(task_, method_, records_);
     iahrl::eval::write_results(output_dir_, stem_, s, records_);
-    ctx_.log().info(task_, " ", method_, " over ", s.episodes, " episodes: AR ", s.ar, " AS ", s.as, " SR ", s.sr,
-                    " CR ", s.cr, " (", output_dir_, "/", stem_, ".{json,csv,md})");
-    std::printf("%s%s", iahrl::eval::markdown_header().c_str(), iahrl::eval::to_markdown_row(s).c_str());
+    ctx_.log().info(task_, " ", method_, " over ", s.episodes, " episodes: AR ", s.ar, " AS ", s.as,
+                    " SR ", s.sr, " CR ", s.cr, " (", output_dir_, "/", stem_, ".{json,csv,md})");
+    std::printf("%s%s", iahrl::eval::markdown_header().c_str(),
+                iahrl::eval::to_markdown_row(s).c_str());
     std::fflush(stdout);
     if (end_launch_) ctx_.request_shutdown(0);
   }

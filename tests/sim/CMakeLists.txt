@@ -1,3 +1,4 @@
 add_test(NAME sim_networks COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/networks_test.sh ${CMAKE_BINARY_DIR})
 iahrl_add_gtest(sim_core_test SOURCES sim_core_test.cpp LIBS iahrl_sim)
 iahrl_add_gtest(sim_env_test SOURCES sim_env_test.cpp LIBS iahrl_sim TIMEOUT 300)
+iahrl_add_gtest(sim_bridge_test SOURCES bridge_test.cpp LIBS iahrl_test_support TIMEOUT 120)

@@ -67,7 +67,9 @@ TEST_P(EachTask, SpawnsWhatItShould) {
     EXPECT_FALSE(env.task().route_edges.empty());
     EXPECT_GE(env.task().route_lanes.size(), spec.lane_change ? 1u : 3u) << "in, junction, out";
     EXPECT_EQ(env.ego().lane_index, env.task().route_lanes.front());
-    if (!spec.lane_change) EXPECT_LE(env.ego().kin.speed, 0.01);
+    if (!spec.lane_change) {
+      EXPECT_LE(env.ego().kin.speed, 0.01);
+    }
   }
 }
 

@@ -10,6 +10,7 @@ std::string ControllerConfig::validate() const {
   std::ostringstream o;
   if (!(speed.kp >= 0) || !(speed.ki >= 0) || !(speed.kd >= 0)) o << "gains must be >= 0; ";
   if (!(speed.integral_limit >= 0)) o << "integral_limit must be >= 0; ";
+  if (!(speed.integral_zone_mps > 0)) o << "integral_zone_mps must be > 0; ";
   if (!(lookahead_min_m > 0)) o << "lookahead_min_m must be > 0; ";
   if (!(lookahead_time_s >= 0)) o << "lookahead_time_s must be >= 0; ";
   if (!(hold_brake >= 0 && hold_brake <= 1)) o << "hold_brake must be in [0, 1]; ";
@@ -27,7 +28,8 @@ void TrackingController::reset() {
   has_last_ = false;
 }
 
-Tracking TrackingController::update(const sim::EgoKinematics& ego, const Trajectory& traj, double dt) {
+Tracking TrackingController::update(const sim::EgoKinematics& ego, const Trajectory& traj,
+                                    double dt) {
   Tracking t;
   const sim::Polyline path = sim::Polyline::from_points(traj.x, traj.y);
   // Speed and acceleration references at the closest point, by arc length.
@@ -54,7 +56,10 @@ Tracking TrackingController::update(const sim::EgoKinematics& ego, const Traject
   // Longitudinal: PID on the speed error plus feed-forward, as acceleration.
   const sim::VehicleLimits& v = cfg_.vehicle;
   const double e = speed_ref - ego.speed;
-  integral_ = std::clamp(integral_ + e * dt, -cfg_.speed.integral_limit, cfg_.speed.integral_limit);
+  // The integral acts near the reference only (|e| < integral_zone): no wind-up while ramping.
+  if (std::abs(e) < cfg_.speed.integral_zone_mps)
+    integral_ =
+        std::clamp(integral_ + e * dt, -cfg_.speed.integral_limit, cfg_.speed.integral_limit);
   const double de = has_last_ ? (e - last_error_) / dt : 0.0;
   last_error_ = e;
   has_last_ = true;
@@ -79,8 +84,8 @@ Tracking TrackingController::update(const sim::EgoKinematics& ego, const Traject
   const double dx = gx - ego.x, dy = gy - ego.y;
   const double ld = std::max(std::hypot(dx, dy), 1e-3);
   const double alpha = sim::wrap_angle(std::atan2(dy, dx) - ego.yaw);
-  t.command.steering_rad =
-      std::clamp(std::atan2(2.0 * v.wheelbase_m * std::sin(alpha), ld), -v.max_steer_rad, v.max_steer_rad);
+  t.command.steering_rad = std::clamp(std::atan2(2.0 * v.wheelbase_m * std::sin(alpha), ld),
+                                      -v.max_steer_rad, v.max_steer_rad);
   return t;
 }
 

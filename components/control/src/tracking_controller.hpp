@@ -10,19 +10,20 @@
 namespace iahrl::control {
 
 struct PidGains {
-  double kp = 1.0;
-  double ki = 0.1;
+  double kp = 1.5;
+  double ki = 0.3;
   double kd = 0.0;
-  double integral_limit = 5.0;  // |integral of the speed error| in m
+  double integral_limit = 2.0;     // |integral of the speed error| in m
+  double integral_zone_mps = 0.5;  // integrate only while |speed error| is below this
 };
 
 struct ControllerConfig {
   PidGains speed;
-  double lookahead_min_m = 3.0;     // pure pursuit: Ld = lookahead_min + lookahead_time * v
+  double lookahead_min_m = 3.0;  // pure pursuit: Ld = lookahead_min + lookahead_time * v
   double lookahead_time_s = 0.6;
-  double stop_speed_mps = 0.2;      // below this reference the vehicle is held with `hold_brake`
+  double stop_speed_mps = 0.2;  // below this reference the vehicle is held with `hold_brake`
   double hold_brake = 0.5;
-  sim::VehicleLimits vehicle;       // wheelbase, steering and acceleration limits
+  sim::VehicleLimits vehicle;  // wheelbase, steering and acceleration limits
   std::string validate() const;
 };
 

@@ -58,7 +58,8 @@ Summary summarize(const std::string& task, const std::string& method,
   if (episodes.size() > 1) {
     for (const auto& e : episodes) {
       s.ar_std += (e.episode_return - s.ar) * (e.episode_return - s.ar) / (n - 1);
-      s.as_std += (static_cast<double>(e.steps) - s.as) * (static_cast<double>(e.steps) - s.as) / (n - 1);
+      s.as_std +=
+          (static_cast<double>(e.steps) - s.as) * (static_cast<double>(e.steps) - s.as) / (n - 1);
     }
     s.ar_std = std::sqrt(s.ar_std);
     s.as_std = std::sqrt(s.as_std);
@@ -75,9 +76,11 @@ std::string to_json(const Summary& s, const std::vector<EpisodeRecord>& episodes
     << ",\n  \"CR\": " << num(s.cr, 6) << ",\n  \"per_episode\": [";
   for (std::size_t i = 0; i < episodes.size(); ++i) {
     const auto& e = episodes[i];
-    o << (i ? "," : "") << "\n    {\"episode\": " << e.episode << ", \"return\": " << num(e.episode_return, 6)
-      << ", \"steps\": " << e.steps << ", \"success\": " << (e.success ? "true" : "false")
-      << ", \"collision\": " << (e.collision ? "true" : "false") << ", \"reason\": " << quoted(e.reason) << "}";
+    o << (i ? "," : "") << "\n    {\"episode\": " << e.episode
+      << ", \"return\": " << num(e.episode_return, 6) << ", \"steps\": " << e.steps
+      << ", \"success\": " << (e.success ? "true" : "false")
+      << ", \"collision\": " << (e.collision ? "true" : "false")
+      << ", \"reason\": " << quoted(e.reason) << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();
@@ -85,13 +88,15 @@ std::string to_json(const Summary& s, const std::vector<EpisodeRecord>& episodes
 
 std::string csv_header() { return "method,AR,AS,SR,CR,episodes\n"; }
 std::string to_csv_row(const Summary& s) {
-  return s.method + "," + num(s.ar, 3) + "," + num(s.as, 1) + "," + num(s.sr, 3) + "," + num(s.cr, 3) + "," +
-         std::to_string(s.episodes) + "\n";
+  return s.method + "," + num(s.ar, 3) + "," + num(s.as, 1) + "," + num(s.sr, 3) + "," +
+         num(s.cr, 3) + "," + std::to_string(s.episodes) + "\n";
 }
-std::string markdown_header() { return "| method | AR | AS | SR | CR |\n|---|---:|---:|---:|---:|\n"; }
+std::string markdown_header() {
+  return "| method | AR | AS | SR | CR |\n|---|---:|---:|---:|---:|\n";
+}
 std::string to_markdown_row(const Summary& s) {
-  return "| " + s.method + " | " + num(s.ar, 1) + " | " + num(s.as, 1) + " | " + num(s.sr, 2) + " | " +
-         num(s.cr, 2) + " |\n";
+  return "| " + s.method + " | " + num(s.ar, 1) + " | " + num(s.as, 1) + " | " + num(s.sr, 2) +
+         " | " + num(s.cr, 2) + " |\n";
 }
 
 void write_results(const std::string& dir, const std::string& stem, const Summary& s,

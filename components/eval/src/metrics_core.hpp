@@ -20,8 +20,8 @@ struct EpisodeRecord {
 struct Summary {
   std::string task, method;
   uint64_t episodes = 0;
-  double ar = 0, as = 0, sr = 0, cr = 0;        // SR, CR as fractions
-  double ar_std = 0, as_std = 0;                // sample standard deviations over episodes
+  double ar = 0, as = 0, sr = 0, cr = 0;  // SR, CR as fractions
+  double ar_std = 0, as_std = 0;          // sample standard deviations over episodes
 };
 
 Summary summarize(const std::string& task, const std::string& method,

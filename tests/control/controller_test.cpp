@@ -1,0 +1,186 @@
+// Trajectory tracking in closed loop with the ego's bicycle model: a straight line and a circle,
+// plus the component in the harness (lockstep: one command per step, matching stamps).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "iahrl/testing/harness.hpp"
+#include "iahrl_msgs/msg/control_command.hpp"
+#include "iahrl_msgs/msg/decision.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "tracking_controller.hpp"
+
+namespace iahrl::control {
+namespace {
+
+using namespace std::chrono_literals;
+
+// A trajectory along a path given as a function of arc length, at constant speed v.
+template <class Path>
+Trajectory along(Path path, double s0, double v, int n = 80, double dt = 0.1) {
+  Trajectory t;
+  t.dt = dt;
+  for (int i = 0; i < n; ++i) {
+    double x, y;
+    path(s0 + v * dt * i, x, y);
+    t.x.push_back(x);
+    t.y.push_back(y);
+    t.speed.push_back(v);
+    t.accel.push_back(0);
+  }
+  return t;
+}
+
+struct Result {
+  double max_lateral = 0, max_speed_error = 0;
+};
+
+template <class Path>
+Result track(Path path, double v, sim::EgoKinematics ego, int steps, int settle) {
+  ControllerConfig cfg;
+  TrackingController ctl(cfg);
+  sim::BicycleModel model(cfg.vehicle);
+  Result r;
+  for (int k = 0; k < steps; ++k) {
+    // re-plan from the closest point each step, as the imagination does
+    double best_s = 0, best_d = 1e18;
+    for (double s = 0; s < 400; s += 0.05) {
+      double x, y;
+      path(s, x, y);
+      const double d = std::hypot(x - ego.x, y - ego.y);
+      if (d < best_d) {
+        best_d = d;
+        best_s = s;
+      }
+    }
+    const Tracking t = ctl.update(ego, along(path, best_s, v), 0.1);
+    ego = model.step(ego, t.command, 0.1);
+    if (k >= settle) {
+      r.max_lateral = std::max(r.max_lateral, best_d);
+      r.max_speed_error = std::max(r.max_speed_error, std::abs(ego.speed - v));
+    }
+  }
+  return r;
+}
+
+TEST(TrackingController, Straight) {
+  auto line = [](double s, double& x, double& y) {
+    x = s;
+    y = 0;
+  };
+  sim::EgoKinematics ego;
+  ego.y = 1.0;  // starts 1 m to the side, at rest
+  const Result r = track(line, 8.0, ego, 300, 100);
+  EXPECT_LT(r.max_lateral, 0.05);
+  EXPECT_LT(r.max_speed_error, 0.1);
+}
+
+TEST(TrackingController, Circle) {
+  const double radius = 20;
+  auto circle = [&](double s, double& x, double& y) {
+    x = radius * std::sin(s / radius);
+    y = radius - radius * std::cos(s / radius);
+  };
+  sim::EgoKinematics ego;
+  ego.speed = 6;
+  const Result r = track(circle, 6.0, ego, 200, 50);
+  EXPECT_LT(r.max_lateral, 0.3) << "pure pursuit cuts the corner by a little";
+  EXPECT_LT(r.max_speed_error, 0.1);
+}
+
+TEST(TrackingController, StopsAndHolds) {
+  ControllerConfig cfg;
+  TrackingController ctl(cfg);
+  sim::BicycleModel model(cfg.vehicle);
+  sim::EgoKinematics ego;
+  ego.speed = 8;
+  Trajectory stop;
+  for (int i = 0; i < 80; ++i) {
+    stop.x.push_back(10);
+    stop.y.push_back(0);
+    stop.speed.push_back(0);
+    stop.accel.push_back(0);
+  }
+  for (int k = 0; k < 60; ++k) ego = model.step(ego, ctl.update(ego, stop, 0.1).command, 0.1);
+  EXPECT_EQ(ego.speed, 0.0);
+  const Tracking t = ctl.update(ego, stop, 0.1);
+  EXPECT_GE(t.command.brake, cfg.hold_brake);
+  EXPECT_EQ(t.command.throttle, 0.0);
+}
+
+TEST(TrackingController, BadGainsAreNamed) {
+  ControllerConfig c;
+  c.speed.kp = -1;
+  EXPECT_NE(c.validate().find("gains"), std::string::npos);
+  c = {};
+  c.lookahead_min_m = 0;
+  EXPECT_NE(c.validate().find("lookahead_min_m"), std::string::npos);
+}
+
+class PidControllerComponent : public testing::ComponentHarness {};
+
+TEST_F(PidControllerComponent, AnswersEachStepOnceWhenEgoAndDecisionMatch) {
+  load("control::PidController", "controller",
+       "{speed: {kp: 1.0, ki: 0.1, kd: 0.0}, lookahead_min_m: 3.0, lookahead_time_s: 0.6}");
+  auto& commands = inbox<iahrl_msgs::msg::ControlCommand>("/control/command");
+  auto ego_pub = publisher<iahrl_msgs::msg::EgoState>("/sim/ego");
+  auto dec_pub = publisher<iahrl_msgs::msg::Decision>("/decision/behavior");
+  ASSERT_TRUE(wait_matched(ego_pub));
+  ASSERT_TRUE(wait_matched(dec_pub));
+  auto send_ego = [&](uint64_t step) {
+    iahrl_msgs::msg::EgoState e;
+    e.stamp().step(step);
+    e.speed_mps(2.0);
+    e.y_m(0.5);
+    ego_pub.publish(e);
+  };
+  auto send_decision = [&](uint64_t step) {
+    iahrl_msgs::msg::Decision d;
+    d.stamp().step(step);
+    auto& b = d.behavior();
+    b.point_count(50);
+    b.dt_s(0.1);
+    for (int i = 0; i < 50; ++i) {
+      b.x_m()[i] = i * 0.8;
+      b.speed_mps()[i] = 8.0;
+    }
+    dec_pub.publish(d);
+  };
+  send_ego(0);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(commands.size(), 0u) << "no behaviour for step 0 yet";
+  send_decision(0);
+  ASSERT_TRUE(commands.wait(1));
+  send_decision(0);  // a repeat does not produce a second command
+  send_decision(1);
+  send_ego(1);
+  ASSERT_TRUE(commands.wait(2));
+  std::this_thread::sleep_for(200ms);
+  const auto c = commands.samples();
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].stamp().step(), 0u);
+  EXPECT_EQ(c[1].stamp().step(), 1u);
+  EXPECT_GT(c[0].throttle(), 0.0) << "2 m/s below the reference";
+  EXPECT_EQ(c[0].brake(), 0.0);
+  EXPECT_LT(c[0].steering_rad(), 0.0) << "0.5 m left of the path: steer right";
+}
+
+TEST_F(PidControllerComponent, RejectsAnOversizedBehaviour) {
+  load("control::PidController", "controller",
+       "{speed: {kp: 1.0, ki: 0.1, kd: 0.0}, lookahead_min_m: 3.0, lookahead_time_s: 0.6}");
+  auto& commands = inbox<iahrl_msgs::msg::ControlCommand>("/control/command");
+  auto ego_pub = publisher<iahrl_msgs::msg::EgoState>("/sim/ego");
+  auto dec_pub = publisher<iahrl_msgs::msg::Decision>("/decision/behavior");
+  ASSERT_TRUE(wait_matched(ego_pub));
+  ASSERT_TRUE(wait_matched(dec_pub));
+  iahrl_msgs::msg::Decision d;
+  d.behavior().point_count(500);
+  dec_pub.publish(d);
+  iahrl_msgs::msg::EgoState e;
+  ego_pub.publish(e);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(commands.size(), 0u);
+}
+
+}  // namespace
+}  // namespace iahrl::control

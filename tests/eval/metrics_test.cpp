@@ -1,0 +1,53 @@
+// AR/AS/SR/CR and the result files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "metrics_core.hpp"
+
+namespace iahrl::eval {
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+TEST(Metrics, ThePapersDefinitions) {
+  std::vector<EpisodeRecord> e{{0, 10.0, 100, true, false, "success"},
+                               {1, -2.0, 50, false, true, "collision"},
+                               {2, 4.0, 600, false, false, "timeout"},
+                               {3, 8.0, 250, true, false, "success"}};
+  const Summary s = summarize("four_way", "sumo", e);
+  EXPECT_EQ(s.episodes, 4u);
+  EXPECT_DOUBLE_EQ(s.ar, 5.0);
+  EXPECT_DOUBLE_EQ(s.as, 250.0);
+  EXPECT_DOUBLE_EQ(s.sr, 0.5);
+  EXPECT_DOUBLE_EQ(s.cr, 0.25);
+  EXPECT_NEAR(s.ar_std, std::sqrt((25 + 49 + 1 + 9) / 3.0), 1e-12);
+  EXPECT_EQ(to_csv_row(s), "sumo,5.000,250.0,0.500,0.250,4\n");
+  EXPECT_EQ(to_markdown_row(s), "| sumo | 5.0 | 250.0 | 0.50 | 0.25 |\n");
+}
+
+TEST(Metrics, WritesJsonCsvAndMarkdown) {
+  const auto dir = std::filesystem::temp_directory_path() / "iahrl_metrics_test";
+  std::filesystem::remove_all(dir);
+  std::vector<EpisodeRecord> e{{0, 1.5, 10, true, false, "success"}};
+  write_results(dir.string(), "t_m", summarize("t", "m", e), e);
+  EXPECT_EQ(slurp(dir / "t_m.csv"), "method,AR,AS,SR,CR,episodes\nm,1.500,10.0,1.000,0.000,1\n");
+  const std::string json = slurp(dir / "t_m.json");
+  EXPECT_NE(json.find("\"SR\": 1.000000"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"reason\": \"success\""), std::string::npos);
+  EXPECT_NE(slurp(dir / "t_m.md").find("| m | 1.5 | 10.0 | 1.00 | 0.00 |"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "t_m.csv.tmp"));
+  EXPECT_THROW(write_results("/proc/iahrl_cannot", "x", summarize("t", "m", e), e), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace iahrl::eval
