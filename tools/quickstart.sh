@@ -64,11 +64,13 @@ build() {
 #     unless the caller set ROS_LOCALHOST_ONLY themselves.
 run_demo() {
   export ROS_LOCALHOST_ONLY=${ROS_LOCALHOST_ONLY:-1}
-  log "main job: bringup/talker_listener.yaml (a talker and a listener in one container)"
-  "$build_dir/bin/iahrl" launch bringup/talker_listener.yaml
-  log "proved: the bringup validated, its container loaded both components from the plugin" \
-      "index, 10 loaned iahrl_msgs/Ping samples and std_msgs/String messages crossed the graph," \
-      "and the listener shut the container down cleanly (exit 0)"
+  log "main job: the SUMO baseline on the four-way intersection (bringup/four_way_sumo.yaml, 5 episodes)"
+  "$build_dir/bin/iahrl" launch bringup/four_way_sumo.yaml \
+      --set metrics.episodes=5 --set metrics.output_dir="$build_dir/results"
+  log "proved: SUMO ran the four-way task in-process (libsumo) inside the graph, SUMO's driver" \
+      "model drove the ego through unsignalised traffic that ignores right of way, and eval::Metrics" \
+      "printed AR/AS/SR/CR and wrote them to $build_dir/results/four_way_sumo.{json,csv,md}." \
+      "The 100-episode run of each task: iahrl launch bringup/<task>_sumo.yaml"
 }
 
 # 3b. The whole ctest suite; ctest's exit code is ours.

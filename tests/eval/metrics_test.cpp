@@ -45,7 +45,8 @@ TEST(Metrics, WritesJsonCsvAndMarkdown) {
   EXPECT_NE(json.find("\"reason\": \"success\""), std::string::npos);
   EXPECT_NE(slurp(dir / "t_m.md").find("| m | 1.5 | 10.0 | 1.00 | 0.00 |"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "t_m.csv.tmp"));
-  EXPECT_THROW(write_results("/proc/iahrl_cannot", "x", summarize("t", "m", e), e), std::runtime_error);
+  EXPECT_THROW(write_results("/proc/iahrl_cannot", "x", summarize("t", "m", e), e),
+               std::runtime_error);
   std::filesystem::remove_all(dir);
 }
 

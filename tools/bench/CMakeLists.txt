@@ -10,3 +10,7 @@ set_target_properties(iahrl_bench_hop_latency PROPERTIES RUNTIME_OUTPUT_DIRECTOR
 add_executable(iahrl_bench_record record/record_bench.cpp)
 target_link_libraries(iahrl_bench_record PRIVATE iahrl::graph iahrl_warnings)
 set_target_properties(iahrl_bench_record PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
+
+add_executable(iahrl_bench_sim_steps sim_steps/sim_steps.cpp)
+target_link_libraries(iahrl_bench_sim_steps PRIVATE iahrl_sim iahrl_control_core iahrl_warnings)
+set_target_properties(iahrl_bench_sim_steps PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})

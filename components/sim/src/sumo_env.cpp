@@ -432,9 +432,13 @@ void SumoEnv::reset(uint64_t seed) {
 
 void SumoEnv::observe() {
   objects_.clear();
-  for (const std::string& id : api_->vehicle_ids()) {
-    if (id == "ego") continue;
-    const VehicleReading r = api_->read(id);
+  std::vector<std::pair<std::string, VehicleReading>> readings;
+  {
+    Clock c{timing_.in_sumo};
+    for (const std::string& id : api_->vehicle_ids())
+      if (id != "ego") readings.emplace_back(id, api_->read(id));
+  }
+  for (const auto& [id, r] : readings) {
     ObjectObservation o;
     o.sumo_id = id;
     o.id = std::strtoull(id.c_str() + 3, nullptr, 10);
@@ -469,10 +473,10 @@ StepOutcome SumoEnv::step(const Actuation& u) {
   StepOutcome out;
   const bool model = cfg_.ego_driver == EgoDriver::kModel;
   bool ego_arrived = false;
+  if (model) ego_.kin = model_.step(ego_.kin, u, cfg_.step_s);
   {
     Clock c{timing_.in_sumo};
     if (model) {
-      ego_.kin = model_.step(ego_.kin, u, cfg_.step_s);
       const double fo = model_.front_offset();
       api_->move_to_xy("ego", ego_.kin.x + fo * std::cos(ego_.kin.yaw),
                        ego_.kin.y + fo * std::sin(ego_.kin.yaw), yaw_to_nav_deg(ego_.kin.yaw));
@@ -504,8 +508,8 @@ StepOutcome SumoEnv::step(const Actuation& u) {
       ego_.kin.steer =
           r.speed > 0.1 ? std::atan(ego_.kin.yaw_rate * cfg_.vehicle.wheelbase_m / r.speed) : 0.0;
     }
-    observe();
   }
+  observe();
   sim_time_ = api_->time();
   ++episode_steps_;
 
