@@ -242,7 +242,7 @@ class SumoBridge {
     info.route_lanes(t.route_lanes);
     info.target_lane(t.target_lane);
     task_pub_.publish(info);
-    if (!map_sent_) {
+    {
       msg::LaneMap map;
       stamp(map.stamp());
       for (const auto& l : env_->lanes()) {
@@ -261,8 +261,7 @@ class SumoBridge {
         lane.successors(l.successors);
         map.lanes().push_back(std::move(lane));
       }
-      map_pub_.publish(map);  // the network is the same every episode
-      map_sent_ = true;
+      map_pub_.publish(map);  // stamped with the episode it belongs to
     }
   }
 
@@ -343,7 +342,6 @@ class SumoBridge {
   std::unique_ptr<SumoEnv> env_;
   bool started_ = false;
   bool finished_ = false;
-  bool map_sent_ = false;
   bool have_command_ = false;
   iahrl::sim::Actuation last_command_;
   uint64_t step_ = 0;

@@ -91,6 +91,22 @@ struct Projection {
 Projection project(const Polyline& line, double x, double y);
 void point_at(const Polyline& line, double s, double& x, double& y, double& heading);
 
+// --- the road map ---------------------------------------------------------------------
+
+struct LaneInfo {
+  std::string id;
+  std::string edge;
+  bool internal = false;
+  double width = 0;
+  double speed_limit = 0;
+  Polyline centre;
+  std::vector<int64_t> successors;
+};
+
+struct Pose2 {
+  double x = 0, y = 0, yaw = 0;
+};
+
 // --- reward ------------------------------------------------------------------------------
 
 // The paper's low-level reward (eq. 10/11): r = lambda_v * (v - v_des) / v_max

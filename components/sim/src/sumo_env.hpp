@@ -66,20 +66,6 @@ struct EnvConfig {
   std::string validate() const;
 };
 
-struct LaneInfo {
-  std::string id;
-  std::string edge;
-  bool internal = false;
-  double width = 0;
-  double speed_limit = 0;
-  Polyline centre;
-  std::vector<int64_t> successors;
-};
-
-struct Pose2 {
-  double x = 0, y = 0, yaw = 0;
-};
-
 struct TaskDescription {
   uint64_t seed = 0;
   Pose2 start;  // rear axle

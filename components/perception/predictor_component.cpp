@@ -1,0 +1,153 @@
+// perception::Predictor: for every step, the m nearest relevant vehicles' predicted
+// trajectories (/perception/predictions, a loaned plain sample), from /sim/objects and /sim/ego
+// of the same step, the road map (/sim/map) and the ego's route (/sim/task).
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/lane_map.hpp"
+#include "iahrl_msgs/msg/object_array.hpp"
+#include "iahrl_msgs/msg/predicted_objects.hpp"
+#include "iahrl_msgs/msg/task_info.hpp"
+#include "predictor.hpp"
+
+namespace perception {
+
+using iahrl::graph::Context;
+using iahrl::graph::GraphError;
+using iahrl::graph::Qos;
+namespace msg = iahrl_msgs::msg;
+namespace core = iahrl::perception;
+
+namespace {
+
+core::PredictorConfig read(Context& ctx) {
+  core::PredictorConfig c;
+  c.max_vehicles = ctx.param<int64_t>("max_vehicles", c.max_vehicles);
+  c.points = ctx.param<int64_t>("points", c.points);
+  c.dt_s = ctx.param<double>("dt_s", c.dt_s);
+  const std::string model = ctx.param<std::string>("model", "constant_speed");
+  if (model != "constant_speed" && model != "constant_accel")
+    throw GraphError("model must be constant_speed or constant_accel (got '" + model + "')");
+  c.constant_accel = model == "constant_accel";
+  c.noise_sigma_m = ctx.param<double>("noise_sigma_m", c.noise_sigma_m);
+  c.noise_seed = static_cast<uint64_t>(ctx.param<int64_t>("noise_seed", 0));
+  c.range_m = ctx.param<double>("range_m", c.range_m);
+  if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
+  return c;
+}
+
+}  // namespace
+
+class Predictor {
+ public:
+  explicit Predictor(Context& ctx)
+      : predictor_(read(ctx)), pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")) {
+    ctx.subscribe<msg::LaneMap>(
+        "/sim/map",
+        [this](const msg::LaneMap& m) {
+          std::vector<iahrl::sim::LaneInfo> lanes;
+          for (const auto& l : m.lanes()) {
+            iahrl::sim::LaneInfo li;
+            li.width = l.width_m();
+            li.internal = l.internal();
+            std::vector<double> x, y;
+            for (const auto& p : l.centerline()) {
+              x.push_back(p.x());
+              y.push_back(p.y());
+            }
+            li.centre = iahrl::sim::Polyline::from_points(x, y);
+            li.successors = l.successors();
+            lanes.push_back(std::move(li));
+          }
+          if (lanes.size() != lane_count_) {  // the network changed (the same one is re-sent each episode)
+            lane_count_ = lanes.size();
+            predictor_.set_map(std::move(lanes));
+          }
+        },
+        {Qos::latched(), {}, true});
+    ctx.subscribe<msg::TaskInfo>(
+        "/sim/task",
+        [this](const msg::TaskInfo& t) {
+          route_ = t.route_lanes();
+          target_ = t.target_lane();
+          route_episode_ = t.stamp().episode();
+          routed_ = false;
+        },
+        {Qos::latched(), {}, true});
+    iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
+    oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
+      if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";
+      return std::nullopt;
+    };
+    oopts.copy = true;  // kept until the ego of the same step arrives
+    ctx.subscribe<msg::ObjectArray>("/sim/objects", [this](const msg::ObjectArray& a) {
+      objects_ = a;
+      act();
+    }, oopts);
+    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
+      ego_ = e;
+      act();
+    });
+  }
+
+ private:
+  void act() {
+    if (!ego_ || !objects_ || ego_->stamp().step() != objects_->stamp().step()) return;
+    if (done_ && *done_ == ego_->stamp().step()) return;
+    if (lane_count_ == 0 || !route_episode_ || *route_episode_ != ego_->stamp().episode()) return;
+    if (!routed_) {
+      predictor_.set_route(route_, target_);
+      routed_ = true;
+    }
+    done_ = ego_->stamp().step();
+    std::vector<core::Vehicle> vehicles;
+    for (uint64_t i = 0; i < objects_->count(); ++i) {
+      const auto& o = objects_->objects()[i];
+      vehicles.push_back({o.id(), o.lane_index(), o.x_m(), o.y_m(), o.yaw_rad(), o.speed_mps(), o.accel_mps2(),
+                          o.length_m(), o.width_m()});
+    }
+    // the ego's footprint centre, from the rear axle (overhangs taken equal: EgoState has no overhang)
+    const double off = ego_->length_m() / 2 - (ego_->length_m() - ego_->wheelbase_m()) / 2;
+    const auto preds = predictor_.predict(ego_->x_m() + off * std::cos(ego_->yaw_rad()),
+                                          ego_->y_m() + off * std::sin(ego_->yaw_rad()), vehicles, ego_->stamp().step());
+    auto s = pub_.loan_zeroed();
+    s->stamp(ego_->stamp());
+    s->count(preds.size());
+    for (std::size_t i = 0; i < preds.size(); ++i) {
+      auto& t = s->objects()[i];
+      const core::Prediction& p = preds[i];
+      t.object_id(p.id);
+      t.valid(p.valid ? 1 : 0);
+      t.point_count(p.x.size());
+      t.dt_s(predictor_.config().dt_s);
+      t.length_m(p.length);
+      t.width_m(p.width);
+      for (std::size_t j = 0; j < p.x.size(); ++j) {
+        t.x_m()[j] = p.x[j];
+        t.y_m()[j] = p.y[j];
+        t.yaw_rad()[j] = p.yaw[j];
+        t.speed_mps()[j] = p.speed[j];
+      }
+    }
+    pub_.publish(std::move(s));
+  }
+
+  core::Predictor predictor_;
+  iahrl::graph::Publisher<msg::PredictedObjects> pub_;
+  std::size_t lane_count_ = 0;
+  std::vector<int64_t> route_;
+  int64_t target_ = -1;
+  std::optional<uint64_t> route_episode_, done_;
+  bool routed_ = false;
+  std::optional<msg::EgoState> ego_;
+  std::optional<msg::ObjectArray> objects_;
+};
+
+}  // namespace perception
+
+IAHRL_REGISTER_COMPONENT(perception::Predictor)

@@ -1,0 +1,230 @@
+#include "predictor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+
+namespace iahrl::perception {
+
+std::string PredictorConfig::validate() const {
+  std::ostringstream o;
+  if (max_vehicles < 1 || max_vehicles > 16) o << "max_vehicles must be in [1, 16]; ";
+  if (points < 1 || points > 32) o << "points must be in [1, 32]; ";
+  if (!(dt_s > 0)) o << "dt_s must be > 0; ";
+  if (!(noise_sigma_m >= 0)) o << "noise_sigma_m must be >= 0; ";
+  if (!(range_m > 0)) o << "range_m must be > 0; ";
+  std::string s = o.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+Predictor::Predictor(const PredictorConfig& config) : cfg_(config) {}
+
+void Predictor::set_map(std::vector<sim::LaneInfo> lanes) {
+  lanes_ = std::move(lanes);
+  if (!route_.empty()) set_route(route_);
+}
+
+namespace {
+
+// Smallest distance between two lane centrelines (points of `a` every metre against `b`).
+double centreline_distance(const sim::Polyline& a, const sim::Polyline& b) {
+  if (a.empty() || b.empty()) return std::numeric_limits<double>::infinity();
+  double best = std::numeric_limits<double>::infinity();
+  for (double s = 0; s <= a.length() + 1e-9; s += 1.0) {
+    double x, y, h;
+    sim::point_at(a, std::min(s, a.length()), x, y, h);
+    const sim::Projection p = sim::project(b, x, y);
+    const double inside = (p.s >= 0 && p.s <= b.length()) ? p.distance : std::numeric_limits<double>::infinity();
+    best = std::min(best, inside);
+  }
+  return best;
+}
+
+}  // namespace
+
+void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t target_lane) {
+  route_.clear();
+  for (int64_t li : route_lanes)
+    if (li >= 0 && static_cast<std::size_t>(li) < lanes_.size()) route_.push_back(li);
+  const std::size_t n = lanes_.size();
+  on_route_.assign(n, 0);
+  conflicting_.assign(n, 0);
+  if (route_.empty()) return;
+  for (int64_t li : route_) on_route_[static_cast<std::size_t>(li)] = 1;
+  std::vector<int64_t> reference = route_;
+  if (target_lane >= 0 && static_cast<std::size_t>(target_lane) < n) reference.push_back(target_lane);
+  // lanes whose centreline comes close to a route lane's
+  std::vector<char> near(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (on_route_[i]) continue;
+    for (int64_t r : reference) {
+      if (static_cast<std::size_t>(r) == i) {
+        near[i] = 1;
+        break;
+      }
+      const auto& a = lanes_[i];
+      const auto& b = lanes_[static_cast<std::size_t>(r)];
+      if (centreline_distance(a.centre, b.centre) < (a.width + b.width) / 2 + 0.1) {
+        near[i] = 1;
+        break;
+      }
+    }
+  }
+  // a lane conflicts if it, or a lane it leads to within three lanes, is near the route
+  for (std::size_t i = 0; i < n; ++i) {
+    if (on_route_[i]) continue;
+    std::vector<int64_t> frontier{static_cast<int64_t>(i)};
+    for (int depth = 0; depth <= 3 && !conflicting_[i] && !frontier.empty(); ++depth) {
+      std::vector<int64_t> next;
+      for (int64_t l : frontier) {
+        if (near[static_cast<std::size_t>(l)] || (depth > 0 && on_route_[static_cast<std::size_t>(l)])) {
+          conflicting_[i] = 1;
+          break;
+        }
+        for (int64_t s : lanes_[static_cast<std::size_t>(l)].successors) next.push_back(s);
+      }
+      frontier = std::move(next);
+    }
+  }
+  std::vector<double> x, y;
+  for (int64_t li : route_) {
+    const auto& c = lanes_[static_cast<std::size_t>(li)].centre;
+    x.insert(x.end(), c.x.begin(), c.x.end());
+    y.insert(y.end(), c.y.begin(), c.y.end());
+  }
+  route_line_ = sim::Polyline::from_points(x, y);
+}
+
+bool Predictor::relevant_lane(int64_t lane) const {
+  return lane >= 0 && static_cast<std::size_t>(lane) < conflicting_.size() && conflicting_[static_cast<std::size_t>(lane)];
+}
+
+Prediction Predictor::predict_one(const Vehicle& v) const {
+  Prediction p;
+  p.id = v.id;
+  p.valid = true;
+  p.length = v.length;
+  p.width = v.width;
+  const auto k = static_cast<std::size_t>(cfg_.points);
+  p.x.resize(k);
+  p.y.resize(k);
+  p.yaw.resize(k);
+  p.speed.resize(k);
+  // the centreline ahead: the vehicle's lane, then the straightest successors
+  sim::Polyline chain;
+  double s0 = 0;
+  if (v.lane_index >= 0 && static_cast<std::size_t>(v.lane_index) < lanes_.size()) {
+    std::vector<double> cx, cy;
+    int64_t lane = v.lane_index;
+    double covered = 0;
+    const double needed = v.speed * cfg_.dt_s * static_cast<double>(k) +
+                          std::max(0.0, v.accel) * std::pow(cfg_.dt_s * static_cast<double>(k), 2) + 10;
+    for (int hops = 0; hops < 8 && lane >= 0; ++hops) {
+      const auto& l = lanes_[static_cast<std::size_t>(lane)];
+      cx.insert(cx.end(), l.centre.x.begin(), l.centre.x.end());
+      cy.insert(cy.end(), l.centre.y.begin(), l.centre.y.end());
+      if (hops == 0) s0 = std::max(0.0, sim::project(l.centre, v.x, v.y).s);
+      covered += l.centre.length() - (hops == 0 ? s0 : 0.0);
+      if (covered > needed || l.successors.empty() || l.centre.empty()) break;
+      // the successor whose first segment turns least
+      const double end_heading = std::atan2(l.centre.y.back() - l.centre.y[l.centre.y.size() - 2],
+                                            l.centre.x.back() - l.centre.x[l.centre.x.size() - 2]);
+      int64_t best = -1;
+      double best_turn = 1e9;
+      for (int64_t s : l.successors) {
+        const auto& c = lanes_[static_cast<std::size_t>(s)].centre;
+        if (c.empty()) continue;
+        const double h = std::atan2(c.y.back() - c.y.front(), c.x.back() - c.x.front());
+        const double turn = std::abs(sim::wrap_angle(h - end_heading));
+        if (turn < best_turn - 1e-12) {
+          best_turn = turn;
+          best = s;
+        }
+      }
+      lane = best;
+    }
+    chain = sim::Polyline::from_points(cx, cy);
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    const double t = cfg_.dt_s * static_cast<double>(i);
+    double d = v.speed * t, speed = v.speed;
+    if (cfg_.constant_accel) {
+      if (v.accel < 0 && v.speed + v.accel * t < 0) {
+        d = v.speed * v.speed / (-2 * v.accel);  // stopped before t
+        speed = 0;
+      } else {
+        d = v.speed * t + 0.5 * v.accel * t * t;
+        speed = v.speed + v.accel * t;
+      }
+    }
+    if (!chain.empty()) {
+      double x, y, h;
+      sim::point_at(chain, s0 + d, x, y, h);
+      p.x[i] = x;
+      p.y[i] = y;
+      p.yaw[i] = h;
+    } else {
+      p.x[i] = v.x + d * std::cos(v.yaw);
+      p.y[i] = v.y + d * std::sin(v.yaw);
+      p.yaw[i] = v.yaw;
+    }
+    p.speed[i] = speed;
+  }
+  if (!chain.empty()) {  // the first point is where the vehicle is
+    p.x[0] = v.x;
+    p.y[0] = v.y;
+    p.yaw[0] = v.yaw;
+  }
+  return p;
+}
+
+std::vector<Prediction> Predictor::predict(double ego_x, double ego_y, const std::vector<Vehicle>& vehicles,
+                                           uint64_t step) const {
+  const double ego_s = route_line_.empty() ? 0.0 : sim::project(route_line_, ego_x, ego_y).s;
+  std::vector<std::pair<double, const Vehicle*>> chosen;
+  for (const Vehicle& v : vehicles) {
+    const double dist = std::hypot(v.x - ego_x, v.y - ego_y);
+    if (dist > cfg_.range_m) continue;
+    bool relevant = relevant_lane(v.lane_index);
+    if (!relevant && v.lane_index >= 0 && static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
+        on_route_[static_cast<std::size_t>(v.lane_index)])
+      relevant = sim::project(route_line_, v.x, v.y).s > ego_s;  // ahead on the route
+    if (relevant) chosen.emplace_back(dist, &v);
+  }
+  std::sort(chosen.begin(), chosen.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : a.second->id < b.second->id;
+  });
+  std::vector<Prediction> out;
+  const auto m = static_cast<std::size_t>(cfg_.max_vehicles);
+  std::mt19937_64 rng(cfg_.noise_seed * 0x9E3779B97F4A7C15ULL + step);
+  auto uniform = [&] { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); };
+  auto gaussian = [&] {
+    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
+    return std::sqrt(-2 * std::log(u1)) * std::cos(2 * sim::kPi * u2);
+  };
+  for (std::size_t i = 0; i < chosen.size() && i < m; ++i) {
+    Prediction p = predict_one(*chosen[i].second);
+    if (cfg_.noise_sigma_m > 0) {
+      for (std::size_t j = 0; j < p.x.size(); ++j) {
+        p.x[j] += cfg_.noise_sigma_m * gaussian();
+        p.y[j] += cfg_.noise_sigma_m * gaussian();
+      }
+    }
+    out.push_back(std::move(p));
+  }
+  while (out.size() < m) {
+    Prediction pad;
+    const auto k = static_cast<std::size_t>(cfg_.points);
+    pad.x.assign(k, 0.0);
+    pad.y.assign(k, 0.0);
+    pad.yaw.assign(k, 0.0);
+    pad.speed.assign(k, 0.0);
+    out.push_back(std::move(pad));
+  }
+  return out;
+}
+
+}  // namespace iahrl::perception

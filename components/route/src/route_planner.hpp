@@ -1,0 +1,86 @@
+#pragma once
+// Reference-path generation, without DDS: OMPL (Reeds-Shepp space, RRTConnect or RRT*) plans
+// the ego's footprint from the start pose to the goal inside the drivable area of the route's
+// lanes; the path is then smoothed and fitted with a cubic spline (curvature-continuous) and
+// resampled by arc length.
+//
+// Determinism: OMPL's process-wide RNG is not used. States come from our own sampler seeded per
+// request (points in the corridor's lanes, headings near the lane direction), nearest neighbours
+// are searched linearly, and the termination is an iteration budget, so a request and a seed
+// give one path (a wall-time cap only guards against runaway cases and is reported).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim_core.hpp"
+#include "sim_core.hpp"
+
+namespace iahrl::route {
+
+enum class RouteStatus : uint8_t {
+  kOk = 0,
+  kNoSolution = 1,
+  kInvalidStart = 2,
+  kInvalidGoal = 3,
+  kEmptyMap = 4
+};
+const char* to_string(RouteStatus s);
+
+struct RoutePlannerConfig {
+  std::string planner = "rrt_connect";  // rrt_connect | rrt_star
+  double turning_radius_m = 4.0;        // Reeds-Shepp steering radius
+  double range_m = 8.0;                 // the planner's extension step
+  int64_t max_iterations = 20000;       // samples per attempt (the deterministic budget)
+  double time_limit_s = 2.0;            // wall-time guard per attempt
+  int64_t attempts = 4;                 // re-plans (next sub-seed) when a path is unusable
+  double heading_sigma_rad = 0.1;       // sampled headings: lane direction + N(0, sigma)
+  double lane_margin_m = 0.3;           // the footprint may exceed a lane edge by this much
+  double spacing_m = 0.5;               // resampling step of the reference
+  int64_t smoothing_iterations = 300;
+  double smoothing_weight = 0.3;        // neighbour pull per iteration (data pull 0.05)
+  double centering_weight = 0.8;        // 0: smooth the planned path as is; 1: toward the lane centre
+  double max_curvature_1pm = 0.25;      // the vehicle's limit, tan(max steer) / wheelbase
+  sim::VehicleLimits vehicle;           // footprint
+  std::string validate() const;
+};
+
+struct RouteRequest {
+  const std::vector<sim::LaneInfo>* lanes = nullptr;
+  std::vector<int64_t> corridor;  // lane indices whose union is the drivable area
+  sim::Pose2 start;               // rear axle
+  sim::Pose2 goal;
+  uint64_t seed = 0;
+};
+
+struct ReferenceLine {
+  std::vector<double> s, x, y, yaw, curvature;
+  double max_abs_curvature = 0;
+};
+
+struct RouteResult {
+  RouteStatus status = RouteStatus::kNoSolution;
+  std::string message;  // what went wrong, or a summary
+  ReferenceLine line;
+  double max_lateral_deviation_m = 0;   // from the corridor lanes' centrelines
+  double mean_lateral_deviation_m = 0;
+  int64_t attempts_used = 0;
+  bool cusps_removed = false;  // the planned path backed up somewhere; those points were dropped
+  int64_t iterations = 0;
+  double plan_seconds = 0;
+};
+
+RouteResult plan_route(const RouteRequest& request, const RoutePlannerConfig& config);
+
+// A lane centreline (or a chain of them) as a reference: spline-fitted, resampled.
+ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& chain,
+                             double spacing_m);
+
+// Natural cubic spline through (x, y) parameterised by chord length, sampled every `spacing`.
+ReferenceLine spline_resample(const std::vector<double>& x, const std::vector<double>& y, double spacing);
+
+// Whether the footprint of a vehicle whose rear axle is at `pose` lies in the corridor.
+bool footprint_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor,
+                      const sim::VehicleLimits& vehicle, double margin, const sim::Pose2& pose);
+
+}  // namespace iahrl::route

@@ -1,0 +1,1 @@
+iahrl_add_gtest(predictor_test SOURCES predictor_test.cpp LIBS iahrl_perception_core iahrl_test_support TIMEOUT 120)

@@ -1,0 +1,228 @@
+// Predictions against the analytic answer on straight and curved lanes, the noise statistics,
+// ordering and the padding mask, relevance on a real junction, and the component in the harness.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "iahrl/testing/harness.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/lane_map.hpp"
+#include "iahrl_msgs/msg/object_array.hpp"
+#include "iahrl_msgs/msg/predicted_objects.hpp"
+#include "iahrl_msgs/msg/task_info.hpp"
+#include "predictor.hpp"
+#include "sumo_env.hpp"
+
+namespace iahrl::perception {
+namespace {
+
+using namespace std::chrono_literals;
+
+sim::LaneInfo straight_lane(double y, double x0 = 0, double x1 = 200) {
+  sim::LaneInfo l;
+  l.width = 3.2;
+  l.centre = sim::Polyline::from_points({x0, x1}, {y, y});
+  return l;
+}
+
+sim::LaneInfo arc_lane(double radius, int n = 200) {
+  sim::LaneInfo l;
+  l.width = 3.2;
+  std::vector<double> x, y;
+  for (int i = 0; i <= n; ++i) {
+    const double a = -sim::kPi / 2 + sim::kPi * i / n;  // a half circle, counter-clockwise
+    x.push_back(radius * std::cos(a));
+    y.push_back(radius * std::sin(a));
+  }
+  l.centre = sim::Polyline::from_points(x, y);
+  return l;
+}
+
+TEST(Predictor, StraightLaneConstantSpeedAndAcceleration) {
+  PredictorConfig c;
+  c.points = 6;
+  c.dt_s = 0.5;
+  Predictor p(c);
+  p.set_map({straight_lane(0)});
+  p.set_route({0});
+  const Vehicle v{7, 0, 10, 0, 0, 8.0, 1.0, 4.5, 1.8};
+  const Prediction a = p.predict_one(v);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(a.x[i], 10 + 8.0 * 0.5 * i, 1e-9);
+    EXPECT_NEAR(a.y[i], 0, 1e-12);
+    EXPECT_NEAR(a.speed[i], 8.0, 1e-12);
+  }
+  c.constant_accel = true;
+  Predictor q(c);
+  q.set_map({straight_lane(0)});
+  q.set_route({0});
+  const Prediction b = q.predict_one(v);
+  for (int i = 0; i < 6; ++i) {
+    const double t = 0.5 * i;
+    EXPECT_NEAR(b.x[i], 10 + 8.0 * t + 0.5 * t * t, 1e-9);
+    EXPECT_NEAR(b.speed[i], 8.0 + t, 1e-12);
+  }
+  const Prediction stop = q.predict_one({7, 0, 10, 0, 0, 2.0, -2.0, 4.5, 1.8});
+  EXPECT_NEAR(stop.x[5], 10 + 1.0, 1e-9) << "braking to a stop, never backwards";
+  EXPECT_EQ(stop.speed[5], 0.0);
+}
+
+TEST(Predictor, CurvedLaneFollowsTheArc) {
+  PredictorConfig c;
+  c.points = 8;
+  c.dt_s = 0.5;
+  Predictor p(c);
+  const double r = 20;
+  p.set_map({arc_lane(r, 2000)});
+  p.set_route({0});
+  const Vehicle v{1, 0, 0, -r, 0, 6.0, 0, 4.5, 1.8};  // at the bottom, heading +x
+  const Prediction a = p.predict_one(v);
+  for (int i = 0; i < 8; ++i) {
+    const double ang = -sim::kPi / 2 + 6.0 * 0.5 * i / r;
+    EXPECT_NEAR(a.x[i], r * std::cos(ang), 2e-3) << i;
+    EXPECT_NEAR(a.y[i], r * std::sin(ang), 2e-3) << i;
+    if (i > 0) {
+      EXPECT_NEAR(sim::wrap_angle(a.yaw[i] - (ang + sim::kPi / 2)), 0, 2e-3);
+    }
+  }
+}
+
+TEST(Predictor, OrderingMaskAndFewerVehiclesThanM) {
+  PredictorConfig c;
+  c.max_vehicles = 5;
+  Predictor p(c);
+  p.set_map({straight_lane(0), straight_lane(3.2)});  // the route lane and an adjacent one
+  p.set_route({0});
+  EXPECT_TRUE(p.relevant_lane(1));
+  const std::vector<Vehicle> vs{{1, 1, 60, 3.2, 0, 5, 0, 4.5, 1.8},
+                                {2, 1, 30, 3.2, 0, 5, 0, 4.5, 1.8},
+                                {3, 0, 10, 0, 0, 5, 0, 4.5, 1.8},   // behind the ego on its lane
+                                {4, 0, 45, 0, 0, 5, 0, 4.5, 1.8}};  // ahead on its lane
+  const auto out = p.predict(20, 0, vs, 0);
+  ASSERT_EQ(out.size(), 5u);
+  EXPECT_EQ(out[0].id, 2u) << "nearest first";
+  EXPECT_EQ(out[1].id, 4u);
+  EXPECT_EQ(out[2].id, 1u);
+  EXPECT_TRUE(out[0].valid && out[1].valid && out[2].valid);
+  EXPECT_FALSE(out[3].valid) << "vehicle 3 is behind the ego on its own lane: not relevant";
+  EXPECT_FALSE(out[4].valid);
+  EXPECT_EQ(out[3].x.size(), 6u) << "padding has the same shape";
+  EXPECT_EQ(out[3].x[0], 0.0);
+}
+
+TEST(Predictor, NoiseMeanAndStdForAFixedSeed) {
+  PredictorConfig c;
+  c.noise_sigma_m = 0.5;
+  c.noise_seed = 42;
+  c.points = 32;
+  Predictor p(c);
+  p.set_map({straight_lane(0)});
+  p.set_route({0});
+  PredictorConfig clean_cfg = c;
+  clean_cfg.noise_sigma_m = 0;
+  Predictor clean(clean_cfg);
+  clean.set_map({straight_lane(0)});
+  clean.set_route({0});
+  const std::vector<Vehicle> vs{{1, 0, 50, 0, 0, 5, 0, 4.5, 1.8}};
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (uint64_t step = 0; step < 400; ++step) {
+    const auto noisy = p.predict(0, 0, vs, step);
+    const auto ref = clean.predict(0, 0, vs, step);
+    for (std::size_t j = 0; j < 32; ++j) {
+      for (double e : {noisy[0].x[j] - ref[0].x[j], noisy[0].y[j] - ref[0].y[j]}) {
+        sum += e;
+        sum2 += e * e;
+        ++n;
+      }
+    }
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.01);
+  EXPECT_NEAR(sd, 0.5, 0.01);
+  EXPECT_EQ(p.predict(0, 0, vs, 7)[0].x, p.predict(0, 0, vs, 7)[0].x) << "same step and seed, same noise";
+  EXPECT_NE(p.predict(0, 0, vs, 7)[0].x, p.predict(0, 0, vs, 8)[0].x);
+}
+
+TEST(Predictor, RelevanceOnTheFourWayJunction) {
+  sim::EnvConfig cfg;
+  cfg.task = sim::find_task("four_way").value();
+  cfg.task.spawn_count = 0;
+  sim::SumoEnv env(cfg);
+  env.reset(1);
+  Predictor p(PredictorConfig{});
+  p.set_map(env.lanes());
+  p.set_route(env.task().route_lanes);
+  auto lane = [&](const std::string& id) {
+    for (std::size_t i = 0; i < env.lanes().size(); ++i)
+      if (env.lanes()[i].id == id) return static_cast<int64_t>(i);
+    return int64_t{-1};
+  };
+  EXPECT_TRUE(p.relevant_lane(lane("E_in_0"))) << "crosses the left turn";
+  EXPECT_TRUE(p.relevant_lane(lane("W_in_0"))) << "crosses it too";
+  EXPECT_TRUE(p.relevant_lane(lane("N_in_0"))) << "oncoming";
+  EXPECT_FALSE(p.relevant_lane(lane("E_out_0"))) << "leaves the junction away from the route";
+  EXPECT_FALSE(p.relevant_lane(lane("S_in_0"))) << "a route lane: only vehicles ahead count";
+}
+
+// The component: LaneMap + TaskInfo (latched), then ego and objects of one step.
+class PredictorComponent : public testing::ComponentHarness {};
+
+TEST_F(PredictorComponent, PublishesTheNearestRelevantWithAMask) {
+  auto& preds = inbox<iahrl_msgs::msg::PredictedObjects>("/perception/predictions");
+  auto map_pub = publisher<iahrl_msgs::msg::LaneMap>("/sim/map", graph::Qos::latched());
+  auto task_pub = publisher<iahrl_msgs::msg::TaskInfo>("/sim/task", graph::Qos::latched());
+  auto ego_pub = publisher<iahrl_msgs::msg::EgoState>("/sim/ego");
+  auto obj_pub = publisher<iahrl_msgs::msg::ObjectArray>("/sim/objects");
+  load("perception::Predictor", "predictor", "{max_vehicles: 3, points: 4, dt_s: 1.0}");
+  ASSERT_TRUE(wait_matched(ego_pub));
+  ASSERT_TRUE(wait_matched(obj_pub));
+  ASSERT_TRUE(wait_matched(map_pub));
+  iahrl_msgs::msg::LaneMap map;
+  for (double y : {0.0, 3.2}) {
+    iahrl_msgs::msg::Lane l;
+    l.width_m(3.2);
+    for (double x : {0.0, 200.0}) {
+      geometry_msgs::msg::Point pt;
+      pt.x(x);
+      pt.y(y);
+      l.centerline().push_back(pt);
+    }
+    map.lanes().push_back(l);
+  }
+  map_pub.publish(map);
+  iahrl_msgs::msg::TaskInfo task;
+  task.route_lanes({0});
+  task.target_lane(1);
+  task_pub.publish(task);
+  std::this_thread::sleep_for(200ms);
+  iahrl_msgs::msg::ObjectArray objs;
+  objs.count(2);
+  objs.objects()[0].id(5);
+  objs.objects()[0].lane_index(1);
+  objs.objects()[0].x_m(40);
+  objs.objects()[0].y_m(3.2);
+  objs.objects()[0].speed_mps(4);
+  objs.objects()[1].id(6);
+  objs.objects()[1].lane_index(1);
+  objs.objects()[1].x_m(90);
+  objs.objects()[1].y_m(3.2);
+  obj_pub.publish(objs);
+  iahrl_msgs::msg::EgoState ego;
+  ego.x_m(20);
+  ego.length_m(4.5);
+  ego.wheelbase_m(2.7);
+  ego_pub.publish(ego);
+  ASSERT_TRUE(preds.wait(1));
+  const auto s = preds.samples()[0];
+  EXPECT_EQ(s.count(), 3u);
+  EXPECT_EQ(s.objects()[0].object_id(), 5u);
+  EXPECT_EQ(s.objects()[0].valid(), 1u);
+  EXPECT_EQ(s.objects()[0].point_count(), 4u);
+  EXPECT_NEAR(s.objects()[0].x_m()[3], 40 + 4 * 3.0, 1e-9);
+  EXPECT_EQ(s.objects()[1].object_id(), 6u);
+  EXPECT_EQ(s.objects()[2].valid(), 0u) << "padding";
+}
+
+}  // namespace
+}  // namespace iahrl::perception
