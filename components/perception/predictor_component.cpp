@@ -46,7 +46,8 @@ core::PredictorConfig read(Context& ctx) {
 class Predictor {
  public:
   explicit Predictor(Context& ctx)
-      : predictor_(read(ctx)), pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")) {
+      : predictor_(read(ctx)),
+        pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")) {
     ctx.subscribe<msg::LaneMap>(
         "/sim/map",
         [this](const msg::LaneMap& m) {
@@ -64,31 +65,34 @@ class Predictor {
             li.successors = l.successors();
             lanes.push_back(std::move(li));
           }
-          if (lanes.size() != lane_count_) {  // the network changed (the same one is re-sent each episode)
+          if (lanes.size() !=
+              lane_count_) {  // the network changed (the same one is re-sent each episode)
             lane_count_ = lanes.size();
             predictor_.set_map(std::move(lanes));
           }
         },
         {Qos::latched(), {}, true});
-    ctx.subscribe<msg::TaskInfo>(
-        "/sim/task",
-        [this](const msg::TaskInfo& t) {
-          route_ = t.route_lanes();
-          target_ = t.target_lane();
-          route_episode_ = t.stamp().episode();
-          routed_ = false;
-        },
-        {Qos::latched(), {}, true});
+    ctx.subscribe<msg::TaskInfo>("/sim/task",
+                                 [this](const msg::TaskInfo& t) {
+                                   route_ = t.route_lanes();
+                                   target_ = t.target_lane();
+                                   route_episode_ = t.stamp().episode();
+                                   routed_ = false;
+                                 },
+                                 {Qos::latched(), {}, true});
     iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
     oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
       if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";
       return std::nullopt;
     };
     oopts.copy = true;  // kept until the ego of the same step arrives
-    ctx.subscribe<msg::ObjectArray>("/sim/objects", [this](const msg::ObjectArray& a) {
-      objects_ = a;
-      act();
-    }, oopts);
+    ctx.subscribe<msg::ObjectArray>(
+        "/sim/objects",
+        [this](const msg::ObjectArray& a) {
+          objects_ = a;
+          act();
+        },
+        oopts);
     ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
       ego_ = e;
       act();
@@ -108,13 +112,15 @@ class Predictor {
     std::vector<core::Vehicle> vehicles;
     for (uint64_t i = 0; i < objects_->count(); ++i) {
       const auto& o = objects_->objects()[i];
-      vehicles.push_back({o.id(), o.lane_index(), o.x_m(), o.y_m(), o.yaw_rad(), o.speed_mps(), o.accel_mps2(),
-                          o.length_m(), o.width_m()});
+      vehicles.push_back({o.id(), o.lane_index(), o.x_m(), o.y_m(), o.yaw_rad(), o.speed_mps(),
+                          o.accel_mps2(), o.length_m(), o.width_m()});
     }
-    // the ego's footprint centre, from the rear axle (overhangs taken equal: EgoState has no overhang)
+    // the ego's footprint centre, from the rear axle (overhangs taken equal: EgoState has no
+    // overhang)
     const double off = ego_->length_m() / 2 - (ego_->length_m() - ego_->wheelbase_m()) / 2;
     const auto preds = predictor_.predict(ego_->x_m() + off * std::cos(ego_->yaw_rad()),
-                                          ego_->y_m() + off * std::sin(ego_->yaw_rad()), vehicles, ego_->stamp().step());
+                                          ego_->y_m() + off * std::sin(ego_->yaw_rad()), vehicles,
+                                          ego_->stamp().step());
     auto s = pub_.loan_zeroed();
     s->stamp(ego_->stamp());
     s->count(preds.size());

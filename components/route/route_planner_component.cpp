@@ -55,40 +55,39 @@ class OmplRoutePlanner {
     c.max_curvature_1pm = ctx.param<double>("max_curvature_1pm", c.max_curvature_1pm);
     c.vehicle.length_m = ctx.param<double>("vehicle.length_m", c.vehicle.length_m);
     c.vehicle.width_m = ctx.param<double>("vehicle.width_m", c.vehicle.width_m);
-    c.vehicle.rear_overhang_m = ctx.param<double>("vehicle.rear_overhang_m", c.vehicle.rear_overhang_m);
+    c.vehicle.rear_overhang_m =
+        ctx.param<double>("vehicle.rear_overhang_m", c.vehicle.rear_overhang_m);
     c.vehicle.wheelbase_m = ctx.param<double>("vehicle.wheelbase_m", c.vehicle.wheelbase_m);
     if (const std::string p = c.validate(); !p.empty() && !ctx.describing()) throw GraphError(p);
-    ctx.subscribe<msg::TaskInfo>(
-        "/sim/task",
-        [this](const msg::TaskInfo& t) {
-          task_ = t;
-          try_plan();
-        },
-        {Qos::latched(), {}, true});
-    ctx.subscribe<msg::LaneMap>(
-        "/sim/map",
-        [this](const msg::LaneMap& m) {
-          map_episode_ = m.stamp().episode();
-          lanes_.clear();
-          for (const auto& l : m.lanes()) {
-            iahrl::sim::LaneInfo li;
-            li.id = l.id();
-            li.edge = l.edge_id();
-            li.internal = l.internal();
-            li.width = l.width_m();
-            li.speed_limit = l.speed_limit_mps();
-            std::vector<double> x, y;
-            for (const auto& p : l.centerline()) {
-              x.push_back(p.x());
-              y.push_back(p.y());
-            }
-            li.centre = iahrl::sim::Polyline::from_points(x, y);
-            li.successors = l.successors();
-            lanes_.push_back(std::move(li));
-          }
-          try_plan();
-        },
-        {Qos::latched(), {}, true});
+    ctx.subscribe<msg::TaskInfo>("/sim/task",
+                                 [this](const msg::TaskInfo& t) {
+                                   task_ = t;
+                                   try_plan();
+                                 },
+                                 {Qos::latched(), {}, true});
+    ctx.subscribe<msg::LaneMap>("/sim/map",
+                                [this](const msg::LaneMap& m) {
+                                  map_episode_ = m.stamp().episode();
+                                  lanes_.clear();
+                                  for (const auto& l : m.lanes()) {
+                                    iahrl::sim::LaneInfo li;
+                                    li.id = l.id();
+                                    li.edge = l.edge_id();
+                                    li.internal = l.internal();
+                                    li.width = l.width_m();
+                                    li.speed_limit = l.speed_limit_mps();
+                                    std::vector<double> x, y;
+                                    for (const auto& p : l.centerline()) {
+                                      x.push_back(p.x());
+                                      y.push_back(p.y());
+                                    }
+                                    li.centre = iahrl::sim::Polyline::from_points(x, y);
+                                    li.successors = l.successors();
+                                    lanes_.push_back(std::move(li));
+                                  }
+                                  try_plan();
+                                },
+                                {Qos::latched(), {}, true});
   }
 
  private:
@@ -100,9 +99,11 @@ class OmplRoutePlanner {
     core::RouteRequest req;
     req.lanes = &lanes_;
     const bool lane_change = t.target_lane() >= 0;
-    req.corridor = lane_change && !t.route_lanes().empty() ? std::vector<int64_t>{t.route_lanes().front()}
-                                                           : t.route_lanes();
-    req.start = {t.start().position().x(), t.start().position().y(), yaw_of(t.start().orientation())};
+    req.corridor = lane_change && !t.route_lanes().empty()
+                       ? std::vector<int64_t>{t.route_lanes().front()}
+                       : t.route_lanes();
+    req.start = {t.start().position().x(), t.start().position().y(),
+                 yaw_of(t.start().orientation())};
     req.goal = {t.goal().position().x(), t.goal().position().y(), yaw_of(t.goal().orientation())};
     req.seed = t.seed();
     for (int64_t li : req.corridor) {
@@ -111,35 +112,38 @@ class OmplRoutePlanner {
         break;
       }
     }
-    if (lane_change && !req.corridor.empty()) {  // keep-lane reference: the goal's station on the start lane
+    if (lane_change &&
+        !req.corridor.empty()) {  // keep-lane reference: the goal's station on the start lane
       const auto& lane = lanes_[static_cast<std::size_t>(req.corridor.front())].centre;
-      iahrl::sim::point_at(lane, iahrl::sim::project(lane, req.goal.x, req.goal.y).s, req.goal.x, req.goal.y,
-                           req.goal.yaw);
+      iahrl::sim::point_at(lane, iahrl::sim::project(lane, req.goal.x, req.goal.y).s, req.goal.x,
+                           req.goal.y, req.goal.yaw);
     }
     const core::RouteResult r = core::plan_route(req, cfg_);
     if (r.status == core::RouteStatus::kOk) {
-      ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ", r.message, " in ",
-                      r.plan_seconds, " s");
+      ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
+                      r.message, " in ", r.plan_seconds, " s");
     } else {
-      ctx_.log().error("episode ", t.stamp().episode(), " (", t.task(), "): no reference: ",
-                       core::to_string(r.status), ": ", r.message);
+      ctx_.log().error("episode ", t.stamp().episode(), " (", t.task(),
+                       "): no reference: ", core::to_string(r.status), ": ", r.message);
     }
     publish(reference_pub_, t.stamp(), r.status, r.line);
     publish_path(t.stamp(), r.line);
     if (lane_change) {
-      const core::ReferenceLine target = core::lane_reference(lanes_, {t.target_lane()}, cfg_.spacing_m);
-      publish(target_pub_, t.stamp(), target.s.empty() ? core::RouteStatus::kEmptyMap : core::RouteStatus::kOk,
-              target);
+      const core::ReferenceLine target =
+          core::lane_reference(lanes_, {t.target_lane()}, cfg_.spacing_m);
+      publish(target_pub_, t.stamp(),
+              target.s.empty() ? core::RouteStatus::kEmptyMap : core::RouteStatus::kOk, target);
     }
   }
 
-  void publish(iahrl::graph::Publisher<msg::ReferencePath>& pub, const msg::StepStamp& stamp, core::RouteStatus status,
-               core::ReferenceLine line) {
+  void publish(iahrl::graph::Publisher<msg::ReferencePath>& pub, const msg::StepStamp& stamp,
+               core::RouteStatus status, core::ReferenceLine line) {
     constexpr std::size_t cap = msg::ReferencePath_Constants::CAPACITY;
     double spacing = cfg_.spacing_m;
     if (line.s.size() > cap) {  // too long for the fixed capacity: resample coarser
       spacing = line.s.back() / static_cast<double>(cap - 1) * 1.0001;
-      ctx_.log().warn("reference of ", line.s.back(), " m resampled at ", spacing, " m to fit ", cap, " points");
+      ctx_.log().warn("reference of ", line.s.back(), " m resampled at ", spacing, " m to fit ",
+                      cap, " points");
       line = core::spline_resample(line.x, line.y, spacing);
     }
     auto s = pub.loan_zeroed();

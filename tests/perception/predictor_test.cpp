@@ -140,7 +140,8 @@ TEST(Predictor, NoiseMeanAndStdForAFixedSeed) {
   const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
   EXPECT_NEAR(mean, 0.0, 0.01);
   EXPECT_NEAR(sd, 0.5, 0.01);
-  EXPECT_EQ(p.predict(0, 0, vs, 7)[0].x, p.predict(0, 0, vs, 7)[0].x) << "same step and seed, same noise";
+  EXPECT_EQ(p.predict(0, 0, vs, 7)[0].x, p.predict(0, 0, vs, 7)[0].x)
+      << "same step and seed, same noise";
   EXPECT_NE(p.predict(0, 0, vs, 7)[0].x, p.predict(0, 0, vs, 8)[0].x);
 }
 

@@ -24,7 +24,8 @@ TaskMap setup_for(const std::string& task, uint64_t seed = 1) {
   TaskMap s;
   s.lanes = env.lanes();
   const auto& t = env.task();
-  s.request.corridor = c.task.lane_change ? std::vector<int64_t>{t.route_lanes.front()} : t.route_lanes;
+  s.request.corridor =
+      c.task.lane_change ? std::vector<int64_t>{t.route_lanes.front()} : t.route_lanes;
   s.request.start = t.start;
   s.request.goal = t.goal;
   if (c.task.lane_change) {  // keep-lane reference: the goal's station on the start lane
@@ -66,7 +67,8 @@ TEST_P(EachTask, PlansAValidSmoothReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, EachTask,
-                         ::testing::Values("three_way", "four_way", "five_way", "roundabout", "lane_change"));
+                         ::testing::Values("three_way", "four_way", "five_way", "roundabout",
+                                           "lane_change"));
 
 TEST(RoutePlanner, BadRequestsGetAStatus) {
   TaskMap s = setup_for("four_way");
@@ -163,7 +165,8 @@ class RoutePlannerComponent : public testing::ComponentHarness {};
 TEST_F(RoutePlannerComponent, PublishesTheReferenceAndAPathForRosTools) {
   auto& refs = inbox<msg::ReferencePath>("/route/reference", {graph::Qos::latched(), {}, true});
   auto& paths = inbox<nav_msgs::msg::Path>("/route/path", {graph::Qos::latched(), {}, false});
-  auto& targets = inbox<msg::ReferencePath>("/route/target_lane", {graph::Qos::latched(), {}, true});
+  auto& targets =
+      inbox<msg::ReferencePath>("/route/target_lane", {graph::Qos::latched(), {}, true});
   auto map_pub = publisher<msg::LaneMap>("/sim/map", graph::Qos::latched());
   auto task_pub = publisher<msg::TaskInfo>("/sim/task", graph::Qos::latched());
   msg::LaneMap map;
@@ -182,7 +185,8 @@ TEST_F(RoutePlannerComponent, PublishesTheReferenceAndAPathForRosTools) {
   EXPECT_EQ(paths.samples()[0].header().frame_id(), "map");
   const msg::ReferencePath t = targets.samples()[0];
   EXPECT_EQ(t.status(), msg::ReferencePath_Constants::STATUS_OK);
-  EXPECT_NEAR(t.y_m()[10] - r.y_m()[10], 3.2, 0.05) << "the target lane is the next one to the left";
+  EXPECT_NEAR(t.y_m()[10] - r.y_m()[10], 3.2, 0.05)
+      << "the target lane is the next one to the left";
 }
 
 TEST_F(RoutePlannerComponent, AGoalOffTheRoadIsAnExplicitStatus) {

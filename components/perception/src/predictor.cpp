@@ -37,7 +37,8 @@ double centreline_distance(const sim::Polyline& a, const sim::Polyline& b) {
     double x, y, h;
     sim::point_at(a, std::min(s, a.length()), x, y, h);
     const sim::Projection p = sim::project(b, x, y);
-    const double inside = (p.s >= 0 && p.s <= b.length()) ? p.distance : std::numeric_limits<double>::infinity();
+    const double inside =
+        (p.s >= 0 && p.s <= b.length()) ? p.distance : std::numeric_limits<double>::infinity();
     best = std::min(best, inside);
   }
   return best;
@@ -55,7 +56,8 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
   if (route_.empty()) return;
   for (int64_t li : route_) on_route_[static_cast<std::size_t>(li)] = 1;
   std::vector<int64_t> reference = route_;
-  if (target_lane >= 0 && static_cast<std::size_t>(target_lane) < n) reference.push_back(target_lane);
+  if (target_lane >= 0 && static_cast<std::size_t>(target_lane) < n)
+    reference.push_back(target_lane);
   // lanes whose centreline comes close to a route lane's
   std::vector<char> near(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -80,7 +82,8 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
     for (int depth = 0; depth <= 3 && !conflicting_[i] && !frontier.empty(); ++depth) {
       std::vector<int64_t> next;
       for (int64_t l : frontier) {
-        if (near[static_cast<std::size_t>(l)] || (depth > 0 && on_route_[static_cast<std::size_t>(l)])) {
+        if (near[static_cast<std::size_t>(l)] ||
+            (depth > 0 && on_route_[static_cast<std::size_t>(l)])) {
           conflicting_[i] = 1;
           break;
         }
@@ -99,7 +102,8 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
 }
 
 bool Predictor::relevant_lane(int64_t lane) const {
-  return lane >= 0 && static_cast<std::size_t>(lane) < conflicting_.size() && conflicting_[static_cast<std::size_t>(lane)];
+  return lane >= 0 && static_cast<std::size_t>(lane) < conflicting_.size() &&
+         conflicting_[static_cast<std::size_t>(lane)];
 }
 
 Prediction Predictor::predict_one(const Vehicle& v) const {
@@ -121,7 +125,8 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
     int64_t lane = v.lane_index;
     double covered = 0;
     const double needed = v.speed * cfg_.dt_s * static_cast<double>(k) +
-                          std::max(0.0, v.accel) * std::pow(cfg_.dt_s * static_cast<double>(k), 2) + 10;
+                          std::max(0.0, v.accel) * std::pow(cfg_.dt_s * static_cast<double>(k), 2) +
+                          10;
     for (int hops = 0; hops < 8 && lane >= 0; ++hops) {
       const auto& l = lanes_[static_cast<std::size_t>(lane)];
       cx.insert(cx.end(), l.centre.x.begin(), l.centre.x.end());
@@ -181,7 +186,8 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
   return p;
 }
 
-std::vector<Prediction> Predictor::predict(double ego_x, double ego_y, const std::vector<Vehicle>& vehicles,
+std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
+                                           const std::vector<Vehicle>& vehicles,
                                            uint64_t step) const {
   const double ego_s = route_line_.empty() ? 0.0 : sim::project(route_line_, ego_x, ego_y).s;
   std::vector<std::pair<double, const Vehicle*>> chosen;
@@ -189,7 +195,8 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y, const std
     const double dist = std::hypot(v.x - ego_x, v.y - ego_y);
     if (dist > cfg_.range_m) continue;
     bool relevant = relevant_lane(v.lane_index);
-    if (!relevant && v.lane_index >= 0 && static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
+    if (!relevant && v.lane_index >= 0 &&
+        static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
         on_route_[static_cast<std::size_t>(v.lane_index)])
       relevant = sim::project(route_line_, v.x, v.y).s > ego_s;  // ahead on the route
     if (relevant) chosen.emplace_back(dist, &v);

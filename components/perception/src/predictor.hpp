@@ -17,13 +17,13 @@
 namespace iahrl::perception {
 
 struct PredictorConfig {
-  int64_t max_vehicles = 5;    // m
-  int64_t points = 6;          // K + 1, the first at the current step
-  double dt_s = 0.5;           // spacing of the points
+  int64_t max_vehicles = 5;     // m
+  int64_t points = 6;           // K + 1, the first at the current step
+  double dt_s = 0.5;            // spacing of the points
   bool constant_accel = false;  // else constant speed
-  double noise_sigma_m = 0.0;  // i.i.d. Gaussian noise on every predicted x and y
+  double noise_sigma_m = 0.0;   // i.i.d. Gaussian noise on every predicted x and y
   uint64_t noise_seed = 0;
-  double range_m = 100.0;      // farther vehicles are ignored
+  double range_m = 100.0;  // farther vehicles are ignored
   std::string validate() const;
 };
 

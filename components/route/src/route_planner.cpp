@@ -25,18 +25,24 @@ namespace og = ompl::geometric;
 
 const char* to_string(RouteStatus s) {
   switch (s) {
-    case RouteStatus::kOk: return "ok";
-    case RouteStatus::kNoSolution: return "no solution";
-    case RouteStatus::kInvalidStart: return "invalid start";
-    case RouteStatus::kInvalidGoal: return "invalid goal";
-    case RouteStatus::kEmptyMap: return "empty map";
+    case RouteStatus::kOk:
+      return "ok";
+    case RouteStatus::kNoSolution:
+      return "no solution";
+    case RouteStatus::kInvalidStart:
+      return "invalid start";
+    case RouteStatus::kInvalidGoal:
+      return "invalid goal";
+    case RouteStatus::kEmptyMap:
+      return "empty map";
   }
   return "?";
 }
 
 std::string RoutePlannerConfig::validate() const {
   std::ostringstream o;
-  if (planner != "rrt_connect" && planner != "rrt_star") o << "planner must be rrt_connect or rrt_star; ";
+  if (planner != "rrt_connect" && planner != "rrt_star")
+    o << "planner must be rrt_connect or rrt_star; ";
   if (!(turning_radius_m > 0)) o << "turning_radius_m must be > 0; ";
   if (!(range_m > 0)) o << "range_m must be > 0; ";
   if (max_iterations <= 0) o << "max_iterations must be > 0; ";
@@ -46,9 +52,11 @@ std::string RoutePlannerConfig::validate() const {
   if (!(lane_margin_m >= 0)) o << "lane_margin_m must be >= 0; ";
   if (!(spacing_m > 0)) o << "spacing_m must be > 0; ";
   if (smoothing_iterations < 0) o << "smoothing_iterations must be >= 0; ";
-  if (!(smoothing_weight >= 0 && smoothing_weight <= 0.5)) o << "smoothing_weight must be in [0, 0.5]; ";
+  if (!(smoothing_weight >= 0 && smoothing_weight <= 0.5))
+    o << "smoothing_weight must be in [0, 0.5]; ";
   if (!(max_curvature_1pm > 0)) o << "max_curvature_1pm must be > 0; ";
-  if (!(centering_weight >= 0 && centering_weight <= 1)) o << "centering_weight must be in [0, 1]; ";
+  if (!(centering_weight >= 0 && centering_weight <= 1))
+    o << "centering_weight must be in [0, 1]; ";
   o << vehicle.validate();
   std::string s = o.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
@@ -57,8 +65,8 @@ std::string RoutePlannerConfig::validate() const {
 
 namespace {
 
-bool point_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor, double margin,
-                  double x, double y) {
+bool point_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor,
+                  double margin, double x, double y) {
   for (int64_t li : corridor) {
     const sim::LaneInfo& l = lanes[static_cast<std::size_t>(li)];
     if (l.centre.empty()) continue;
@@ -73,19 +81,29 @@ bool point_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int
 bool footprint_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor,
                       const sim::VehicleLimits& v, double margin, const sim::Pose2& pose) {
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  const double front = v.length_m - v.rear_overhang_m, rear = -v.rear_overhang_m, half = v.width_m / 2;
+  const double front = v.length_m - v.rear_overhang_m, rear = -v.rear_overhang_m,
+               half = v.width_m / 2;
   // corners, edge midpoints and the centre
-  const double lx[] = {front, front, rear, rear, front, rear, (front + rear) / 2, (front + rear) / 2,
+  const double lx[] = {front,
+                       front,
+                       rear,
+                       rear,
+                       front,
+                       rear,
+                       (front + rear) / 2,
+                       (front + rear) / 2,
                        (front + rear) / 2};
   const double ly[] = {half, -half, half, -half, 0, 0, half, -half, 0};
   for (int i = 0; i < 9; ++i) {
-    if (!point_inside(lanes, corridor, margin, pose.x + c * lx[i] - s * ly[i], pose.y + s * lx[i] + c * ly[i]))
+    if (!point_inside(lanes, corridor, margin, pose.x + c * lx[i] - s * ly[i],
+                      pose.y + s * lx[i] + c * ly[i]))
       return false;
   }
   return true;
 }
 
-ReferenceLine spline_resample(const std::vector<double>& xs, const std::vector<double>& ys, double spacing) {
+ReferenceLine spline_resample(const std::vector<double>& xs, const std::vector<double>& ys,
+                              double spacing) {
   ReferenceLine out;
   // chord-length parameter, duplicates removed
   std::vector<double> t, x, y;
@@ -119,8 +137,8 @@ ReferenceLine spline_resample(const std::vector<double>& xs, const std::vector<d
     return m;
   };
   const std::vector<double> mx = second(x), my = second(y);
-  auto eval = [&](const std::vector<double>& v, const std::vector<double>& m, std::size_t i, double u, double& f,
-                  double& f1, double& f2) {
+  auto eval = [&](const std::vector<double>& v, const std::vector<double>& m, std::size_t i,
+                  double u, double& f, double& f1, double& f2) {
     const double h = t[i + 1] - t[i];
     const double A = (t[i + 1] - u) / h, B = (u - t[i]) / h;
     f = A * v[i] + B * v[i + 1] + ((A * A * A - A) * m[i] + (B * B * B - B) * m[i + 1]) * h * h / 6;
@@ -156,8 +174,8 @@ ReferenceLine spline_resample(const std::vector<double>& xs, const std::vector<d
   return out;
 }
 
-ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& chain,
-                             double spacing_m) {
+ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes,
+                             const std::vector<int64_t>& chain, double spacing_m) {
   std::vector<double> x, y;
   for (int64_t li : chain) {
     const auto& c = lanes[static_cast<std::size_t>(li)].centre;
@@ -167,7 +185,8 @@ ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes, const std:
   // thin the lane's own points to ~2 m so the spline does not ring on SUMO's shape vertices
   std::vector<double> tx, ty;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (!tx.empty() && i + 1 < x.size() && std::hypot(x[i] - tx.back(), y[i] - ty.back()) < 2.0) continue;
+    if (!tx.empty() && i + 1 < x.size() && std::hypot(x[i] - tx.back(), y[i] - ty.back()) < 2.0)
+      continue;
     tx.push_back(x[i]);
     ty.push_back(y[i]);
   }
@@ -192,7 +211,8 @@ class CorridorSampler : public ob::StateSampler {
     const double u = uniform() * cumulative_.back();
     const std::size_t k = static_cast<std::size_t>(
         std::lower_bound(cumulative_.begin(), cumulative_.end(), u) - cumulative_.begin());
-    const sim::LaneInfo& lane = (*req_.lanes)[static_cast<std::size_t>(req_.corridor[std::min(k, cumulative_.size() - 1)])];
+    const sim::LaneInfo& lane =
+        (*req_.lanes)[static_cast<std::size_t>(req_.corridor[std::min(k, cumulative_.size() - 1)])];
     double x, y, h;
     sim::point_at(lane.centre, uniform() * lane.centre.length(), x, y, h);
     const double d = (uniform() - 0.5) * lane.width * 0.5;
@@ -246,7 +266,8 @@ Dense densify(const og::PathGeometric& path, const ob::SpaceInformationPtr& si, 
   }
   for (std::size_t i = 0; i + 1 < d.x.size(); ++i) {
     const double dx = d.x[i + 1] - d.x[i], dy = d.y[i + 1] - d.y[i];
-    if (std::hypot(dx, dy) > 1e-6 && dx * std::cos(d.yaw[i]) + dy * std::sin(d.yaw[i]) < 0) d.reverses = true;
+    if (std::hypot(dx, dy) > 1e-6 && dx * std::cos(d.yaw[i]) + dy * std::sin(d.yaw[i]) < 0)
+      d.reverses = true;
   }
   (void)si;
   return d;
@@ -263,15 +284,19 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
     r.plan_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   };
-  if (!req.lanes || req.lanes->empty() || req.corridor.empty()) return finish(RouteStatus::kEmptyMap, "the map or the route's lanes are empty");
+  if (!req.lanes || req.lanes->empty() || req.corridor.empty())
+    return finish(RouteStatus::kEmptyMap, "the map or the route's lanes are empty");
   for (int64_t li : req.corridor)
     if (li < 0 || static_cast<std::size_t>(li) >= req.lanes->size())
-      return finish(RouteStatus::kEmptyMap, "route lane " + std::to_string(li) + " is not in the map");
+      return finish(RouteStatus::kEmptyMap,
+                    "route lane " + std::to_string(li) + " is not in the map");
   const auto& lanes = *req.lanes;
   if (!footprint_inside(lanes, req.corridor, cfg.vehicle, cfg.lane_margin_m, req.start))
-    return finish(RouteStatus::kInvalidStart, "the start pose's footprint is outside the route's lanes");
+    return finish(RouteStatus::kInvalidStart,
+                  "the start pose's footprint is outside the route's lanes");
   if (!footprint_inside(lanes, req.corridor, cfg.vehicle, cfg.lane_margin_m, req.goal))
-    return finish(RouteStatus::kInvalidGoal, "the goal pose's footprint is outside the route's lanes");
+    return finish(RouteStatus::kInvalidGoal,
+                  "the goal pose's footprint is outside the route's lanes");
 
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   auto space = std::make_shared<ob::ReedsSheppStateSpace>(cfg.turning_radius_m);
@@ -327,7 +352,8 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
     }
     ss.setup();
     int64_t iterations = 0;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.time_limit_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.time_limit_s);
     bool timed_out = false;
     // The validity checker runs on every sample: count samples through the termination check.
     ob::PlannerTerminationCondition ptc([&] {
@@ -338,8 +364,9 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
     const ob::PlannerStatus status = ss.solve(ptc);
     r.iterations += iterations;
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-      last_problem = timed_out ? "no path within the " + std::to_string(cfg.time_limit_s) + " s guard"
-                               : "no path within " + std::to_string(cfg.max_iterations) + " samples";
+      last_problem = timed_out
+                         ? "no path within the " + std::to_string(cfg.time_limit_s) + " s guard"
+                         : "no path within " + std::to_string(cfg.max_iterations) + " samples";
       continue;
     }
     const Dense d = densify(ss.getSolutionPath(), ss.getSpaceInformation(), 0.25);
@@ -405,14 +432,16 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
       line = spline_resample(sx, sy, cfg.spacing_m);
       valid = !line.s.empty();
       for (std::size_t i = 0; valid && i < line.s.size(); ++i)
-        valid = footprint_inside(lanes, req.corridor, cfg.vehicle, cfg.lane_margin_m, {line.x[i], line.y[i], line.yaw[i]});
+        valid = footprint_inside(lanes, req.corridor, cfg.vehicle, cfg.lane_margin_m,
+                                 {line.x[i], line.y[i], line.yaw[i]});
     }
     if (!valid) {
       last_problem = "the smoothed path leaves the route's lanes";
       continue;
     }
     if (line.max_abs_curvature > cfg.max_curvature_1pm) {
-      last_problem = "the smoothed path's curvature " + std::to_string(line.max_abs_curvature) + " exceeds the limit";
+      last_problem = "the smoothed path's curvature " + std::to_string(line.max_abs_curvature) +
+                     " exceeds the limit";
       continue;
     }
     r.line = std::move(line);
@@ -420,17 +449,21 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
     for (std::size_t i = 0; i < r.line.s.size(); ++i) {
       double best = std::numeric_limits<double>::infinity();
       for (int64_t li : req.corridor)
-        best = std::min(best, sim::project(lanes[static_cast<std::size_t>(li)].centre, r.line.x[i], r.line.y[i]).distance);
+        best = std::min(
+            best, sim::project(lanes[static_cast<std::size_t>(li)].centre, r.line.x[i], r.line.y[i])
+                      .distance);
       r.max_lateral_deviation_m = std::max(r.max_lateral_deviation_m, best);
       sum += best;
     }
     r.mean_lateral_deviation_m = sum / static_cast<double>(r.line.s.size());
     std::ostringstream o;
-    o << r.line.s.back() << " m, max curvature " << r.line.max_abs_curvature << " 1/m, lateral deviation max "
-      << r.max_lateral_deviation_m << " m / mean " << r.mean_lateral_deviation_m << " m";
+    o << r.line.s.back() << " m, max curvature " << r.line.max_abs_curvature
+      << " 1/m, lateral deviation max " << r.max_lateral_deviation_m << " m / mean "
+      << r.mean_lateral_deviation_m << " m";
     return finish(RouteStatus::kOk, o.str());
   }
-  return finish(RouteStatus::kNoSolution, last_problem + " (" + std::to_string(cfg.attempts) + " attempts)");
+  return finish(RouteStatus::kNoSolution,
+                last_problem + " (" + std::to_string(cfg.attempts) + " attempts)");
 }
 
 }  // namespace iahrl::route

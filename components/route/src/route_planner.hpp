@@ -38,10 +38,10 @@ struct RoutePlannerConfig {
   double lane_margin_m = 0.3;           // the footprint may exceed a lane edge by this much
   double spacing_m = 0.5;               // resampling step of the reference
   int64_t smoothing_iterations = 300;
-  double smoothing_weight = 0.3;        // neighbour pull per iteration (data pull 0.05)
-  double centering_weight = 0.8;        // 0: smooth the planned path as is; 1: toward the lane centre
-  double max_curvature_1pm = 0.25;      // the vehicle's limit, tan(max steer) / wheelbase
-  sim::VehicleLimits vehicle;           // footprint
+  double smoothing_weight = 0.3;    // neighbour pull per iteration (data pull 0.05)
+  double centering_weight = 0.8;    // 0: smooth the planned path as is; 1: toward the lane centre
+  double max_curvature_1pm = 0.25;  // the vehicle's limit, tan(max steer) / wheelbase
+  sim::VehicleLimits vehicle;       // footprint
   std::string validate() const;
 };
 
@@ -62,7 +62,7 @@ struct RouteResult {
   RouteStatus status = RouteStatus::kNoSolution;
   std::string message;  // what went wrong, or a summary
   ReferenceLine line;
-  double max_lateral_deviation_m = 0;   // from the corridor lanes' centrelines
+  double max_lateral_deviation_m = 0;  // from the corridor lanes' centrelines
   double mean_lateral_deviation_m = 0;
   int64_t attempts_used = 0;
   bool cusps_removed = false;  // the planned path backed up somewhere; those points were dropped
@@ -73,11 +73,12 @@ struct RouteResult {
 RouteResult plan_route(const RouteRequest& request, const RoutePlannerConfig& config);
 
 // A lane centreline (or a chain of them) as a reference: spline-fitted, resampled.
-ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& chain,
-                             double spacing_m);
+ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes,
+                             const std::vector<int64_t>& chain, double spacing_m);
 
 // Natural cubic spline through (x, y) parameterised by chord length, sampled every `spacing`.
-ReferenceLine spline_resample(const std::vector<double>& x, const std::vector<double>& y, double spacing);
+ReferenceLine spline_resample(const std::vector<double>& x, const std::vector<double>& y,
+                              double spacing);
 
 // Whether the footprint of a vehicle whose rear axle is at `pose` lies in the corridor.
 bool footprint_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor,

@@ -1,0 +1,325 @@
+#include "planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <sstream>
+#include <variant>
+
+namespace iahrl::imagination {
+
+const char* to_string(Action a) {
+  switch (a) {
+    case Action::kGo: return "go";
+    case Action::kYield: return "yield";
+    case Action::kChangeLane: return "change_lane";
+    case Action::kKeepFast: return "keep_lane_fast";
+    case Action::kKeepSlow: return "keep_lane_slow";
+  }
+  return "?";
+}
+
+Action action_of(uint32_t index, uint32_t action_count) {
+  if (action_count == 3) return index == 0 ? Action::kChangeLane : index == 1 ? Action::kKeepFast : Action::kKeepSlow;
+  return index == 0 ? Action::kGo : Action::kYield;
+}
+
+std::string PlannerConfig::validate() const {
+  std::ostringstream o;
+  if (!(k_j >= 0 && k_t >= 0 && k_p >= 0 && k_lat >= 0 && k_lon >= 0)) o << "cost weights must be >= 0; ";
+  if (!(t_min_s > 0 && t_max_s >= t_min_s && t_step_s > 0)) o << "need 0 < t_min_s <= t_max_s and t_step_s > 0; ";
+  if (d_samples < 0 || !(d_step_m > 0)) o << "d_samples >= 0 and d_step_m > 0; ";
+  if (!(v_step_mps > 0)) o << "v_step_mps must be > 0; ";
+  if (s_samples < 0 || !(s_step_m > 0)) o << "s_samples >= 0 and s_step_m > 0; ";
+  if (stop_samples < 0 || !(stop_step_m > 0)) o << "stop_samples >= 0 and stop_step_m > 0; ";
+  if (!(speed_split_mps > 0)) o << "speed_split_mps must be > 0; ";
+  if (!(d0_m >= 0 && tau_s >= 0)) o << "d0_m and tau_s must be >= 0; ";
+  if (!(max_speed_mps > speed_split_mps && max_accel_mps2 > 0 && max_decel_mps2 > 0 && max_curvature_1pm > 0))
+    o << "limits must be positive (max speed above the split); ";
+  if (!(collision_margin_m >= 0)) o << "collision_margin_m must be >= 0; ";
+  if (!(stitch_distance_m >= 0 && stitch_speed_mps >= 0)) o << "stitch tolerances must be >= 0; ";
+  if (!(dt_s > 0 && horizon_s >= 5.0 && horizon_s / dt_s <= 79.0 + 1e-9))
+    o << "the full-rate trajectory needs horizon_s >= 5 and at most 80 points; ";
+  if (imagined_points < 1 || imagined_points > 32 || !(imagined_dt_s > 0)) o << "imagined_points in [1, 32]; ";
+  o << vehicle.validate();
+  std::string s = o.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+BehaviourPlanner::BehaviourPlanner(const PlannerConfig& config) : cfg_(config) {}
+
+namespace {
+
+struct Lon {
+  // quintic to a position (stop, follow) or quartic to a speed (velocity keeping)
+  std::variant<QuinticPolynomial, QuarticPolynomial> p;
+  double cost_term;  // k_p * (s1 - s_target)^2 or k_p * (v1 - v_target)^2
+  double s(double t) const { return std::visit([t](const auto& q) { return q.x(t); }, p); }
+  double v(double t) const { return std::visit([t](const auto& q) { return q.v(t); }, p); }
+  double a(double t) const { return std::visit([t](const auto& q) { return q.a(t); }, p); }
+  double jerk2() const { return std::visit([](const auto& q) { return q.jerk_integral(); }, p); }
+};
+
+struct Candidate {
+  std::size_t lat, lon;
+  double cost;
+};
+
+// The predicted footprint of every obstacle at every sample time (interpolated, extrapolated at
+// constant velocity past the prediction).
+struct ObstacleTrack {
+  std::vector<sim::Box> boxes;
+  double radius = 0;
+};
+
+std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t samples, double dt) {
+  std::vector<ObstacleTrack> out;
+  for (const Obstacle& o : obs) {
+    if (o.x.empty()) continue;
+    ObstacleTrack tr;
+    tr.radius = 0.5 * std::hypot(o.length, o.width);
+    const std::size_t n = o.x.size();
+    for (std::size_t k = 0; k < samples; ++k) {
+      const double t = dt * static_cast<double>(k);
+      const double u = o.dt_s > 0 ? t / o.dt_s : 0.0;
+      std::size_t i = std::min(static_cast<std::size_t>(u), n >= 2 ? n - 2 : 0);
+      double x, y, yaw;
+      if (n == 1) {
+        x = o.x[0];
+        y = o.y[0];
+        yaw = o.yaw[0];
+      } else {
+        const double f = u - static_cast<double>(i);  // > 1 past the end: extrapolation
+        x = o.x[i] + f * (o.x[i + 1] - o.x[i]);
+        y = o.y[i] + f * (o.y[i + 1] - o.y[i]);
+        yaw = f <= 1 ? o.yaw[i] + std::clamp(f, 0.0, 1.0) * sim::wrap_angle(o.yaw[i + 1] - o.yaw[i]) : o.yaw[i + 1];
+      }
+      tr.boxes.push_back({x, y, yaw, o.length, o.width});
+    }
+    out.push_back(std::move(tr));
+  }
+  return out;
+}
+
+}  // namespace
+
+Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
+  const PlannerConfig& c = cfg_;
+  const FrenetFrame& frame = *in.frame;
+  FrenetState f0 = frame.to_frenet(in.ego);
+  bool stitched = false;
+  if (in.previous && in.previous->frenet.size() > 1 && in.previous->x.size() > 1) {
+    const Behaviour& p = *in.previous;
+    if (std::hypot(p.x[1] - in.ego.x, p.y[1] - in.ego.y) <= c.stitch_distance_m &&
+        std::abs(p.speed[1] - in.ego.speed) <= c.stitch_speed_mps) {
+      f0 = p.frenet[1];
+      stitched = true;
+    }
+  }
+  const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
+  const std::vector<ObstacleTrack> obstacles = tracks(in.obstacles, samples, c.dt_s);
+
+  // The lead vehicle: the nearest predicted vehicle ahead within the lane (|d| < 2 m) now.
+  std::optional<double> lead_s, lead_v;
+  for (const Obstacle& o : in.obstacles) {
+    if (o.x.size() < 2) continue;
+    const double s = frame.project(o.x[0], o.y[0]);
+    const RefPoint r = frame.at(s);
+    const double d = -(o.x[0] - r.x) * std::sin(r.yaw) + (o.y[0] - r.y) * std::cos(r.yaw);
+    if (s <= f0.s || std::abs(d - (action == Action::kChangeLane ? in.target_d_m : 0.0)) > 2.0) continue;
+    if (!lead_s || s < *lead_s) {
+      lead_s = s;
+      const double s1 = frame.project(o.x[1], o.y[1]);
+      lead_v = std::max(0.0, (s1 - s) / o.dt_s);
+    }
+  }
+
+  const bool fast = action == Action::kGo || action == Action::kChangeLane || action == Action::kKeepFast;
+  const double d_target = action == Action::kChangeLane ? in.target_d_m : 0.0;
+  std::vector<double> durations;
+  for (double T = c.t_min_s; T <= c.t_max_s + 1e-9; T += c.t_step_s) durations.push_back(T);
+
+  // Lateral and longitudinal candidates per duration; all pairs of one duration are candidates.
+  std::vector<QuinticPolynomial> lats;
+  std::vector<double> lat_cost;
+  std::vector<std::size_t> lat_T;
+  std::vector<Lon> lons;
+  std::vector<std::size_t> lon_T;
+  for (std::size_t ti = 0; ti < durations.size(); ++ti) {
+    const double T = durations[ti];
+    for (int64_t k = -c.d_samples; k <= c.d_samples; ++k) {
+      const double d1 = d_target + static_cast<double>(k) * c.d_step_m;
+      QuinticPolynomial q(f0.d, f0.d_d, f0.d_dd, d1, 0, 0, T);
+      lats.push_back(q);
+      lat_cost.push_back(c.k_j * q.jerk_integral() + c.k_t * T + c.k_p * (d1 - d_target) * (d1 - d_target));
+      lat_T.push_back(ti);
+    }
+    // velocity keeping in the action's speed band
+    const double v_hi = fast ? std::max(in.target_speed_mps, c.speed_split_mps + c.v_step_mps) : c.speed_split_mps;
+    const double v_lo = fast ? c.speed_split_mps + 1e-6 : 0.0;
+    const double v_goal = fast ? in.target_speed_mps : 0.0;
+    // Before the stop line the slow behaviour stops at it; past it (or without one) it keeps a
+    // speed below the split.
+    const bool stop_line = !fast && in.s_stop >= 0 && f0.s < in.s_stop - c.stop_margin_m;
+    std::vector<double> speeds;
+    const double step = fast ? c.v_step_mps : c.v_step_mps / 2;  // a finer grid in the narrow slow band
+    for (double v1 = v_hi; v1 >= v_lo - 1e-9; v1 -= step) speeds.push_back(v1);
+    if (!fast && speeds.back() > 1e-9) speeds.push_back(0.0);  // standing still is a slow speed
+    if (stop_line) speeds.clear();
+    for (double v1 : speeds) {
+      lons.push_back({QuarticPolynomial(f0.s, f0.s_d, f0.s_dd, std::max(0.0, v1), 0, T),
+                      c.k_p * (v1 - v_goal) * (v1 - v_goal)});
+      lon_T.push_back(ti);
+    }
+    if (fast && lead_s) {  // following
+      const double s_target = *lead_s + *lead_v * T - (c.d0_m + c.tau_s * *lead_v);
+      for (int64_t k = 0; k <= c.s_samples; ++k) {
+        const double s1 = s_target - static_cast<double>(k) * c.s_step_m;
+        if (s1 <= f0.s) continue;
+        lons.push_back({QuinticPolynomial(f0.s, f0.s_d, f0.s_dd, s1, *lead_v, 0, T),
+                        c.k_p * (s1 - s_target) * (s1 - s_target)});
+        lon_T.push_back(ti);
+      }
+    }
+    if (stop_line) {  // stop before the conflict zone
+      const double s_target = in.s_stop - c.stop_margin_m;
+      for (int64_t k = 0; k <= c.stop_samples; ++k) {
+        const double s1 = s_target - static_cast<double>(k) * c.stop_step_m;
+        if (s1 <= f0.s) continue;
+        lons.push_back({QuinticPolynomial(f0.s, f0.s_d, f0.s_dd, s1, 0, 0, T),
+                        c.k_p * (s1 - s_target) * (s1 - s_target)});
+        lon_T.push_back(ti);
+      }
+    }
+  }
+  std::vector<Candidate> cands;
+  for (std::size_t i = 0; i < lats.size(); ++i) {
+    for (std::size_t j = 0; j < lons.size(); ++j) {
+      if (lat_T[i] != lon_T[j]) continue;
+      const double T = durations[lat_T[i]];
+      const double lon_cost = c.k_j * lons[j].jerk2() + c.k_t * T + lons[j].cost_term;
+      cands.push_back({i, j, c.k_lat * lat_cost[i] + c.k_lon * lon_cost});
+    }
+  }
+  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+    return a.cost != b.cost ? a.cost < b.cost : (a.lat != b.lat ? a.lat < b.lat : a.lon < b.lon);
+  });
+
+  Behaviour b;
+  b.action = action;
+  b.dt_s = c.dt_s;
+  b.imagined_dt_s = c.imagined_dt_s;
+  b.candidates_total = cands.size();
+  const double centre_off = c.vehicle.length_m / 2 - c.vehicle.rear_overhang_m;
+  const double ego_radius = 0.5 * std::hypot(c.vehicle.length_m, c.vehicle.width_m);
+  std::vector<double> x(samples), y(samples), yaw(samples), v(samples), a(samples), kap(samples);
+  std::vector<FrenetState> fr(samples);
+
+  auto fill = [&](auto&& lat_at, auto&& lon_at) {  // samples the pair; false when it is invalid
+    for (std::size_t k = 0; k < samples; ++k) {
+      const double t = c.dt_s * static_cast<double>(k);
+      FrenetState f;
+      lon_at(t, f);
+      lat_at(t, f);
+      if (f.s_d < -0.05) return false;  // would reverse
+      fr[k] = f;
+      const CartesianState cs = frame.to_cartesian(f);
+      x[k] = cs.x;
+      y[k] = cs.y;
+      yaw[k] = cs.yaw;
+      v[k] = cs.speed;
+      a[k] = f.s_dd;
+      kap[k] = cs.kappa;
+      if (v[k] > c.max_speed_mps || a[k] > c.max_accel_mps2 || a[k] < -c.max_decel_mps2) return false;
+      if (v[k] > 0.5 && std::abs(kap[k]) > c.max_curvature_1pm) return false;
+    }
+    return true;
+  };
+  auto collides = [&] {
+    for (std::size_t k = 0; k < samples; ++k) {
+      const sim::Box ego{x[k] + centre_off * std::cos(yaw[k]), y[k] + centre_off * std::sin(yaw[k]), yaw[k],
+                         c.vehicle.length_m, c.vehicle.width_m};
+      for (const ObstacleTrack& o : obstacles) {
+        const sim::Box& ob = o.boxes[k];
+        if (std::hypot(ob.cx - ego.cx, ob.cy - ego.cy) > ego_radius + o.radius + c.collision_margin_m) continue;
+        if (sim::box_gap(ego, ob) < c.collision_margin_m) return true;
+      }
+    }
+    return false;
+  };
+
+  for (const Candidate& cand : cands) {
+    ++b.candidates_checked;
+    const QuinticPolynomial& lat = lats[cand.lat];
+    const Lon& lon = lons[cand.lon];
+    const double T = lat.T();
+    const double sT = lon.s(T), vT = lon.v(T);
+    const bool ok = fill(
+        [&](double t, FrenetState& f) {
+          if (t <= T) {
+            f.d = lat.x(t);
+            f.d_d = lat.v(t);
+            f.d_dd = lat.a(t);
+          } else {
+            f.d = lat.x(T);
+            f.d_d = f.d_dd = 0;
+          }
+        },
+        [&](double t, FrenetState& f) {
+          if (t <= T) {
+            f.s = lon.s(t);
+            f.s_d = lon.v(t);
+            f.s_dd = lon.a(t);
+          } else {
+            f.s = sT + std::max(0.0, vT) * (t - T);
+            f.s_d = std::max(0.0, vT);
+            f.s_dd = 0;
+          }
+        });
+    if (!ok || collides()) continue;
+    b.feasible = true;
+    b.cost = cand.cost;
+    break;
+  }
+  if (!b.feasible) {  // emergency stop: full braking, holding the lateral offset
+    b.cost = std::numeric_limits<double>::infinity();
+    const double v0 = std::max(0.0, f0.s_d);
+    const double t_stop = v0 / c.max_decel_mps2;
+    fill(
+        [&](double, FrenetState& f) {
+          f.d = f0.d;
+          f.d_d = f.d_dd = 0;
+        },
+        [&](double t, FrenetState& f) {
+          const double tt = std::min(t, t_stop);
+          f.s = f0.s + v0 * tt - 0.5 * c.max_decel_mps2 * tt * tt;
+          f.s_d = std::max(0.0, v0 - c.max_decel_mps2 * tt);
+          f.s_dd = t < t_stop ? -c.max_decel_mps2 : 0.0;
+        });
+    std::fill(kap.begin(), kap.end(), 0.0);
+  }
+  b.frenet = fr;
+  b.stitched = stitched;
+  b.x = x;
+  b.y = y;
+  b.yaw = yaw;
+  b.speed = v;
+  b.accel = a;
+  b.curvature = kap;
+  for (int64_t k = 0; k < c.imagined_points; ++k) {
+    const double t = c.imagined_dt_s * static_cast<double>(k);
+    const double u = t / c.dt_s;
+    const std::size_t i = std::min(static_cast<std::size_t>(u), samples - 2);
+    const double f = std::clamp(u - static_cast<double>(i), 0.0, 1.0);
+    b.zeta_x.push_back(x[i] + f * (x[i + 1] - x[i]));
+    b.zeta_y.push_back(y[i] + f * (y[i + 1] - y[i]));
+    b.zeta_yaw.push_back(yaw[i] + f * sim::wrap_angle(yaw[i + 1] - yaw[i]));
+    b.zeta_speed.push_back(v[i] + f * (v[i + 1] - v[i]));
+  }
+  return b;
+}
+
+}  // namespace iahrl::imagination

@@ -1,0 +1,232 @@
+// The Frenet planner: polynomials, the Frenet frame on a curved path, and each behaviour in
+// closed loop with the tracking controller and the ego's bicycle model.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "frenet.hpp"
+#include "planner.hpp"
+#include "tracking_controller.hpp"
+
+namespace iahrl::imagination {
+namespace {
+
+Reference straight(double length = 400, double spacing = 0.5) {
+  Reference r;
+  for (double s = 0; s <= length; s += spacing) {
+    r.s.push_back(s);
+    r.x.push_back(s);
+    r.y.push_back(0);
+    r.yaw.push_back(0);
+    r.curvature.push_back(0);
+  }
+  return r;
+}
+
+Reference arc(double radius, double length, double spacing = 0.5) {
+  Reference r;
+  for (double s = 0; s <= length; s += spacing) {
+    r.s.push_back(s);
+    r.x.push_back(radius * std::sin(s / radius));
+    r.y.push_back(radius * (1 - std::cos(s / radius)));
+    r.yaw.push_back(s / radius);
+    r.curvature.push_back(1 / radius);
+  }
+  return r;
+}
+
+TEST(Polynomials, BoundaryConditions) {
+  for (double T : {1.0, 2.5, 6.0}) {
+    const QuinticPolynomial q(1.5, 2.0, -0.5, 30.0, 4.0, 0.3, T);
+    EXPECT_NEAR(q.x(0), 1.5, 1e-9);
+    EXPECT_NEAR(q.v(0), 2.0, 1e-9);
+    EXPECT_NEAR(q.a(0), -0.5, 1e-9);
+    EXPECT_NEAR(q.x(T), 30.0, 1e-9);
+    EXPECT_NEAR(q.v(T), 4.0, 1e-9);
+    EXPECT_NEAR(q.a(T), 0.3, 1e-9);
+    const QuarticPolynomial p(1.5, 2.0, -0.5, 7.0, 0.0, T);
+    EXPECT_NEAR(p.x(0), 1.5, 1e-9);
+    EXPECT_NEAR(p.v(0), 2.0, 1e-9);
+    EXPECT_NEAR(p.a(0), -0.5, 1e-9);
+    EXPECT_NEAR(p.v(T), 7.0, 1e-9);
+    EXPECT_NEAR(p.a(T), 0.0, 1e-9);
+    // the jerk integral against a fine numerical quadrature
+    double num = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+      const double t = (i + 0.5) * T / n;
+      num += q.jerk(t) * q.jerk(t) * T / n;
+    }
+    EXPECT_NEAR(q.jerk_integral(), num, 1e-6 * std::max(1.0, num));
+  }
+}
+
+TEST(FrenetFrame, RoundTripOnACurvedPath) {
+  const FrenetFrame f(arc(30, 60));
+  for (double s : {5.0, 20.0, 41.3}) {
+    for (double d : {-1.5, 0.0, 0.7, 2.0}) {
+      FrenetState in;
+      in.s = s;
+      in.s_d = 6.0;
+      in.s_dd = 0.4;
+      in.d = d;
+      in.d_d = 0.5;
+      in.d_dd = -0.2;
+      const CartesianState c = f.to_cartesian(in);
+      // the point is where it should be on the circle of radius 30 - d around (0, 30)
+      EXPECT_NEAR(std::hypot(c.x, c.y - 30), 30 - d, 1e-6);
+      const FrenetState out = f.to_frenet(c);
+      EXPECT_NEAR(out.s, in.s, 1e-6);
+      EXPECT_NEAR(out.d, in.d, 1e-6);
+      EXPECT_NEAR(out.s_d, in.s_d, 1e-6);
+      EXPECT_NEAR(out.d_d, in.d_d, 1e-6);
+      EXPECT_NEAR(out.s_dd, in.s_dd, 1e-6);
+      EXPECT_NEAR(out.d_dd, in.d_dd, 1e-6);
+    }
+  }
+}
+
+// Closed loop: plan every step from the ego's state, track with the controller, move the ego with
+// the bicycle model; obstacles move at constant velocity and are predicted exactly.
+struct Mover {
+  double x, y, yaw, v;
+  Obstacle predict(int points, double dt) const {
+    Obstacle o;
+    o.dt_s = dt;
+    for (int i = 0; i < points; ++i) {
+      o.x.push_back(x + v * std::cos(yaw) * dt * i);
+      o.y.push_back(y + v * std::sin(yaw) * dt * i);
+      o.yaw.push_back(yaw);
+    }
+    return o;
+  }
+  void step(double dt) {
+    x += v * std::cos(yaw) * dt;
+    y += v * std::sin(yaw) * dt;
+  }
+};
+
+struct Loop {
+  PlannerConfig pc;
+  control::ControllerConfig cc;
+  FrenetFrame frame;
+  explicit Loop(Reference r) : frame(std::move(r)) {}
+  sim::EgoKinematics ego;
+  std::vector<Mover> movers;
+  double min_gap = 1e9;
+  Behaviour last;
+  void run(Action action, int steps, double target_speed = 8.0, double s_stop = -1, double target_d = 0) {
+    BehaviourPlanner planner(pc);
+    control::TrackingController ctl(cc);
+    sim::BicycleModel model(cc.vehicle);
+    for (int k = 0; k < steps; ++k) {
+      PlanInput in;
+      in.frame = &frame;
+      in.ego = {ego.x, ego.y, ego.yaw, ego.speed, ego.accel, std::tan(ego.steer) / cc.vehicle.wheelbase_m};
+      for (const Mover& m : movers) in.obstacles.push_back(m.predict(6, 0.5));
+      in.target_speed_mps = target_speed;
+      in.s_stop = s_stop;
+      in.target_d_m = target_d;
+      const Behaviour previous = last;
+      in.previous = k > 0 ? &previous : nullptr;
+      last = planner.plan(action, in);
+      control::Trajectory t{last.x, last.y, last.speed, last.accel, last.dt_s};
+      ego = model.step(ego, ctl.update(ego, t, 0.1).command, 0.1);
+      for (Mover& m : movers) {
+        m.step(0.1);
+        const double off = cc.vehicle.length_m / 2 - cc.vehicle.rear_overhang_m;
+        const sim::Box e{ego.x + off * std::cos(ego.yaw), ego.y + off * std::sin(ego.yaw), ego.yaw, 4.5, 1.8};
+        min_gap = std::min(min_gap, sim::box_gap(e, {m.x, m.y, m.yaw, 4.5, 1.8}));
+      }
+    }
+  }
+};
+
+TEST(Behaviours, YieldStopsBeforeTheStopLine) {
+  Loop l(straight());
+  l.ego.speed = 8;
+  l.run(Action::kYield, 150, 8.0, 40.0);
+  const double front = l.ego.x + l.cc.vehicle.length_m - l.cc.vehicle.rear_overhang_m;
+  EXPECT_LT(l.ego.speed, 0.05) << "standing";
+  EXPECT_LT(l.ego.x, 40.0) << "the rear axle halts before s_stop";
+  EXPECT_GT(l.ego.x, 40.0 - l.pc.stop_margin_m - l.pc.stop_samples * l.pc.stop_step_m - 0.5) << "and near it";
+  EXPECT_LT(front, 40.0 + 4.0) << "the front bumper just past it at most";
+  EXPECT_TRUE(l.last.feasible);
+  // from further away the stop behaviour has its full grid of candidates
+  BehaviourPlanner planner(l.pc);
+  PlanInput in;
+  FrenetFrame frame(straight());
+  in.frame = &frame;
+  in.ego = {0, 0, 0, 8, 0, 0};
+  in.s_stop = 40;
+  EXPECT_GE(planner.plan(Action::kYield, in).candidates_total, 500u);
+}
+
+TEST(Behaviours, GoFollowsALeadAtD0PlusTauV) {
+  Loop l(straight());
+  l.ego.speed = 6;
+  l.movers.push_back({40, 0, 0, 5.0});  // a slower lead 40 m ahead (centre)
+  l.run(Action::kGo, 400, 10.0);
+  const double ego_front = l.ego.x + l.cc.vehicle.length_m - l.cc.vehicle.rear_overhang_m;
+  const double lead_rear = l.movers[0].x - 2.25;
+  const double desired = l.pc.d0_m + l.pc.tau_s * 5.0;
+  // The following target is the lead's station minus D0 + tau v (both measured on the reference,
+  // the ego's rear axle against the lead's centre).
+  EXPECT_NEAR(l.movers[0].x - l.ego.x, desired, 1.5) << "gap kept in closed loop";
+  EXPECT_NEAR(l.ego.speed, 5.0, 0.2);
+  EXPECT_GT(lead_rear - ego_front, 0.5);
+  EXPECT_GT(l.min_gap, 0.5) << "never close";
+}
+
+TEST(Behaviours, ACrossingVehicleIsAvoided) {
+  Loop l(straight());
+  l.ego.speed = 8;
+  // crossing the reference at x = 50 from the right, timed to meet a constant-speed ego
+  // the ego reaches x = 50 in ~6 s at 8 m/s; the crosser (6 m/s) starts 36 m to the side
+  l.movers.push_back({50, -36.0, sim::kPi / 2, 6.0});
+  l.run(Action::kGo, 120, 8.0);
+  EXPECT_GT(l.min_gap, 0.3) << "no contact with the crossing vehicle";
+  EXPECT_GT(l.ego.x, 60.0) << "and the ego went on";
+}
+
+TEST(Behaviours, LaneChangeEndsOnTheTargetLaneCentre) {
+  Loop l(straight());
+  l.ego.speed = 7;
+  l.run(Action::kChangeLane, 120, 7.0, -1, 3.2);
+  EXPECT_NEAR(l.ego.y, 3.2, 0.1);
+  EXPECT_NEAR(l.ego.yaw, 0.0, 0.02);
+  EXPECT_TRUE(l.last.feasible);
+}
+
+TEST(Behaviours, NoValidCandidateIsAFlaggedEmergencyStop) {
+  FrenetFrame frame(straight());
+  BehaviourPlanner planner(PlannerConfig{});
+  PlanInput in;
+  in.frame = &frame;
+  in.ego = {0, 0, 0, 10, 0, 0};
+  in.obstacles.push_back(Mover{9, 0, 0, 0}.predict(6, 0.5));  // standing 9 m ahead: cannot stop in time
+  const Behaviour b = planner.plan(Action::kGo, in);
+  EXPECT_FALSE(b.feasible);
+  EXPECT_EQ(b.candidates_checked, b.candidates_total) << "all were checked";
+  ASSERT_EQ(b.x.size(), 61u) << "never empty";
+  EXPECT_NEAR(b.speed.back(), 0.0, 1e-9);
+  EXPECT_NEAR(b.accel.front(), -PlannerConfig{}.max_decel_mps2, 1e-9);
+  ASSERT_EQ(b.zeta_x.size(), 6u);
+}
+
+TEST(Behaviours, LazyEvaluationChecksFewCandidatesOnAFreeRoad) {
+  FrenetFrame frame(straight());
+  BehaviourPlanner planner(PlannerConfig{});
+  PlanInput in;
+  in.frame = &frame;
+  in.ego = {0, 0, 0, 8, 0, 0};
+  in.target_speed_mps = 8;
+  const Behaviour b = planner.plan(Action::kGo, in);
+  EXPECT_TRUE(b.feasible);
+  EXPECT_GE(b.candidates_total, 500u);
+  EXPECT_LE(b.candidates_checked, 3u);
+  EXPECT_NEAR(b.speed.back(), 8.0, 0.05);
+}
+
+}  // namespace
+}  // namespace iahrl::imagination
