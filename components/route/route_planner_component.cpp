@@ -129,8 +129,25 @@ class OmplRoutePlanner {
     publish(reference_pub_, t.stamp(), r.status, r.line);
     publish_path(t.stamp(), r.line);
     if (lane_change) {
-      const core::ReferenceLine target =
-          core::lane_reference(lanes_, {t.target_lane()}, cfg_.spacing_m);
+      core::ReferenceLine target = core::lane_reference(lanes_, {t.target_lane()}, cfg_.spacing_m);
+      // only the stretch the episode can use: from 20 m behind the start to 100 m past the goal
+      if (!target.s.empty()) {
+        const iahrl::sim::Polyline tl = iahrl::sim::Polyline::from_points(target.x, target.y);
+        const double lo = iahrl::sim::project(tl, req.start.x, req.start.y).s - 20;
+        const double hi =
+            iahrl::sim::project(tl, t.goal().position().x(), t.goal().position().y()).s + 100;
+        core::ReferenceLine cut;
+        for (std::size_t i = 0; i < target.s.size(); ++i) {
+          if (target.s[i] < lo || target.s[i] > hi) continue;
+          cut.s.push_back(target.s[i] - std::max(0.0, lo));
+          cut.x.push_back(target.x[i]);
+          cut.y.push_back(target.y[i]);
+          cut.yaw.push_back(target.yaw[i]);
+          cut.curvature.push_back(target.curvature[i]);
+          cut.max_abs_curvature = std::max(cut.max_abs_curvature, std::abs(target.curvature[i]));
+        }
+        target = std::move(cut);
+      }
       publish(target_pub_, t.stamp(),
               target.s.empty() ? core::RouteStatus::kEmptyMap : core::RouteStatus::kOk, target);
     }

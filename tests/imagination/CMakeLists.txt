@@ -1,1 +1,1 @@
-iahrl_add_gtest(imagination_test SOURCES imagination_test.cpp LIBS iahrl_imagination_core iahrl_control_core)
+iahrl_add_gtest(imagination_test SOURCES imagination_test.cpp LIBS iahrl_imagination_core iahrl_control_core iahrl_test_support)

@@ -115,14 +115,16 @@ struct Loop {
   std::vector<Mover> movers;
   double min_gap = 1e9;
   Behaviour last;
-  void run(Action action, int steps, double target_speed = 8.0, double s_stop = -1, double target_d = 0) {
+  void run(Action action, int steps, double target_speed = 8.0, double s_stop = -1,
+           double target_d = 0) {
     BehaviourPlanner planner(pc);
     control::TrackingController ctl(cc);
     sim::BicycleModel model(cc.vehicle);
     for (int k = 0; k < steps; ++k) {
       PlanInput in;
       in.frame = &frame;
-      in.ego = {ego.x, ego.y, ego.yaw, ego.speed, ego.accel, std::tan(ego.steer) / cc.vehicle.wheelbase_m};
+      in.ego = {ego.x,     ego.y,     ego.yaw,
+                ego.speed, ego.accel, std::tan(ego.steer) / cc.vehicle.wheelbase_m};
       for (const Mover& m : movers) in.obstacles.push_back(m.predict(6, 0.5));
       in.target_speed_mps = target_speed;
       in.s_stop = s_stop;
@@ -135,7 +137,8 @@ struct Loop {
       for (Mover& m : movers) {
         m.step(0.1);
         const double off = cc.vehicle.length_m / 2 - cc.vehicle.rear_overhang_m;
-        const sim::Box e{ego.x + off * std::cos(ego.yaw), ego.y + off * std::sin(ego.yaw), ego.yaw, 4.5, 1.8};
+        const sim::Box e{ego.x + off * std::cos(ego.yaw), ego.y + off * std::sin(ego.yaw), ego.yaw,
+                         4.5, 1.8};
         min_gap = std::min(min_gap, sim::box_gap(e, {m.x, m.y, m.yaw, 4.5, 1.8}));
       }
     }
@@ -149,7 +152,8 @@ TEST(Behaviours, YieldStopsBeforeTheStopLine) {
   const double front = l.ego.x + l.cc.vehicle.length_m - l.cc.vehicle.rear_overhang_m;
   EXPECT_LT(l.ego.speed, 0.05) << "standing";
   EXPECT_LT(l.ego.x, 40.0) << "the rear axle halts before s_stop";
-  EXPECT_GT(l.ego.x, 40.0 - l.pc.stop_margin_m - l.pc.stop_samples * l.pc.stop_step_m - 0.5) << "and near it";
+  EXPECT_GT(l.ego.x, 40.0 - l.pc.stop_margin_m - l.pc.stop_samples * l.pc.stop_step_m - 0.5)
+      << "and near it";
   EXPECT_LT(front, 40.0 + 4.0) << "the front bumper just past it at most";
   EXPECT_TRUE(l.last.feasible);
   // from further away the stop behaviour has its full grid of candidates
@@ -204,7 +208,8 @@ TEST(Behaviours, NoValidCandidateIsAFlaggedEmergencyStop) {
   PlanInput in;
   in.frame = &frame;
   in.ego = {0, 0, 0, 10, 0, 0};
-  in.obstacles.push_back(Mover{9, 0, 0, 0}.predict(6, 0.5));  // standing 9 m ahead: cannot stop in time
+  in.obstacles.push_back(
+      Mover{9, 0, 0, 0}.predict(6, 0.5));  // standing 9 m ahead: cannot stop in time
   const Behaviour b = planner.plan(Action::kGo, in);
   EXPECT_FALSE(b.feasible);
   EXPECT_EQ(b.candidates_checked, b.candidates_total) << "all were checked";
@@ -226,6 +231,82 @@ TEST(Behaviours, LazyEvaluationChecksFewCandidatesOnAFreeRoad) {
   EXPECT_GE(b.candidates_total, 500u);
   EXPECT_LE(b.candidates_checked, 3u);
   EXPECT_NEAR(b.speed.back(), 8.0, 0.05);
+}
+
+}  // namespace
+}  // namespace iahrl::imagination
+
+// The component in the harness: a straight reference, a task with two actions, one predicted
+// vehicle ahead; one Behaviors sample per step with both behaviours filled.
+#include "iahrl/testing/harness.hpp"
+#include "iahrl_msgs/msg/behaviors.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/lane_map.hpp"
+#include "iahrl_msgs/msg/predicted_objects.hpp"
+#include "iahrl_msgs/msg/reference_path.hpp"
+#include "iahrl_msgs/msg/task_info.hpp"
+
+namespace iahrl::imagination {
+namespace {
+
+using namespace std::chrono_literals;
+namespace msg = iahrl_msgs::msg;
+
+class FrenetImaginationComponent : public testing::ComponentHarness {};
+
+TEST_F(FrenetImaginationComponent, OneBehaviourPerActionEveryStep) {
+  auto& out = inbox<msg::Behaviors>("/imagination/behaviors");
+  auto ref_pub = publisher<msg::ReferencePath>("/route/reference", graph::Qos::latched());
+  auto task_pub = publisher<msg::TaskInfo>("/sim/task", graph::Qos::latched());
+  auto ego_pub = publisher<msg::EgoState>("/sim/ego");
+  auto pred_pub = publisher<msg::PredictedObjects>("/perception/predictions");
+  load("imagination::FrenetImagination", "imagination");
+  ASSERT_TRUE(wait_matched(ego_pub));
+  ASSERT_TRUE(wait_matched(pred_pub));
+  ASSERT_TRUE(wait_matched(ref_pub));
+  msg::ReferencePath ref;
+  ref.status(msg::ReferencePath_Constants::STATUS_OK);
+  ref.point_count(400);
+  ref.spacing_m(0.5);
+  for (int i = 0; i < 400; ++i) {
+    ref.s_m()[i] = 0.5 * i;
+    ref.x_m()[i] = 0.5 * i;
+  }
+  ref_pub.publish(ref);
+  msg::TaskInfo task;
+  task.action_count(2);
+  task.target_speed_mps(8.33);
+  task.target_lane(-1);
+  task_pub.publish(task);
+  std::this_thread::sleep_for(200ms);
+  msg::PredictedObjects p;
+  p.count(2);
+  auto& o = p.objects()[0];
+  o.valid(1);
+  o.point_count(6);
+  o.dt_s(0.5);
+  o.length_m(4.5);
+  o.width_m(1.8);
+  for (int i = 0; i < 6; ++i) o.x_m()[i] = 40 + 2.0 * i;  // a slower vehicle ahead
+  pred_pub.publish(p);
+  msg::EgoState e;
+  e.speed_mps(6);
+  e.wheelbase_m(2.7);
+  ego_pub.publish(e);
+  ASSERT_TRUE(out.wait(1));
+  const msg::Behaviors b = out.samples()[0];
+  EXPECT_EQ(b.count(), 2u);
+  for (uint32_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(b.items()[i].action(), i);
+    EXPECT_EQ(b.items()[i].feasible(), 1u);
+    EXPECT_EQ(b.items()[i].point_count(), 61u) << "6 s at 0.1 s";
+    EXPECT_EQ(b.items()[i].imagined_count(), 6u);
+    EXPECT_GT(b.items()[i].candidates_checked(), 0u);
+  }
+  EXPECT_GT(b.items()[0].speed_mps()[60], 1.39) << "go: above 5 km/h";
+  EXPECT_LT(b.items()[1].speed_mps()[60], 1.39 + 1e-9) << "yield: below";
+  EXPECT_LT(b.items()[0].x_m()[60] + 3.7, 40 + 2.0 * 12 - 2.25)
+      << "go follows behind the vehicle ahead";
 }
 
 }  // namespace

@@ -14,3 +14,7 @@ set_target_properties(iahrl_bench_record PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${I
 add_executable(iahrl_bench_sim_steps sim_steps/sim_steps.cpp)
 target_link_libraries(iahrl_bench_sim_steps PRIVATE iahrl_sim iahrl_control_core iahrl_warnings)
 set_target_properties(iahrl_bench_sim_steps PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
+
+add_executable(iahrl_bench_frenet frenet/frenet_bench.cpp)
+target_link_libraries(iahrl_bench_frenet PRIVATE iahrl_imagination_core iahrl_warnings)
+set_target_properties(iahrl_bench_frenet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})

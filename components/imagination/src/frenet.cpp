@@ -8,7 +8,8 @@
 namespace iahrl::imagination {
 
 FrenetFrame::FrenetFrame(Reference ref) : ref_(std::move(ref)) {
-  if (ref_.empty()) throw std::invalid_argument("a Frenet frame needs a reference of two points or more");
+  if (ref_.empty())
+    throw std::invalid_argument("a Frenet frame needs a reference of two points or more");
   const std::size_t n = ref_.s.size();
   dkappa_.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -29,10 +30,12 @@ RefPoint FrenetFrame::at(double s) const {
     p.y = ref_.y[i] + ds * std::sin(p.yaw);
     return p;
   }
-  const std::size_t hi = static_cast<std::size_t>(std::upper_bound(ref_.s.begin(), ref_.s.end(), s) - ref_.s.begin());
+  const std::size_t hi =
+      static_cast<std::size_t>(std::upper_bound(ref_.s.begin(), ref_.s.end(), s) - ref_.s.begin());
   const std::size_t lo = hi - 1;
   const double u = (s - ref_.s[lo]) / (ref_.s[hi] - ref_.s[lo]);
-  // Within a segment, integrate the interpolated curvature (a clothoid piece) for position and heading.
+  // Within a segment, integrate the interpolated curvature (a clothoid piece) for position and
+  // heading.
   const double ds = s - ref_.s[lo];
   const double k0 = ref_.curvature[lo], k1 = ref_.curvature[hi];
   const double seg = ref_.s[hi] - ref_.s[lo];
@@ -93,7 +96,10 @@ FrenetState FrenetFrame::to_frenet(const CartesianState& c) const {
 }
 
 CartesianState FrenetFrame::to_cartesian(const FrenetState& f) const {
-  const RefPoint r = at(f.s);
+  return to_cartesian(f, at(f.s));
+}
+
+CartesianState FrenetFrame::to_cartesian(const FrenetState& f, const RefPoint& r) {
   CartesianState c;
   c.x = r.x - std::sin(r.yaw) * f.d;
   c.y = r.y + std::cos(r.yaw) * f.d;
@@ -112,7 +118,8 @@ CartesianState FrenetFrame::to_cartesian(const FrenetState& f) const {
   return c;
 }
 
-QuinticPolynomial::QuinticPolynomial(double x0, double v0, double a0, double x1, double v1, double a1, double T)
+QuinticPolynomial::QuinticPolynomial(double x0, double v0, double a0, double x1, double v1,
+                                     double a1, double T)
     : T_(T) {
   c_[0] = x0;
   c_[1] = v0;
@@ -132,16 +139,23 @@ double QuinticPolynomial::x(double t) const {
 double QuinticPolynomial::v(double t) const {
   return c_[1] + t * (2 * c_[2] + t * (3 * c_[3] + t * (4 * c_[4] + t * 5 * c_[5])));
 }
-double QuinticPolynomial::a(double t) const { return 2 * c_[2] + t * (6 * c_[3] + t * (12 * c_[4] + t * 20 * c_[5])); }
-double QuinticPolynomial::jerk(double t) const { return 6 * c_[3] + t * (24 * c_[4] + t * 60 * c_[5]); }
+double QuinticPolynomial::a(double t) const {
+  return 2 * c_[2] + t * (6 * c_[3] + t * (12 * c_[4] + t * 20 * c_[5]));
+}
+double QuinticPolynomial::jerk(double t) const {
+  return 6 * c_[3] + t * (24 * c_[4] + t * 60 * c_[5]);
+}
 double QuinticPolynomial::jerk_integral() const {
-  // j(t) = A + B t + C t^2: integral of j^2 = A^2 T + A B T^2 + (B^2 + 2 A C) T^3 / 3 + B C T^4 / 2 + C^2 T^5 / 5
+  // j(t) = A + B t + C t^2: integral of j^2 = A^2 T + A B T^2 + (B^2 + 2 A C) T^3 / 3 + B C T^4 / 2
+  // + C^2 T^5 / 5
   const double A = 6 * c_[3], B = 24 * c_[4], C = 60 * c_[5], T = T_;
-  return A * A * T + A * B * T * T + (B * B + 2 * A * C) * T * T * T / 3 + B * C * std::pow(T, 4) / 2 +
-         C * C * std::pow(T, 5) / 5;
+  return A * A * T + A * B * T * T + (B * B + 2 * A * C) * T * T * T / 3 +
+         B * C * std::pow(T, 4) / 2 + C * C * std::pow(T, 5) / 5;
 }
 
-QuarticPolynomial::QuarticPolynomial(double x0, double v0, double a0, double v1, double a1, double T) : T_(T) {
+QuarticPolynomial::QuarticPolynomial(double x0, double v0, double a0, double v1, double a1,
+                                     double T)
+    : T_(T) {
   c_[0] = x0;
   c_[1] = v0;
   c_[2] = a0 / 2;
@@ -152,8 +166,12 @@ QuarticPolynomial::QuarticPolynomial(double x0, double v0, double a0, double v1,
   c_[3] = (3 * h1 - h2 * T) / (3 * T2);
   c_[4] = (h2 * T - 2 * h1) / (4 * T3);
 }
-double QuarticPolynomial::x(double t) const { return c_[0] + t * (c_[1] + t * (c_[2] + t * (c_[3] + t * c_[4]))); }
-double QuarticPolynomial::v(double t) const { return c_[1] + t * (2 * c_[2] + t * (3 * c_[3] + t * 4 * c_[4])); }
+double QuarticPolynomial::x(double t) const {
+  return c_[0] + t * (c_[1] + t * (c_[2] + t * (c_[3] + t * c_[4])));
+}
+double QuarticPolynomial::v(double t) const {
+  return c_[1] + t * (2 * c_[2] + t * (3 * c_[3] + t * 4 * c_[4]));
+}
 double QuarticPolynomial::a(double t) const { return 2 * c_[2] + t * (6 * c_[3] + t * 12 * c_[4]); }
 double QuarticPolynomial::jerk(double t) const { return 6 * c_[3] + t * 24 * c_[4]; }
 double QuarticPolynomial::jerk_integral() const {

@@ -32,11 +32,13 @@ class FrenetFrame {
  public:
   explicit FrenetFrame(Reference ref);
   const Reference& reference() const noexcept { return ref_; }
-  RefPoint at(double s) const;  // interpolated; extrapolated straight beyond the ends
+  RefPoint at(double s) const;               // interpolated; extrapolated straight beyond the ends
   double project(double x, double y) const;  // the station of the closest point
   // Exact conversions (the curvature and its derivative of the reference included).
   FrenetState to_frenet(const CartesianState& c) const;
   CartesianState to_cartesian(const FrenetState& f) const;
+  // The same with the reference point at f.s already looked up (at(f.s)).
+  static CartesianState to_cartesian(const FrenetState& f, const RefPoint& r);
 
  private:
   Reference ref_;

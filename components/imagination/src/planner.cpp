@@ -12,37 +12,47 @@ namespace iahrl::imagination {
 
 const char* to_string(Action a) {
   switch (a) {
-    case Action::kGo: return "go";
-    case Action::kYield: return "yield";
-    case Action::kChangeLane: return "change_lane";
-    case Action::kKeepFast: return "keep_lane_fast";
-    case Action::kKeepSlow: return "keep_lane_slow";
+    case Action::kGo:
+      return "go";
+    case Action::kYield:
+      return "yield";
+    case Action::kChangeLane:
+      return "change_lane";
+    case Action::kKeepFast:
+      return "keep_lane_fast";
+    case Action::kKeepSlow:
+      return "keep_lane_slow";
   }
   return "?";
 }
 
 Action action_of(uint32_t index, uint32_t action_count) {
-  if (action_count == 3) return index == 0 ? Action::kChangeLane : index == 1 ? Action::kKeepFast : Action::kKeepSlow;
+  if (action_count == 3)
+    return index == 0 ? Action::kChangeLane : index == 1 ? Action::kKeepFast : Action::kKeepSlow;
   return index == 0 ? Action::kGo : Action::kYield;
 }
 
 std::string PlannerConfig::validate() const {
   std::ostringstream o;
-  if (!(k_j >= 0 && k_t >= 0 && k_p >= 0 && k_lat >= 0 && k_lon >= 0)) o << "cost weights must be >= 0; ";
-  if (!(t_min_s > 0 && t_max_s >= t_min_s && t_step_s > 0)) o << "need 0 < t_min_s <= t_max_s and t_step_s > 0; ";
+  if (!(k_j >= 0 && k_t >= 0 && k_p >= 0 && k_lat >= 0 && k_lon >= 0))
+    o << "cost weights must be >= 0; ";
+  if (!(t_min_s > 0 && t_max_s >= t_min_s && t_step_s > 0))
+    o << "need 0 < t_min_s <= t_max_s and t_step_s > 0; ";
   if (d_samples < 0 || !(d_step_m > 0)) o << "d_samples >= 0 and d_step_m > 0; ";
   if (!(v_step_mps > 0)) o << "v_step_mps must be > 0; ";
   if (s_samples < 0 || !(s_step_m > 0)) o << "s_samples >= 0 and s_step_m > 0; ";
   if (stop_samples < 0 || !(stop_step_m > 0)) o << "stop_samples >= 0 and stop_step_m > 0; ";
   if (!(speed_split_mps > 0)) o << "speed_split_mps must be > 0; ";
   if (!(d0_m >= 0 && tau_s >= 0)) o << "d0_m and tau_s must be >= 0; ";
-  if (!(max_speed_mps > speed_split_mps && max_accel_mps2 > 0 && max_decel_mps2 > 0 && max_curvature_1pm > 0))
+  if (!(max_speed_mps > speed_split_mps && max_accel_mps2 > 0 && max_decel_mps2 > 0 &&
+        max_curvature_1pm > 0))
     o << "limits must be positive (max speed above the split); ";
   if (!(collision_margin_m >= 0)) o << "collision_margin_m must be >= 0; ";
   if (!(stitch_distance_m >= 0 && stitch_speed_mps >= 0)) o << "stitch tolerances must be >= 0; ";
   if (!(dt_s > 0 && horizon_s >= 5.0 && horizon_s / dt_s <= 79.0 + 1e-9))
     o << "the full-rate trajectory needs horizon_s >= 5 and at most 80 points; ";
-  if (imagined_points < 1 || imagined_points > 32 || !(imagined_dt_s > 0)) o << "imagined_points in [1, 32]; ";
+  if (imagined_points < 1 || imagined_points > 32 || !(imagined_dt_s > 0))
+    o << "imagined_points in [1, 32]; ";
   o << vehicle.validate();
   std::string s = o.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
@@ -57,10 +67,18 @@ struct Lon {
   // quintic to a position (stop, follow) or quartic to a speed (velocity keeping)
   std::variant<QuinticPolynomial, QuarticPolynomial> p;
   double cost_term;  // k_p * (s1 - s_target)^2 or k_p * (v1 - v_target)^2
-  double s(double t) const { return std::visit([t](const auto& q) { return q.x(t); }, p); }
-  double v(double t) const { return std::visit([t](const auto& q) { return q.v(t); }, p); }
-  double a(double t) const { return std::visit([t](const auto& q) { return q.a(t); }, p); }
-  double jerk2() const { return std::visit([](const auto& q) { return q.jerk_integral(); }, p); }
+  double s(double t) const {
+    return std::visit([t](const auto& q) { return q.x(t); }, p);
+  }
+  double v(double t) const {
+    return std::visit([t](const auto& q) { return q.v(t); }, p);
+  }
+  double a(double t) const {
+    return std::visit([t](const auto& q) { return q.a(t); }, p);
+  }
+  double jerk2() const {
+    return std::visit([](const auto& q) { return q.jerk_integral(); }, p);
+  }
 };
 
 struct Candidate {
@@ -75,7 +93,8 @@ struct ObstacleTrack {
   double radius = 0;
 };
 
-std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t samples, double dt) {
+std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t samples,
+                                  double dt) {
   std::vector<ObstacleTrack> out;
   for (const Obstacle& o : obs) {
     if (o.x.empty()) continue;
@@ -95,7 +114,8 @@ std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t 
         const double f = u - static_cast<double>(i);  // > 1 past the end: extrapolation
         x = o.x[i] + f * (o.x[i + 1] - o.x[i]);
         y = o.y[i] + f * (o.y[i + 1] - o.y[i]);
-        yaw = f <= 1 ? o.yaw[i] + std::clamp(f, 0.0, 1.0) * sim::wrap_angle(o.yaw[i + 1] - o.yaw[i]) : o.yaw[i + 1];
+        yaw = f <= 1 ? o.yaw[i] + std::clamp(f, 0.0, 1.0) * sim::wrap_angle(o.yaw[i + 1] - o.yaw[i])
+                     : o.yaw[i + 1];
       }
       tr.boxes.push_back({x, y, yaw, o.length, o.width});
     }
@@ -129,7 +149,8 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     const double s = frame.project(o.x[0], o.y[0]);
     const RefPoint r = frame.at(s);
     const double d = -(o.x[0] - r.x) * std::sin(r.yaw) + (o.y[0] - r.y) * std::cos(r.yaw);
-    if (s <= f0.s || std::abs(d - (action == Action::kChangeLane ? in.target_d_m : 0.0)) > 2.0) continue;
+    if (s <= f0.s || std::abs(d - (action == Action::kChangeLane ? in.target_d_m : 0.0)) > 2.0)
+      continue;
     if (!lead_s || s < *lead_s) {
       lead_s = s;
       const double s1 = frame.project(o.x[1], o.y[1]);
@@ -137,7 +158,8 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     }
   }
 
-  const bool fast = action == Action::kGo || action == Action::kChangeLane || action == Action::kKeepFast;
+  const bool fast =
+      action == Action::kGo || action == Action::kChangeLane || action == Action::kKeepFast;
   const double d_target = action == Action::kChangeLane ? in.target_d_m : 0.0;
   std::vector<double> durations;
   for (double T = c.t_min_s; T <= c.t_max_s + 1e-9; T += c.t_step_s) durations.push_back(T);
@@ -154,18 +176,21 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       const double d1 = d_target + static_cast<double>(k) * c.d_step_m;
       QuinticPolynomial q(f0.d, f0.d_d, f0.d_dd, d1, 0, 0, T);
       lats.push_back(q);
-      lat_cost.push_back(c.k_j * q.jerk_integral() + c.k_t * T + c.k_p * (d1 - d_target) * (d1 - d_target));
+      lat_cost.push_back(c.k_j * q.jerk_integral() + c.k_t * T +
+                         c.k_p * (d1 - d_target) * (d1 - d_target));
       lat_T.push_back(ti);
     }
     // velocity keeping in the action's speed band
-    const double v_hi = fast ? std::max(in.target_speed_mps, c.speed_split_mps + c.v_step_mps) : c.speed_split_mps;
+    const double v_hi =
+        fast ? std::max(in.target_speed_mps, c.speed_split_mps + c.v_step_mps) : c.speed_split_mps;
     const double v_lo = fast ? c.speed_split_mps + 1e-6 : 0.0;
     const double v_goal = fast ? in.target_speed_mps : 0.0;
     // Before the stop line the slow behaviour stops at it; past it (or without one) it keeps a
     // speed below the split.
     const bool stop_line = !fast && in.s_stop >= 0 && f0.s < in.s_stop - c.stop_margin_m;
     std::vector<double> speeds;
-    const double step = fast ? c.v_step_mps : c.v_step_mps / 2;  // a finer grid in the narrow slow band
+    const double step =
+        fast ? c.v_step_mps : c.v_step_mps / 2;  // a finer grid in the narrow slow band
     for (double v1 = v_hi; v1 >= v_lo - 1e-9; v1 -= step) speeds.push_back(v1);
     if (!fast && speeds.back() > 1e-9) speeds.push_back(0.0);  // standing still is a slow speed
     if (stop_line) speeds.clear();
@@ -214,72 +239,101 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   b.imagined_dt_s = c.imagined_dt_s;
   b.candidates_total = cands.size();
   const double centre_off = c.vehicle.length_m / 2 - c.vehicle.rear_overhang_m;
-  const double ego_radius = 0.5 * std::hypot(c.vehicle.length_m, c.vehicle.width_m);
+  const double ego_radius = 0.5 * std::hypot(c.vehicle.length_m + 2 * c.collision_margin_m,
+                                             c.vehicle.width_m + 2 * c.collision_margin_m);
   std::vector<double> x(samples), y(samples), yaw(samples), v(samples), a(samples), kap(samples);
   std::vector<FrenetState> fr(samples);
 
-  auto fill = [&](auto&& lat_at, auto&& lon_at) {  // samples the pair; false when it is invalid
-    for (std::size_t k = 0; k < samples; ++k) {
-      const double t = c.dt_s * static_cast<double>(k);
-      FrenetState f;
-      lon_at(t, f);
-      lat_at(t, f);
-      if (f.s_d < -0.05) return false;  // would reverse
-      fr[k] = f;
-      const CartesianState cs = frame.to_cartesian(f);
-      x[k] = cs.x;
-      y[k] = cs.y;
-      yaw[k] = cs.yaw;
-      v[k] = cs.speed;
-      a[k] = f.s_dd;
-      kap[k] = cs.kappa;
-      if (v[k] > c.max_speed_mps || a[k] > c.max_accel_mps2 || a[k] < -c.max_decel_mps2) return false;
-      if (v[k] > 0.5 && std::abs(kap[k]) > c.max_curvature_1pm) return false;
-    }
-    return true;
+  // Per-polynomial samples, computed on first use: a pair only combines them.
+  struct LatSamples {
+    std::vector<double> d, d_d, d_dd;
   };
-  auto collides = [&] {
-    for (std::size_t k = 0; k < samples; ++k) {
-      const sim::Box ego{x[k] + centre_off * std::cos(yaw[k]), y[k] + centre_off * std::sin(yaw[k]), yaw[k],
-                         c.vehicle.length_m, c.vehicle.width_m};
-      for (const ObstacleTrack& o : obstacles) {
-        const sim::Box& ob = o.boxes[k];
-        if (std::hypot(ob.cx - ego.cx, ob.cy - ego.cy) > ego_radius + o.radius + c.collision_margin_m) continue;
-        if (sim::box_gap(ego, ob) < c.collision_margin_m) return true;
+  struct LonSamples {
+    std::vector<double> s, s_d, s_dd;
+    std::vector<RefPoint> ref;
+    bool valid = true;  // the longitudinal limits alone (no reversing, acceleration)
+  };
+  std::vector<std::optional<LatSamples>> lat_cache(lats.size());
+  std::vector<std::optional<LonSamples>> lon_cache(lons.size());
+  auto lat_at = [&](std::size_t i) -> const LatSamples& {
+    if (!lat_cache[i]) {
+      LatSamples l;
+      const QuinticPolynomial& q = lats[i];
+      const double T = q.T();
+      for (std::size_t k = 0; k < samples; ++k) {
+        const double t = std::min(c.dt_s * static_cast<double>(k), T);
+        const bool held = c.dt_s * static_cast<double>(k) > T;
+        l.d.push_back(q.x(t));
+        l.d_d.push_back(held ? 0.0 : q.v(t));
+        l.d_dd.push_back(held ? 0.0 : q.a(t));
+      }
+      lat_cache[i] = std::move(l);
+    }
+    return *lat_cache[i];
+  };
+  auto lon_at = [&](std::size_t j) -> const LonSamples& {
+    if (!lon_cache[j]) {
+      LonSamples l;
+      const Lon& q = lons[j];
+      const double T = durations[lon_T[j]];
+      const double sT = q.s(T), vT = std::max(0.0, q.v(T));
+      for (std::size_t k = 0; k < samples; ++k) {
+        const double t = c.dt_s * static_cast<double>(k);
+        const double s = t <= T ? q.s(t) : sT + vT * (t - T);
+        const double sd = t <= T ? q.v(t) : vT;
+        const double sdd = t <= T ? q.a(t) : 0.0;
+        l.valid = l.valid && sd >= -0.05 && sdd <= c.max_accel_mps2 && sdd >= -c.max_decel_mps2;
+        l.s.push_back(s);
+        l.s_d.push_back(sd);
+        l.s_dd.push_back(sdd);
+      }
+      if (l.valid)
+        for (double s : l.s) l.ref.push_back(frame.at(s));
+      lon_cache[j] = std::move(l);
+    }
+    return *lon_cache[j];
+  };
+  // Samples one pair into the output arrays, checking limits and collisions sample by sample;
+  // false at the first violation.
+  auto check = [&](const LatSamples& lat, const LonSamples& lon) {
+    // Coarse to fine: every fourth sample first (most rejected candidates fail there), then all.
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::size_t stride = pass == 0 ? 4 : 1;
+      for (std::size_t k = pass == 0 ? 3 : 0; k < samples; k += stride) {
+        const FrenetState f{lon.s[k], lon.s_d[k], lon.s_dd[k], lat.d[k], lat.d_d[k], lat.d_dd[k]};
+        const CartesianState cs = FrenetFrame::to_cartesian(f, lon.ref[k]);
+        if (cs.speed > c.max_speed_mps ||
+            (cs.speed > 0.5 && std::abs(cs.kappa) > c.max_curvature_1pm))
+          return false;
+        const double cy = std::cos(cs.yaw), sy = std::sin(cs.yaw);
+        // the ego's footprint inflated by the margin on every side (conservative at the corners)
+        const sim::Box ego{cs.x + centre_off * cy, cs.y + centre_off * sy, cs.yaw,
+                           c.vehicle.length_m + 2 * c.collision_margin_m,
+                           c.vehicle.width_m + 2 * c.collision_margin_m};
+        for (const ObstacleTrack& o : obstacles) {
+          const sim::Box& ob = o.boxes[k];
+          if (std::hypot(ob.cx - ego.cx, ob.cy - ego.cy) >
+              ego_radius + o.radius + c.collision_margin_m)
+            continue;
+          if (sim::boxes_overlap(ego, ob)) return false;
+        }
+        fr[k] = f;
+        x[k] = cs.x;
+        y[k] = cs.y;
+        yaw[k] = cs.yaw;
+        v[k] = cs.speed;
+        a[k] = f.s_dd;
+        kap[k] = cs.kappa;
       }
     }
-    return false;
+    return true;
   };
 
   for (const Candidate& cand : cands) {
     ++b.candidates_checked;
-    const QuinticPolynomial& lat = lats[cand.lat];
-    const Lon& lon = lons[cand.lon];
-    const double T = lat.T();
-    const double sT = lon.s(T), vT = lon.v(T);
-    const bool ok = fill(
-        [&](double t, FrenetState& f) {
-          if (t <= T) {
-            f.d = lat.x(t);
-            f.d_d = lat.v(t);
-            f.d_dd = lat.a(t);
-          } else {
-            f.d = lat.x(T);
-            f.d_d = f.d_dd = 0;
-          }
-        },
-        [&](double t, FrenetState& f) {
-          if (t <= T) {
-            f.s = lon.s(t);
-            f.s_d = lon.v(t);
-            f.s_dd = lon.a(t);
-          } else {
-            f.s = sT + std::max(0.0, vT) * (t - T);
-            f.s_d = std::max(0.0, vT);
-            f.s_dd = 0;
-          }
-        });
-    if (!ok || collides()) continue;
+    const LonSamples& lon = lon_at(cand.lon);
+    if (!lon.valid) continue;
+    if (!check(lat_at(cand.lat), lon)) continue;
     b.feasible = true;
     b.cost = cand.cost;
     break;
@@ -288,18 +342,23 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     b.cost = std::numeric_limits<double>::infinity();
     const double v0 = std::max(0.0, f0.s_d);
     const double t_stop = v0 / c.max_decel_mps2;
-    fill(
-        [&](double, FrenetState& f) {
-          f.d = f0.d;
-          f.d_d = f.d_dd = 0;
-        },
-        [&](double t, FrenetState& f) {
-          const double tt = std::min(t, t_stop);
-          f.s = f0.s + v0 * tt - 0.5 * c.max_decel_mps2 * tt * tt;
-          f.s_d = std::max(0.0, v0 - c.max_decel_mps2 * tt);
-          f.s_dd = t < t_stop ? -c.max_decel_mps2 : 0.0;
-        });
-    std::fill(kap.begin(), kap.end(), 0.0);
+    for (std::size_t k = 0; k < samples; ++k) {
+      const double t = c.dt_s * static_cast<double>(k), tt = std::min(t, t_stop);
+      const FrenetState f{f0.s + v0 * tt - 0.5 * c.max_decel_mps2 * tt * tt,
+                          std::max(0.0, v0 - c.max_decel_mps2 * tt),
+                          t < t_stop ? -c.max_decel_mps2 : 0.0,
+                          f0.d,
+                          0.0,
+                          0.0};
+      const CartesianState cs = frame.to_cartesian(f);
+      fr[k] = f;
+      x[k] = cs.x;
+      y[k] = cs.y;
+      yaw[k] = cs.yaw;
+      v[k] = cs.speed;
+      a[k] = f.s_dd;
+      kap[k] = 0.0;
+    }
   }
   b.frenet = fr;
   b.stitched = stitched;

@@ -26,12 +26,12 @@ struct PlannerConfig {
   double k_j = 0.1, k_t = 0.1, k_p = 1.0, k_lat = 1.0, k_lon = 1.0;
   // the end-state grid
   double t_min_s = 2.0, t_max_s = 6.0, t_step_s = 0.5;  // manoeuvre durations
-  int64_t d_samples = 2;                               // lateral: target +- d_samples * d_step
+  int64_t d_samples = 2;                                // lateral: target +- d_samples * d_step
   double d_step_m = 0.25;
-  double v_step_mps = 0.5;                             // velocity keeping: speeds in the band
-  int64_t s_samples = 4;                               // follow: target - s_samples * s_step ... target
+  double v_step_mps = 0.5;  // velocity keeping: speeds in the band
+  int64_t s_samples = 4;    // follow: target - s_samples * s_step ... target
   double s_step_m = 1.0;
-  int64_t stop_samples = 12;                           // stop: the stop line - stop_samples * stop_step ... it
+  int64_t stop_samples = 12;  // stop: the stop line - stop_samples * stop_step ... it
   double stop_step_m = 0.5;
   // the behaviours
   double speed_split_mps = 5.0 / 3.6;  // go / keep fast above, yield / keep slow below
@@ -39,13 +39,14 @@ struct PlannerConfig {
   double stop_margin_m = 1.0;          // the stop line: s_stop minus this
   // limits and checks
   double max_speed_mps = 16.7, max_accel_mps2 = 3.0, max_decel_mps2 = 6.0, max_curvature_1pm = 0.25;
-  double collision_margin_m = 0.6;     // a footprint gap below this to a predicted vehicle collides
+  double collision_margin_m =
+      0.6;  // the ego's footprint grown by this on every side must not touch a prediction
   double stitch_distance_m = 0.5;      // stitching: the ego within this of the previous plan
   double stitch_speed_mps = 1.0;       // ... and within this of its speed
   double horizon_s = 6.0, dt_s = 0.1;  // the full-rate trajectory
   int64_t imagined_points = 6;         // zeta: K + 1 points
   double imagined_dt_s = 0.5;
-  sim::VehicleLimits vehicle;          // the footprint
+  sim::VehicleLimits vehicle;  // the footprint
   std::string validate() const;
 };
 
@@ -60,8 +61,8 @@ struct PlanInput {
   CartesianState ego;  // rear axle
   std::vector<Obstacle> obstacles;
   double target_speed_mps = 8.33;
-  double s_stop = -1;          // station of the conflict zone on the reference (< 0: none)
-  double target_d_m = 0;       // lane change: the target lane's lateral offset
+  double s_stop = -1;     // station of the conflict zone on the reference (< 0: none)
+  double target_d_m = 0;  // lane change: the target lane's lateral offset
   // This action's behaviour of the previous cycle (one dt_s ago). When the ego is still on it,
   // planning starts from its state at dt_s instead of the measured one (Werling's stitching: the
   // plan does not chase the tracking error, and a deceleration already begun is kept).
@@ -70,12 +71,12 @@ struct PlanInput {
 
 struct Behaviour {
   Action action = Action::kGo;
-  bool feasible = false;       // false: no valid candidate, an emergency stop
+  bool feasible = false;  // false: no valid candidate, an emergency stop
   double cost = 0;
   uint64_t candidates_total = 0;
   uint64_t candidates_checked = 0;
-  std::vector<double> x, y, yaw, speed, accel, curvature;        // every dt_s over horizon_s
-  std::vector<double> zeta_x, zeta_y, zeta_yaw, zeta_speed;      // imagined_points every imagined_dt_s
+  std::vector<double> x, y, yaw, speed, accel, curvature;    // every dt_s over horizon_s
+  std::vector<double> zeta_x, zeta_y, zeta_yaw, zeta_speed;  // imagined_points every imagined_dt_s
   double dt_s = 0.1, imagined_dt_s = 0.5;
   std::vector<FrenetState> frenet;  // the full-rate samples in the Frenet frame (for stitching)
   bool stitched = false;            // planned from the previous cycle's state

@@ -1,0 +1,23 @@
+# The whole stack on lane_change with the RANDOM baseline: a uniformly random behaviour every step. SUMO environment, OMPL route, prediction, Frenet
+# imagination, tracking controller; 100 evaluation episodes (seeds 1000000...), results in
+# results/lane_change_random.{json,csv,md}.
+ros_distro: jazzy
+containers:
+  - name: lane_change_random
+    threads: 2
+    components:
+      - plugin: sim::SumoBridge
+        name: sim
+        params: {task: lane_change, seed: 1000000}
+      - {plugin: route::OmplRoutePlanner, name: route}
+      - {plugin: perception::Predictor, name: predictor}
+      - {plugin: imagination::FrenetImagination, name: imagination}
+      - plugin: decision::RandomPolicy
+        name: decision
+        params: {mode: random, horizon_steps: 30, seed: 1}
+      - plugin: control::PidController
+        name: controller
+        params_file: ../components/control/params.yaml
+      - plugin: eval::Metrics
+        name: metrics
+        params: {episodes: 100, task: lane_change, method: random}

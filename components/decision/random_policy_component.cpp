@@ -1,0 +1,78 @@
+// decision::RandomPolicy: the paper's RANDOM (a uniformly random behaviour every step) and
+// H-RANDOM (a uniformly random behaviour every H steps) baselines. For every step's
+// /imagination/behaviors it publishes /decision/behavior with the chosen behaviour, uniform
+// probabilities and no attention. Seeded: the draws of episode e come from (seed, e).
+
+#include <optional>
+#include <random>
+#include <string>
+
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl_msgs/msg/behaviors.hpp"
+#include "iahrl_msgs/msg/decision.hpp"
+
+namespace decision {
+
+using iahrl::graph::Context;
+using iahrl::graph::GraphError;
+namespace msg = iahrl_msgs::msg;
+
+class RandomPolicy {
+ public:
+  explicit RandomPolicy(Context& ctx)
+      : mode_(ctx.param<std::string>("mode")),
+        horizon_(ctx.param<int64_t>("horizon_steps", 30)),
+        seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
+        pub_(ctx.publisher<msg::Decision>("/decision/behavior")) {
+    if (mode_ != "random" && mode_ != "h_random")
+      throw GraphError("mode must be random (every step) or h_random (every horizon_steps) (got '" + mode_ + "')");
+    if (horizon_ < 1) throw GraphError("horizon_steps must be >= 1");
+    iahrl::graph::SubscriptionOptions<msg::Behaviors> opts;
+    opts.validate = [](const msg::Behaviors& b) -> std::optional<std::string> {
+      if (b.count() == 0 || b.count() > msg::Behaviors_Constants::CAPACITY) return "count out of range";
+      return std::nullopt;
+    };
+    ctx.subscribe<msg::Behaviors>("/imagination/behaviors", [this](const msg::Behaviors& b) { on_behaviors(b); },
+                                  opts);
+  }
+
+ private:
+  void on_behaviors(const msg::Behaviors& b) {
+    const uint64_t step = b.stamp().step(), episode = b.stamp().episode();
+    if (last_step_ && *last_step_ == step) return;
+    last_step_ = step;
+    if (!episode_ || *episode_ != episode) {
+      episode_ = episode;
+      episode_start_ = step;
+      rng_.seed(seed_ * 0x9E3779B97F4A7C15ULL + episode);
+    }
+    const uint64_t in_episode = step - episode_start_;
+    const uint64_t every = mode_ == "random" ? 1 : static_cast<uint64_t>(horizon_);
+    if (in_episode % every == 0 || chosen_ >= b.count()) {
+      chosen_ = rng_() % b.count();
+      ++high_level_step_;
+    }
+    auto d = pub_.loan_zeroed();
+    d->stamp(b.stamp());
+    d->high_level_step(high_level_step_ - 1);
+    d->action_count(b.count());
+    d->chosen(chosen_);
+    for (uint64_t i = 0; i < b.count(); ++i) d->probabilities()[i] = 1.0 / static_cast<double>(b.count());
+    d->vehicle_count(0);
+    d->behavior(b.items()[chosen_]);
+    pub_.publish(std::move(d));
+  }
+
+  std::string mode_;
+  int64_t horizon_;
+  uint64_t seed_;
+  iahrl::graph::Publisher<msg::Decision> pub_;
+  std::mt19937_64 rng_;
+  std::optional<uint64_t> last_step_, episode_;
+  uint64_t episode_start_ = 0, chosen_ = 0, high_level_step_ = 0;
+};
+
+}  // namespace decision
+
+IAHRL_REGISTER_COMPONENT(decision::RandomPolicy)

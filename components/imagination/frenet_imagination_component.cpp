@@ -1,0 +1,305 @@
+// imagination::FrenetImagination: for every step, one Werling Frenet-optimal behaviour per
+// high-level action of the task (go/yield, or change lane/keep fast/keep slow), planned on the
+// route's reference against the predicted vehicles, published as iahrl_msgs/Behaviors through a
+// loan: the imagined trajectory zeta (K+1 points) for the decision, the full-rate trajectory for
+// the controller, its cost and validity.
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl_msgs/msg/behaviors.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/lane_map.hpp"
+#include "iahrl_msgs/msg/predicted_objects.hpp"
+#include "iahrl_msgs/msg/reference_path.hpp"
+#include "iahrl_msgs/msg/task_info.hpp"
+#include "planner.hpp"
+
+namespace imagination {
+
+using iahrl::graph::Context;
+using iahrl::graph::GraphError;
+using iahrl::graph::Qos;
+namespace msg = iahrl_msgs::msg;
+namespace core = iahrl::imagination;
+
+namespace {
+
+core::PlannerConfig read(Context& ctx) {
+  core::PlannerConfig c;
+  c.k_j = ctx.param<double>("cost.k_j", c.k_j);
+  c.k_t = ctx.param<double>("cost.k_t", c.k_t);
+  c.k_p = ctx.param<double>("cost.k_p", c.k_p);
+  c.k_lat = ctx.param<double>("cost.k_lat", c.k_lat);
+  c.k_lon = ctx.param<double>("cost.k_lon", c.k_lon);
+  c.t_min_s = ctx.param<double>("grid.t_min_s", c.t_min_s);
+  c.t_max_s = ctx.param<double>("grid.t_max_s", c.t_max_s);
+  c.t_step_s = ctx.param<double>("grid.t_step_s", c.t_step_s);
+  c.d_samples = ctx.param<int64_t>("grid.d_samples", c.d_samples);
+  c.d_step_m = ctx.param<double>("grid.d_step_m", c.d_step_m);
+  c.v_step_mps = ctx.param<double>("grid.v_step_mps", c.v_step_mps);
+  c.s_samples = ctx.param<int64_t>("grid.s_samples", c.s_samples);
+  c.s_step_m = ctx.param<double>("grid.s_step_m", c.s_step_m);
+  c.stop_samples = ctx.param<int64_t>("grid.stop_samples", c.stop_samples);
+  c.stop_step_m = ctx.param<double>("grid.stop_step_m", c.stop_step_m);
+  c.speed_split_mps = ctx.param<double>("speed_split_mps", c.speed_split_mps);
+  c.d0_m = ctx.param<double>("d0_m", c.d0_m);
+  c.tau_s = ctx.param<double>("tau_s", c.tau_s);
+  c.stop_margin_m = ctx.param<double>("stop_margin_m", c.stop_margin_m);
+  c.max_speed_mps = ctx.param<double>("limits.max_speed_mps", c.max_speed_mps);
+  c.max_accel_mps2 = ctx.param<double>("limits.max_accel_mps2", c.max_accel_mps2);
+  c.max_decel_mps2 = ctx.param<double>("limits.max_decel_mps2", c.max_decel_mps2);
+  c.max_curvature_1pm = ctx.param<double>("limits.max_curvature_1pm", c.max_curvature_1pm);
+  c.collision_margin_m = ctx.param<double>("collision_margin_m", c.collision_margin_m);
+  c.stitch_distance_m = ctx.param<double>("stitch_distance_m", c.stitch_distance_m);
+  c.stitch_speed_mps = ctx.param<double>("stitch_speed_mps", c.stitch_speed_mps);
+  c.horizon_s = ctx.param<double>("horizon_s", c.horizon_s);
+  c.dt_s = ctx.param<double>("dt_s", c.dt_s);
+  c.imagined_points = ctx.param<int64_t>("imagined_points", c.imagined_points);
+  c.imagined_dt_s = ctx.param<double>("imagined_dt_s", c.imagined_dt_s);
+  c.vehicle.length_m = ctx.param<double>("vehicle.length_m", c.vehicle.length_m);
+  c.vehicle.width_m = ctx.param<double>("vehicle.width_m", c.vehicle.width_m);
+  c.vehicle.rear_overhang_m = ctx.param<double>("vehicle.rear_overhang_m", c.vehicle.rear_overhang_m);
+  c.vehicle.wheelbase_m = ctx.param<double>("vehicle.wheelbase_m", c.vehicle.wheelbase_m);
+  if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
+  return c;
+}
+
+core::Reference to_reference(const msg::ReferencePath& r) {
+  core::Reference out;
+  const auto n = static_cast<long>(std::min<uint64_t>(r.point_count(), msg::ReferencePath_Constants::CAPACITY));
+  out.s.assign(r.s_m().begin(), r.s_m().begin() + n);
+  out.x.assign(r.x_m().begin(), r.x_m().begin() + n);
+  out.y.assign(r.y_m().begin(), r.y_m().begin() + n);
+  out.yaw.assign(r.yaw_rad().begin(), r.yaw_rad().begin() + n);
+  out.curvature.assign(r.curvature_1pm().begin(), r.curvature_1pm().begin() + n);
+  return out;
+}
+
+}  // namespace
+
+class FrenetImagination {
+ public:
+  explicit FrenetImagination(Context& ctx)
+      : ctx_(ctx), planner_(read(ctx)), pub_(ctx.publisher<msg::Behaviors>("/imagination/behaviors")) {
+    ctx.subscribe<msg::ReferencePath>(
+        "/route/reference",
+        [this](const msg::ReferencePath& r) {
+          reference_episode_ = r.stamp().episode();
+          frame_.reset();
+          if (r.status() == msg::ReferencePath_Constants::STATUS_OK && r.point_count() >= 2) {
+            frame_.emplace(to_reference(r));
+          } else {
+            ctx_.log().error("episode ", r.stamp().episode(), ": no usable reference (status ", r.status(),
+                             "): every behaviour is an emergency stop");
+          }
+          update_stop_line();
+          act();
+        },
+        {Qos::latched(), {}, true});
+    ctx.subscribe<msg::ReferencePath>(
+        "/route/target_lane",
+        [this](const msg::ReferencePath& r) {
+          target_episode_ = r.stamp().episode();
+          target_ = to_reference(r);
+          act();
+        },
+        {Qos::latched(), {}, true});
+    ctx.subscribe<msg::TaskInfo>(
+        "/sim/task",
+        [this](const msg::TaskInfo& t) {
+          task_ = t;
+          previous_.fill(std::nullopt);
+          update_stop_line();
+          act();
+        },
+        {Qos::latched(), {}, true});
+    ctx.subscribe<msg::LaneMap>(
+        "/sim/map",
+        [this](const msg::LaneMap& m) {
+          map_ = m;
+          update_stop_line();
+        },
+        {Qos::latched(), {}, true});
+    iahrl::graph::SubscriptionOptions<msg::PredictedObjects> popts;
+    popts.copy = true;
+    popts.validate = [](const msg::PredictedObjects& p) -> std::optional<std::string> {
+      if (p.count() > msg::PredictedObjects_Constants::CAPACITY) return "count over capacity";
+      for (uint64_t i = 0; i < p.count(); ++i)
+        if (p.objects()[i].point_count() > msg::PredictedTrajectory_Constants::MAX_POINTS)
+          return "point_count over capacity";
+      return std::nullopt;
+    };
+    ctx.subscribe<msg::PredictedObjects>("/perception/predictions", [this](const msg::PredictedObjects& p) {
+      predictions_ = p;
+      act();
+    }, popts);
+    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
+      ego_ = e;
+      act();
+    });
+  }
+
+ private:
+  // The stop line: where the route enters its first junction (the first internal lane's start).
+  void update_stop_line() {
+    s_stop_ = -1;
+    if (!task_ || !map_ || !frame_) return;
+    for (int64_t li : task_->route_lanes()) {
+      if (li < 0 || static_cast<std::size_t>(li) >= map_->lanes().size()) continue;
+      const auto& lane = map_->lanes()[static_cast<std::size_t>(li)];
+      if (!lane.internal() || lane.centerline().empty()) continue;
+      s_stop_ = frame_->project(lane.centerline().front().x(), lane.centerline().front().y());
+      break;
+    }
+  }
+
+  void act() {
+    if (!ego_ || !predictions_ || !task_) return;
+    const uint64_t step = ego_->stamp().step(), episode = ego_->stamp().episode();
+    if (predictions_->stamp().step() != step || task_->stamp().episode() != episode) return;
+    if (!reference_episode_ || *reference_episode_ != episode) return;
+    const uint32_t n = std::clamp<uint32_t>(task_->action_count(), 1, msg::Behaviors_Constants::CAPACITY);
+    const bool lane_change = task_->target_lane() >= 0;
+    if (lane_change && (!target_episode_ || *target_episode_ != episode)) return;
+    if (done_ && *done_ == step) return;
+    done_ = step;
+
+    const auto& pc = planner_.config();
+    const double kappa = std::tan(ego_->steer_rad()) / std::max(0.1, ego_->wheelbase_m());
+    core::PlanInput in;
+    in.ego = {ego_->x_m(), ego_->y_m(), ego_->yaw_rad(), ego_->speed_mps(), ego_->accel_mps2(), kappa};
+    in.target_speed_mps = task_->target_speed_mps();
+    in.s_stop = s_stop_;
+    for (uint64_t i = 0; i < predictions_->count(); ++i) {
+      const auto& p = predictions_->objects()[i];
+      if (!p.valid()) continue;
+      core::Obstacle o;
+      const auto k = static_cast<long>(p.point_count());
+      o.x.assign(p.x_m().begin(), p.x_m().begin() + k);
+      o.y.assign(p.y_m().begin(), p.y_m().begin() + k);
+      o.yaw.assign(p.yaw_rad().begin(), p.yaw_rad().begin() + k);
+      o.dt_s = p.dt_s();
+      o.length = p.length_m();
+      o.width = p.width_m();
+      in.obstacles.push_back(std::move(o));
+    }
+    auto out = pub_.loan();
+    out->stamp(ego_->stamp());
+    out->count(n);
+    for (uint32_t i = 0; i < n; ++i) {
+      const core::Action action = core::action_of(i, n);
+      core::Behaviour b;
+      if (frame_) {
+        in.frame = &*frame_;
+        in.target_d_m = lane_change ? target_offset(in.ego) : 0.0;
+        in.previous = previous_[i] ? &*previous_[i] : nullptr;
+        b = planner_.plan(action, in);
+      } else {
+        b = standstill(action, in.ego);
+      }
+      write(out->items()[i], i, b);
+      previous_[i] = std::move(b);
+    }
+    for (uint32_t i = n; i < msg::Behaviors_Constants::CAPACITY; ++i) {
+      out->items()[i].point_count(0);
+      out->items()[i].imagined_count(0);
+      out->items()[i].feasible(0);
+    }
+    (void)pc;
+    pub_.publish(std::move(out));
+  }
+
+  // The target lane's lateral offset from the reference at the ego's station.
+  double target_offset(const core::CartesianState& ego) const {
+    const double s = frame_->project(ego.x, ego.y);
+    const core::RefPoint r = frame_->at(s);
+    double best = std::numeric_limits<double>::infinity(), d = 0;
+    for (std::size_t i = 0; i < target_.x.size(); ++i) {
+      const double dist = std::hypot(target_.x[i] - r.x, target_.y[i] - r.y);
+      if (dist < best) {
+        best = dist;
+        d = -(target_.x[i] - r.x) * std::sin(r.yaw) + (target_.y[i] - r.y) * std::cos(r.yaw);
+      }
+    }
+    return d;
+  }
+
+  // Without a reference: braking in place along the heading, flagged infeasible.
+  core::Behaviour standstill(core::Action action, const core::CartesianState& ego) const {
+    const auto& c = planner_.config();
+    core::Behaviour b;
+    b.action = action;
+    b.cost = std::numeric_limits<double>::infinity();
+    const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
+    const double t_stop = ego.speed / c.max_decel_mps2;
+    for (std::size_t k = 0; k < samples; ++k) {
+      const double t = std::min(c.dt_s * static_cast<double>(k), t_stop);
+      const double d = ego.speed * t - 0.5 * c.max_decel_mps2 * t * t;
+      b.x.push_back(ego.x + d * std::cos(ego.yaw));
+      b.y.push_back(ego.y + d * std::sin(ego.yaw));
+      b.yaw.push_back(ego.yaw);
+      b.speed.push_back(std::max(0.0, ego.speed - c.max_decel_mps2 * t));
+      b.accel.push_back(t < t_stop ? -c.max_decel_mps2 : 0.0);
+      b.curvature.push_back(0);
+    }
+    for (int64_t k = 0; k < c.imagined_points; ++k) {
+      const auto i = std::min(samples - 1, static_cast<std::size_t>(std::llround(c.imagined_dt_s * k / c.dt_s)));
+      b.zeta_x.push_back(b.x[i]);
+      b.zeta_y.push_back(b.y[i]);
+      b.zeta_yaw.push_back(b.yaw[i]);
+      b.zeta_speed.push_back(b.speed[i]);
+    }
+    b.dt_s = c.dt_s;
+    b.imagined_dt_s = c.imagined_dt_s;
+    return b;
+  }
+
+  static void write(msg::Behavior& m, uint32_t index, const core::Behaviour& b) {
+    m.action(index);
+    m.feasible(b.feasible ? 1 : 0);
+    m.candidates_checked(b.candidates_checked);
+    m.cost(std::isfinite(b.cost) ? b.cost : 1e9);  // infeasible: a large finite cost
+    const std::size_t k = std::min<std::size_t>(b.zeta_x.size(), msg::Behavior_Constants::MAX_IMAGINED_POINTS);
+    m.imagined_count(k);
+    m.imagined_dt_s(b.imagined_dt_s);
+    for (std::size_t i = 0; i < k; ++i) {
+      m.imagined_x_m()[i] = b.zeta_x[i];
+      m.imagined_y_m()[i] = b.zeta_y[i];
+      m.imagined_yaw_rad()[i] = b.zeta_yaw[i];
+      m.imagined_speed_mps()[i] = b.zeta_speed[i];
+    }
+    const std::size_t n = std::min<std::size_t>(b.x.size(), msg::Behavior_Constants::MAX_TRAJECTORY_POINTS);
+    m.point_count(n);
+    m.dt_s(b.dt_s);
+    for (std::size_t i = 0; i < n; ++i) {
+      m.x_m()[i] = b.x[i];
+      m.y_m()[i] = b.y[i];
+      m.yaw_rad()[i] = b.yaw[i];
+      m.speed_mps()[i] = b.speed[i];
+      m.accel_mps2()[i] = b.accel[i];
+      m.curvature_1pm()[i] = b.curvature[i];
+    }
+  }
+
+  Context& ctx_;
+  core::BehaviourPlanner planner_;
+  iahrl::graph::Publisher<msg::Behaviors> pub_;
+  std::optional<core::FrenetFrame> frame_;
+  core::Reference target_;
+  std::optional<uint64_t> reference_episode_, target_episode_, done_;
+  std::optional<msg::TaskInfo> task_;
+  std::optional<msg::LaneMap> map_;
+  std::optional<msg::EgoState> ego_;
+  std::optional<msg::PredictedObjects> predictions_;
+  std::array<std::optional<core::Behaviour>, 4> previous_;
+  double s_stop_ = -1;
+};
+
+}  // namespace imagination
+
+IAHRL_REGISTER_COMPONENT(imagination::FrenetImagination)
