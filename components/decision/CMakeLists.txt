@@ -1,2 +1,8 @@
-# The decision layer: the baselines (RANDOM, H-RANDOM); the attention SAC comes with the learning stack.
+# The decision layer: the attention network and the MLP on Eigen, discrete SAC, the
+# decision::AttentionSac component (IAHRL and H-CtRL) and the RANDOM / H-RANDOM baselines.
+find_package(Eigen3 REQUIRED)
+find_package(ZLIB REQUIRED)
+add_library(iahrl_decision_core STATIC src/nets.cpp src/sac.cpp)
+target_include_directories(iahrl_decision_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(iahrl_decision_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB iahrl_warnings)
 iahrl_add_component(iahrl_decision_components SOURCES random_policy_component.cpp)

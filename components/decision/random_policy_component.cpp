@@ -26,15 +26,17 @@ class RandomPolicy {
         seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
         pub_(ctx.publisher<msg::Decision>("/decision/behavior")) {
     if (mode_ != "random" && mode_ != "h_random")
-      throw GraphError("mode must be random (every step) or h_random (every horizon_steps) (got '" + mode_ + "')");
+      throw GraphError("mode must be random (every step) or h_random (every horizon_steps) (got '" +
+                       mode_ + "')");
     if (horizon_ < 1) throw GraphError("horizon_steps must be >= 1");
     iahrl::graph::SubscriptionOptions<msg::Behaviors> opts;
     opts.validate = [](const msg::Behaviors& b) -> std::optional<std::string> {
-      if (b.count() == 0 || b.count() > msg::Behaviors_Constants::CAPACITY) return "count out of range";
+      if (b.count() == 0 || b.count() > msg::Behaviors_Constants::CAPACITY)
+        return "count out of range";
       return std::nullopt;
     };
-    ctx.subscribe<msg::Behaviors>("/imagination/behaviors", [this](const msg::Behaviors& b) { on_behaviors(b); },
-                                  opts);
+    ctx.subscribe<msg::Behaviors>(
+        "/imagination/behaviors", [this](const msg::Behaviors& b) { on_behaviors(b); }, opts);
   }
 
  private:
@@ -58,7 +60,8 @@ class RandomPolicy {
     d->high_level_step(high_level_step_ - 1);
     d->action_count(b.count());
     d->chosen(chosen_);
-    for (uint64_t i = 0; i < b.count(); ++i) d->probabilities()[i] = 1.0 / static_cast<double>(b.count());
+    for (uint64_t i = 0; i < b.count(); ++i)
+      d->probabilities()[i] = 1.0 / static_cast<double>(b.count());
     d->vehicle_count(0);
     d->behavior(b.items()[chosen_]);
     pub_.publish(std::move(d));

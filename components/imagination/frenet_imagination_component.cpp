@@ -63,7 +63,8 @@ core::PlannerConfig read(Context& ctx) {
   c.imagined_dt_s = ctx.param<double>("imagined_dt_s", c.imagined_dt_s);
   c.vehicle.length_m = ctx.param<double>("vehicle.length_m", c.vehicle.length_m);
   c.vehicle.width_m = ctx.param<double>("vehicle.width_m", c.vehicle.width_m);
-  c.vehicle.rear_overhang_m = ctx.param<double>("vehicle.rear_overhang_m", c.vehicle.rear_overhang_m);
+  c.vehicle.rear_overhang_m =
+      ctx.param<double>("vehicle.rear_overhang_m", c.vehicle.rear_overhang_m);
   c.vehicle.wheelbase_m = ctx.param<double>("vehicle.wheelbase_m", c.vehicle.wheelbase_m);
   if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
   return c;
@@ -71,7 +72,8 @@ core::PlannerConfig read(Context& ctx) {
 
 core::Reference to_reference(const msg::ReferencePath& r) {
   core::Reference out;
-  const auto n = static_cast<long>(std::min<uint64_t>(r.point_count(), msg::ReferencePath_Constants::CAPACITY));
+  const auto n = static_cast<long>(
+      std::min<uint64_t>(r.point_count(), msg::ReferencePath_Constants::CAPACITY));
   out.s.assign(r.s_m().begin(), r.s_m().begin() + n);
   out.x.assign(r.x_m().begin(), r.x_m().begin() + n);
   out.y.assign(r.y_m().begin(), r.y_m().begin() + n);
@@ -85,7 +87,9 @@ core::Reference to_reference(const msg::ReferencePath& r) {
 class FrenetImagination {
  public:
   explicit FrenetImagination(Context& ctx)
-      : ctx_(ctx), planner_(read(ctx)), pub_(ctx.publisher<msg::Behaviors>("/imagination/behaviors")) {
+      : ctx_(ctx),
+        planner_(read(ctx)),
+        pub_(ctx.publisher<msg::Behaviors>("/imagination/behaviors")) {
     ctx.subscribe<msg::ReferencePath>(
         "/route/reference",
         [this](const msg::ReferencePath& r) {
@@ -94,37 +98,34 @@ class FrenetImagination {
           if (r.status() == msg::ReferencePath_Constants::STATUS_OK && r.point_count() >= 2) {
             frame_.emplace(to_reference(r));
           } else {
-            ctx_.log().error("episode ", r.stamp().episode(), ": no usable reference (status ", r.status(),
-                             "): every behaviour is an emergency stop");
+            ctx_.log().error("episode ", r.stamp().episode(), ": no usable reference (status ",
+                             r.status(), "): every behaviour is an emergency stop");
           }
           update_stop_line();
           act();
         },
         {Qos::latched(), {}, true});
-    ctx.subscribe<msg::ReferencePath>(
-        "/route/target_lane",
-        [this](const msg::ReferencePath& r) {
-          target_episode_ = r.stamp().episode();
-          target_ = to_reference(r);
-          act();
-        },
-        {Qos::latched(), {}, true});
-    ctx.subscribe<msg::TaskInfo>(
-        "/sim/task",
-        [this](const msg::TaskInfo& t) {
-          task_ = t;
-          previous_.fill(std::nullopt);
-          update_stop_line();
-          act();
-        },
-        {Qos::latched(), {}, true});
-    ctx.subscribe<msg::LaneMap>(
-        "/sim/map",
-        [this](const msg::LaneMap& m) {
-          map_ = m;
-          update_stop_line();
-        },
-        {Qos::latched(), {}, true});
+    ctx.subscribe<msg::ReferencePath>("/route/target_lane",
+                                      [this](const msg::ReferencePath& r) {
+                                        target_episode_ = r.stamp().episode();
+                                        target_ = to_reference(r);
+                                        act();
+                                      },
+                                      {Qos::latched(), {}, true});
+    ctx.subscribe<msg::TaskInfo>("/sim/task",
+                                 [this](const msg::TaskInfo& t) {
+                                   task_ = t;
+                                   previous_.fill(std::nullopt);
+                                   update_stop_line();
+                                   act();
+                                 },
+                                 {Qos::latched(), {}, true});
+    ctx.subscribe<msg::LaneMap>("/sim/map",
+                                [this](const msg::LaneMap& m) {
+                                  map_ = m;
+                                  update_stop_line();
+                                },
+                                {Qos::latched(), {}, true});
     iahrl::graph::SubscriptionOptions<msg::PredictedObjects> popts;
     popts.copy = true;
     popts.validate = [](const msg::PredictedObjects& p) -> std::optional<std::string> {
@@ -134,10 +135,13 @@ class FrenetImagination {
           return "point_count over capacity";
       return std::nullopt;
     };
-    ctx.subscribe<msg::PredictedObjects>("/perception/predictions", [this](const msg::PredictedObjects& p) {
-      predictions_ = p;
-      act();
-    }, popts);
+    ctx.subscribe<msg::PredictedObjects>(
+        "/perception/predictions",
+        [this](const msg::PredictedObjects& p) {
+          predictions_ = p;
+          act();
+        },
+        popts);
     ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
       ego_ = e;
       act();
@@ -163,7 +167,8 @@ class FrenetImagination {
     const uint64_t step = ego_->stamp().step(), episode = ego_->stamp().episode();
     if (predictions_->stamp().step() != step || task_->stamp().episode() != episode) return;
     if (!reference_episode_ || *reference_episode_ != episode) return;
-    const uint32_t n = std::clamp<uint32_t>(task_->action_count(), 1, msg::Behaviors_Constants::CAPACITY);
+    const uint32_t n =
+        std::clamp<uint32_t>(task_->action_count(), 1, msg::Behaviors_Constants::CAPACITY);
     const bool lane_change = task_->target_lane() >= 0;
     if (lane_change && (!target_episode_ || *target_episode_ != episode)) return;
     if (done_ && *done_ == step) return;
@@ -172,7 +177,8 @@ class FrenetImagination {
     const auto& pc = planner_.config();
     const double kappa = std::tan(ego_->steer_rad()) / std::max(0.1, ego_->wheelbase_m());
     core::PlanInput in;
-    in.ego = {ego_->x_m(), ego_->y_m(), ego_->yaw_rad(), ego_->speed_mps(), ego_->accel_mps2(), kappa};
+    in.ego = {ego_->x_m(),       ego_->y_m(),        ego_->yaw_rad(),
+              ego_->speed_mps(), ego_->accel_mps2(), kappa};
     in.target_speed_mps = task_->target_speed_mps();
     in.s_stop = s_stop_;
     for (uint64_t i = 0; i < predictions_->count(); ++i) {
@@ -248,7 +254,8 @@ class FrenetImagination {
       b.curvature.push_back(0);
     }
     for (int64_t k = 0; k < c.imagined_points; ++k) {
-      const auto i = std::min(samples - 1, static_cast<std::size_t>(std::llround(c.imagined_dt_s * k / c.dt_s)));
+      const auto i = std::min(samples - 1,
+                              static_cast<std::size_t>(std::llround(c.imagined_dt_s * k / c.dt_s)));
       b.zeta_x.push_back(b.x[i]);
       b.zeta_y.push_back(b.y[i]);
       b.zeta_yaw.push_back(b.yaw[i]);
@@ -264,7 +271,8 @@ class FrenetImagination {
     m.feasible(b.feasible ? 1 : 0);
     m.candidates_checked(b.candidates_checked);
     m.cost(std::isfinite(b.cost) ? b.cost : 1e9);  // infeasible: a large finite cost
-    const std::size_t k = std::min<std::size_t>(b.zeta_x.size(), msg::Behavior_Constants::MAX_IMAGINED_POINTS);
+    const std::size_t k =
+        std::min<std::size_t>(b.zeta_x.size(), msg::Behavior_Constants::MAX_IMAGINED_POINTS);
     m.imagined_count(k);
     m.imagined_dt_s(b.imagined_dt_s);
     for (std::size_t i = 0; i < k; ++i) {
@@ -273,7 +281,8 @@ class FrenetImagination {
       m.imagined_yaw_rad()[i] = b.zeta_yaw[i];
       m.imagined_speed_mps()[i] = b.zeta_speed[i];
     }
-    const std::size_t n = std::min<std::size_t>(b.x.size(), msg::Behavior_Constants::MAX_TRAJECTORY_POINTS);
+    const std::size_t n =
+        std::min<std::size_t>(b.x.size(), msg::Behavior_Constants::MAX_TRAJECTORY_POINTS);
     m.point_count(n);
     m.dt_s(b.dt_s);
     for (std::size_t i = 0; i < n; ++i) {

@@ -53,7 +53,9 @@ int main(int argc, char** argv) {
   }
   const FrenetFrame frame(straight());
   const BehaviourPlanner planner(PlannerConfig{});
-  std::printf("| n | scenes | cycle median (ms) | cycle p99 (ms) | candidates per action (min) | checked per cycle (median) | checked per cycle (p99) | infeasible behaviours |\n");
+  std::printf(
+      "| n | scenes | cycle median (ms) | cycle p99 (ms) | candidates per action (min) | checked "
+      "per cycle (median) | checked per cycle (p99) | infeasible behaviours |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (uint32_t n : {2u, 3u}) {
     std::mt19937_64 rng(seed);
@@ -67,8 +69,10 @@ int main(int argc, char** argv) {
       in.target_speed_mps = 8.33;
       in.s_stop = 60;
       in.target_d_m = 3.2;
-      while (in.obstacles.size() < 5) {  // 5 vehicles within 40 m, any heading, 0-10 m/s, not touching the ego
-        const double x = 20 + 80 * u(rng) - 40, y = 16 * u(rng) - 8, yaw = 2 * iahrl::sim::kPi * u(rng);
+      while (in.obstacles.size() <
+             5) {  // 5 vehicles within 40 m, any heading, 0-10 m/s, not touching the ego
+        const double x = 20 + 80 * u(rng) - 40, y = 16 * u(rng) - 8,
+                     yaw = 2 * iahrl::sim::kPi * u(rng);
         if (std::hypot(x - 21.45, y) < 7.0) continue;
         const double speed = 10 * u(rng);
         Obstacle o;
@@ -88,11 +92,13 @@ int main(int argc, char** argv) {
         min_total = std::min<uint64_t>(min_total, b.candidates_total);
         infeasible += b.feasible ? 0 : 1;
       }
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       checked.push_back(static_cast<double>(c));
     }
-    std::printf("| %u | %d | %.3f | %.3f | %llu | %.0f | %.0f | %.1f%% |\n", n, scenes, pct(ms, 0.5), pct(ms, 0.99),
-                static_cast<unsigned long long>(min_total), pct(checked, 0.5), pct(checked, 0.99),
+    std::printf("| %u | %d | %.3f | %.3f | %llu | %.0f | %.0f | %.1f%% |\n", n, scenes,
+                pct(ms, 0.5), pct(ms, 0.99), static_cast<unsigned long long>(min_total),
+                pct(checked, 0.5), pct(checked, 0.99),
                 100.0 * static_cast<double>(infeasible) / (static_cast<double>(scenes) * n));
   }
   return 0;

@@ -1,0 +1,70 @@
+#pragma once
+// The high-level networks on Eigen, forward and backward written by hand, over one flat
+// parameter vector each (for Adam, Polyak averaging and checkpoints).
+//
+// AttentionNet (IAHRL, DESIGN.md §4): for each ego behaviour i, with identity embeddings,
+//   Q = [zeta_i; eta_1..eta_{Nq-1}] W_q,  K = [zeta_i; zeta^1..zeta^m] W_k,  V = [same] W_v,
+//   m^i = softmax(Q K^T) V   (missing vehicles masked out of the softmax),
+// W_q, W_k, W_v MLPs with two ReLU hidden layers, eta learned seed vectors; the m^i are
+// flattened, concatenated and mapped by the linear W_A to n outputs (logits or Q-values).
+// MlpNet (H-CtRL): an MLP with two ReLU hidden layers over the current-state stack.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace iahrl::decision {
+
+using Matrix = Eigen::MatrixXd;
+using Vector = Eigen::VectorXd;
+
+// A batch of B observations: n ego-behaviour tokens and m vehicle tokens of D numbers each, a
+// validity mask of the vehicles, and the flat state stack (F numbers) for the MLP policy.
+struct ObsBatch {
+  int B = 0;
+  Matrix ego;   // (B*n) x D, row b*n + i
+  Matrix veh;   // (B*m) x D, row b*m + j
+  Matrix mask;  // B x m, 1 for a vehicle, 0 for padding
+  Matrix flat;  // B x F
+};
+
+class Net {
+ public:
+  virtual ~Net() = default;
+  virtual Vector& params() = 0;
+  virtual const Vector& params() const = 0;
+  // B x n outputs; keeps what backward() needs.
+  virtual Matrix forward(const ObsBatch& x) = 0;
+  // Adds d(sum of dout .* outputs)/d(params) of the last forward() to grad.
+  virtual void backward(const Matrix& dout, Vector& grad) = 0;
+  virtual std::unique_ptr<Net> clone() const = 0;
+  // What the parameters mean, for checkpoint compatibility ("attention n=2 m=5 D=12 ...").
+  virtual std::string signature() const = 0;
+  // Attention of behaviour i's ego query on vehicle j in sample b of the last forward (0 for
+  // an MLP).
+  virtual double attention(int b, int i, int j) const = 0;
+};
+
+// A ReLU MLP (in -> hidden -> hidden -> out) whose weights live in a parameter vector.
+struct MlpLayout {
+  int in = 0, hidden = 0, out = 0;
+  std::size_t offset = 0;  // of W1 in the parameter vector
+  std::size_t size() const;
+};
+
+struct AttentionShape {
+  int n = 2;       // ego behaviours (= actions)
+  int m = 5;       // vehicles
+  int D = 12;      // numbers per token: (K+1) points x (x, y)
+  int nq = 6;      // query rows: the ego plus nq - 1 seed vectors
+  int dq = 24, dv = 24;
+  int hidden = 64;
+};
+
+std::unique_ptr<Net> make_attention_net(const AttentionShape& shape, uint64_t seed);
+std::unique_ptr<Net> make_mlp_net(int inputs, int hidden, int outputs, uint64_t seed);
+
+}  // namespace iahrl::decision

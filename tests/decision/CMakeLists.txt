@@ -1,0 +1,4 @@
+iahrl_add_gtest(sac_test SOURCES sac_test.cpp LIBS iahrl_decision_core TIMEOUT 300)
+iahrl_add_gtest(decision_golden_test SOURCES golden_test.cpp LIBS iahrl_decision_core)
+target_compile_definitions(decision_golden_test PRIVATE
+  IAHRL_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/networks.txt")
