@@ -5,4 +5,5 @@ find_package(ZLIB REQUIRED)
 add_library(iahrl_decision_core STATIC src/nets.cpp src/sac.cpp)
 target_include_directories(iahrl_decision_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(iahrl_decision_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB iahrl_warnings)
-iahrl_add_component(iahrl_decision_components SOURCES random_policy_component.cpp)
+iahrl_add_component(iahrl_decision_components SOURCES random_policy_component.cpp attention_sac_component.cpp
+                    LIBS iahrl_decision_core)

@@ -1,6 +1,26 @@
-# Reference parameters of decision::RandomPolicy (ROS 2 parameter-file format).
+# Reference parameters of decision::AttentionSac (ROS 2 parameter-file format). decision::RandomPolicy
+# takes mode (random | h_random), horizon_steps (30) and seed (0).
 decision:
   ros__parameters:
-    mode: h_random        # random (every step) | h_random (every horizon_steps)
-    horizon_steps: 30     # H
+    # decision::AttentionSac (policy, mode, actions and checkpoint are set per bringup)
+    vehicles: 5              # m
+    points: 6                # K + 1 points per trajectory (as the imagination and the predictor)
+    position_scale_m: 10.0   # ego-frame positions are divided by this
+    hidden: 64               # hidden width of W_q/W_k/W_v (iahrl); the H-CtRL MLP defaults to 256
     seed: 0
+    checkpoint_every: 500    # updates between checkpoints (train)
+    checkpoint_replay: true  # include the replay buffer (exact resume); false for small policy files
+    resume: true             # train: continue from the checkpoint when it exists
+    train_steps: 0           # train: end the launch after this many environment steps (0: never)
+    sac:
+      gamma: 0.99
+      horizon_steps: 30      # H: a decision every H steps
+      bootstrap: gamma_h     # gamma_h: gamma^k for an option of k steps (SMDP); gamma: the paper's gamma
+      lr: 0.0003             # Adam (the paper: 3e-5; see README: 5,000 updates in 150K steps)
+      lr_alpha: 0.0003
+      batch: 128
+      replay: 50000
+      warmup: 256            # transitions before the first update
+      tau: 0.005             # Polyak
+      alpha0: 0.4            # initial temperature
+      target_entropy_ratio: 0.6   # of log n

@@ -70,6 +70,7 @@ class Predictor {
             lane_count_ = lanes.size();
             predictor_.set_map(std::move(lanes));
           }
+          act();
         },
         {Qos::latched(), {}, true});
     ctx.subscribe<msg::TaskInfo>("/sim/task",
@@ -78,6 +79,7 @@ class Predictor {
                                    target_ = t.target_lane();
                                    route_episode_ = t.stamp().episode();
                                    routed_ = false;
+                                   act();  // the step's ego and objects may have come first
                                  },
                                  {Qos::latched(), {}, true});
     iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;

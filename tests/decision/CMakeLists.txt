@@ -2,3 +2,5 @@ iahrl_add_gtest(sac_test SOURCES sac_test.cpp LIBS iahrl_decision_core TIMEOUT 3
 iahrl_add_gtest(decision_golden_test SOURCES golden_test.cpp LIBS iahrl_decision_core)
 target_compile_definitions(decision_golden_test PRIVATE
   IAHRL_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/networks.txt")
+iahrl_add_isolated_test(decision_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:iahrl>
+                        ${PROJECT_SOURCE_DIR} TIMEOUT 400)

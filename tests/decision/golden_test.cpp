@@ -51,7 +51,8 @@ TEST(Golden, AttentionMatchesPyTorch) {
   s.hidden = static_cast<int>(sh[6]);
   const int B = static_cast<int>(sh[7]);
   auto net = make_attention_net(s, 0);
-  ASSERT_EQ(static_cast<std::size_t>(net->params().size()), g.at("params").size()) << "the same layout";
+  ASSERT_EQ(static_cast<std::size_t>(net->params().size()), g.at("params").size())
+      << "the same layout";
   net->params() = Eigen::Map<const Vector>(g.at("params").data(), net->params().size());
   ObsBatch x;
   x.B = B;
@@ -80,7 +81,9 @@ TEST(Golden, MlpMatchesPyTorch) {
   EXPECT_LT((net->forward(x) - rows(g.at("mlp_out"), B, 2)).cwiseAbs().maxCoeff(), 1e-6);
   Vector grad = Vector::Zero(net->params().size());
   net->backward(rows(g.at("mlp_w"), B, 2), grad);
-  EXPECT_LT((grad - Eigen::Map<const Vector>(g.at("mlp_grad").data(), grad.size())).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT(
+      (grad - Eigen::Map<const Vector>(g.at("mlp_grad").data(), grad.size())).cwiseAbs().maxCoeff(),
+      1e-6);
 }
 
 }  // namespace

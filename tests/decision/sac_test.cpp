@@ -55,7 +55,8 @@ void gradient_check(Net& net, const ObsBatch& x) {
     const double numeric = (up - down) / (2 * eps);
     // relative error; gradients under 1e-4 are compared against that floor instead (central
     // differences carry ~1e-10 of rounding noise at this loss scale)
-    const double err = std::abs(numeric - analytic[k]) / std::max(1e-4, std::abs(numeric) + std::abs(analytic[k]));
+    const double err =
+        std::abs(numeric - analytic[k]) / std::max(1e-4, std::abs(numeric) + std::abs(analytic[k]));
     if (err > worst_err) {
       worst_err = err;
       worst = static_cast<int>(k);
@@ -63,8 +64,8 @@ void gradient_check(Net& net, const ObsBatch& x) {
       worst_n = numeric;
     }
   }
-  EXPECT_LT(worst_err, 1e-5) << net.signature() << ": parameter " << worst << " of " << p.size() << ": analytic " << worst_a
-                             << ", numeric " << worst_n;
+  EXPECT_LT(worst_err, 1e-5) << net.signature() << ": parameter " << worst << " of " << p.size()
+                             << ": analytic " << worst_a << ", numeric " << worst_n;
 }
 
 TEST(Nets, AttentionGradientsMatchFiniteDifferencesForEveryParameter) {
@@ -98,7 +99,8 @@ TEST(Nets, AttentionIsPermutationInvariantInTheVehiclesNotInTheEgo) {
   EXPECT_LT((net->forward(p) - out).cwiseAbs().maxCoeff(), 1e-12) << "vehicles in another order";
   ObsBatch e = x;
   e.ego.row(0).swap(e.ego.row(1));  // the two behaviours of sample 0 exchanged
-  EXPECT_GT((net->forward(e) - out).row(0).cwiseAbs().maxCoeff(), 1e-6) << "the ego tokens are not a set";
+  EXPECT_GT((net->forward(e) - out).row(0).cwiseAbs().maxCoeff(), 1e-6)
+      << "the ego tokens are not a set";
   ObsBatch hidden = x;
   hidden.veh.row(4).setConstant(1e3);  // the masked vehicle of sample 0 changes: nothing happens
   EXPECT_LT((net->forward(hidden) - out).cwiseAbs().maxCoeff(), 1e-12);
@@ -110,7 +112,8 @@ TEST(Nets, AttentionIsPermutationInvariantInTheVehiclesNotInTheEgo) {
   EXPECT_EQ(net->attention(0, 0, 4), 0.0) << "no attention on padding";
 }
 
-Transition flat_transition(std::vector<double> s, int a, double r, std::vector<double> s2, bool done) {
+Transition flat_transition(std::vector<double> s, int a, double r, std::vector<double> s2,
+                           bool done) {
   Transition t;
   t.flat = std::move(s);
   t.flat2 = std::move(s2);
@@ -247,14 +250,17 @@ TEST(Sac, CheckpointsRoundTripAndBadOnesAreNamed) {
     f.seekp(200);
     f.put('\x7f');
   }
-  EXPECT_NE(error_of(b, path).find("checksum mismatch (corrupt)"), std::string::npos) << error_of(b, path);
+  EXPECT_NE(error_of(b, path).find("checksum mismatch (corrupt)"), std::string::npos)
+      << error_of(b, path);
   a.save(path, false);
   AttentionShape other = s;
   other.n = 3;
   DiscreteSac c3(c, make_attention_net(other, 1), make_attention_net(other, 2), 3);
-  EXPECT_NE(error_of(c3, path).find("written for 'attention n=2"), std::string::npos) << error_of(c3, path);
+  EXPECT_NE(error_of(c3, path).find("written for 'attention n=2"), std::string::npos)
+      << error_of(c3, path);
   std::ofstream(dir / "junk.ckpt") << "not a checkpoint";
-  EXPECT_NE(error_of(b, (dir / "junk.ckpt").string()).find("not an iahrl SAC checkpoint"), std::string::npos);
+  EXPECT_NE(error_of(b, (dir / "junk.ckpt").string()).find("not an iahrl SAC checkpoint"),
+            std::string::npos);
   EXPECT_NE(error_of(b, (dir / "missing.ckpt").string()).find("cannot be read"), std::string::npos);
   std::filesystem::remove_all(dir);
 }

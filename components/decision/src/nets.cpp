@@ -8,7 +8,8 @@
 namespace iahrl::decision {
 
 std::size_t MlpLayout::size() const {
-  return static_cast<std::size_t>(hidden * in + hidden + hidden * hidden + hidden + out * hidden + out);
+  return static_cast<std::size_t>(hidden * in + hidden + hidden * hidden + hidden + out * hidden +
+                                  out);
 }
 
 namespace {
@@ -19,7 +20,8 @@ using VMap = Eigen::Map<Vector>;
 using CVMap = Eigen::Map<const Vector>;
 
 // Uniform(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases (PyTorch's Linear default).
-void init_uniform(Vector& p, std::size_t offset, std::size_t count, int fan_in, std::mt19937_64& rng) {
+void init_uniform(Vector& p, std::size_t offset, std::size_t count, int fan_in,
+                  std::mt19937_64& rng) {
   const double bound = 1.0 / std::sqrt(static_cast<double>(fan_in));
   for (std::size_t i = 0; i < count; ++i) {
     const double u = static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
@@ -70,7 +72,8 @@ struct MlpPass {
     const std::size_t ob2 = oW2 + static_cast<std::size_t>(l.hidden * l.hidden);
     const std::size_t oW3 = ob2 + static_cast<std::size_t>(l.hidden);
     const std::size_t ob3 = oW3 + static_cast<std::size_t>(l.out * l.hidden);
-    CMap W1(p.data() + oW1, l.hidden, l.in), W2(p.data() + oW2, l.hidden, l.hidden), W3(p.data() + oW3, l.out, l.hidden);
+    CMap W1(p.data() + oW1, l.hidden, l.in), W2(p.data() + oW2, l.hidden, l.hidden),
+        W3(p.data() + oW3, l.out, l.hidden);
     Map(g.data() + oW3, l.out, l.hidden) += dY.transpose() * h2;
     VMap(g.data() + ob3, l.out) += dY.colwise().sum().transpose();
     Matrix dz2 = (dY * W3).cwiseProduct((z2.array() > 0).cast<double>().matrix());
@@ -94,14 +97,17 @@ class MlpNet final : public Net {
   const Vector& params() const override { return p_; }
   Matrix forward(const ObsBatch& x) override {
     if (x.flat.cols() != l_.in)
-      throw std::invalid_argument("MlpNet: " + std::to_string(x.flat.cols()) + " inputs, expected " +
-                                  std::to_string(l_.in));
+      throw std::invalid_argument("MlpNet: " + std::to_string(x.flat.cols()) +
+                                  " inputs, expected " + std::to_string(l_.in));
     return pass_.forward(p_, l_, x.flat);
   }
-  void backward(const Matrix& dout, Vector& grad) override { pass_.backward(p_, l_, dout, grad, false); }
+  void backward(const Matrix& dout, Vector& grad) override {
+    pass_.backward(p_, l_, dout, grad, false);
+  }
   std::unique_ptr<Net> clone() const override { return std::make_unique<MlpNet>(*this); }
   std::string signature() const override {
-    return "mlp in=" + std::to_string(l_.in) + " hidden=" + std::to_string(l_.hidden) + " out=" + std::to_string(l_.out);
+    return "mlp in=" + std::to_string(l_.in) + " hidden=" + std::to_string(l_.hidden) +
+           " out=" + std::to_string(l_.out);
   }
   double attention(int, int, int) const override { return 0.0; }
   MlpNet(const MlpNet& o) : l_(o.l_), p_(o.p_) {}
@@ -134,17 +140,19 @@ class AttentionNet final : public Net {
     init_mlp(p_, k_, rng);
     init_mlp(p_, v_, rng);
     init_uniform(p_, eta_, static_cast<std::size_t>((s.nq - 1) * s.D), 1, rng);  // U(-1, 1)
-    init_uniform(p_, wa_, static_cast<std::size_t>(s.n * s.n * s.nq * s.dv + s.n), s.n * s.nq * s.dv, rng);
+    init_uniform(p_, wa_, static_cast<std::size_t>(s.n * s.n * s.nq * s.dv + s.n),
+                 s.n * s.nq * s.dv, rng);
   }
-  AttentionNet(const AttentionNet& o) : s_(o.s_), q_(o.q_), k_(o.k_), v_(o.v_), eta_(o.eta_), wa_(o.wa_), ba_(o.ba_), p_(o.p_) {}
+  AttentionNet(const AttentionNet& o)
+      : s_(o.s_), q_(o.q_), k_(o.k_), v_(o.v_), eta_(o.eta_), wa_(o.wa_), ba_(o.ba_), p_(o.p_) {}
 
   Vector& params() override { return p_; }
   const Vector& params() const override { return p_; }
   std::unique_ptr<Net> clone() const override { return std::make_unique<AttentionNet>(*this); }
   std::string signature() const override {
     std::ostringstream o;
-    o << "attention n=" << s_.n << " m=" << s_.m << " D=" << s_.D << " nq=" << s_.nq << " dq=" << s_.dq
-      << " dv=" << s_.dv << " hidden=" << s_.hidden;
+    o << "attention n=" << s_.n << " m=" << s_.m << " D=" << s_.D << " nq=" << s_.nq
+      << " dq=" << s_.dq << " dv=" << s_.dv << " hidden=" << s_.hidden;
     return o.str();
   }
   double attention(int b, int i, int j) const override {
@@ -153,8 +161,8 @@ class AttentionNet final : public Net {
 
   Matrix forward(const ObsBatch& x) override {
     const int B = x.B, n = s_.n, m = s_.m, nq = s_.nq;
-    if (x.ego.rows() != B * n || x.ego.cols() != s_.D || x.veh.rows() != B * m || x.veh.cols() != s_.D ||
-        x.mask.rows() != B || x.mask.cols() != m)
+    if (x.ego.rows() != B * n || x.ego.cols() != s_.D || x.veh.rows() != B * m ||
+        x.veh.cols() != s_.D || x.mask.rows() != B || x.mask.cols() != m)
       throw std::invalid_argument("AttentionNet: the batch does not match " + signature());
     B_ = B;
     mask_ = x.mask;
@@ -186,8 +194,7 @@ class AttentionNet final : public Net {
           A.row(r) /= sum;
         }
         const Matrix O = A * V;  // nq x dv
-        for (int r = 0; r < nq; ++r)
-          z_.block(b, (i * nq + r) * s_.dv, 1, s_.dv) = O.row(r);
+        for (int r = 0; r < nq; ++r) z_.block(b, (i * nq + r) * s_.dv, 1, s_.dv) = O.row(r);
         A_[static_cast<std::size_t>(b * n + i)] = std::move(A);
       }
     }
@@ -211,15 +218,16 @@ class AttentionNet final : public Net {
         const Matrix& A = A_[static_cast<std::size_t>(b * n + i)];
         Matrix dO(nq, dv);
         for (int r = 0; r < nq; ++r) dO.row(r) = dz.block(b, (i * nq + r) * dv, 1, dv);
-        const Matrix dA = dO * V.transpose();   // nq x (m + 1)
-        const Matrix dV = A.transpose() * dO;   // (m + 1) x dv
+        const Matrix dA = dO * V.transpose();  // nq x (m + 1)
+        const Matrix dV = A.transpose() * dO;  // (m + 1) x dv
         Matrix dS(nq, m + 1);
         for (int r = 0; r < nq; ++r) {
           const double dot = dA.row(r).dot(A.row(r));
-          for (int j = 0; j <= m; ++j) dS(r, j) = A(r, j) * (dA(r, j) - dot);  // 0 where masked (A = 0)
+          for (int j = 0; j <= m; ++j)
+            dS(r, j) = A(r, j) * (dA(r, j) - dot);  // 0 where masked (A = 0)
         }
-        const Matrix dQ = dS * K;               // nq x dq
-        const Matrix dK = dS.transpose() * Q;   // (m + 1) x dq
+        const Matrix dQ = dS * K;              // nq x dq
+        const Matrix dK = dS.transpose() * Q;  // (m + 1) x dq
         dQe.row(b * n + i) += dQ.row(0);
         dQeta += dQ.bottomRows(nq - 1);
         dKe.row(b * n + i) += dK.row(0);

@@ -56,10 +56,10 @@ struct MlpLayout {
 };
 
 struct AttentionShape {
-  int n = 2;       // ego behaviours (= actions)
-  int m = 5;       // vehicles
-  int D = 12;      // numbers per token: (K+1) points x (x, y)
-  int nq = 6;      // query rows: the ego plus nq - 1 seed vectors
+  int n = 2;   // ego behaviours (= actions)
+  int m = 5;   // vehicles
+  int D = 12;  // numbers per token: (K+1) points x (x, y)
+  int nq = 6;  // query rows: the ego plus nq - 1 seed vectors
   int dq = 24, dv = 24;
   int hidden = 64;
 };

@@ -21,7 +21,8 @@ std::string SacConfig::validate() const {
   if (warmup < 0) o << "warmup must be >= 0; ";
   if (!(tau > 0 && tau <= 1)) o << "tau must be in (0, 1]; ";
   if (!(alpha0 > 0)) o << "alpha0 must be > 0; ";
-  if (!(target_entropy_ratio > 0 && target_entropy_ratio < 1)) o << "target_entropy_ratio must be in (0, 1); ";
+  if (!(target_entropy_ratio > 0 && target_entropy_ratio < 1))
+    o << "target_entropy_ratio must be in (0, 1); ";
   std::string s = o.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -34,7 +35,8 @@ void Adam::step(Vector& p, const Vector& g) {
   ++t;
   m = b1 * m + (1 - b1) * g;
   v = b2 * v + (1 - b2) * g.cwiseProduct(g);
-  const double c1 = 1 - std::pow(b1, static_cast<double>(t)), c2 = 1 - std::pow(b2, static_cast<double>(t));
+  const double c1 = 1 - std::pow(b1, static_cast<double>(t)),
+               c2 = 1 - std::pow(b2, static_cast<double>(t));
   p.array() -= lr * (m.array() / c1) / ((v.array() / c2).sqrt() + eps);
 }
 
@@ -49,7 +51,8 @@ Vector softmax_row(const Matrix& logits, int b) {
 
 }  // namespace
 
-ObsBatch make_batch(const std::vector<const Transition*>& ts, bool next, int n, int m, int D, int F) {
+ObsBatch make_batch(const std::vector<const Transition*>& ts, bool next, int n, int m, int D,
+                    int F) {
   ObsBatch x;
   x.B = static_cast<int>(ts.size());
   x.ego.resize(x.B * n, D);
@@ -73,9 +76,13 @@ ObsBatch make_batch(const std::vector<const Transition*>& ts, bool next, int n, 
   return x;
 }
 
-DiscreteSac::DiscreteSac(const SacConfig& config, std::unique_ptr<Net> policy, std::unique_ptr<Net> critic,
-                         int actions)
-    : cfg_(config), n_(actions), policy_(std::move(policy)), critic_(std::move(critic)), rng_(config.seed) {
+DiscreteSac::DiscreteSac(const SacConfig& config, std::unique_ptr<Net> policy,
+                         std::unique_ptr<Net> critic, int actions)
+    : cfg_(config),
+      n_(actions),
+      policy_(std::move(policy)),
+      critic_(std::move(critic)),
+      rng_(config.seed) {
   if (const std::string p = cfg_.validate(); !p.empty()) throw std::invalid_argument(p);
   target_ = critic_->clone();
   policy_opt_ = Adam(policy_->params().size(), cfg_.lr, cfg_.beta1, cfg_.beta2, cfg_.adam_eps);
@@ -203,7 +210,7 @@ UpdateStats DiscreteSac::update_on(const std::vector<const Transition*>& ts) {
 namespace {
 
 constexpr char kMagic[8] = {'I', 'A', 'H', 'R', 'L', 'S', 'A', 'C'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
 
 struct Out {
   std::string b;
@@ -217,7 +224,8 @@ struct Out {
   }
   void vec(const Vector& v) {
     pod(static_cast<uint64_t>(v.size()));
-    b.append(reinterpret_cast<const char*>(v.data()), sizeof(double) * static_cast<std::size_t>(v.size()));
+    b.append(reinterpret_cast<const char*>(v.data()),
+             sizeof(double) * static_cast<std::size_t>(v.size()));
   }
   void dvec(const std::vector<double>& v) {
     pod(static_cast<uint64_t>(v.size()));
@@ -295,6 +303,7 @@ void DiscreteSac::save(const std::string& path, bool with_replay) const {
   o.pod(log_alpha_);
   o.adam(alpha_opt_);
   o.pod(updates_);
+  o.pod(env_steps);
   std::ostringstream rng;
   rng << rng_;
   o.str(rng.str());
@@ -302,7 +311,8 @@ void DiscreteSac::save(const std::string& path, bool with_replay) const {
   o.pod(static_cast<uint64_t>(next_));
   if (with_replay) {
     for (const Transition& t : buffer_) {
-      for (const auto* v : {&t.ego, &t.veh, &t.mask, &t.flat, &t.ego2, &t.veh2, &t.mask2, &t.flat2}) o.dvec(*v);
+      for (const auto* v : {&t.ego, &t.veh, &t.mask, &t.flat, &t.ego2, &t.veh2, &t.mask2, &t.flat2})
+        o.dvec(*v);
       o.pod(static_cast<int32_t>(t.action));
       o.pod(t.reward);
       o.pod(t.steps);
@@ -334,18 +344,20 @@ void DiscreteSac::load(const std::string& path) {
     throw std::runtime_error("checkpoint " + path + ": not an iahrl SAC checkpoint");
   uint32_t stored;
   std::memcpy(&stored, b.data() + b.size() - 4, 4);
-  const uint32_t crc =
-      static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(b.data()), static_cast<uInt>(b.size() - 4)));
-  if (crc != stored) throw std::runtime_error("checkpoint " + path + ": checksum mismatch (corrupt)");
+  const uint32_t crc = static_cast<uint32_t>(
+      crc32(0L, reinterpret_cast<const Bytef*>(b.data()), static_cast<uInt>(b.size() - 4)));
+  if (crc != stored)
+    throw std::runtime_error("checkpoint " + path + ": checksum mismatch (corrupt)");
   In in{b, sizeof kMagic, path};
   if (const auto v = in.pod<uint32_t>(); v != kVersion)
-    throw std::runtime_error("checkpoint " + path + ": version " + std::to_string(v) + ", expected " +
-                             std::to_string(kVersion));
+    throw std::runtime_error("checkpoint " + path + ": version " + std::to_string(v) +
+                             ", expected " + std::to_string(kVersion));
   const std::string ps = in.str(), cs = in.str();
   if (ps != policy_->signature() || cs != critic_->signature())
     throw std::runtime_error("checkpoint " + path + ": written for '" + ps + "', this run has '" +
                              policy_->signature() + "'");
-  if (in.pod<int32_t>() != n_) throw std::runtime_error("checkpoint " + path + ": another action count");
+  if (in.pod<int32_t>() != n_)
+    throw std::runtime_error("checkpoint " + path + ": another action count");
   policy_->params() = in.vec(policy_->params().size(), "the policy");
   critic_->params() = in.vec(critic_->params().size(), "the critic");
   target_->params() = in.vec(target_->params().size(), "the target critic");
@@ -354,6 +366,7 @@ void DiscreteSac::load(const std::string& path) {
   log_alpha_ = in.pod<double>();
   in.adam(alpha_opt_, 1, "the temperature's Adam state");
   updates_ = in.pod<int64_t>();
+  env_steps = in.pod<int64_t>();
   std::istringstream rng(in.str());
   rng >> rng_;
   const auto count = in.pod<uint64_t>();
@@ -361,7 +374,8 @@ void DiscreteSac::load(const std::string& path) {
   buffer_.clear();
   for (uint64_t k = 0; k < count; ++k) {
     Transition t;
-    for (auto* v : {&t.ego, &t.veh, &t.mask, &t.flat, &t.ego2, &t.veh2, &t.mask2, &t.flat2}) *v = in.dvec();
+    for (auto* v : {&t.ego, &t.veh, &t.mask, &t.flat, &t.ego2, &t.veh2, &t.mask2, &t.flat2})
+      *v = in.dvec();
     t.action = in.pod<int32_t>();
     t.reward = in.pod<double>();
     t.steps = in.pod<double>();

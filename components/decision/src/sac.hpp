@@ -15,16 +15,16 @@
 namespace iahrl::decision {
 
 struct SacConfig {
-  double gamma = 0.99;           // per simulation step
-  int64_t horizon_steps = 30;    // H
-  bool smdp_bootstrap = true;    // bootstrap with gamma^H (the option lasted H steps), else gamma
-  double lr = 3e-4;              // Adam, policy and critic
+  double gamma = 0.99;         // per simulation step
+  int64_t horizon_steps = 30;  // H
+  bool smdp_bootstrap = true;  // bootstrap with gamma^H (the option lasted H steps), else gamma
+  double lr = 3e-4;            // Adam, policy and critic
   double lr_alpha = 3e-4;
   double beta1 = 0.9, beta2 = 0.999, adam_eps = 1e-8;
   int64_t batch = 128;
   int64_t replay = 50000;
-  int64_t warmup = 256;          // transitions before the first update
-  double tau = 0.005;            // Polyak
+  int64_t warmup = 256;  // transitions before the first update
+  double tau = 0.005;    // Polyak
   double alpha0 = 0.4;
   double target_entropy_ratio = 0.6;  // of log n
   uint64_t seed = 0;
@@ -43,7 +43,7 @@ class Adam {
 
 // One high-level transition; observations as one row of an ObsBatch each.
 struct Transition {
-  std::vector<double> ego, veh, mask, flat;  // of s
+  std::vector<double> ego, veh, mask, flat;      // of s
   std::vector<double> ego2, veh2, mask2, flat2;  // of s'
   int action = 0;
   double reward = 0;  // sum_{k<H} gamma^k r
@@ -58,7 +58,8 @@ struct UpdateStats {
 class DiscreteSac {
  public:
   // The nets are the prototypes of the policy and the critic (same structure).
-  DiscreteSac(const SacConfig& config, std::unique_ptr<Net> policy, std::unique_ptr<Net> critic, int actions);
+  DiscreteSac(const SacConfig& config, std::unique_ptr<Net> policy, std::unique_ptr<Net> critic,
+              int actions);
 
   // pi(.|s) for one observation (a batch of one).
   Vector probabilities(const ObsBatch& s);
@@ -66,10 +67,14 @@ class DiscreteSac {
 
   void add(Transition t);
   std::size_t buffer_size() const { return buffer_.size(); }
-  bool ready() const { return static_cast<int64_t>(buffer_.size()) >= std::max(cfg_.warmup, cfg_.batch); }
-  UpdateStats update();                              // one gradient step on a sampled batch
+  bool ready() const {
+    return static_cast<int64_t>(buffer_.size()) >= std::max(cfg_.warmup, cfg_.batch);
+  }
+  UpdateStats update();  // one gradient step on a sampled batch
   UpdateStats update_on(const std::vector<const Transition*>& batch);  // on a given batch
   int64_t updates() const { return updates_; }
+  // Environment steps the caller counted (saved with the checkpoint, for resuming a run).
+  int64_t env_steps = 0;
 
   Net& policy() { return *policy_; }
   Net& critic() { return *critic_; }
@@ -101,6 +106,7 @@ class DiscreteSac {
 };
 
 // Helpers for tests and tools: stack rows of observations into a batch.
-ObsBatch make_batch(const std::vector<const Transition*>& ts, bool next, int n, int m, int D, int F);
+ObsBatch make_batch(const std::vector<const Transition*>& ts, bool next, int n, int m, int D,
+                    int F);
 
 }  // namespace iahrl::decision

@@ -1,0 +1,24 @@
+# Evaluates the trained hctrl high level on five_way: 100 episodes with seeds 1000000... (disjoint
+# from training), greedy, results in results/five_way_hctrl.{json,csv,md}. The policy comes from
+# bringup/train/five_way_hctrl.yaml (--set decision.checkpoint=... to evaluate another one).
+ros_distro: jazzy
+containers:
+  - name: five_way_hctrl
+    threads: 2
+    components:
+      - plugin: sim::SumoBridge
+        name: sim
+        params: {task: five_way, seed: 1000000}
+      - {plugin: route::OmplRoutePlanner, name: route}
+      - {plugin: perception::Predictor, name: predictor}
+      - {plugin: imagination::FrenetImagination, name: imagination}
+      - plugin: decision::AttentionSac
+        name: decision
+        params_file: ../components/decision/params.yaml
+        params: {policy: hctrl, mode: eval, actions: 2, checkpoint: build/policies/five_way_hctrl.ckpt}
+      - plugin: control::PidController
+        name: controller
+        params_file: ../components/control/params.yaml
+      - plugin: eval::Metrics
+        name: metrics
+        params: {episodes: 100, task: five_way, method: hctrl}

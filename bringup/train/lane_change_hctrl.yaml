@@ -1,0 +1,22 @@
+# Trains the hctrl high level on lane_change in the loop (discrete SAC, 150K environment steps,
+# training seeds 0...), checkpointing to build/policies/lane_change_hctrl.ckpt every 500 updates; a
+# killed run resumes from its checkpoint. Evaluate with bringup/lane_change_hctrl.yaml.
+ros_distro: jazzy
+containers:
+  - name: train_lane_change_hctrl
+    threads: 2
+    components:
+      - plugin: sim::SumoBridge
+        name: sim
+        params: {task: lane_change, seed: 0, command_timeout_s: 60.0}
+      - {plugin: route::OmplRoutePlanner, name: route}
+      - {plugin: perception::Predictor, name: predictor}
+      - {plugin: imagination::FrenetImagination, name: imagination}
+      - plugin: decision::AttentionSac
+        name: decision
+        params_file: ../../components/decision/params.yaml
+        params: {policy: hctrl, mode: train, actions: 3, train_steps: 150000,
+                 checkpoint: build/policies/lane_change_hctrl.ckpt}
+      - plugin: control::PidController
+        name: controller
+        params_file: ../../components/control/params.yaml

@@ -1,0 +1,22 @@
+# Trains the iahrl high level on roundabout in the loop (discrete SAC, 150K environment steps,
+# training seeds 0...), checkpointing to build/policies/roundabout_iahrl.ckpt every 500 updates; a
+# killed run resumes from its checkpoint. Evaluate with bringup/roundabout_iahrl.yaml.
+ros_distro: jazzy
+containers:
+  - name: train_roundabout_iahrl
+    threads: 2
+    components:
+      - plugin: sim::SumoBridge
+        name: sim
+        params: {task: roundabout, seed: 0, command_timeout_s: 60.0}
+      - {plugin: route::OmplRoutePlanner, name: route}
+      - {plugin: perception::Predictor, name: predictor}
+      - {plugin: imagination::FrenetImagination, name: imagination}
+      - plugin: decision::AttentionSac
+        name: decision
+        params_file: ../../components/decision/params.yaml
+        params: {policy: iahrl, mode: train, actions: 2, train_steps: 150000,
+                 checkpoint: build/policies/roundabout_iahrl.ckpt}
+      - plugin: control::PidController
+        name: controller
+        params_file: ../../components/control/params.yaml

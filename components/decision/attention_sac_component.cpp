@@ -1,0 +1,295 @@
+// decision::AttentionSac: the high level of IAHRL (policy: iahrl, the attention network over
+// the imagined behaviours and the predicted vehicles) and of the H-CtRL baseline (policy: hctrl,
+// an MLP over the current state of the m vehicles and the ego, no imagination), trained in the
+// loop with discrete SAC (Algorithm 1 of the paper): every H steps it picks a behaviour, the
+// high-level reward is the discounted sum of the H low-level rewards, one SAC update follows
+// each high-level transition. Every step it publishes /decision/behavior (the chosen behaviour
+// for the controller, the action probabilities and the attention over the vehicles) and, after
+// each update, /decision/stats.
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "iahrl/graph/component.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl_msgs/msg/behaviors.hpp"
+#include "iahrl_msgs/msg/decision.hpp"
+#include "iahrl_msgs/msg/decision_stats.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/predicted_objects.hpp"
+#include "iahrl_msgs/msg/step_result.hpp"
+#include "nets.hpp"
+#include "sac.hpp"
+
+namespace decision {
+
+using iahrl::graph::Context;
+using iahrl::graph::GraphError;
+namespace msg = iahrl_msgs::msg;
+namespace core = iahrl::decision;
+
+class AttentionSac {
+ public:
+  explicit AttentionSac(Context& ctx)
+      : ctx_(ctx),
+        policy_kind_(ctx.param<std::string>("policy")),
+        mode_(ctx.param<std::string>("mode")),
+        checkpoint_(ctx.param<std::string>("checkpoint")),
+        actions_(static_cast<int>(ctx.param<int64_t>("actions"))),
+        vehicles_(static_cast<int>(ctx.param<int64_t>("vehicles", 5))),
+        points_(static_cast<int>(ctx.param<int64_t>("points", 6))),
+        scale_(ctx.param<double>("position_scale_m", 10.0)),
+        checkpoint_every_(ctx.param<int64_t>("checkpoint_every", 500)),
+        train_steps_(ctx.param<int64_t>("train_steps", 0)),
+        resume_(ctx.param<bool>("resume", true)),
+        save_replay_(ctx.param<bool>("checkpoint_replay", true)),
+        pub_(ctx.publisher<msg::Decision>("/decision/behavior")),
+        stats_pub_(ctx.publisher<msg::DecisionStats>("/decision/stats")) {
+    if (policy_kind_ != "iahrl" && policy_kind_ != "hctrl")
+      throw GraphError("policy must be iahrl or hctrl (got '" + policy_kind_ + "')");
+    if (mode_ != "train" && mode_ != "eval") throw GraphError("mode must be train or eval (got '" + mode_ + "')");
+    if (actions_ < 1 || actions_ > 4) throw GraphError("actions must be in [1, 4]");
+    if (vehicles_ < 1 || vehicles_ > 16) throw GraphError("vehicles must be in [1, 16]");
+    if (points_ < 1 || points_ > 32) throw GraphError("points must be in [1, 32]");
+    core::SacConfig c;
+    c.gamma = ctx.param<double>("sac.gamma", c.gamma);
+    c.horizon_steps = ctx.param<int64_t>("sac.horizon_steps", c.horizon_steps);
+    c.smdp_bootstrap = ctx.param<std::string>("sac.bootstrap", "gamma_h") == "gamma_h";
+    c.lr = ctx.param<double>("sac.lr", 3e-5);
+    c.lr_alpha = ctx.param<double>("sac.lr_alpha", c.lr);
+    c.batch = ctx.param<int64_t>("sac.batch", c.batch);
+    c.replay = ctx.param<int64_t>("sac.replay", c.replay);
+    c.warmup = ctx.param<int64_t>("sac.warmup", c.warmup);
+    c.tau = ctx.param<double>("sac.tau", c.tau);
+    c.alpha0 = ctx.param<double>("sac.alpha0", c.alpha0);
+    c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
+    c.seed = static_cast<uint64_t>(ctx.param<int64_t>("seed", 0));
+    const int hidden = static_cast<int>(ctx.param<int64_t>("hidden", policy_kind_ == "iahrl" ? 64 : 256));
+    if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
+    if (ctx.describing()) return;
+    std::unique_ptr<core::Net> pi, q;
+    if (policy_kind_ == "iahrl") {
+      core::AttentionShape s;
+      s.n = actions_;
+      s.m = vehicles_;
+      s.D = 2 * points_;
+      s.hidden = hidden;
+      pi = core::make_attention_net(s, c.seed * 2 + 1);
+      q = core::make_attention_net(s, c.seed * 2 + 2);
+    } else {
+      pi = core::make_mlp_net(flat_size(), hidden, actions_, c.seed * 2 + 1);
+      q = core::make_mlp_net(flat_size(), hidden, actions_, c.seed * 2 + 2);
+    }
+    sac_ = std::make_unique<core::DiscreteSac>(c, std::move(pi), std::move(q), actions_);
+    std::error_code ec;
+    if (mode_ == "eval" || (resume_ && std::filesystem::exists(checkpoint_, ec))) {
+      sac_->load(checkpoint_);  // throws with the file named
+      ctx.log().info("loaded ", checkpoint_, " (", sac_->updates(), " updates, ", sac_->env_steps, " steps, ",
+                     sac_->buffer_size(), " transitions)");
+    }
+    ctx.subscribe<msg::Behaviors>("/imagination/behaviors", [this](const msg::Behaviors& b) {
+      behaviors_ = b;
+      act();
+    }, {iahrl::graph::Qos::ros_default(), {}, true});
+    ctx.subscribe<msg::PredictedObjects>("/perception/predictions", [this](const msg::PredictedObjects& p) {
+      predictions_ = p;
+      act();
+    }, {iahrl::graph::Qos::ros_default(), {}, true});
+    ctx.subscribe<msg::StepResult>("/sim/step", [this](const msg::StepResult& r) {
+      step_ = r;
+      act();
+    }, {iahrl::graph::Qos::ros_default().keep_last(1000), {}, true});
+    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
+      ego_ = e;
+      act();
+    });
+  }
+
+  ~AttentionSac() {
+    if (sac_ && mode_ == "train" && sac_->updates() > saved_at_) save();
+  }
+
+ private:
+  int flat_size() const { return vehicles_ * 5 + 1; }
+
+  // The observation of this step: ego behaviours and predicted vehicles in the ego frame.
+  core::Transition observe() const {
+    core::Transition t;
+    const double c = std::cos(ego_->yaw_rad()), s = std::sin(ego_->yaw_rad());
+    auto local = [&](double x, double y, double& lx, double& ly) {
+      const double dx = x - ego_->x_m(), dy = y - ego_->y_m();
+      lx = (c * dx + s * dy) / scale_;
+      ly = (-s * dx + c * dy) / scale_;
+    };
+    for (int i = 0; i < actions_; ++i) {
+      const auto& b = behaviors_->items()[static_cast<std::size_t>(i)];
+      for (int k = 0; k < points_; ++k) {
+        const int kk = std::min<int>(k, static_cast<int>(b.imagined_count()) - 1);
+        double lx = 0, ly = 0;
+        if (kk >= 0) local(b.imagined_x_m()[kk], b.imagined_y_m()[kk], lx, ly);
+        t.ego.push_back(lx);
+        t.ego.push_back(ly);
+      }
+    }
+    for (int j = 0; j < vehicles_; ++j) {
+      const bool have = j < static_cast<int>(predictions_->count()) && predictions_->objects()[j].valid();
+      t.mask.push_back(have ? 1.0 : 0.0);
+      for (int k = 0; k < points_; ++k) {
+        double lx = 0, ly = 0;
+        if (have) {
+          const auto& p = predictions_->objects()[j];
+          const int kk = std::min<int>(k, static_cast<int>(p.point_count()) - 1);
+          local(p.x_m()[kk], p.y_m()[kk], lx, ly);
+        }
+        t.veh.push_back(lx);
+        t.veh.push_back(ly);
+      }
+      // H-CtRL's current state: position, speed, heading (relative), validity
+      double lx = 0, ly = 0, v = 0, dyaw = 0;
+      if (have) {
+        const auto& p = predictions_->objects()[j];
+        local(p.x_m()[0], p.y_m()[0], lx, ly);
+        v = p.speed_mps()[0] / scale_;
+        dyaw = std::remainder(p.yaw_rad()[0] - ego_->yaw_rad(), 2 * M_PI) / M_PI;
+      }
+      t.flat.insert(t.flat.end(), {lx, ly, v, dyaw, have ? 1.0 : 0.0});
+    }
+    t.flat.push_back(ego_->speed_mps() / scale_);
+    return t;
+  }
+
+  static core::ObsBatch one(const core::Transition& t, int n) {
+    std::vector<const core::Transition*> v{&t};
+    const int m = static_cast<int>(t.mask.size());
+    return core::make_batch(v, false, n, m, static_cast<int>(t.ego.size()) / n, static_cast<int>(t.flat.size()));
+  }
+
+  void act() {
+    if (!behaviors_ || !predictions_ || !step_ || !ego_) return;
+    const uint64_t k = ego_->stamp().step();
+    if (behaviors_->stamp().step() != k || predictions_->stamp().step() != k || step_->stamp().step() != k) return;
+    if (last_ && *last_ == k) return;
+    last_ = k;
+    if (static_cast<int>(behaviors_->count()) != actions_)
+      throw GraphError("/imagination/behaviors has " + std::to_string(behaviors_->count()) +
+                       " behaviours, this policy " + std::to_string(actions_) + " actions");
+    const core::Transition obs = observe();
+    const bool train = mode_ == "train";
+    const auto& cfg = sac_->config();
+    if (step_->episode_steps() == 0) pending_.reset();  // a new episode
+    if (pending_) {
+      const uint64_t j = k - pending_->t - 1;  // reward of step k is for the transition k-1 -> k
+      pending_->reward += std::pow(cfg.gamma, static_cast<double>(j)) * step_->reward();
+      const uint64_t ran = k - pending_->t;
+      if (static_cast<int64_t>(ran) >= cfg.horizon_steps || step_->done()) {
+        core::Transition t = std::move(pending_->s);
+        t.ego2 = obs.ego;
+        t.veh2 = obs.veh;
+        t.mask2 = obs.mask;
+        t.flat2 = obs.flat;
+        t.action = pending_->z;
+        t.reward = pending_->reward;
+        t.steps = static_cast<double>(ran);
+        t.done = step_->done() && step_->reason() != msg::StepResult_Constants::REASON_TIMEOUT;
+        pending_.reset();
+        if (train) {
+          sac_->add(std::move(t));
+          if (sac_->ready()) {
+            const core::UpdateStats st = sac_->update();
+            publish_stats(st);
+            if (checkpoint_every_ > 0 && sac_->updates() % checkpoint_every_ == 0) save();
+          }
+        }
+      }
+    }
+    if (step_->done()) last_return_ = step_->episode_return();
+    if (train) ++sac_->env_steps;
+    if (!pending_ && !step_->done()) {
+      const int z = sac_->act(one(obs, actions_), !train);
+      pending_ = Pending{obs, z, k, 0.0};
+      ++high_level_steps_;
+    }
+    const int z = pending_ ? pending_->z : chosen_;
+    chosen_ = z;
+    // probabilities and attention of this step (for the record and ROS tools)
+    const Eigen::VectorXd p = sac_->probabilities(one(obs, actions_));
+    auto d = pub_.loan_zeroed();
+    d->stamp(behaviors_->stamp());
+    d->high_level_step(high_level_steps_);
+    d->action_count(static_cast<uint64_t>(actions_));
+    d->chosen(static_cast<uint64_t>(z));
+    for (int i = 0; i < actions_; ++i) d->probabilities()[static_cast<std::size_t>(i)] = p[i];
+    d->vehicle_count(static_cast<uint64_t>(vehicles_));
+    for (int i = 0; i < actions_; ++i)
+      for (int j = 0; j < vehicles_; ++j)
+        d->attention()[static_cast<std::size_t>(i * 16 + j)] = sac_->policy().attention(0, i, j);
+    d->behavior(behaviors_->items()[static_cast<std::size_t>(z)]);
+    pub_.publish(std::move(d));
+    if (train && train_steps_ > 0 && sac_->env_steps >= train_steps_ && !finished_) {
+      finished_ = true;
+      save();
+      ctx_.log().info("trained for ", sac_->env_steps, " steps (", sac_->updates(), " updates): ", checkpoint_);
+      ctx_.request_shutdown(0);
+    }
+  }
+
+  void publish_stats(const core::UpdateStats& st) {
+    auto s = stats_pub_.loan();
+    s->stamp(behaviors_->stamp());
+    s->updates(static_cast<uint64_t>(sac_->updates()));
+    s->critic_loss(st.critic_loss);
+    s->policy_loss(st.policy_loss);
+    s->alpha(st.alpha);
+    s->alpha_loss(st.alpha_loss);
+    s->entropy(st.entropy);
+    s->mean_q(st.mean_q);
+    s->last_episode_return(last_return_);
+    stats_pub_.publish(std::move(s));
+  }
+
+  void save() {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::error_code ec;
+    const auto dir = std::filesystem::path(checkpoint_).parent_path();
+    if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+    sac_->save(checkpoint_, save_replay_);
+    saved_at_ = sac_->updates();
+    ctx_.log().info("checkpoint ", checkpoint_, " at ", sac_->updates(), " updates, ", sac_->env_steps, " steps (",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), " s)");
+  }
+
+  struct Pending {
+    core::Transition s;
+    int z;
+    uint64_t t;
+    double reward;
+  };
+
+  Context& ctx_;
+  std::string policy_kind_, mode_, checkpoint_;
+  int actions_, vehicles_, points_;
+  double scale_;
+  int64_t checkpoint_every_, train_steps_;
+  bool resume_, save_replay_;
+  iahrl::graph::Publisher<msg::Decision> pub_;
+  iahrl::graph::Publisher<msg::DecisionStats> stats_pub_;
+  std::unique_ptr<core::DiscreteSac> sac_;
+  std::optional<msg::Behaviors> behaviors_;
+  std::optional<msg::PredictedObjects> predictions_;
+  std::optional<msg::StepResult> step_;
+  std::optional<msg::EgoState> ego_;
+  std::optional<uint64_t> last_;
+  std::optional<Pending> pending_;
+  int chosen_ = 0;
+  uint64_t high_level_steps_ = 0;
+  double last_return_ = 0;
+  int64_t saved_at_ = 0;
+  bool finished_ = false;
+};
+
+}  // namespace decision
+
+IAHRL_REGISTER_COMPONENT(decision::AttentionSac)

@@ -1,0 +1,127 @@
+// The learning stack's speed: the time of one discrete-SAC update (batch 128) of the IAHRL
+// attention network and of the H-CtRL MLP, ours (Eigen, hand-written backward) against the same
+// update in PyTorch measured in the same run (tools/bench/train/torch_update.py, one thread,
+// double precision like ours); and the end-to-end environment steps per second of the whole
+// graph while training (SUMO, route, prediction, imagination, SAC, controller in one container,
+// through `iahrl launch`).
+//
+//   iahrl_bench_train [--updates N] [--steps N] [--task T]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../bench_launch.hpp"
+#include "nets.hpp"
+#include "sac.hpp"
+
+using namespace iahrl::decision;
+
+namespace {
+
+double median_update_ms(bool attention, int updates) {
+  SacConfig c;
+  c.batch = 128;
+  c.replay = 4096;
+  c.warmup = 0;
+  AttentionShape s;
+  std::unique_ptr<Net> pi = attention ? make_attention_net(s, 1) : make_mlp_net(26, 256, 2, 1);
+  std::unique_ptr<Net> q = attention ? make_attention_net(s, 2) : make_mlp_net(26, 256, 2, 2);
+  DiscreteSac sac(c, std::move(pi), std::move(q), 2);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0, 1);
+  for (int k = 0; k < 2048; ++k) {
+    Transition t;
+    for (int i = 0; i < 2 * 12; ++i) t.ego.push_back(g(rng)), t.ego2.push_back(g(rng));
+    for (int i = 0; i < 5 * 12; ++i) t.veh.push_back(g(rng)), t.veh2.push_back(g(rng));
+    for (int i = 0; i < 5; ++i) t.mask.push_back(g(rng) > -0.5), t.mask2.push_back(1.0);
+    for (int i = 0; i < 26; ++i) t.flat.push_back(g(rng)), t.flat2.push_back(g(rng));
+    t.action = k % 2;
+    t.reward = g(rng);
+    t.steps = 30;
+    sac.add(std::move(t));
+  }
+  std::vector<double> ms;
+  for (int k = 0; k < updates + 3; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sac.update();
+    if (k >= 3) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+double torch_ms(const char* kind, int updates) {
+  const std::string script = std::string(IAHRL_SOURCE_DIR) + "/tools/bench/train/torch_update.py";
+  const std::string cmd = "GLIBC_TUNABLES=glibc.malloc.trim_threshold=4294967295:glibc.malloc.mmap_threshold=33554432 "
+                          "/usr/bin/python3 " + script + " " + kind + " " + std::to_string(updates + 3) + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  char buf[128] = {0};
+  const bool ok = std::fgets(buf, sizeof buf, p) != nullptr;
+  const int rc = pclose(p);
+  return ok && rc == 0 ? std::atof(buf) : -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int updates = 30;
+  long steps = 6000;
+  std::string task = "four_way";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--updates") && i + 1 < argc) {
+      updates = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) {
+      steps = std::atol(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--task") && i + 1 < argc) {
+      task = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: %s [--updates N] [--steps N] [--task T]\n", argv[0]);
+      return 2;
+    }
+  }
+  std::printf("| network | ours (ms / update) | PyTorch 1 thread (ms / update) | PyTorch / ours |\n|---|---:|---:|---:|\n");
+  for (const bool attention : {true, false}) {
+    const double ours = median_update_ms(attention, updates);
+    const double ref = torch_ms(attention ? "attention" : "mlp", updates);
+    if (ref > 0) {
+      std::printf("| %s | %.2f | %.2f | %.1fx |\n", attention ? "IAHRL attention" : "H-CtRL MLP", ours, ref, ref / ours);
+    } else {
+      std::printf("| %s | %.2f | (python3-torch not installed) | |\n", attention ? "IAHRL attention" : "H-CtRL MLP", ours);
+    }
+    std::fflush(stdout);
+  }
+
+  // End to end: the training graph for `steps` environment steps.
+  bench::isolate("97");
+  const auto dir = std::filesystem::temp_directory_path() / "iahrl_bench_train";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto bringup = dir / "train.yaml";
+  std::ofstream(bringup) << "containers:\n  - name: train\n    threads: 2\n    components:\n"
+                         << "      - {plugin: sim::SumoBridge, name: sim, params: {task: " << task << "}}\n"
+                         << "      - {plugin: route::OmplRoutePlanner, name: route}\n"
+                         << "      - {plugin: perception::Predictor, name: predictor}\n"
+                         << "      - {plugin: imagination::FrenetImagination, name: imagination}\n"
+                         << "      - plugin: decision::AttentionSac\n        name: decision\n"
+                         << "        params: {policy: iahrl, mode: train, actions: " << (task == "lane_change" ? 3 : 2)
+                         << ", train_steps: " << steps << ", resume: false, checkpoint: " << (dir / "p.ckpt").string()
+                         << ", sac: {warmup: 128}}\n"
+                         << "      - plugin: control::PidController\n        name: controller\n"
+                         << "        params: {speed: {kp: 1.5, ki: 0.3, kd: 0.0}, lookahead_min_m: 3.0, lookahead_time_s: 0.6}\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = bench::launch(bringup, dir / "train.log", 1200);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("\n| graph | task | environment steps | seconds (with start-up) | steps/s |\n|---|---|---:|---:|---:|\n");
+  std::printf("| training IAHRL, one container | %s | %ld | %.1f | %.0f |%s\n", task.c_str(), steps, s,
+              static_cast<double>(steps) / s, rc == 0 ? "" : " (launch failed: see the log)");
+  return rc == 0 ? 0 : 1;
+}
