@@ -13,6 +13,7 @@ endif()
 
 option(IAHRL_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(IAHRL_BUILD_TESTS "Build the tests" ON)
+option(IAHRL_NATIVE "Compile the networks for this machine's CPU (-march=native: AVX2/FMA/AVX-512 for Eigen); off for portable binaries" ON)
 
 # Warnings for everything the project writes (generated third-party code is compiled with -w).
 add_library(iahrl_warnings INTERFACE)

@@ -2,6 +2,8 @@
 # iahrl quick start.
 #   tools/quickstart.sh demo   install missing Debian packages, build, run the main job
 #   tools/quickstart.sh test   install missing Debian packages, build, run the whole ctest suite
+#   tools/quickstart.sh reference   also install the @reference packages (PyTorch for the golden
+#                                   values and the training benchmark; nothing else needs them)
 # Both are idempotent: installed packages are skipped and the build is incremental.
 # Environment: IAHRL_BUILD_DIR (default: build), CI=true turns warnings into errors.
 set -euo pipefail
@@ -15,15 +17,22 @@ log() { printf '[quickstart] %s\n' "$*"; }
 die() { printf '[quickstart] error: %s\n' "$*" >&2; exit 1; }
 
 usage() {
-  sed -n '2,4p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,6p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   exit 2
 }
 
 # 1. Install the Debian packages of tools/deps/debian-packages.txt that are missing.
 install_packages() {
-  local missing=() pkg cmd
+  local want=${1:-build} missing=() pkg cmd
   while read -r pkg cmd; do
     [[ -z "$pkg" || "$pkg" == \#* ]] && continue
+    # "@reference" marks the packages of `quickstart.sh reference` only
+    if [[ "${cmd:-}" == "@reference" ]]; then
+      [[ "$want" == reference ]] || continue
+      cmd=
+    elif [[ "$want" == reference ]]; then
+      continue
+    fi
     if [[ -n "${cmd:-}" ]] && command -v "$cmd" >/dev/null 2>&1; then
       continue
     fi
@@ -83,6 +92,7 @@ run_tests() {
 case "$1" in
   demo) install_packages; build; run_demo ;;
   test) install_packages; build; run_tests ;;
+  reference) install_packages; install_packages reference ;;
   -h|--help) usage ;;
   *) usage ;;
 esac

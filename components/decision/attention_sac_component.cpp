@@ -50,7 +50,8 @@ class AttentionSac {
         stats_pub_(ctx.publisher<msg::DecisionStats>("/decision/stats")) {
     if (policy_kind_ != "iahrl" && policy_kind_ != "hctrl")
       throw GraphError("policy must be iahrl or hctrl (got '" + policy_kind_ + "')");
-    if (mode_ != "train" && mode_ != "eval") throw GraphError("mode must be train or eval (got '" + mode_ + "')");
+    if (mode_ != "train" && mode_ != "eval")
+      throw GraphError("mode must be train or eval (got '" + mode_ + "')");
     if (actions_ < 1 || actions_ > 4) throw GraphError("actions must be in [1, 4]");
     if (vehicles_ < 1 || vehicles_ > 16) throw GraphError("vehicles must be in [1, 16]");
     if (points_ < 1 || points_ > 32) throw GraphError("points must be in [1, 32]");
@@ -67,7 +68,8 @@ class AttentionSac {
     c.alpha0 = ctx.param<double>("sac.alpha0", c.alpha0);
     c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
     c.seed = static_cast<uint64_t>(ctx.param<int64_t>("seed", 0));
-    const int hidden = static_cast<int>(ctx.param<int64_t>("hidden", policy_kind_ == "iahrl" ? 64 : 256));
+    const int hidden =
+        static_cast<int>(ctx.param<int64_t>("hidden", policy_kind_ == "iahrl" ? 64 : 256));
     if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
     if (ctx.describing()) return;
     std::unique_ptr<core::Net> pi, q;
@@ -87,21 +89,27 @@ class AttentionSac {
     std::error_code ec;
     if (mode_ == "eval" || (resume_ && std::filesystem::exists(checkpoint_, ec))) {
       sac_->load(checkpoint_);  // throws with the file named
-      ctx.log().info("loaded ", checkpoint_, " (", sac_->updates(), " updates, ", sac_->env_steps, " steps, ",
-                     sac_->buffer_size(), " transitions)");
+      ctx.log().info("loaded ", checkpoint_, " (", sac_->updates(), " updates, ", sac_->env_steps,
+                     " steps, ", sac_->buffer_size(), " transitions)");
     }
-    ctx.subscribe<msg::Behaviors>("/imagination/behaviors", [this](const msg::Behaviors& b) {
-      behaviors_ = b;
-      act();
-    }, {iahrl::graph::Qos::ros_default(), {}, true});
-    ctx.subscribe<msg::PredictedObjects>("/perception/predictions", [this](const msg::PredictedObjects& p) {
-      predictions_ = p;
-      act();
-    }, {iahrl::graph::Qos::ros_default(), {}, true});
-    ctx.subscribe<msg::StepResult>("/sim/step", [this](const msg::StepResult& r) {
-      step_ = r;
-      act();
-    }, {iahrl::graph::Qos::ros_default().keep_last(1000), {}, true});
+    ctx.subscribe<msg::Behaviors>("/imagination/behaviors",
+                                  [this](const msg::Behaviors& b) {
+                                    behaviors_ = b;
+                                    act();
+                                  },
+                                  {iahrl::graph::Qos::ros_default(), {}, true});
+    ctx.subscribe<msg::PredictedObjects>("/perception/predictions",
+                                         [this](const msg::PredictedObjects& p) {
+                                           predictions_ = p;
+                                           act();
+                                         },
+                                         {iahrl::graph::Qos::ros_default(), {}, true});
+    ctx.subscribe<msg::StepResult>("/sim/step",
+                                   [this](const msg::StepResult& r) {
+                                     step_ = r;
+                                     act();
+                                   },
+                                   {iahrl::graph::Qos::ros_default().keep_last(1000), {}, true});
     ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
       ego_ = e;
       act();
@@ -135,7 +143,8 @@ class AttentionSac {
       }
     }
     for (int j = 0; j < vehicles_; ++j) {
-      const bool have = j < static_cast<int>(predictions_->count()) && predictions_->objects()[j].valid();
+      const bool have =
+          j < static_cast<int>(predictions_->count()) && predictions_->objects()[j].valid();
       t.mask.push_back(have ? 1.0 : 0.0);
       for (int k = 0; k < points_; ++k) {
         double lx = 0, ly = 0;
@@ -164,13 +173,16 @@ class AttentionSac {
   static core::ObsBatch one(const core::Transition& t, int n) {
     std::vector<const core::Transition*> v{&t};
     const int m = static_cast<int>(t.mask.size());
-    return core::make_batch(v, false, n, m, static_cast<int>(t.ego.size()) / n, static_cast<int>(t.flat.size()));
+    return core::make_batch(v, false, n, m, static_cast<int>(t.ego.size()) / n,
+                            static_cast<int>(t.flat.size()));
   }
 
   void act() {
     if (!behaviors_ || !predictions_ || !step_ || !ego_) return;
     const uint64_t k = ego_->stamp().step();
-    if (behaviors_->stamp().step() != k || predictions_->stamp().step() != k || step_->stamp().step() != k) return;
+    if (behaviors_->stamp().step() != k || predictions_->stamp().step() != k ||
+        step_->stamp().step() != k)
+      return;
     if (last_ && *last_ == k) return;
     last_ = k;
     if (static_cast<int>(behaviors_->count()) != actions_)
@@ -231,7 +243,8 @@ class AttentionSac {
     if (train && train_steps_ > 0 && sac_->env_steps >= train_steps_ && !finished_) {
       finished_ = true;
       save();
-      ctx_.log().info("trained for ", sac_->env_steps, " steps (", sac_->updates(), " updates): ", checkpoint_);
+      ctx_.log().info("trained for ", sac_->env_steps, " steps (", sac_->updates(),
+                      " updates): ", checkpoint_);
       ctx_.request_shutdown(0);
     }
   }
@@ -257,8 +270,10 @@ class AttentionSac {
     if (!dir.empty()) std::filesystem::create_directories(dir, ec);
     sac_->save(checkpoint_, save_replay_);
     saved_at_ = sac_->updates();
-    ctx_.log().info("checkpoint ", checkpoint_, " at ", sac_->updates(), " updates, ", sac_->env_steps, " steps (",
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), " s)");
+    ctx_.log().info("checkpoint ", checkpoint_, " at ", sac_->updates(), " updates, ",
+                    sac_->env_steps, " steps (",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                    " s)");
   }
 
   struct Pending {

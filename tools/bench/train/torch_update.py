@@ -2,7 +2,7 @@
 """One discrete-SAC update (critic, policy, temperature, Polyak) of the IAHRL attention network
 (or the H-CtRL MLP) in PyTorch, batch 128, timed: the reference for tools/bench/train.
 
-    /usr/bin/python3 torch_update.py attention|mlp N   -> prints the median ms of N updates
+    /usr/bin/python3 torch_update.py attention|mlp N [float64|float32]   -> the median ms of N updates
 """
 import statistics
 import sys
@@ -41,9 +41,8 @@ class Attention(torch.nn.Module):
         return self.wa(torch.cat(outs, dim=1))
 
 
-def main(kind, count):
-    dtype = torch.float64  # the C++ networks run in double
-    torch.set_default_dtype(dtype)
+def main(kind, count, dtype):
+    torch.set_default_dtype(getattr(torch, dtype))  # float64: as the C++ networks
     if kind == "attention":
         make = Attention
         x = (torch.randn(B, n, D), torch.randn(B, m, D), torch.rand(B, m) > 0.3)
@@ -92,4 +91,4 @@ def main(kind, count):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], int(sys.argv[2]))
+    main(sys.argv[1], int(sys.argv[2]), sys.argv[3] if len(sys.argv) > 3 else "float64")

@@ -52,16 +52,20 @@ double median_update_ms(bool attention, int updates) {
   for (int k = 0; k < updates + 3; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     sac.update();
-    if (k >= 3) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (k >= 3)
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
   return ms[ms.size() / 2];
 }
 
-double torch_ms(const char* kind, int updates) {
+double torch_ms(const char* kind, int updates, const char* dtype) {
   const std::string script = std::string(IAHRL_SOURCE_DIR) + "/tools/bench/train/torch_update.py";
-  const std::string cmd = "GLIBC_TUNABLES=glibc.malloc.trim_threshold=4294967295:glibc.malloc.mmap_threshold=33554432 "
-                          "/usr/bin/python3 " + script + " " + kind + " " + std::to_string(updates + 3) + " 2>/dev/null";
+  const std::string cmd =
+      "GLIBC_TUNABLES=glibc.malloc.trim_threshold=4294967295:glibc.malloc.mmap_threshold=33554432 "
+      "/usr/bin/python3 " +
+      script + " " + kind + " " + std::to_string(updates + 3) + " " + dtype + " 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return -1;
   char buf[128] = {0};
@@ -88,14 +92,21 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("| network | ours (ms / update) | PyTorch 1 thread (ms / update) | PyTorch / ours |\n|---|---:|---:|---:|\n");
+  std::printf(
+      "| network | ours, float64 (ms / update) | PyTorch float64 | PyTorch float32 | PyTorch "
+      "float64 / ours | PyTorch float32 / ours |\n"
+      "|---|---:|---:|---:|---:|---:|\n");
   for (const bool attention : {true, false}) {
+    const char* name = attention ? "IAHRL attention" : "H-CtRL MLP";
     const double ours = median_update_ms(attention, updates);
-    const double ref = torch_ms(attention ? "attention" : "mlp", updates);
-    if (ref > 0) {
-      std::printf("| %s | %.2f | %.2f | %.1fx |\n", attention ? "IAHRL attention" : "H-CtRL MLP", ours, ref, ref / ours);
+    const double r64 = torch_ms(attention ? "attention" : "mlp", updates, "float64");
+    const double r32 = torch_ms(attention ? "attention" : "mlp", updates, "float32");
+    if (r64 > 0 && r32 > 0) {
+      std::printf("| %s | %.2f | %.2f | %.2f | %.1fx | %.1fx |\n", name, ours, r64, r32, r64 / ours,
+                  r32 / ours);
     } else {
-      std::printf("| %s | %.2f | (python3-torch not installed) | |\n", attention ? "IAHRL attention" : "H-CtRL MLP", ours);
+      std::printf("| %s | %.2f | (python3-torch missing: tools/quickstart.sh reference) | | | |\n",
+                  name, ours);
     }
     std::fflush(stdout);
   }
@@ -107,21 +118,26 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   const auto bringup = dir / "train.yaml";
   std::ofstream(bringup) << "containers:\n  - name: train\n    threads: 2\n    components:\n"
-                         << "      - {plugin: sim::SumoBridge, name: sim, params: {task: " << task << "}}\n"
+                         << "      - {plugin: sim::SumoBridge, name: sim, params: {task: " << task
+                         << "}}\n"
                          << "      - {plugin: route::OmplRoutePlanner, name: route}\n"
                          << "      - {plugin: perception::Predictor, name: predictor}\n"
                          << "      - {plugin: imagination::FrenetImagination, name: imagination}\n"
                          << "      - plugin: decision::AttentionSac\n        name: decision\n"
-                         << "        params: {policy: iahrl, mode: train, actions: " << (task == "lane_change" ? 3 : 2)
-                         << ", train_steps: " << steps << ", resume: false, checkpoint: " << (dir / "p.ckpt").string()
+                         << "        params: {policy: iahrl, mode: train, actions: "
+                         << (task == "lane_change" ? 3 : 2) << ", train_steps: " << steps
+                         << ", resume: false, checkpoint: " << (dir / "p.ckpt").string()
                          << ", sac: {warmup: 128}}\n"
                          << "      - plugin: control::PidController\n        name: controller\n"
-                         << "        params: {speed: {kp: 1.5, ki: 0.3, kd: 0.0}, lookahead_min_m: 3.0, lookahead_time_s: 0.6}\n";
+                         << "        params: {speed: {kp: 1.5, ki: 0.3, kd: 0.0}, lookahead_min_m: "
+                            "3.0, lookahead_time_s: 0.6}\n";
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = bench::launch(bringup, dir / "train.log", 1200);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("\n| graph | task | environment steps | seconds (with start-up) | steps/s |\n|---|---|---:|---:|---:|\n");
-  std::printf("| training IAHRL, one container | %s | %ld | %.1f | %.0f |%s\n", task.c_str(), steps, s,
-              static_cast<double>(steps) / s, rc == 0 ? "" : " (launch failed: see the log)");
+  std::printf(
+      "\n| graph | task | environment steps | seconds (with start-up) | steps/s "
+      "|\n|---|---|---:|---:|---:|\n");
+  std::printf("| training IAHRL, one container | %s | %ld | %.1f | %.0f |%s\n", task.c_str(), steps,
+              s, static_cast<double>(steps) / s, rc == 0 ? "" : " (launch failed: see the log)");
   return rc == 0 ? 0 : 1;
 }

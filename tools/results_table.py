@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""Prints the results table (Markdown) from the metrics files of `iahrl launch bringup/<task>_<method>.yaml`,
+with the paper's success / collision rates beside ours.
+
+    tools/results_table.py [RESULTS_DIR]     (default: results)
+"""
+import csv
+import os
+import sys
+
+TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
+METHODS = ["random", "h_random", "sumo", "hctrl", "iahrl"]
+# SR / CR in the paper (CARLA); "sumo" stands for the paper's CARLA autopilot.
+PAPER = {
+    "random": [(0.57, 0.01), (0.65, 0.06), (0.54, 0.03), (0.02, 0.05), (0.47, 0.53)],
+    "h_random": [(0.85, 0.15), (0.79, 0.21), (0.83, 0.17), (0.39, 0.52), (0.58, 0.42)],
+    "sumo": [(0.84, 0.16), (0.41, 0.48), (0.57, 0.31), (0.21, 0.64), None],
+    "hctrl": [(0.85, 0.15), (0.89, 0.10), (0.95, 0.04), (0.86, 0.12), (0.81, 0.19)],
+    "iahrl": [(0.96, 0.03), (0.95, 0.05), (0.97, 0.03), (0.98, 0.01), (1.00, 0.00)],
+}
+
+
+def main(directory):
+    print("| task | method | AR | AS | SR | CR | paper SR / CR |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for ti, task in enumerate(TASKS):
+        for method in METHODS:
+            path = os.path.join(directory, "%s_%s.csv" % (task, method))
+            if not os.path.exists(path):
+                continue
+            with open(path) as f:
+                row = next(csv.DictReader(f))
+            paper = PAPER[method][ti]
+            ref = "%.2f / %.2f" % paper if paper else "—"
+            print("| %s | %s | %.1f | %.1f | %.2f | %.2f | %s |" % (task, method, float(row["AR"]), float(row["AS"]),
+                                                                   float(row["SR"]), float(row["CR"]), ref))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "results")
