@@ -1,6 +1,7 @@
 # Evaluates the trained iahrl high level on five_way: 100 episodes with seeds 1000000... (disjoint
-# from training), greedy, results in results/five_way_iahrl.{json,csv,md}. The policy comes from
-# bringup/train/five_way_iahrl.yaml (--set decision.checkpoint=... to evaluate another one).
+# from training), greedy, results in results/five_way_iahrl.{json,csv,md}. The shipped policy
+# bringup/policies/five_way_iahrl.policy comes from bringup/train/five_way_iahrl.yaml (--set decision.checkpoint=...
+# to evaluate another policy file or checkpoint).
 ros_distro: jazzy
 containers:
   - name: five_way_iahrl
@@ -15,7 +16,7 @@ containers:
       - plugin: decision::AttentionSac
         name: decision
         params_file: ../components/decision/params.yaml
-        params: {policy: iahrl, mode: eval, actions: 2, checkpoint: build/policies/five_way_iahrl.ckpt}
+        params: {policy: iahrl, mode: eval, actions: 2, checkpoint: bringup/policies/five_way_iahrl.policy}
       - plugin: control::PidController
         name: controller
         params_file: ../components/control/params.yaml

@@ -1,6 +1,7 @@
 # Evaluates the trained hctrl high level on four_way: 100 episodes with seeds 1000000... (disjoint
-# from training), greedy, results in results/four_way_hctrl.{json,csv,md}. The policy comes from
-# bringup/train/four_way_hctrl.yaml (--set decision.checkpoint=... to evaluate another one).
+# from training), greedy, results in results/four_way_hctrl.{json,csv,md}. The shipped policy
+# bringup/policies/four_way_hctrl.policy comes from bringup/train/four_way_hctrl.yaml (--set decision.checkpoint=...
+# to evaluate another policy file or checkpoint).
 ros_distro: jazzy
 containers:
   - name: four_way_hctrl
@@ -15,7 +16,7 @@ containers:
       - plugin: decision::AttentionSac
         name: decision
         params_file: ../components/decision/params.yaml
-        params: {policy: hctrl, mode: eval, actions: 2, checkpoint: build/policies/four_way_hctrl.ckpt}
+        params: {policy: hctrl, mode: eval, actions: 2, checkpoint: bringup/policies/four_way_hctrl.policy}
       - plugin: control::PidController
         name: controller
         params_file: ../components/control/params.yaml

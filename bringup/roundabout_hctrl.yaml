@@ -1,6 +1,7 @@
 # Evaluates the trained hctrl high level on roundabout: 100 episodes with seeds 1000000... (disjoint
-# from training), greedy, results in results/roundabout_hctrl.{json,csv,md}. The policy comes from
-# bringup/train/roundabout_hctrl.yaml (--set decision.checkpoint=... to evaluate another one).
+# from training), greedy, results in results/roundabout_hctrl.{json,csv,md}. The shipped policy
+# bringup/policies/roundabout_hctrl.policy comes from bringup/train/roundabout_hctrl.yaml (--set decision.checkpoint=...
+# to evaluate another policy file or checkpoint).
 ros_distro: jazzy
 containers:
   - name: roundabout_hctrl
@@ -15,7 +16,7 @@ containers:
       - plugin: decision::AttentionSac
         name: decision
         params_file: ../components/decision/params.yaml
-        params: {policy: hctrl, mode: eval, actions: 2, checkpoint: build/policies/roundabout_hctrl.ckpt}
+        params: {policy: hctrl, mode: eval, actions: 2, checkpoint: bringup/policies/roundabout_hctrl.policy}
       - plugin: control::PidController
         name: controller
         params_file: ../components/control/params.yaml

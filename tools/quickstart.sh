@@ -73,13 +73,14 @@ build() {
 #     unless the caller set ROS_LOCALHOST_ONLY themselves.
 run_demo() {
   export ROS_LOCALHOST_ONLY=${ROS_LOCALHOST_ONLY:-1}
-  log "main job: the SUMO baseline on the four-way intersection (bringup/four_way_sumo.yaml, 5 episodes)"
-  "$build_dir/bin/iahrl" launch bringup/four_way_sumo.yaml \
-      --set metrics.episodes=5 --set metrics.output_dir="$build_dir/results"
-  log "proved: SUMO ran the four-way task in-process (libsumo) inside the graph, SUMO's driver" \
-      "model drove the ego through unsignalised traffic that ignores right of way, and eval::Metrics" \
-      "printed AR/AS/SR/CR and wrote them to $build_dir/results/four_way_sumo.{json,csv,md}." \
-      "The 100-episode run of each task: iahrl launch bringup/<task>_sumo.yaml"
+  log "main job: IAHRL on the four-way intersection with the shipped policy (bringup/four_way_iahrl.yaml, 20 episodes)"
+  "$build_dir/bin/iahrl" launch bringup/four_way_iahrl.yaml \
+      --set metrics.episodes=20 --set metrics.output_dir="$build_dir/demo_results"
+  log "proved: the whole stack ran in one container in lockstep — SUMO (libsumo) with traffic that" \
+      "ignores right of way, the OMPL route, prediction, the Frenet imagination, the trained attention" \
+      "SAC policy (bringup/policies/four_way_iahrl.policy) choosing behaviours every 30 steps, the" \
+      "controller — and eval::Metrics printed AR/AS/SR/CR ($build_dir/demo_results/four_way_iahrl.{json,csv,md})." \
+      "All tasks and methods: README, \"The driving stack\""
 }
 
 # 3b. The whole ctest suite; ctest's exit code is ours.

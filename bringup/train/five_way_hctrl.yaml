@@ -1,6 +1,7 @@
 # Trains the hctrl high level on five_way in the loop (discrete SAC, 150K environment steps,
-# training seeds 0...), checkpointing to build/policies/five_way_hctrl.ckpt every 500 updates; a
-# killed run resumes from its checkpoint. Evaluate with bringup/five_way_hctrl.yaml.
+# training seeds 0...), checkpointing to build/policies/five_way_hctrl.ckpt every 500 updates (and the policy alone to
+# build/policies/five_way_hctrl.policy); a killed run resumes from its checkpoint. Ship a policy by copying
+# its .policy file to bringup/policies/; evaluate with bringup/five_way_hctrl.yaml.
 ros_distro: jazzy
 containers:
   - name: train_five_way_hctrl
@@ -16,7 +17,8 @@ containers:
         name: decision
         params_file: ../../components/decision/params.yaml
         params: {policy: hctrl, mode: train, actions: 2, train_steps: 150000,
-                 checkpoint: build/policies/five_way_hctrl.ckpt}
+                 checkpoint: build/policies/five_way_hctrl.ckpt,
+                 policy_file: build/policies/five_way_hctrl.policy}
       - plugin: control::PidController
         name: controller
         params_file: ../../components/control/params.yaml

@@ -1,6 +1,7 @@
 # Trains the iahrl high level on lane_change in the loop (discrete SAC, 150K environment steps,
-# training seeds 0...), checkpointing to build/policies/lane_change_iahrl.ckpt every 500 updates; a
-# killed run resumes from its checkpoint. Evaluate with bringup/lane_change_iahrl.yaml.
+# training seeds 0...), checkpointing to build/policies/lane_change_iahrl.ckpt every 500 updates (and the policy alone to
+# build/policies/lane_change_iahrl.policy); a killed run resumes from its checkpoint. Ship a policy by copying
+# its .policy file to bringup/policies/; evaluate with bringup/lane_change_iahrl.yaml.
 ros_distro: jazzy
 containers:
   - name: train_lane_change_iahrl
@@ -16,7 +17,8 @@ containers:
         name: decision
         params_file: ../../components/decision/params.yaml
         params: {policy: iahrl, mode: train, actions: 3, train_steps: 150000,
-                 checkpoint: build/policies/lane_change_iahrl.ckpt}
+                 checkpoint: build/policies/lane_change_iahrl.ckpt,
+                 policy_file: build/policies/lane_change_iahrl.policy}
       - plugin: control::PidController
         name: controller
         params_file: ../../components/control/params.yaml

@@ -1,6 +1,7 @@
 # Trains the iahrl high level on roundabout in the loop (discrete SAC, 150K environment steps,
-# training seeds 0...), checkpointing to build/policies/roundabout_iahrl.ckpt every 500 updates; a
-# killed run resumes from its checkpoint. Evaluate with bringup/roundabout_iahrl.yaml.
+# training seeds 0...), checkpointing to build/policies/roundabout_iahrl.ckpt every 500 updates (and the policy alone to
+# build/policies/roundabout_iahrl.policy); a killed run resumes from its checkpoint. Ship a policy by copying
+# its .policy file to bringup/policies/; evaluate with bringup/roundabout_iahrl.yaml.
 ros_distro: jazzy
 containers:
   - name: train_roundabout_iahrl
@@ -16,7 +17,8 @@ containers:
         name: decision
         params_file: ../../components/decision/params.yaml
         params: {policy: iahrl, mode: train, actions: 2, train_steps: 150000,
-                 checkpoint: build/policies/roundabout_iahrl.ckpt}
+                 checkpoint: build/policies/roundabout_iahrl.ckpt,
+                 policy_file: build/policies/roundabout_iahrl.policy}
       - plugin: control::PidController
         name: controller
         params_file: ../../components/control/params.yaml

@@ -38,6 +38,7 @@ class AttentionSac {
         policy_kind_(ctx.param<std::string>("policy")),
         mode_(ctx.param<std::string>("mode")),
         checkpoint_(ctx.param<std::string>("checkpoint")),
+        policy_file_(ctx.param<std::string>("policy_file", "")),
         actions_(static_cast<int>(ctx.param<int64_t>("actions"))),
         vehicles_(static_cast<int>(ctx.param<int64_t>("vehicles", 5))),
         points_(static_cast<int>(ctx.param<int64_t>("points", 6))),
@@ -69,7 +70,7 @@ class AttentionSac {
     c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
     c.seed = static_cast<uint64_t>(ctx.param<int64_t>("seed", 0));
     const int hidden =
-        static_cast<int>(ctx.param<int64_t>("hidden", policy_kind_ == "iahrl" ? 64 : 256));
+        static_cast<int>(ctx.param<int64_t>("hidden", 64));
     if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
     if (ctx.describing()) return;
     std::unique_ptr<core::Net> pi, q;
@@ -269,6 +270,7 @@ class AttentionSac {
     const auto dir = std::filesystem::path(checkpoint_).parent_path();
     if (!dir.empty()) std::filesystem::create_directories(dir, ec);
     sac_->save(checkpoint_, save_replay_);
+    if (!policy_file_.empty()) sac_->save_policy(policy_file_);
     saved_at_ = sac_->updates();
     ctx_.log().info("checkpoint ", checkpoint_, " at ", sac_->updates(), " updates, ",
                     sac_->env_steps, " steps (",
@@ -284,7 +286,7 @@ class AttentionSac {
   };
 
   Context& ctx_;
-  std::string policy_kind_, mode_, checkpoint_;
+  std::string policy_kind_, mode_, checkpoint_, policy_file_;
   int actions_, vehicles_, points_;
   double scale_;
   int64_t checkpoint_every_, train_steps_;

@@ -6,7 +6,7 @@ decision:
     vehicles: 5              # m
     points: 6                # K + 1 points per trajectory (as the imagination and the predictor)
     position_scale_m: 10.0   # ego-frame positions are divided by this
-    hidden: 64               # hidden width of W_q/W_k/W_v (iahrl); the H-CtRL MLP defaults to 256
+    hidden: 64               # width of the two hidden layers: W_q/W_k/W_v (iahrl), the MLP (hctrl)
     seed: 0
     checkpoint_every: 500    # updates between checkpoints (train)
     checkpoint_replay: true  # include the replay buffer (exact resume); false for small policy files

@@ -237,6 +237,12 @@ TEST(Sac, CheckpointsRoundTripAndBadOnesAreNamed) {
   EXPECT_EQ(b.updates(), 1);
   EXPECT_EQ(b.buffer_size(), 2u);
   EXPECT_EQ(b.alpha(), a.alpha());
+  const std::string policy = (dir / "a.policy").string();
+  a.save_policy(policy);
+  DiscreteSac e(c, make_attention_net(s, 9), make_attention_net(s, 10), 2);
+  e.load(policy);
+  EXPECT_EQ(e.policy().params(), a.policy().params()) << "a policy file sets the policy";
+  EXPECT_LT(std::filesystem::file_size(policy), std::filesystem::file_size(path) / 2);
   auto error_of = [&](DiscreteSac& d, const std::string& p) {
     try {
       d.load(p);

@@ -215,6 +215,7 @@ UpdateStats DiscreteSac::update_on(const std::vector<const Transition*>& ts) {
 namespace {
 
 constexpr char kMagic[8] = {'I', 'A', 'H', 'R', 'L', 'S', 'A', 'C'};
+constexpr char kPolicyMagic[8] = {'I', 'A', 'H', 'R', 'L', 'P', 'O', 'L'};
 constexpr uint32_t kVersion = 2;
 
 struct Out {
@@ -293,6 +294,10 @@ struct In {
 
 }  // namespace
 
+namespace {
+void write_with_crc(const std::string& path, Out& o);
+}  // namespace
+
 void DiscreteSac::save(const std::string& path, bool with_replay) const {
   Out o;
   o.b.append(kMagic, sizeof kMagic);
@@ -324,6 +329,22 @@ void DiscreteSac::save(const std::string& path, bool with_replay) const {
       o.pod(static_cast<uint8_t>(t.done));
     }
   }
+  write_with_crc(path, o);
+}
+
+void DiscreteSac::save_policy(const std::string& path) const {
+  Out o;
+  o.b.append(kPolicyMagic, sizeof kPolicyMagic);
+  o.pod(kVersion);
+  o.str(policy_->signature());
+  o.pod(static_cast<int32_t>(n_));
+  o.vec(policy_->params());
+  write_with_crc(path, o);
+}
+
+namespace {
+
+void write_with_crc(const std::string& path, Out& o) {
   const uint32_t crc = static_cast<uint32_t>(
       crc32(0L, reinterpret_cast<const Bytef*>(o.b.data()), static_cast<uInt>(o.b.size())));
   o.pod(crc);
@@ -339,14 +360,18 @@ void DiscreteSac::save(const std::string& path, bool with_replay) const {
   if (ec) throw std::runtime_error("checkpoint " + path + ": cannot rename: " + ec.message());
 }
 
+}  // namespace
+
 void DiscreteSac::load(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error("checkpoint " + path + ": cannot be read");
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string b = ss.str();
-  if (b.size() < sizeof kMagic + 8 || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0)
-    throw std::runtime_error("checkpoint " + path + ": not an iahrl SAC checkpoint");
+  const bool policy_only = b.size() >= sizeof kPolicyMagic + 8 &&
+                           std::memcmp(b.data(), kPolicyMagic, sizeof kPolicyMagic) == 0;
+  if (!policy_only && (b.size() < sizeof kMagic + 8 || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0))
+    throw std::runtime_error("checkpoint " + path + ": not an iahrl SAC checkpoint or policy file");
   uint32_t stored;
   std::memcpy(&stored, b.data() + b.size() - 4, 4);
   const uint32_t crc = static_cast<uint32_t>(
@@ -357,6 +382,15 @@ void DiscreteSac::load(const std::string& path) {
   if (const auto v = in.pod<uint32_t>(); v != kVersion)
     throw std::runtime_error("checkpoint " + path + ": version " + std::to_string(v) +
                              ", expected " + std::to_string(kVersion));
+  if (policy_only) {
+    const std::string ps = in.str();
+    if (ps != policy_->signature())
+      throw std::runtime_error("checkpoint " + path + ": written for '" + ps + "', this run has '" +
+                               policy_->signature() + "'");
+    if (in.pod<int32_t>() != n_) throw std::runtime_error("checkpoint " + path + ": another action count");
+    policy_->params() = in.vec(policy_->params().size(), "the policy");
+    return;
+  }
   const std::string ps = in.str(), cs = in.str();
   if (ps != policy_->signature() || cs != critic_->signature())
     throw std::runtime_error("checkpoint " + path + ": written for '" + ps + "', this run has '" +

@@ -88,6 +88,9 @@ class DiscreteSac {
   // checks the magic, version, network signatures and the checksum; errors name the file.
   void save(const std::string& path, bool with_replay) const;
   void load(const std::string& path);
+  // A policy file: the policy network alone (signature, parameters, CRC-32), for evaluation and
+  // for shipping trained policies. load() accepts it too (then only the policy is set).
+  void save_policy(const std::string& path) const;
 
  private:
   ObsBatch batch_of(const std::vector<const Transition*>& ts, bool next) const;

@@ -48,7 +48,7 @@ def main(kind, count, dtype):
         x = (torch.randn(B, n, D), torch.randn(B, m, D), torch.rand(B, m) > 0.3)
         x2 = (torch.randn(B, n, D), torch.randn(B, m, D), torch.rand(B, m) > 0.3)
     else:
-        make = lambda: mlp(26, 256, n)  # noqa: E731
+        make = lambda: mlp(26, hidden, n)  # noqa: E731
         x, x2 = (torch.randn(B, 26),), (torch.randn(B, 26),)
     pi, q = make(), make()
     qt = make()

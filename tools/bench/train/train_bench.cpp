@@ -1,7 +1,7 @@
 // The learning stack's speed: the time of one discrete-SAC update (batch 128) of the IAHRL
 // attention network and of the H-CtRL MLP, ours (Eigen, hand-written backward) against the same
 // update in PyTorch measured in the same run (tools/bench/train/torch_update.py, one thread,
-// double precision like ours); and the end-to-end environment steps per second of the whole
+// double precision like ours, and float32; the best of three runs of each); and the end-to-end environment steps per second of the whole
 // graph while training (SUMO, route, prediction, imagination, SAC, controller in one container,
 // through `iahrl launch`).
 //
@@ -32,8 +32,8 @@ double median_update_ms(bool attention, int updates) {
   c.replay = 4096;
   c.warmup = 0;
   AttentionShape s;
-  std::unique_ptr<Net> pi = attention ? make_attention_net(s, 1) : make_mlp_net(26, 256, 2, 1);
-  std::unique_ptr<Net> q = attention ? make_attention_net(s, 2) : make_mlp_net(26, 256, 2, 2);
+  std::unique_ptr<Net> pi = attention ? make_attention_net(s, 1) : make_mlp_net(26, 64, 2, 1);
+  std::unique_ptr<Net> q = attention ? make_attention_net(s, 2) : make_mlp_net(26, 64, 2, 2);
   DiscreteSac sac(c, std::move(pi), std::move(q), 2);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0, 1);
@@ -98,9 +98,13 @@ int main(int argc, char** argv) {
       "|---|---:|---:|---:|---:|---:|\n");
   for (const bool attention : {true, false}) {
     const char* name = attention ? "IAHRL attention" : "H-CtRL MLP";
-    const double ours = median_update_ms(attention, updates);
-    const double r64 = torch_ms(attention ? "attention" : "mlp", updates, "float64");
-    const double r32 = torch_ms(attention ? "attention" : "mlp", updates, "float32");
+    // the best of three runs of each (DESIGN.md: the run-to-run noise of this machine)
+    double ours = 1e18, r64 = 1e18, r32 = 1e18;
+    for (int run = 0; run < 3; ++run) {
+      ours = std::min(ours, median_update_ms(attention, updates));
+      r64 = std::min(r64, torch_ms(attention ? "attention" : "mlp", updates, "float64"));
+      r32 = std::min(r32, torch_ms(attention ? "attention" : "mlp", updates, "float32"));
+    }
     if (r64 > 0 && r32 > 0) {
       std::printf("| %s | %.2f | %.2f | %.2f | %.1fx | %.1fx |\n", name, ours, r64, r32, r64 / ours,
                   r32 / ours);
