@@ -2,8 +2,8 @@
 # iahrl quick start.
 #   tools/quickstart.sh demo   install missing Debian packages, build, run the main job
 #   tools/quickstart.sh test   install missing Debian packages, build, run the whole ctest suite
-#   tools/quickstart.sh reference   also install the @reference packages (PyTorch for the golden
-#                                   values and the training benchmark; nothing else needs them)
+#   tools/quickstart.sh extras   also install the @extra packages: PyTorch (golden values, the
+#                                training benchmark) and matplotlib (experiment plots)
 # Both are idempotent: installed packages are skipped and the build is incremental.
 # Environment: IAHRL_BUILD_DIR (default: build), CI=true turns warnings into errors.
 set -euo pipefail
@@ -26,11 +26,11 @@ install_packages() {
   local want=${1:-build} missing=() pkg cmd
   while read -r pkg cmd; do
     [[ -z "$pkg" || "$pkg" == \#* ]] && continue
-    # "@reference" marks the packages of `quickstart.sh reference` only
-    if [[ "${cmd:-}" == "@reference" ]]; then
-      [[ "$want" == reference ]] || continue
+    # "@extra" marks the packages of `quickstart.sh extras` only
+    if [[ "${cmd:-}" == "@extra" ]]; then
+      [[ "$want" == extras ]] || continue
       cmd=
-    elif [[ "$want" == reference ]]; then
+    elif [[ "$want" == extras ]]; then
       continue
     fi
     if [[ -n "${cmd:-}" ]] && command -v "$cmd" >/dev/null 2>&1; then
@@ -93,7 +93,7 @@ run_tests() {
 case "$1" in
   demo) install_packages; build; run_demo ;;
   test) install_packages; build; run_tests ;;
-  reference) install_packages; install_packages reference ;;
+  extras) install_packages; install_packages extras ;;
   -h|--help) usage ;;
   *) usage ;;
 esac

@@ -69,8 +69,7 @@ class AttentionSac {
     c.alpha0 = ctx.param<double>("sac.alpha0", c.alpha0);
     c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
     c.seed = static_cast<uint64_t>(ctx.param<int64_t>("seed", 0));
-    const int hidden =
-        static_cast<int>(ctx.param<int64_t>("hidden", 64));
+    const int hidden = static_cast<int>(ctx.param<int64_t>("hidden", 64));
     if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
     if (ctx.describing()) return;
     std::unique_ptr<core::Net> pi, q;

@@ -4,3 +4,5 @@ target_compile_definitions(decision_golden_test PRIVATE
   IAHRL_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/networks.txt")
 iahrl_add_isolated_test(decision_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:iahrl>
                         ${PROJECT_SOURCE_DIR} TIMEOUT 400)
+iahrl_add_isolated_test(decision_shipped_policies COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shipped_policies_test.sh
+                        $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR} TIMEOUT 600)

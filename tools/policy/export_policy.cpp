@@ -1,7 +1,8 @@
 // Writes the policy network of a training checkpoint as a policy file (the network alone, with
 // its signature and a CRC-32): what bringup/policies/ ships and what evaluation loads.
 //
-//   iahrl_export_policy --policy iahrl|hctrl --actions N [--vehicles 5] [--points 6] [--hidden H] CHECKPOINT OUT
+//   iahrl_export_policy --policy iahrl|hctrl --actions N [--vehicles 5] [--points 6] [--hidden H]
+//   CHECKPOINT OUT
 
 #include <cstdio>
 #include <cstdlib>
@@ -37,8 +38,11 @@ int main(int argc, char** argv) {
     }
   }
   if (in.empty() || out.empty() || (policy != "iahrl" && policy != "hctrl")) {
-    std::fprintf(stderr, "usage: %s --policy iahrl|hctrl --actions N [--vehicles 5] [--points 6] [--hidden H] "
-                         "CHECKPOINT OUT\n", argv[0]);
+    std::fprintf(
+        stderr,
+        "usage: %s --policy iahrl|hctrl --actions N [--vehicles 5] [--points 6] [--hidden H] "
+        "CHECKPOINT OUT\n",
+        argv[0]);
     return 2;
   }
   using namespace iahrl::decision;

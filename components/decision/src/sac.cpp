@@ -370,7 +370,8 @@ void DiscreteSac::load(const std::string& path) {
   const std::string b = ss.str();
   const bool policy_only = b.size() >= sizeof kPolicyMagic + 8 &&
                            std::memcmp(b.data(), kPolicyMagic, sizeof kPolicyMagic) == 0;
-  if (!policy_only && (b.size() < sizeof kMagic + 8 || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0))
+  if (!policy_only &&
+      (b.size() < sizeof kMagic + 8 || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0))
     throw std::runtime_error("checkpoint " + path + ": not an iahrl SAC checkpoint or policy file");
   uint32_t stored;
   std::memcpy(&stored, b.data() + b.size() - 4, 4);
@@ -387,7 +388,8 @@ void DiscreteSac::load(const std::string& path) {
     if (ps != policy_->signature())
       throw std::runtime_error("checkpoint " + path + ": written for '" + ps + "', this run has '" +
                                policy_->signature() + "'");
-    if (in.pod<int32_t>() != n_) throw std::runtime_error("checkpoint " + path + ": another action count");
+    if (in.pod<int32_t>() != n_)
+      throw std::runtime_error("checkpoint " + path + ": another action count");
     policy_->params() = in.vec(policy_->params().size(), "the policy");
     return;
   }

@@ -1,9 +1,9 @@
 // The learning stack's speed: the time of one discrete-SAC update (batch 128) of the IAHRL
 // attention network and of the H-CtRL MLP, ours (Eigen, hand-written backward) against the same
 // update in PyTorch measured in the same run (tools/bench/train/torch_update.py, one thread,
-// double precision like ours, and float32; the best of three runs of each); and the end-to-end environment steps per second of the whole
-// graph while training (SUMO, route, prediction, imagination, SAC, controller in one container,
-// through `iahrl launch`).
+// double precision like ours, and float32; the best of three runs of each); and the end-to-end
+// environment steps per second of the whole graph while training (SUMO, route, prediction,
+// imagination, SAC, controller in one container, through `iahrl launch`).
 //
 //   iahrl_bench_train [--updates N] [--steps N] [--task T]
 
@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
       std::printf("| %s | %.2f | %.2f | %.2f | %.1fx | %.1fx |\n", name, ours, r64, r32, r64 / ours,
                   r32 / ours);
     } else {
-      std::printf("| %s | %.2f | (python3-torch missing: tools/quickstart.sh reference) | | | |\n",
+      std::printf("| %s | %.2f | (python3-torch missing: tools/quickstart.sh extras) | | | |\n",
                   name, ours);
     }
     std::fflush(stdout);

@@ -1,0 +1,195 @@
+#!/usr/bin/env python3
+"""Trains and evaluates methods on tasks and writes the results table and plots.
+
+    tools/experiment.py --task four_way --method iahrl [--seeds 3]
+    tools/experiment.py --all [--seeds 3] [--steps 150000] [--episodes 100]
+
+For a learning method (iahrl, hctrl) and each seed s: `iahrl launch bringup/train/<task>_<method>.yaml`
+for --steps environment steps (training seeds s*100000...), a checkpoint and a policy file under
+build/experiments/, then the evaluation bringup on --episodes episodes (seeds 1000000..., disjoint
+from training). Baselines (random, h_random, sumo) are evaluated only (the random policies with
+seed s). Writes results/<task>.csv (method, AR, AS, SR, CR as fractions, their spread over seeds),
+results/<task>.md, results/<task>_learning.png (training returns) and results/summary.png
+(success and collision rates per task), the last two when matplotlib is installed
+(tools/quickstart.sh extras). Run from the repository root; a killed run resumes from its
+checkpoints.
+"""
+import argparse
+import csv
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+
+TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
+METHODS = ["random", "h_random", "sumo", "hctrl", "iahrl"]
+LEARNING = {"iahrl", "hctrl"}
+EPISODE = re.compile(r"episode (\d+) \(seed \d+\): (\w+) after (\d+) steps, return (-?[\d.e+-]+)")
+
+
+def bar(label, done, total, width=30):
+    filled = int(width * min(done, total) / max(total, 1))
+    sys.stderr.write("\r%-32s [%s%s] %d/%d" % (label, "#" * filled, "." * (width - filled), min(done, total), total))
+    sys.stderr.flush()
+
+
+def launch(args, label, total, unit, log_path, on_episode):
+    """Runs `iahrl launch`, showing progress in episodes or steps; returns the exit code."""
+    done = 0
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        for line in proc.stdout:
+            log.write(line)
+            m = EPISODE.search(line)
+            if m:
+                steps = int(m.group(3))
+                on_episode(steps, float(m.group(4)))
+                done += steps if unit == "steps" else 1
+                bar(label, done, total)
+        rc = proc.wait()
+    sys.stderr.write("\n")
+    return rc
+
+
+def run(iahrl, task, method, seed, a):
+    name = "%s_%s_s%d" % (task, method, seed)
+    exp = os.path.join(a.build, "experiments")
+    os.makedirs(exp, exist_ok=True)
+    curve = []
+    sets = []
+    if method in LEARNING:
+        ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
+        total = [0]
+
+        def on_train(steps, ret):
+            total[0] += steps
+            curve.append((total[0], ret))
+
+        rc = launch([iahrl, "launch", "bringup/train/%s_%s.yaml" % (task, method),
+                     "--set", "decision.seed=%d" % seed, "--set", "sim.seed=%d" % (seed * 100000),
+                     "--set", "decision.train_steps=%d" % a.steps, "--set", "decision.checkpoint=" + ckpt,
+                     "--set", "decision.policy_file=" + policy],
+                    "train " + name, a.steps, "steps", os.path.join(exp, name + ".train.log"), on_train)
+        if rc != 0:
+            sys.exit("training %s failed (exit %d): see %s" % (name, rc, os.path.join(exp, name + ".train.log")))
+        sets = ["--set", "decision.checkpoint=" + policy]
+    elif method in ("random", "h_random"):
+        sets = ["--set", "decision.seed=%d" % seed]
+    out = os.path.join(exp, "runs", name)
+    rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "metrics.episodes=%d" % a.episodes,
+                 "--set", "metrics.output_dir=" + out, "--set", "metrics.file_stem=result"] + sets,
+                "eval  " + name, a.episodes, "episodes", os.path.join(exp, name + ".eval.log"), lambda s, r: None)
+    if rc != 0:
+        sys.exit("evaluating %s failed (exit %d)" % (name, rc))
+    with open(os.path.join(out, "result.json")) as f:
+        return json.load(f), curve
+
+
+def spread(values):
+    return statistics.stdev(values) if len(values) > 1 else 0.0
+
+
+def write_task(results_dir, task, rows, curves):
+    os.makedirs(results_dir, exist_ok=True)
+    with open(os.path.join(results_dir, task + ".csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["method", "AR", "AS", "SR", "CR", "AR_std", "AS_std", "SR_std", "CR_std", "seeds"])
+        for method, runs in rows.items():
+            col = {k: [r[k] for r in runs] for k in ("AR", "AS", "SR", "CR")}
+            w.writerow([method] + ["%.4f" % statistics.mean(col[k]) for k in ("AR", "AS", "SR", "CR")] +
+                       ["%.4f" % spread(col[k]) for k in ("AR", "AS", "SR", "CR")] + [len(runs)])
+    with open(os.path.join(results_dir, task + ".md"), "w") as f:
+        f.write("| method | AR | AS | SR | CR | seeds |\n|---|---:|---:|---:|---:|---:|\n")
+        for method, runs in rows.items():
+            m = {k: statistics.mean([r[k] for r in runs]) for k in ("AR", "AS", "SR", "CR")}
+            s = {k: spread([r[k] for r in runs]) for k in ("SR", "CR")}
+            f.write("| %s | %.1f | %.1f | %.2f ± %.2f | %.2f ± %.2f | %d |\n" %
+                    (method, m["AR"], m["AS"], m["SR"], s["SR"], m["CR"], s["CR"], len(runs)))
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    if curves:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for label, c in curves.items():
+            if not c:
+                continue
+            xs, ys = zip(*c)
+            k = max(1, len(ys) // 50)
+            smooth = [statistics.mean(ys[max(0, i - k):i + 1]) for i in range(len(ys))]
+            ax.plot(xs, smooth, label=label)
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("episode return (training)")
+        ax.set_title(task)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(results_dir, task + "_learning.png"), dpi=120)
+        plt.close(fig)
+
+
+def write_summary(results_dir):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    tasks = [t for t in TASKS if os.path.exists(os.path.join(results_dir, t + ".csv"))]
+    if not tasks:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    for ax, key in zip(axes, ("SR", "CR")):
+        width = 0.8 / len(METHODS)
+        for mi, method in enumerate(METHODS):
+            vals, errs = [], []
+            for t in tasks:
+                with open(os.path.join(results_dir, t + ".csv")) as f:
+                    row = next((r for r in csv.DictReader(f) if r["method"] == method), None)
+                vals.append(float(row[key]) if row else 0.0)
+                errs.append(float(row[key + "_std"]) if row else 0.0)
+            ax.bar([i + mi * width for i in range(len(tasks))], vals, width, yerr=errs, label=method)
+        ax.set_xticks([i + 0.4 - width / 2 for i in range(len(tasks))])
+        ax.set_xticklabels(tasks)
+        ax.set_ylabel(key)
+        ax.set_ylim(0, 1)
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(results_dir, "summary.png"), dpi=120)
+    plt.close(fig)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--task", choices=TASKS)
+    p.add_argument("--method", choices=METHODS)
+    p.add_argument("--all", action="store_true", help="every task x method")
+    p.add_argument("--seeds", type=int, default=1)
+    p.add_argument("--steps", type=int, default=150000, help="training steps per seed")
+    p.add_argument("--episodes", type=int, default=100, help="evaluation episodes")
+    p.add_argument("--results", default="results")
+    p.add_argument("--build", default="build")
+    a = p.parse_args()
+    if not a.all and not a.task:
+        p.error("--task (with --method, or all methods) or --all")
+    iahrl = os.path.join(a.build, "bin", "iahrl")
+    tasks = TASKS if a.all else [a.task]
+    methods = METHODS if (a.all or not a.method) else [a.method]
+    for task in tasks:
+        rows, curves = {}, {}
+        for method in methods:
+            for seed in range(a.seeds):
+                result, curve = run(iahrl, task, method, seed, a)
+                rows.setdefault(method, []).append(result)
+                if curve:
+                    curves["%s seed %d" % (method, seed)] = curve
+        write_task(a.results, task, rows, curves)
+        print(open(os.path.join(a.results, task + ".md")).read())
+    write_summary(a.results)
+
+
+if __name__ == "__main__":
+    main()
