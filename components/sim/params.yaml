@@ -37,7 +37,7 @@ sim:
       lambda_c: 2.0
       lambda_s: 1.0
       v_max_mps: 13.89
-      v_des_mps: 0.0        # task default: 0 (5.56 for the lane change)
+      v_des_mps: 0.0        # task default: 0 (8.33 for the lane change)
       survive_penalty: on_failure   # on_failure (timeout/off route) | per_step
     background:             # SUMO vType attributes of the other vehicles
       ignore_foe_prob: 0.5  # jmIgnoreFoeProb and jmIgnoreJunctionFoeProb

@@ -6,7 +6,10 @@ RewardConfig reward_for(const TaskSpec& task) {
   RewardConfig r;
   if (task.lane_change) {
     r.lambda_v = 2.0;
-    r.v_des_mps = 20 / 3.6;  // the middle of the 10-30 km/h traffic
+    // The top of the 10-30 km/h traffic: below it every step costs, so reaching the target lane
+    // (which ends the episode) pays. With v_des in the middle of the traffic's speeds the return
+    // grows with the time spent driving and a learned policy never changes lanes (measured: SR 0).
+    r.v_des_mps = 30 / 3.6;
   }
   return r;
 }
