@@ -303,10 +303,15 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     }
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, sharing(ros), q);
-    entry->reader = subscriber->create_datareader(t, q, entry.get());
+    // The listener is attached only once `reader` is set: a transient-local sample can arrive
+    // during create_datareader(), and a drain scheduled then would take from a null reader. What
+    // arrived before the listener is drained by the on_data_available() call below.
+    entry->reader = subscriber->create_datareader(t, q, nullptr);
     if (!entry->reader) {
       throw GraphError("cannot create a reader on " + ros + " (" + r.type->ros_name + ")");
     }
+    entry->reader->set_listener(entry.get());
+    entry->on_data_available(entry->reader);
     std::lock_guard lock(mutex);
     rec.readers.push_back(entry->reader->guid());
     readers.push_back(std::move(entry));
@@ -351,8 +356,10 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     if (entry->typed) entry->typed_sample = entry->typed->createData();
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, q);
-    entry->reader = subscriber->create_datareader(topic, q, entry.get());
+    entry->reader = subscriber->create_datareader(topic, q, nullptr);  // listener after: see above
     if (!entry->reader) throw GraphError("cannot create a serialized reader on " + ros);
+    entry->reader->set_listener(entry.get());
+    entry->on_data_available(entry->reader);
     std::lock_guard lock(mutex);
     rec.readers.push_back(entry->reader->guid());
     serial_readers.push_back(std::move(entry));

@@ -6,9 +6,10 @@ RewardConfig reward_for(const TaskSpec& task) {
   RewardConfig r;
   if (task.lane_change) {
     r.lambda_v = 2.0;
-    // The top of the 10-30 km/h traffic: below it every step costs, so reaching the target lane
-    // (which ends the episode) pays. With v_des in the middle of the traffic's speeds the return
-    // grows with the time spent driving and a learned policy never changes lanes (measured: SR 0).
+    // The top of the 10-30 km/h traffic. Measured with the trained policies: with v_des = 20 km/h
+    // the return grows with the time spent driving and they never change lanes (SR 0.00); with
+    // 30 km/h a step at the target speed earns ~0 and the road's end costs only lambda_s, so the
+    // lane change still has no pull (SR 0.02). See README, Results.
     r.v_des_mps = 30 / 3.6;
   }
   return r;
