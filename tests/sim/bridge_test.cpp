@@ -87,6 +87,7 @@ TEST_F(SumoBridgeComponent, ResetsWithTheNextSeedAfterAnEpisodeEnds) {
   c.brake(1.0);
   for (uint64_t n = 0; n < 12; ++n) {
     ASSERT_TRUE(ego.wait(n + 1));
+    ASSERT_TRUE(steps.wait(n + 1)) << "the step result of step " << n;
     c.stamp(ego.samples()[n].stamp());
     if (steps.samples()[n].done()) continue;  // no command for a final step
     cmd.publish(c);
