@@ -174,7 +174,6 @@ class FrenetImagination {
     if (done_ && *done_ == step) return;
     done_ = step;
 
-    const auto& pc = planner_.config();
     const double kappa = std::tan(ego_->steer_rad()) / std::max(0.1, ego_->wheelbase_m());
     core::PlanInput in;
     in.ego = {ego_->x_m(),       ego_->y_m(),        ego_->yaw_rad(),
@@ -216,7 +215,6 @@ class FrenetImagination {
       out->items()[i].imagined_count(0);
       out->items()[i].feasible(0);
     }
-    (void)pc;
     pub_.publish(std::move(out));
   }
 

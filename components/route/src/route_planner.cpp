@@ -253,7 +253,7 @@ struct Dense {
   bool reverses = false;
 };
 
-Dense densify(const og::PathGeometric& path, const ob::SpaceInformationPtr& si, double step) {
+Dense densify(const og::PathGeometric& path, double step) {
   og::PathGeometric p(path);
   const double len = p.length();
   p.interpolate(std::max<unsigned>(2, static_cast<unsigned>(len / step) + 1));
@@ -269,7 +269,6 @@ Dense densify(const og::PathGeometric& path, const ob::SpaceInformationPtr& si, 
     if (std::hypot(dx, dy) > 1e-6 && dx * std::cos(d.yaw[i]) + dy * std::sin(d.yaw[i]) < 0)
       d.reverses = true;
   }
-  (void)si;
   return d;
 }
 
@@ -369,7 +368,7 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
                          : "no path within " + std::to_string(cfg.max_iterations) + " samples";
       continue;
     }
-    const Dense d = densify(ss.getSolutionPath(), ss.getSpaceInformation(), 0.25);
+    const Dense d = densify(ss.getSolutionPath(), 0.25);
     // Reeds-Shepp connections may back up (cusps): keep only the points that advance along the
     // route (the corridor's centrelines in order), so the reference never reverses.
     std::vector<double> x, y;

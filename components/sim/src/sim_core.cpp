@@ -150,12 +150,9 @@ Projection project(const Polyline& line, double px, double py) {
     const double t_raw = ((px - line.x[i]) * dx + (py - line.y[i]) * dy) / (len * len);
     const bool first = i == 0, last = i + 2 == n;
     const double t = std::clamp(t_raw, first ? -1e18 : 0.0, last ? 1e18 : 1.0);
-    const double qx = line.x[i] + t * dx, qy = line.y[i] + t * dy;
     const double lat = (dx * (py - line.y[i]) - dy * (px - line.x[i])) / len;
     const double tc = std::clamp(t, 0.0, 1.0);
     const double d = std::hypot(px - (line.x[i] + tc * dx), py - (line.y[i] + tc * dy));
-    (void)qx;
-    (void)qy;
     if (d < best.distance) {
       best.distance = d;
       best.s = line.s[i] + t * len;
