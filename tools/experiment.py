@@ -5,14 +5,16 @@
     tools/experiment.py --all [--seeds 3] [--steps 150000] [--episodes 100]
 
 For a learning method (iahrl, hctrl) and each seed s: `iahrl launch bringup/train/<task>_<method>.yaml`
-for --steps environment steps (training seeds s*100000...), a checkpoint and a policy file under
-build/experiments/, then the evaluation bringup on --episodes episodes (seeds 1000000..., disjoint
-from training). Baselines (random, h_random, sumo) are evaluated only (the random policies with
-seed s). Writes results/<task>.csv (method, AR, AS, SR, CR as fractions, their spread over seeds),
-results/<task>.md, results/<task>_learning.png (training returns) and results/summary.png
-(success and collision rates per task), the last two when matplotlib is installed
-(tools/quickstart.sh extras). Run from the repository root; a killed run resumes from its
-checkpoints.
+for --steps environment steps (training seeds s*100000...; checkpoint, policy file and logs under
+build/experiments/), then the evaluation bringup on --episodes episodes (seeds 1000000..., disjoint
+from training). Baselines are evaluated only: random and h_random once per seed (their draws), sumo
+once (deterministic). A finished run is kept (build/experiments/runs/<task>_<method>_s<seed>/run.json)
+and reused by later calls with the same settings, so seeds and methods can be added one call at a
+time; --force redoes them. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
+their standard deviation over seeds, the seed count) and results/<task>.md from every finished run
+of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
+and collision rates per task) when matplotlib is installed (tools/quickstart.sh extras). Run from
+the repository root; a killed training resumes from its checkpoint.
 """
 import argparse
 import csv
@@ -29,6 +31,13 @@ LEARNING = {"iahrl", "hctrl"}
 EPISODE = re.compile(r"episode (\d+) \(seed \d+\): (\w+) after (\d+) steps, return (-?[\d.e+-]+)")
 
 
+# Every launch of this process on its own DDS domain, discovery on this host only: a graph started
+# beside an experiment on the same domain would otherwise mix its /sim/step and /control/command
+# into the run (seen: "the end of episode 0 was missed").
+ENV = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("IAHRL_EXPERIMENT_DOMAIN", str(100 + os.getpid() % 100)),
+           ROS_LOCALHOST_ONLY="1")
+
+
 def bar(label, done, total, width=30):
     filled = int(width * min(done, total) / max(total, 1))
     sys.stderr.write("\r%-32s [%s%s] %d/%d" % (label, "#" * filled, "." * (width - filled), min(done, total), total))
@@ -39,7 +48,7 @@ def launch(args, label, total, unit, log_path, on_episode):
     """Runs `iahrl launch`, showing progress in episodes or steps; returns the exit code."""
     done = 0
     with open(log_path, "w") as log:
-        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
         for line in proc.stdout:
             log.write(line)
             m = EPISODE.search(line)
@@ -53,38 +62,88 @@ def launch(args, label, total, unit, log_path, on_episode):
     return rc
 
 
+def load_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
 def run(iahrl, task, method, seed, a):
+    """Trains (learning methods) and evaluates one (task, method, seed); reuses a finished run whose
+    settings match. Returns the run's record (settings and metrics)."""
     name = "%s_%s_s%d" % (task, method, seed)
     exp = os.path.join(a.build, "experiments")
-    os.makedirs(exp, exist_ok=True)
-    curve = []
+    out = os.path.join(exp, "runs", name)
+    os.makedirs(out, exist_ok=True)
+    shipped = a.shipped_seed0 and seed == 0 and method in LEARNING
+    want = {"task": task, "method": method, "seed": seed, "episodes": a.episodes,
+            "steps": a.steps if method in LEARNING and not shipped else 0,
+            "policy": "bringup/policies/%s_%s.policy" % (task, method) if shipped else ""}
+    record = load_json(os.path.join(out, "run.json"))
+    if not a.force and record and all(record.get(k) == v for k, v in want.items()):
+        sys.stderr.write("%-32s cached (%s)\n" % (name, os.path.join(out, "run.json")))
+        return record
     sets = []
-    if method in LEARNING:
+    if method in LEARNING and not shipped:
         ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
-        total = [0]
-
-        def on_train(steps, ret):
-            total[0] += steps
-            curve.append((total[0], ret))
-
         rc = launch([iahrl, "launch", "bringup/train/%s_%s.yaml" % (task, method),
                      "--set", "decision.seed=%d" % seed, "--set", "sim.seed=%d" % (seed * 100000),
                      "--set", "decision.train_steps=%d" % a.steps, "--set", "decision.checkpoint=" + ckpt,
                      "--set", "decision.policy_file=" + policy],
-                    "train " + name, a.steps, "steps", os.path.join(exp, name + ".train.log"), on_train)
+                    "train " + name, a.steps, "steps", os.path.join(out, "train.log"), lambda s, r: None)
         if rc != 0:
-            sys.exit("training %s failed (exit %d): see %s" % (name, rc, os.path.join(exp, name + ".train.log")))
+            sys.exit("training %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "train.log")))
         sets = ["--set", "decision.checkpoint=" + policy]
+        want["policy"] = policy
     elif method in ("random", "h_random"):
         sets = ["--set", "decision.seed=%d" % seed]
-    out = os.path.join(exp, "runs", name)
     rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "metrics.episodes=%d" % a.episodes,
                  "--set", "metrics.output_dir=" + out, "--set", "metrics.file_stem=result"] + sets,
-                "eval  " + name, a.episodes, "episodes", os.path.join(exp, name + ".eval.log"), lambda s, r: None)
+                "eval  " + name, a.episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
     if rc != 0:
-        sys.exit("evaluating %s failed (exit %d)" % (name, rc))
-    with open(os.path.join(out, "result.json")) as f:
-        return json.load(f), curve
+        sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
+    result = load_json(os.path.join(out, "result.json"))
+    if result is None:
+        sys.exit("evaluating %s wrote no %s" % (name, os.path.join(out, "result.json")))
+    record = dict(want, **{k: result[k] for k in ("AR", "AS", "SR", "CR")})
+    with open(os.path.join(out, "run.json"), "w") as f:
+        json.dump(record, f, indent=1)
+    return record
+
+
+def finished_runs(a, task):
+    """Every finished run of the task under build/experiments/runs with the current settings, by method."""
+    rows = {}
+    root = os.path.join(a.build, "experiments", "runs")
+    for method in METHODS:
+        for seed in range(1000):
+            record = load_json(os.path.join(root, "%s_%s_s%d" % (task, method, seed), "run.json"))
+            if record is None:
+                continue
+            if record.get("episodes") != a.episodes or (method in LEARNING and record["steps"] not in (0, a.steps)):
+                continue
+            rows.setdefault(method, []).append(record)
+    return rows
+
+
+def learning_curves(a, task, rows):
+    curves = {}
+    for method, records in rows.items():
+        for r in records:
+            log = os.path.join(a.build, "experiments", "runs", "%s_%s_s%d" % (task, method, r["seed"]), "train.log")
+            if method not in LEARNING or not os.path.exists(log):
+                continue
+            total, curve = 0, []
+            with open(log) as f:
+                for line in f:
+                    m = EPISODE.search(line)
+                    if m:
+                        total += int(m.group(3))
+                        curve.append((total, float(m.group(4))))
+            curves["%s seed %d" % (method, r["seed"])] = curve
+    return curves
 
 
 def spread(values):
@@ -167,26 +226,32 @@ def main():
     p.add_argument("--task", choices=TASKS)
     p.add_argument("--method", choices=METHODS)
     p.add_argument("--all", action="store_true", help="every task x method")
-    p.add_argument("--seeds", type=int, default=1)
+    p.add_argument("--seeds", type=int, default=1,
+                   help="seeds 0..N-1 per learning and random method (sumo is deterministic: one run)")
     p.add_argument("--steps", type=int, default=150000, help="training steps per seed")
     p.add_argument("--episodes", type=int, default=100, help="evaluation episodes")
+    p.add_argument("--shipped-seed0", action="store_true",
+                   help="seed 0 of iahrl/hctrl evaluates the shipped bringup/policies file (trained by "
+                        "bringup/train/<task>_<method>.yaml: seed 0, 150K steps) instead of training again")
+    p.add_argument("--force", action="store_true", help="redo runs that are already finished")
     p.add_argument("--results", default="results")
     p.add_argument("--build", default="build")
     a = p.parse_args()
     if not a.all and not a.task:
         p.error("--task (with --method, or all methods) or --all")
+    if a.seeds < 1:
+        p.error("--seeds must be >= 1")
     iahrl = os.path.join(a.build, "bin", "iahrl")
+    if not os.access(iahrl, os.X_OK):
+        sys.exit("%s not found: build first (tools/quickstart.sh test, or cmake --build build)" % iahrl)
     tasks = TASKS if a.all else [a.task]
     methods = METHODS if (a.all or not a.method) else [a.method]
     for task in tasks:
-        rows, curves = {}, {}
         for method in methods:
-            for seed in range(a.seeds):
-                result, curve = run(iahrl, task, method, seed, a)
-                rows.setdefault(method, []).append(result)
-                if curve:
-                    curves["%s seed %d" % (method, seed)] = curve
-        write_task(a.results, task, rows, curves)
+            for seed in range(1 if method == "sumo" else a.seeds):
+                run(iahrl, task, method, seed, a)
+        rows = finished_runs(a, task)
+        write_task(a.results, task, rows, learning_curves(a, task, rows))
         print(open(os.path.join(a.results, task + ".md")).read())
     write_summary(a.results)
 

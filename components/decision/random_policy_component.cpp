@@ -1,5 +1,6 @@
 // decision::RandomPolicy: the paper's RANDOM (a uniformly random behaviour every step) and
-// H-RANDOM (a uniformly random behaviour every H steps) baselines. For every step's
+// H-RANDOM (a uniformly random behaviour every H steps) baselines, and `fixed` (always the
+// behaviour `action`: what one low-level behaviour does on its own). For every step's
 // /imagination/behaviors it publishes /decision/behavior with the chosen behaviour, uniform
 // probabilities and no attention. Seeded: the draws of episode e come from (seed, e).
 
@@ -24,10 +25,14 @@ class RandomPolicy {
       : mode_(ctx.param<std::string>("mode")),
         horizon_(ctx.param<int64_t>("horizon_steps", 30)),
         seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
+        action_(ctx.param<int64_t>("action", 0)),
         pub_(ctx.publisher<msg::Decision>("/decision/behavior")) {
-    if (mode_ != "random" && mode_ != "h_random")
-      throw GraphError("mode must be random (every step) or h_random (every horizon_steps) (got '" +
-                       mode_ + "')");
+    if (mode_ != "random" && mode_ != "h_random" && mode_ != "fixed")
+      throw GraphError(
+          "mode must be random (every step), h_random (every horizon_steps) or fixed (always "
+          "`action`) (got '" +
+          mode_ + "')");
+    if (action_ < 0) throw GraphError("action must be >= 0");
     if (horizon_ < 1) throw GraphError("horizon_steps must be >= 1");
     iahrl::graph::SubscriptionOptions<msg::Behaviors> opts;
     opts.validate = [](const msg::Behaviors& b) -> std::optional<std::string> {
@@ -51,7 +56,14 @@ class RandomPolicy {
     }
     const uint64_t in_episode = step - episode_start_;
     const uint64_t every = mode_ == "random" ? 1 : static_cast<uint64_t>(horizon_);
-    if (in_episode % every == 0 || chosen_ >= b.count()) {
+    if (mode_ == "fixed") {
+      if (static_cast<uint64_t>(action_) >= b.count())
+        throw GraphError("action " + std::to_string(action_) +
+                         " out of range: the planner offers " + std::to_string(b.count()) +
+                         " behaviours");
+      if (in_episode % static_cast<uint64_t>(horizon_) == 0) ++high_level_step_;
+      chosen_ = static_cast<uint64_t>(action_);
+    } else if (in_episode % every == 0 || chosen_ >= b.count()) {
       chosen_ = rng_() % b.count();
       ++high_level_step_;
     }
@@ -70,6 +82,7 @@ class RandomPolicy {
   std::string mode_;
   int64_t horizon_;
   uint64_t seed_;
+  int64_t action_;
   iahrl::graph::Publisher<msg::Decision> pub_;
   std::mt19937_64 rng_;
   std::optional<uint64_t> last_step_, episode_;

@@ -202,6 +202,38 @@ TEST(Behaviours, LaneChangeEndsOnTheTargetLaneCentre) {
   EXPECT_TRUE(l.last.feasible);
 }
 
+TEST(Behaviours, ABlockedTargetLaneHoldsTheCurrentLane) {
+  // A platoon beside the ego on the target lane (every 7 m at the ego's speed): no way in.
+  Loop l(straight());
+  l.ego.speed = 7;
+  for (int i = -4; i <= 4; ++i) l.movers.push_back({7.0 * i, 3.2, 0, 7.0});
+  l.run(Action::kChangeLane, 50, 7.0, -1, 3.2);
+  EXPECT_FALSE(l.last.feasible) << "flagged: the change is not possible now";
+  EXPECT_EQ(l.last.action, Action::kChangeLane);
+  EXPECT_NEAR(l.ego.y, 0.0, 0.1) << "the ego stays in its lane";
+  EXPECT_GT(l.ego.speed, 6.0) << "at speed, not braking in front of the traffic behind";
+  EXPECT_GT(l.min_gap, 0.5);
+  EXPECT_GT(l.last.candidates_checked, l.last.candidates_total / 2)
+      << "both the change and the hold were evaluated";
+}
+
+TEST(Behaviours, KeepingTheLaneAfterCrossingOverFinishesTheChange) {
+  Loop l(straight());
+  l.ego.speed = 7;
+  l.ego.y = 2.0;  // past the middle between the lanes (0 and 3.2)
+  l.run(Action::kKeepFast, 150, 7.0, -1, 3.2);
+  // Within one lateral grid step: replanning from the stitched state, an end offset of d_step
+  // costs less (k_p d_step^2) than the jerk of closing it in a short plan, so lane keeping settles
+  // there; what matters here is which lane.
+  const double tol = l.pc.d_step_m + 0.05;
+  EXPECT_NEAR(l.ego.y, 3.2, tol) << "the lane the ego is in is the target lane";
+  Loop back(straight());
+  back.ego.speed = 7;
+  back.ego.y = 1.2;  // not yet past the middle: keeping the lane returns to it
+  back.run(Action::kKeepFast, 150, 7.0, -1, 3.2);
+  EXPECT_NEAR(back.ego.y, 0.0, tol);
+}
+
 TEST(Behaviours, NoValidCandidateIsAFlaggedEmergencyStop) {
   FrenetFrame frame(straight());
   BehaviourPlanner planner(PlannerConfig{});

@@ -142,6 +142,12 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
   const std::vector<ObstacleTrack> obstacles = tracks(in.obstacles, samples, c.dt_s);
 
+  // Lateral target: the target lane for a lane change; otherwise the lane the ego is in (the
+  // route's, or on the lane change task the target lane once the ego is nearer its centre, so
+  // keeping the lane after crossing over finishes the change instead of undoing it).
+  const double d_keep = std::abs(f0.d - in.target_d_m) < std::abs(f0.d) ? in.target_d_m : 0.0;
+  const double d_target = action == Action::kChangeLane ? in.target_d_m : d_keep;
+
   // The lead vehicle: the nearest predicted vehicle ahead within the lane (|d| < 2 m) now.
   std::optional<double> lead_s, lead_v;
   for (const Obstacle& o : in.obstacles) {
@@ -149,8 +155,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     const double s = frame.project(o.x[0], o.y[0]);
     const RefPoint r = frame.at(s);
     const double d = -(o.x[0] - r.x) * std::sin(r.yaw) + (o.y[0] - r.y) * std::cos(r.yaw);
-    if (s <= f0.s || std::abs(d - (action == Action::kChangeLane ? in.target_d_m : 0.0)) > 2.0)
-      continue;
+    if (s <= f0.s || std::abs(d - d_target) > 2.0) continue;
     if (!lead_s || s < *lead_s) {
       lead_s = s;
       const double s1 = frame.project(o.x[1], o.y[1]);
@@ -160,7 +165,6 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
 
   const bool fast =
       action == Action::kGo || action == Action::kChangeLane || action == Action::kKeepFast;
-  const double d_target = action == Action::kChangeLane ? in.target_d_m : 0.0;
   std::vector<double> durations;
   for (double T = c.t_min_s; T <= c.t_max_s + 1e-9; T += c.t_step_s) durations.push_back(T);
 
@@ -337,6 +341,19 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     b.feasible = true;
     b.cost = cand.cost;
     break;
+  }
+  if (!b.feasible && action == Action::kChangeLane) {
+    // No safe way into the target lane now: hold the current lane in the fast band instead of
+    // braking in front of the traffic behind (measured: always changing lanes with the emergency
+    // stop as its fallback collided in 20 of 100 episodes, rear-ended while stopping). Flagged
+    // infeasible with an infinite cost, so the high level and the logs can tell.
+    Behaviour hold = plan(Action::kKeepFast, in);
+    hold.action = action;
+    hold.feasible = false;
+    hold.cost = std::numeric_limits<double>::infinity();
+    hold.candidates_total += b.candidates_total;
+    hold.candidates_checked += b.candidates_checked;
+    return hold;
   }
   if (!b.feasible) {  // emergency stop: full braking, holding the lateral offset
     b.cost = std::numeric_limits<double>::infinity();

@@ -71,7 +71,8 @@ struct PlanInput {
 
 struct Behaviour {
   Action action = Action::kGo;
-  bool feasible = false;  // false: no valid candidate, an emergency stop
+  bool feasible = false;  // false: no valid candidate: an emergency stop, or for a lane change
+                          // holding the current lane (an emergency stop if that fails too)
   double cost = 0;
   uint64_t candidates_total = 0;
   uint64_t candidates_checked = 0;

@@ -375,11 +375,19 @@ void SumoEnv::reset(uint64_t seed) {
     std::ofstream f(vtypes_file_);
     const VehicleLimits& v = cfg_.vehicle;
     f << "<routes>\n";
-    f << "  <vType id=\"background\" length=\"" << fmt(v.length_m) << "\" width=\""
-      << fmt(v.width_m) << "\" sigma=\"" << fmt(cfg_.driver_sigma) << "\" jmIgnoreFoeProb=\""
-      << fmt(cfg_.ignore_foe_prob) << "\" jmIgnoreFoeSpeed=\"100\" jmIgnoreJunctionFoeProb=\""
-      << fmt(cfg_.ignore_foe_prob) << "\" impatience=\"" << fmt(cfg_.impatience)
-      << "\" lcAssertive=\"" << fmt(cfg_.lc_assertive) << "\" color=\"1,1,0\"/>\n";
+    auto background_type = [&](const std::string& id, double max_speed) {
+      f << "  <vType id=\"" << id << "\" length=\"" << fmt(v.length_m) << "\" width=\""
+        << fmt(v.width_m) << "\" sigma=\"" << fmt(cfg_.driver_sigma) << "\" jmIgnoreFoeProb=\""
+        << fmt(cfg_.ignore_foe_prob) << "\" jmIgnoreFoeSpeed=\"100\" jmIgnoreJunctionFoeProb=\""
+        << fmt(cfg_.ignore_foe_prob) << "\" impatience=\"" << fmt(cfg_.impatience)
+        << "\" lcAssertive=\"" << fmt(cfg_.lc_assertive) << "\"";
+      if (max_speed > 0) f << " maxSpeed=\"" << fmt(max_speed) << "\" speedFactor=\"1\"";
+      f << " color=\"1,1,0\"/>\n";
+    };
+    background_type("background", 0);
+    if (t.background_keeps_speed)
+      for (std::size_t i = 0; i < spawns.size(); ++i)
+        background_type("background_" + std::to_string(i), std::max(spawns[i].speed, 0.5));
     const bool sumo_ego = cfg_.ego_driver == EgoDriver::kSumo;
     f << "  <vType id=\"ego\" length=\"" << fmt(v.length_m) << "\" width=\"" << fmt(v.width_m)
       << "\" accel=\"" << fmt(v.max_accel_mps2) << "\" decel=\"" << fmt(v.max_brake_mps2)
@@ -393,7 +401,9 @@ void SumoEnv::reset(uint64_t seed) {
       << "\" insertionChecks=\"none\"/>\n";
     for (std::size_t i = 0; i < spawns.size(); ++i) {
       const Spawn& s = spawns[i];
-      f << "  <vehicle id=\"bg_" << i << "\" type=\"background\" route=\"r" << s.route
+      const std::string type =
+          t.background_keeps_speed ? "background_" + std::to_string(i) : "background";
+      f << "  <vehicle id=\"bg_" << i << "\" type=\"" << type << "\" route=\"r" << s.route
         << "\" depart=\"0\" departLane=\"" << s.lane << "\" departPos=\"" << fmt(s.pos)
         << "\" departSpeed=\"" << fmt(s.speed) << "\" insertionChecks=\"none\"/>\n";
     }

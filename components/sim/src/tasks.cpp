@@ -54,6 +54,11 @@ std::optional<TaskSpec> find_task(const std::string& name) {
     t.min_spawn_gap_m = 9;
     t.spawn_speed_min_mps = 10 / 3.6;
     t.spawn_speed_max_mps = 30 / 3.6;
+    // Heavy traffic at different speeds: each vehicle drives on at its initial 10-30 km/h. With
+    // everyone accelerating to the speed limit instead, the ego's own lane flowed at v_des and
+    // never changing lanes scored the same return as always changing (-20.1 vs -20.7 over 100
+    // episodes), so the task asked for no lane change at all.
+    t.background_keeps_speed = true;
     t.action_count = 3;
   } else {
     return std::nullopt;

@@ -25,6 +25,9 @@ struct TaskSpec {
   double min_spawn_gap_m = 12;  // between spawned vehicles (same lane: along it) and the ego
   double spawn_radius_m = 70;
   double spawn_speed_min_mps = 0, spawn_speed_max_mps = 0;  // background and ego
+  // Background vehicles keep their spawn speed as their desired speed (slow and fast traffic side
+  // by side) instead of accelerating to the speed limit.
+  bool background_keeps_speed = false;
   int action_count = 2;
   double target_speed_mps = 8.33;
 };
