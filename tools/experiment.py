@@ -7,14 +7,17 @@
 For a learning method (iahrl, hctrl) and each seed s: `iahrl launch bringup/train/<task>_<method>.yaml`
 for --steps environment steps (training seeds s*100000...; checkpoint, policy file and logs under
 build/experiments/), then the evaluation bringup on --episodes episodes (seeds 1000000..., disjoint
-from training). Baselines are evaluated only: random and h_random once per seed (their draws), sumo
+from training). Baselines are evaluated only: random and h_random once per seed (drawing with
+decision.seed = s + 1, so seed 0 reproduces the evaluation bringup's seed 1), sumo
 once (deterministic). A finished run is kept (build/experiments/runs/<task>_<method>_s<seed>/run.json)
 and reused by later calls with the same settings, so seeds and methods can be added one call at a
-time; --force redoes them. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
-their standard deviation over seeds, the seed count) and results/<task>.md from every finished run
+time; --force redoes them, --report only rewrites the tables. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
+their standard deviation over seeds, the seed count), results/<task>_runs.csv (one row per run)
+and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
 and collision rates per task) when matplotlib is installed (tools/quickstart.sh extras). Run from
-the repository root; a killed training resumes from its checkpoint.
+the repository root; a killed training resumes from its checkpoint. Each call runs its graphs on one DDS domain of
+its own (100 + pid % 100, or IAHRL_EXPERIMENT_DOMAIN), discovery on this host only.
 """
 import argparse
 import csv
@@ -80,8 +83,12 @@ def run(iahrl, task, method, seed, a):
     shipped = a.shipped_seed0 and seed == 0 and method in LEARNING
     want = {"task": task, "method": method, "seed": seed, "episodes": a.episodes,
             "steps": a.steps if method in LEARNING and not shipped else 0,
-            "policy": "bringup/policies/%s_%s.policy" % (task, method) if shipped else ""}
+            "policy": "bringup/policies/%s_%s.policy" % (task, method) if shipped else "",
+            # the random policies' draws: seed s + 1, so seed 0 is the evaluation bringup's own seed 1
+            "decision_seed": seed + 1 if method in ("random", "h_random") else seed}
     record = load_json(os.path.join(out, "run.json"))
+    if record and method in LEARNING:
+        record.setdefault("decision_seed", record.get("seed"))  # runs kept before the key existed
     if not a.force and record and all(record.get(k) == v for k, v in want.items()):
         sys.stderr.write("%-32s cached (%s)\n" % (name, os.path.join(out, "run.json")))
         return record
@@ -98,7 +105,7 @@ def run(iahrl, task, method, seed, a):
         sets = ["--set", "decision.checkpoint=" + policy]
         want["policy"] = policy
     elif method in ("random", "h_random"):
-        sets = ["--set", "decision.seed=%d" % seed]
+        sets = ["--set", "decision.seed=%d" % want["decision_seed"]]
     rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "metrics.episodes=%d" % a.episodes,
                  "--set", "metrics.output_dir=" + out, "--set", "metrics.file_stem=result"] + sets,
                 "eval  " + name, a.episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
@@ -141,7 +148,7 @@ def learning_curves(a, task, rows):
                     m = EPISODE.search(line)
                     if m:
                         total += int(m.group(3))
-                        curve.append((total, float(m.group(4))))
+                        curve.append((total, float(m.group(4)), m.group(2) == "success"))
             curves["%s seed %d" % (method, r["seed"])] = curve
     return curves
 
@@ -159,6 +166,12 @@ def write_task(results_dir, task, rows, curves):
             col = {k: [r[k] for r in runs] for k in ("AR", "AS", "SR", "CR")}
             w.writerow([method] + ["%.4f" % statistics.mean(col[k]) for k in ("AR", "AS", "SR", "CR")] +
                        ["%.4f" % spread(col[k]) for k in ("AR", "AS", "SR", "CR")] + [len(runs)])
+    with open(os.path.join(results_dir, task + "_runs.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["method", "seed", "AR", "AS", "SR", "CR", "policy"])
+        for method, runs in rows.items():
+            for r in runs:
+                w.writerow([method, r["seed"]] + ["%.4f" % r[k] for k in ("AR", "AS", "SR", "CR")] + [r["policy"]])
     with open(os.path.join(results_dir, task + ".md"), "w") as f:
         f.write("| method | AR | AS | SR | CR | seeds |\n|---|---:|---:|---:|---:|---:|\n")
         for method, runs in rows.items():
@@ -173,20 +186,23 @@ def write_task(results_dir, task, rows, curves):
     except ImportError:
         return
     if curves:
-        fig, ax = plt.subplots(figsize=(7, 4))
+        # Trailing means over the last 50 training episodes: return and success rate.
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
         for label, c in curves.items():
             if not c:
                 continue
-            xs, ys = zip(*c)
-            k = max(1, len(ys) // 50)
-            smooth = [statistics.mean(ys[max(0, i - k):i + 1]) for i in range(len(ys))]
-            ax.plot(xs, smooth, label=label)
-        ax.set_xlabel("environment steps")
-        ax.set_ylabel("episode return (training)")
-        ax.set_title(task)
-        ax.legend()
+            xs, returns, successes = zip(*c)
+            for ax, ys in zip(axes, (returns, [float(v) for v in successes])):
+                ax.plot(xs, [statistics.mean(ys[max(0, i - 49):i + 1]) for i in range(len(ys))], label=label)
+        axes[0].set_ylabel("episode return (training, mean of 50)")
+        axes[1].set_ylabel("success rate (training, mean of 50)")
+        axes[1].set_ylim(0, 1)
+        for ax in axes:
+            ax.set_xlabel("environment steps")
+            ax.set_title(task)
+        axes[0].legend()
         fig.tight_layout()
-        fig.savefig(os.path.join(results_dir, task + "_learning.png"), dpi=120)
+        fig.savefig(os.path.join(results_dir, task + "_learning.png"), dpi=100)
         plt.close(fig)
 
 
@@ -234,6 +250,8 @@ def main():
                    help="seed 0 of iahrl/hctrl evaluates the shipped bringup/policies file (trained by "
                         "bringup/train/<task>_<method>.yaml: seed 0, 150K steps) instead of training again")
     p.add_argument("--force", action="store_true", help="redo runs that are already finished")
+    p.add_argument("--report", action="store_true",
+                   help="run nothing: rewrite the tables and plots from the finished runs")
     p.add_argument("--results", default="results")
     p.add_argument("--build", default="build")
     a = p.parse_args()
@@ -247,10 +265,12 @@ def main():
     tasks = TASKS if a.all else [a.task]
     methods = METHODS if (a.all or not a.method) else [a.method]
     for task in tasks:
-        for method in methods:
+        for method in methods if not a.report else []:
             for seed in range(1 if method == "sumo" else a.seeds):
                 run(iahrl, task, method, seed, a)
         rows = finished_runs(a, task)
+        if not rows:
+            continue
         write_task(a.results, task, rows, learning_curves(a, task, rows))
         print(open(os.path.join(a.results, task + ".md")).read())
     write_summary(a.results)

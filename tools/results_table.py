@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Prints the results table (Markdown) from the metrics files of `iahrl launch bringup/<task>_<method>.yaml`,
-with the paper's success / collision rates beside ours.
+"""Prints the results table (Markdown) from results/<task>.csv, written by tools/experiment.py, with
+the paper's success / collision rates beside ours. Learning methods show the mean and standard
+deviation over their seeds.
 
     tools/results_table.py [RESULTS_DIR]     (default: results)
 """
@@ -21,19 +22,28 @@ PAPER = {
 
 
 def main(directory):
-    print("| task | method | AR | AS | SR | CR | paper SR / CR |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    print("| task | method | seeds | AR | AS | SR | CR | paper SR / CR |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
     for ti, task in enumerate(TASKS):
+        path = os.path.join(directory, task + ".csv")
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            rows = {r["method"]: r for r in csv.DictReader(f)}
         for method in METHODS:
-            path = os.path.join(directory, "%s_%s.csv" % (task, method))
-            if not os.path.exists(path):
+            if method not in rows:
                 continue
-            with open(path) as f:
-                row = next(csv.DictReader(f))
+            r = rows[method]
+            seeds = int(r["seeds"])
+
+            def cell(key, digits):
+                text = "%.*f" % (digits, float(r[key]))
+                return text + (" ± %.*f" % (digits, float(r[key + "_std"])) if seeds > 1 else "")
+
             paper = PAPER[method][ti]
             ref = "%.2f / %.2f" % paper if paper else "—"
-            print("| %s | %s | %.1f | %.1f | %.2f | %.2f | %s |" % (task, method, float(row["AR"]), float(row["AS"]),
-                                                                   float(row["SR"]), float(row["CR"]), ref))
+            print("| %s | %s | %d | %s | %s | %s | %s | %s |" % (task, method, seeds, cell("AR", 1), cell("AS", 1),
+                                                               cell("SR", 2), cell("CR", 2), ref))
 
 
 if __name__ == "__main__":

@@ -344,9 +344,10 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   }
   if (!b.feasible && action == Action::kChangeLane) {
     // No safe way into the target lane now: hold the current lane in the fast band instead of
-    // braking in front of the traffic behind (measured: always changing lanes with the emergency
-    // stop as its fallback collided in 20 of 100 episodes, rear-ended while stopping). Flagged
-    // infeasible with an infinite cost, so the high level and the logs can tell.
+    // braking in front of the traffic behind (seen with the emergency stop as the fallback: the
+    // change infeasible from the first step, full braking to a stop in the lane, rear-ended after
+    // 115 steps). Flagged infeasible with an infinite cost, so the high level and the logs can
+    // tell.
     Behaviour hold = plan(Action::kKeepFast, in);
     hold.action = action;
     hold.feasible = false;
