@@ -231,8 +231,9 @@ def write_summary(results_dir):
         ax.set_xticklabels(tasks)
         ax.set_ylabel(key)
         ax.set_ylim(0, 1)
-    axes[0].legend()
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=len(METHODS))
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
     fig.savefig(os.path.join(results_dir, "summary.png"), dpi=120)
     plt.close(fig)
 
