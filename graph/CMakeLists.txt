@@ -5,6 +5,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(zstd REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(lz4 REQUIRED IMPORTED_TARGET liblz4)
 
+# Atomic whole-file writes, DDS-free so the component cores can link it too.
+add_library(iahrl_files STATIC src/atomic_file.cpp)
+target_include_directories(iahrl_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(iahrl_files PRIVATE iahrl_warnings)
+set_target_properties(iahrl_files PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_library(iahrl_graph SHARED
   src/bag.cpp
   src/basics.cpp
@@ -22,7 +28,7 @@ add_library(iahrl::graph ALIAS iahrl_graph)
 target_include_directories(iahrl_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(iahrl_graph PUBLIC iahrl::interfaces fastrtps fastcdr
                                   PRIVATE yaml-cpp dl ZLIB::ZLIB PkgConfig::zstd PkgConfig::lz4
-                                          iahrl_warnings)
+                                          iahrl_files iahrl_warnings)
 # Next to the plugin index, which the loader finds through this library's location.
 set_target_properties(iahrl_graph PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IAHRL_LIB_DIR})
 

@@ -4,7 +4,7 @@ find_package(Eigen3 REQUIRED)
 find_package(ZLIB REQUIRED)
 add_library(iahrl_decision_core STATIC src/nets.cpp src/sac.cpp)
 target_include_directories(iahrl_decision_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(iahrl_decision_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB iahrl_warnings)
+target_link_libraries(iahrl_decision_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB iahrl_files iahrl_warnings)
 if(IAHRL_NATIVE)
   # Eigen's products vectorise with the machine's SIMD (measured: 2-3x faster SAC updates).
   # PUBLIC: every translation unit of a binary that includes Eigen must be compiled alike (mixed

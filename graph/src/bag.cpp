@@ -3,9 +3,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <stdexcept>
+#include <string>
 
 #include <yaml-cpp/yaml.h>
 
+#include "iahrl/graph/atomic_file.hpp"
 #include "iahrl/graph/mcap.hpp"
 
 namespace iahrl::graph::bag {
@@ -118,13 +121,11 @@ void write_metadata(const std::string& bag_dir, const std::string& mcap_path) {
   e << YAML::EndMap << YAML::EndMap;
 
   const fs::path out = fs::path(bag_dir) / "metadata.yaml";
-  const fs::path tmp = out.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << e.c_str() << "\n";
-    if (!f) throw mcap::McapError(tmp.string() + ": cannot write");
+  try {
+    write_file_atomic(out, std::string(e.c_str()) + "\n");
+  } catch (const std::runtime_error& err) {
+    throw mcap::McapError(err.what());
   }
-  fs::rename(tmp, out);
 }
 
 }  // namespace iahrl::graph::bag

@@ -10,6 +10,9 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
+
+#include "iahrl/graph/atomic_file.hpp"
 
 namespace iahrl::decision {
 
@@ -348,16 +351,11 @@ void write_with_crc(const std::string& path, Out& o) {
   const uint32_t crc = static_cast<uint32_t>(
       crc32(0L, reinterpret_cast<const Bytef*>(o.b.data()), static_cast<uInt>(o.b.size())));
   o.pod(crc);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(o.b.data(), static_cast<std::streamsize>(o.b.size()));
-    f.flush();
-    if (!f) throw std::runtime_error("checkpoint " + path + ": cannot write " + tmp);
+  try {
+    iahrl::graph::write_file_atomic(path, std::string_view(o.b.data(), o.b.size()));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("checkpoint " + path + ": " + e.what());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("checkpoint " + path + ": cannot rename: " + ec.message());
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "iahrl/graph/atomic_file.hpp"
+
 namespace iahrl::eval {
 
 namespace {
@@ -24,19 +26,6 @@ std::string quoted(const std::string& s) {
     o += c;
   }
   return o + "\"";
-}
-
-void write_atomic(const std::filesystem::path& path, const std::string& content) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << content;
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
 }
 
 }  // namespace
@@ -105,9 +94,9 @@ void write_results(const std::string& dir, const std::string& stem, const Summar
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
   const std::filesystem::path base = std::filesystem::path(dir) / stem;
-  write_atomic(base.string() + ".json", to_json(s, episodes));
-  write_atomic(base.string() + ".csv", csv_header() + to_csv_row(s));
-  write_atomic(base.string() + ".md", markdown_header() + to_markdown_row(s));
+  iahrl::graph::write_file_atomic(base.string() + ".json", to_json(s, episodes));
+  iahrl::graph::write_file_atomic(base.string() + ".csv", csv_header() + to_csv_row(s));
+  iahrl::graph::write_file_atomic(base.string() + ".md", markdown_header() + to_markdown_row(s));
 }
 
 }  // namespace iahrl::eval

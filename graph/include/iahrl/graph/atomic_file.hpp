@@ -1,0 +1,16 @@
+// Whole-file writes that readers never see half done: the bytes go to a temporary file beside
+// the target, which is then renamed over it (one rename on one file system is atomic). Used for
+// checkpoints and policy files, metrics results and bag metadata. No DDS: libiahrl_files is a
+// small static library the DDS-free cores link too.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace iahrl::graph {
+
+// Writes `data` to `path` through `path` + ".tmp" and a rename. Throws std::runtime_error naming
+// the file that could not be written or renamed; the previous content of `path` is then intact.
+void write_file_atomic(const std::filesystem::path& path, std::string_view data);
+
+}  // namespace iahrl::graph
