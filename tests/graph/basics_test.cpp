@@ -1,14 +1,21 @@
 // Names, parameters and the executor: the framework's pure parts.
 
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <chrono>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <string_view>
 #include <thread>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "iahrl/graph/atomic_file.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/executor.hpp"
 #include "iahrl/graph/loader.hpp"
@@ -187,3 +194,31 @@ TEST(PluginLoader, EveryIndexedClassLoads) {
 }
 
 }  // namespace
+
+TEST(AtomicFile, WritesReplacesAndKeepsTheOldFileOnFailure) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("iahrl_atomic_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "out.bin";
+  auto read = [&] {
+    std::ifstream f(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  iahrl::graph::write_file_atomic(file, std::string_view("first\0x", 7));
+  EXPECT_EQ(read(), std::string("first\0x", 7)) << "binary content, embedded NUL kept";
+  iahrl::graph::write_file_atomic(file, "second");
+  EXPECT_EQ(read(), "second");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.bin.tmp")) << "no temporary left behind";
+  // A directory where the target should go: the rename fails, the error names both paths.
+  std::filesystem::create_directories(dir / "blocked" / "x");
+  try {
+    iahrl::graph::write_file_atomic(dir / "blocked", "data");
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("blocked.tmp"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "blocked.tmp"));
+  EXPECT_THROW(iahrl::graph::write_file_atomic(dir / "missing" / "f", "x"), std::runtime_error);
+  EXPECT_EQ(read(), "second") << "the earlier file is intact";
+  std::filesystem::remove_all(dir);
+}
