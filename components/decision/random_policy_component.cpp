@@ -20,18 +20,25 @@ using iahrl::graph::GraphError;
 namespace msg = iahrl_msgs::msg;
 
 class RandomPolicy {
+  enum class Mode { kRandom, kHRandom, kFixed };
+
+  static Mode parse_mode(const std::string& mode) {
+    if (mode == "random") return Mode::kRandom;
+    if (mode == "h_random") return Mode::kHRandom;
+    if (mode == "fixed") return Mode::kFixed;
+    throw GraphError(
+        "mode must be random (every step), h_random (every horizon_steps) or fixed (always "
+        "`action`) (got '" +
+        mode + "')");
+  }
+
  public:
   explicit RandomPolicy(Context& ctx)
-      : mode_(ctx.param<std::string>("mode")),
+      : mode_(parse_mode(ctx.param<std::string>("mode"))),
         horizon_(ctx.param<int64_t>("horizon_steps", 30)),
         seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
         action_(ctx.param<int64_t>("action", 0)),
         pub_(ctx.publisher<msg::Decision>("/decision/behavior")) {
-    if (mode_ != "random" && mode_ != "h_random" && mode_ != "fixed")
-      throw GraphError(
-          "mode must be random (every step), h_random (every horizon_steps) or fixed (always "
-          "`action`) (got '" +
-          mode_ + "')");
     if (action_ < 0) throw GraphError("action must be >= 0");
     if (horizon_ < 1) throw GraphError("horizon_steps must be >= 1");
     iahrl::graph::SubscriptionOptions<msg::Behaviors> opts;
@@ -55,15 +62,15 @@ class RandomPolicy {
       rng_.seed(seed_ * 0x9E3779B97F4A7C15ULL + episode);
     }
     const uint64_t in_episode = step - episode_start_;
-    const uint64_t every = mode_ == "random" ? 1 : static_cast<uint64_t>(horizon_);
-    if (mode_ == "fixed") {
+    if (mode_ == Mode::kFixed) {
       if (static_cast<uint64_t>(action_) >= b.count())
         throw GraphError("action " + std::to_string(action_) +
                          " out of range: the planner offers " + std::to_string(b.count()) +
                          " behaviours");
       if (in_episode % static_cast<uint64_t>(horizon_) == 0) ++high_level_step_;
       chosen_ = static_cast<uint64_t>(action_);
-    } else if (in_episode % every == 0 || chosen_ >= b.count()) {
+    } else if (in_episode % (mode_ == Mode::kRandom ? 1 : static_cast<uint64_t>(horizon_)) == 0 ||
+               chosen_ >= b.count()) {
       chosen_ = rng_() % b.count();
       ++high_level_step_;
     }
@@ -79,7 +86,7 @@ class RandomPolicy {
     pub_.publish(std::move(d));
   }
 
-  std::string mode_;
+  Mode mode_;
   int64_t horizon_;
   uint64_t seed_;
   int64_t action_;
