@@ -95,18 +95,27 @@ TEST(Executor, SerialisesTasksOfOneGroupAndRunsGroupsInParallel) {
   auto* b = ex.create_group();
   ex.start();
   std::atomic<int> in_a{0}, max_in_a{0}, done{0};
-  std::atomic<bool> b_ran_while_a_busy{false};
+  std::atomic<bool> b_ran_while_a_busy{false}, b_ran{false};
   for (int i = 0; i < 20; ++i) {
-    ex.post(a, [&] {
+    ex.post(a, [&, i] {
       const int now = ++in_a;
       max_in_a = std::max(max_in_a.load(), now);
+      // The first task stays busy until b has run (at most 2 s): b can only see it busy if the
+      // groups run in parallel, without depending on b landing inside a 1 ms task.
+      const auto until = std::chrono::steady_clock::now() + 2s;
+      while (i == 0 && !b_ran && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(100us);
       std::this_thread::sleep_for(1ms);
       --in_a;
       ++done;
     });
   }
   ex.post(b, [&] {
+    const auto until = std::chrono::steady_clock::now() + 2s;  // a's first task may start later
+    while (in_a.load() == 0 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(100us);
     if (in_a.load() > 0) b_ran_while_a_busy = true;
+    b_ran = true;
     ++done;
   });
   const auto deadline = std::chrono::steady_clock::now() + 5s;
