@@ -23,7 +23,8 @@ add_library(iahrl_graph SHARED
   src/params.cpp
   src/probe.cpp
   src/raw_type.cpp
-  src/ros_graph.cpp)
+  src/ros_graph.cpp
+  src/transport.cpp)
 add_library(iahrl::graph ALIAS iahrl_graph)
 target_include_directories(iahrl_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(iahrl_graph PUBLIC iahrl::interfaces fastrtps fastcdr

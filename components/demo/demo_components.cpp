@@ -12,7 +12,17 @@
 namespace demo {
 
 using iahrl::graph::Context;
+using iahrl::graph::Qos;
 using iahrl_msgs::msg::Ping;
+
+// The QoS of ~/ping: `ping_reliability` is reliable (ROS 2's default profile, the default) or
+// best_effort (the sensor-data profile, keep last 10).
+Qos ping_qos(Context& ctx) {
+  const std::string r = ctx.param<std::string>("ping_reliability", "reliable");
+  if (r == "reliable") return Qos::ros_default();
+  if (r == "best_effort") return Qos::sensor_data().keep_last(10);
+  throw std::invalid_argument("ping_reliability must be reliable or best_effort, got '" + r + "'");
+}
 
 int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -29,7 +39,7 @@ class Talker {
         rate_hz_(ctx.param<double>("rate_hz")),
         count_(ctx.param<int64_t>("count", 0)),
         chatter_(ctx.publisher<std_msgs::msg::String>("chatter")),
-        ping_(ctx.publisher<Ping>("ping")) {
+        ping_(ctx.publisher<Ping>("ping", ping_qos(ctx))) {
     if (rate_hz_ <= 0.0) throw std::invalid_argument("rate_hz must be positive");
     if (ctx.describing()) return;
     ctx.timer(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate_hz_)), [this] { tick(); });
@@ -69,6 +79,7 @@ class Listener {
     ctx.subscribe<std_msgs::msg::String>(
         "chatter", [this](const std_msgs::msg::String& m) { ctx_.log().info("heard ", m.data()); });
     iahrl::graph::SubscriptionOptions<Ping> options;
+    options.qos = ping_qos(ctx);
     options.validate = [](const Ping& p) -> std::optional<std::string> {
       if (p.sent_steady_ns() <= 0) return "sent_steady_ns is not set";
       return std::nullopt;

@@ -1,4 +1,4 @@
-// Small pieces of the framework: errors, names, QoS mapping, logging, transports.
+// Small pieces of the framework: errors, names, QoS mapping, logging, the environment.
 
 #include <unistd.h>
 
@@ -12,9 +12,6 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/logger.hpp"
@@ -257,54 +254,7 @@ void Logger::write(LogLevel level, const std::string& message) const {
                message.c_str());
 }
 
-// --- transports ----------------------------------------------------------------------------
-
-namespace {
-// Fast DDS's default shared-memory segment is 512 KiB, and a larger sample silently falls back
-// to UDP (ros2/rmw_fastrtps#576): 16 MiB carries 4 MiB samples with room for a queue.
-std::shared_ptr<eprosima::fastdds::rtps::SharedMemTransportDescriptor> shared_memory_transport() {
-  auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-  shm->segment_size(16u << 20);
-  return shm;
-}
-}  // namespace
-
-void make_default_transports(dds::DomainParticipantQos& qos) {
-  qos.transport().use_builtin_transports = false;
-  qos.transport().user_transports.clear();
-  qos.transport().user_transports.push_back(shared_memory_transport());
-  qos.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-}
-
-void make_udp_only(dds::DomainParticipantQos& qos) {
-  qos.transport().use_builtin_transports = false;
-  qos.transport().user_transports.clear();
-  qos.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-}
-
-void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
-  using eprosima::fastrtps::rtps::IPLocator;
-  using eprosima::fastrtps::rtps::Locator_t;
-  qos.transport().use_builtin_transports = false;
-  qos.transport().user_transports.clear();
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList = {"127.0.0.1"};
-  if (shared_memory) qos.transport().user_transports.push_back(shared_memory_transport());
-  qos.transport().user_transports.push_back(udp);
-
-  Locator_t local;
-  local.kind = LOCATOR_KIND_UDPv4;
-  IPLocator::setIPv4(local, 127, 0, 0, 1);
-  local.port = 0;  // the well-known port of this participant id
-  auto& builtin = qos.wire_protocol().builtin;
-  builtin.metatrafficMulticastLocatorList.clear();
-  builtin.metatrafficUnicastLocatorList.clear();
-  builtin.metatrafficUnicastLocatorList.push_back(local);
-  builtin.initialPeersList.clear();
-  builtin.initialPeersList.push_back(local);
-}
+// --- environment ---------------------------------------------------------------------------
 
 bool localhost_only_from_env() {
   const char* humble = std::getenv("ROS_LOCALHOST_ONLY");

@@ -5,7 +5,7 @@ target_compile_definitions(graph_bringup_test PRIVATE
   IAHRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 iahrl_add_gtest(graph_container_test SOURCES container_test.cpp LIBS iahrl::interfaces TIMEOUT 180)
 iahrl_add_gtest(graph_ros_presence_test SOURCES ros_presence_test.cpp
-                LIBS iahrl_cyclone_peer iahrl::interfaces TIMEOUT 120)
+                LIBS iahrl_cyclone_peer_lib iahrl::interfaces TIMEOUT 120)
 
 # The CLI and launcher against live graphs.
 iahrl_add_isolated_test(graph_cli

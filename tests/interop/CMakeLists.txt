@@ -47,15 +47,15 @@ ${cy_entries}};
 }  // namespace iahrl::testing
 ")
 set_source_files_properties(${cy_sources} PROPERTIES COMPILE_OPTIONS "-w")
-add_library(iahrl_cyclone_peer STATIC cyclone_peer.cpp ${cy_sources})
-target_include_directories(iahrl_cyclone_peer PRIVATE ${cy_root} ${CMAKE_CURRENT_BINARY_DIR}
+add_library(iahrl_cyclone_peer_lib STATIC cyclone_peer.cpp ${cy_sources})
+target_include_directories(iahrl_cyclone_peer_lib PRIVATE ${cy_root} ${CMAKE_CURRENT_BINARY_DIR}
                            PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(iahrl_cyclone_peer PUBLIC CycloneDDS::ddsc PRIVATE iahrl_test_support
+target_link_libraries(iahrl_cyclone_peer_lib PUBLIC CycloneDDS::ddsc PRIVATE iahrl_test_support
                                                                          iahrl_warnings)
 
 # 2. The smoke program: the quick-start main job and three tests.
 add_executable(iahrl_interop_smoke interop_smoke.cpp)
-target_link_libraries(iahrl_interop_smoke PRIVATE iahrl_cyclone_peer iahrl_test_support
+target_link_libraries(iahrl_interop_smoke PRIVATE iahrl_cyclone_peer_lib iahrl_test_support
                                                   iahrl::interfaces iahrl_iahrl_test_msgs
                                                   iahrl_warnings)
 iahrl_add_isolated_test(interop_cyclone_hot_path_types COMMAND iahrl_interop_smoke TIMEOUT 180)
@@ -63,7 +63,20 @@ iahrl_add_isolated_test(interop_cyclone_hot_path_types COMMAND iahrl_interop_smo
 iahrl_add_isolated_test(interop_cyclone_detects_padded_type
   COMMAND iahrl_interop_smoke --type iahrl_test_msgs/msg/Padded WILL_FAIL)
 
-# 3. The build-time layout check rejects the padded type, naming it.
+# 3. A Cyclone peer for scripted tests (reads or writes Ping, Cyclone's default configuration
+#    or loopback): the foreign-peer tests put it on another host than our container.
+add_executable(iahrl_cyclone_peer cyclone_cli.cpp)
+target_include_directories(iahrl_cyclone_peer PRIVATE ${cy_root})
+target_link_libraries(iahrl_cyclone_peer PRIVATE iahrl_cyclone_peer_lib iahrl_warnings)
+# Foreign ROS 2 peers on another host (network namespaces made by the test) must not stop a
+# container: the regression test of the Fast DDS statistics assertion (graph/src/transport.cpp).
+iahrl_add_isolated_test(interop_foreign_peer_netns
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_peer_netns.sh $<TARGET_FILE:iahrl>
+          $<TARGET_FILE:iahrl_cyclone_peer> ${PROJECT_SOURCE_DIR}/bringup/talker_listener.yaml
+  TIMEOUT 180)
+set_tests_properties(interop_foreign_peer_netns PROPERTIES SKIP_RETURN_CODE 77)
+
+# 4. The build-time layout check rejects the padded type, naming it.
 add_test(NAME layout_check_rejects_padded_type
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DTARGET=iahrl_iahrl_test_msgs_layout_check
           "-DEXPECT=iahrl_test_msgs/msg/Padded: C\\+\\+ layout has padding"

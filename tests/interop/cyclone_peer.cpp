@@ -61,9 +61,13 @@ struct CyclonePeer::Impl {
 
   // Reliable XCDR1 endpoints, as ROS 2 peers use; volatile keep-last 10 unless told otherwise.
   static dds_qos_t* qos(dds_durability_kind_t durability = DDS_DURABILITY_VOLATILE,
-                        dds_history_kind_t history = DDS_HISTORY_KEEP_LAST, int32_t depth = 10) {
+                        dds_history_kind_t history = DDS_HISTORY_KEEP_LAST, int32_t depth = 10,
+                        CycloneReliability reliability = CycloneReliability::kReliable) {
     dds_qos_t* q = dds_create_qos();
-    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_reliability(q,
+                         reliability == CycloneReliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                                      : DDS_RELIABILITY_BEST_EFFORT,
+                         DDS_SECS(1));
     dds_qset_durability(q, durability);
     dds_qset_history(q, history, depth);
     const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
@@ -72,8 +76,26 @@ struct CyclonePeer::Impl {
   }
 };
 
-CyclonePeer::CyclonePeer(uint32_t domain) : impl_(std::make_unique<Impl>()) {
-  const std::string config = cyclone_loopback_config(domain);
+CyclonePeer::CyclonePeer(uint32_t domain, CycloneNetwork network)
+    : impl_(std::make_unique<Impl>()) {
+  // An explicit configuration ignores CYCLONEDDS_URI, so the test does not depend on the
+  // caller's environment; an empty domain element is Cyclone's default configuration.
+  const std::string id = std::to_string(domain);
+  std::string config;
+  switch (network) {
+    case CycloneNetwork::kLoopback:
+      config = cyclone_loopback_config(domain);
+      break;
+    case CycloneNetwork::kDefault:
+      config = "<CycloneDDS><Domain id=\"" + id + "\"/></CycloneDDS>";
+      break;
+    case CycloneNetwork::kRos2:
+      config = "<CycloneDDS><Domain id=\"" + id +
+               "\"><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+               "<MaxAutoParticipantIndex>32</MaxAutoParticipantIndex></Discovery></Domain>"
+               "</CycloneDDS>";
+      break;
+  }
   impl_->domain = dds_create_domain(domain, config.c_str());
   if (impl_->domain < 0) throw std::runtime_error("cyclone peer: cannot create domain");
   impl_->participant = dds_create_participant(domain, nullptr, nullptr);
@@ -90,8 +112,8 @@ std::size_t CyclonePeer::c_size(const std::string& ros_type) const {
 }
 
 int32_t CyclonePeer::create_reader(const std::string& ros_type, const std::string& dds_type,
-                                   const std::string& topic) {
-  dds_qos_t* q = Impl::qos();
+                                   const std::string& topic, CycloneReliability reliability) {
+  dds_qos_t* q = Impl::qos(DDS_DURABILITY_VOLATILE, DDS_HISTORY_KEEP_LAST, 10, reliability);
   const dds_entity_t r =
       dds_create_reader(impl_->participant, impl_->topic(ros_type, dds_type, topic), q, nullptr);
   dds_delete_qos(q);
@@ -101,8 +123,8 @@ int32_t CyclonePeer::create_reader(const std::string& ros_type, const std::strin
 }
 
 int32_t CyclonePeer::create_writer(const std::string& ros_type, const std::string& dds_type,
-                                   const std::string& topic) {
-  dds_qos_t* q = Impl::qos();
+                                   const std::string& topic, CycloneReliability reliability) {
+  dds_qos_t* q = Impl::qos(DDS_DURABILITY_VOLATILE, DDS_HISTORY_KEEP_LAST, 10, reliability);
   const dds_entity_t w =
       dds_create_writer(impl_->participant, impl_->topic(ros_type, dds_type, topic), q, nullptr);
   dds_delete_qos(q);
@@ -195,6 +217,17 @@ void CyclonePeer::announce_nodes(
   msg.node_entities_info_seq._buffer = nodes.data();
   msg.node_entities_info_seq._release = false;
   if (dds_write(writer, &msg) < 0) throw std::runtime_error("cyclone peer: write failed");
+}
+
+void CyclonePeer::join_ros_graph(const std::string& node) {
+  announce_nodes({{"/", node}});
+  const dds_entity_t topic =
+      impl_->topic("rmw_dds_common/msg/ParticipantEntitiesInfo",
+                   "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
+  dds_qos_t* q = Impl::qos(DDS_DURABILITY_TRANSIENT_LOCAL, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_entity_t reader = dds_create_reader(impl_->participant, topic, q, nullptr);
+  dds_delete_qos(q);
+  if (reader < 0) throw std::runtime_error("cyclone peer: cannot read ros_discovery_info");
 }
 
 std::vector<CycloneParticipantInfo> CyclonePeer::read_discovery_info(

@@ -25,10 +25,25 @@ struct CycloneParticipantInfo {
   std::vector<CycloneNodeInfo> nodes;
 };
 
+// How a peer's participant reaches the network.
+enum class CycloneNetwork {
+  kLoopback,  // pinned to `lo`, multicast off, unicast discovery of 127.0.0.1 (every local test)
+  kDefault,   // Cyclone's own defaults: interface chosen by Cyclone, multicast discovery and
+              // multicast data locators, one unicast port for discovery and data; only inside a
+              // network namespace made by the test
+  kRos2,      // what rmw_cyclonedds_cpp (Jazzy) configures for the default discovery range
+              // (SUBNET): Cyclone's defaults plus ParticipantIndex auto (max 32), so discovery
+              // and data have unicast ports of their own (7410 + 2i, 7411 + 2i); only inside a
+              // network namespace made by the test
+};
+
+// Reliability of the endpoints a peer creates.
+enum class CycloneReliability { kReliable, kBestEffort };
+
 class CyclonePeer {
  public:
-  // Creates a participant on `domain`, restricted to loopback. Throws std::runtime_error.
-  explicit CyclonePeer(uint32_t domain);
+  // Creates a participant on `domain`. Throws std::runtime_error.
+  explicit CyclonePeer(uint32_t domain, CycloneNetwork network = CycloneNetwork::kLoopback);
   ~CyclonePeer();
   CyclonePeer(const CyclonePeer&) = delete;
   CyclonePeer& operator=(const CyclonePeer&) = delete;
@@ -36,11 +51,14 @@ class CyclonePeer {
   // Size of the C struct Cyclone uses for `ros_type` ("pkg/msg/T"); throws if unknown.
   std::size_t c_size(const std::string& ros_type) const;
 
-  // Reliable, volatile endpoints on DDS topic `topic` with type name `dds_type`. Return handles.
+  // Volatile keep-last-10 endpoints on DDS topic `topic` with type name `dds_type` (reliable
+  // unless told otherwise). Return handles.
   int32_t create_reader(const std::string& ros_type, const std::string& dds_type,
-                        const std::string& topic);
+                        const std::string& topic,
+                        CycloneReliability reliability = CycloneReliability::kReliable);
   int32_t create_writer(const std::string& ros_type, const std::string& dds_type,
-                        const std::string& topic);
+                        const std::string& topic,
+                        CycloneReliability reliability = CycloneReliability::kReliable);
 
   // Takes one sample into `out` (resized to c_size); false when none arrived within `timeout`.
   bool take(int32_t reader, std::vector<uint64_t>& out, std::chrono::milliseconds timeout);
@@ -52,6 +70,10 @@ class CyclonePeer {
   // Announces nodes on ros_discovery_info the way a ROS 2 participant does (Jazzy layout, the
   // participant GID taken from this Cyclone participant's GUID).
   void announce_nodes(const std::vector<std::pair<std::string, std::string>>& ns_and_names);
+
+  // Joins the ROS 2 graph as every rmw participant does: announces `node` on ros_discovery_info
+  // and keeps a reader of ros_discovery_info (transient local) for the peer's lifetime.
+  void join_ros_graph(const std::string& node);
 
   // Reads ros_discovery_info (reliable, transient local, keep all, as ROS 2 does) for up to
   // `timeout` in Jazzy's or Humble's layout, returning the latest announcement of every

@@ -1,5 +1,5 @@
 iahrl_add_gtest(recorder_test SOURCES mcap_test.cpp recorder_test.cpp
-                LIBS iahrl::interfaces iahrl_cyclone_peer TIMEOUT 120)
+                LIBS iahrl::interfaces iahrl_cyclone_peer_lib TIMEOUT 120)
 target_sources(recorder_test PRIVATE ${PROJECT_SOURCE_DIR}/components/recorder/recorder_core.cpp)
 target_include_directories(recorder_test PRIVATE ${PROJECT_SOURCE_DIR}/components/recorder)
 

@@ -23,3 +23,7 @@ add_executable(iahrl_bench_train train/train_bench.cpp)
 target_link_libraries(iahrl_bench_train PRIVATE iahrl_decision_core iahrl_warnings)
 target_compile_definitions(iahrl_bench_train PRIVATE IAHRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(iahrl_bench_train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
+
+add_executable(iahrl_bench_udp_guard udp_guard/udp_guard_bench.cpp)
+target_link_libraries(iahrl_bench_udp_guard PRIVATE iahrl::graph iahrl_warnings)
+set_target_properties(iahrl_bench_udp_guard PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})

@@ -1,0 +1,171 @@
+// Participant transports: shared memory, and UDPv4 behind a guard that keeps Debian's Fast DDS
+// 2.9.1 from aborting on a destination it never registered.
+//
+// Why the guard (the cause, found with gdb against a Cyclone DDS peer configured as ROS 2 Jazzy's
+// rmw_cyclonedds_cpp configures it): Debian builds Fast DDS with FASTDDS_STATISTICS and with
+// assertions on. Every UDP send looks its destination up in the transport's statistics table
+// (OutputTrafficManager::set_statistics_message_data, asserting it is there); a destination gets
+// into the table only through TransportInterface::OpenOutputChannel, which the participant calls
+// (createSenderResources) for the locators a writer's LocatorSelector *selects* when a reader
+// matches. When two remote readers announce the same multicast data locator (every Cyclone
+// participant announces 239.255.0.1:7401 + 250 d), the selector picks that multicast locator for
+// both and never hands over their unicast data locators. StatefulWriter::matched_reader_add then
+// sends the new reader its first heartbeat (or a GAP) through ReaderLocator::send, which always
+// uses the reader's unicast locators: the lookup fails and the container aborts. A Cyclone
+// participant with rmw_cyclonedds's ParticipantIndex auto has a unicast data port of its own
+// (7411 + 2i), so nothing else registered it; with Cyclone's bare default (one unicast port for
+// discovery and data) the builtin endpoints happened to register it. Fast DDS fixed this
+// upstream in 2025 (eProsima/Fast-DDS#5704) by registering every remote locator at match time;
+// the guard does the same at send time, through the public ChainingTransport API.
+
+#include <algorithm>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/common/LocatorsIterator.hpp>
+#include <fastdds/rtps/network/SenderResource.h>
+#include <fastdds/rtps/transport/ChainingTransport.h>
+#include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "iahrl/graph/transport.hpp"
+
+namespace iahrl::graph {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastdds::rtps;
+using eprosima::fastrtps::rtps::Locator_t;
+
+namespace {
+
+// A LocatorsIterator over a contiguous range of locators.
+class RangeIterator final : public rtps::LocatorsIterator {
+ public:
+  explicit RangeIterator(const Locator_t* at) : at_(at) {}
+  RangeIterator& operator++() override {
+    ++at_;
+    return *this;
+  }
+  bool operator==(const rtps::LocatorsIterator& other) const override {
+    return at_ == static_cast<const RangeIterator&>(other).at_;
+  }
+  bool operator!=(const rtps::LocatorsIterator& other) const override { return !(*this == other); }
+  const Locator_t& operator*() const override { return *at_; }
+
+ private:
+  const Locator_t* at_;
+};
+
+// UDPv4 that registers every destination with the low-level transport before its first send.
+// The low-level transport is Fast DDS's own UDPv4Transport: sockets, interfaces, whitelists and
+// multicast behave exactly as without the guard.
+class RegisteringUdpTransport final : public rtps::ChainingTransport {
+ public:
+  explicit RegisteringUdpTransport(const rtps::ChainingTransportDescriptor& d)
+      : rtps::ChainingTransport(d) {}
+
+  bool send(eprosima::fastrtps::rtps::SenderResource* low_sender_resource,
+            const eprosima::fastrtps::rtps::octet* send_buffer, uint32_t send_buffer_size,
+            rtps::LocatorsIterator* destination_locators_begin,
+            rtps::LocatorsIterator* destination_locators_end,
+            const std::chrono::steady_clock::time_point& timeout) override {
+    // Fast DDS calls send under the participant's send-resources mutex, as it calls
+    // OpenOutputChannel; this lock only makes the guard's own state safe on its own terms.
+    std::lock_guard lock(mutex_);
+    destinations_.clear();
+    for (rtps::LocatorsIterator& it = *destination_locators_begin; it != *destination_locators_end;
+         ++it) {
+      const Locator_t& locator = *it;
+      destinations_.push_back(locator);
+      if (!low_level_transport_->IsLocatorSupported(locator)) continue;
+      if (std::find(registered_.begin(), registered_.end(), locator) != registered_.end()) {
+        continue;
+      }
+      // The first call opens one idle output socket per interface into spare_ (the low-level
+      // transport opens sockets for interfaces a list lacks); later calls only register.
+      low_level_transport_->OpenOutputChannel(spare_, locator);
+      registered_.push_back(locator);
+    }
+    RangeIterator begin(destinations_.data());
+    RangeIterator end(destinations_.data() + destinations_.size());
+    return low_sender_resource->send(send_buffer, send_buffer_size, &begin, &end, timeout);
+  }
+
+  // The UDPv4 descriptor itself, so whatever inspects a transport's configuration sees UDPv4.
+  rtps::TransportDescriptorInterface* get_configuration() override {
+    return low_level_transport_->get_configuration();
+  }
+
+  void receive(rtps::TransportReceiverInterface* next_receiver,
+               const eprosima::fastrtps::rtps::octet* receive_buffer, uint32_t receive_buffer_size,
+               const Locator_t& local_locator, const Locator_t& remote_locator) override {
+    next_receiver->OnDataReceived(receive_buffer, receive_buffer_size, local_locator,
+                                  remote_locator);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<Locator_t> destinations_;  // this send's, reused (no allocation once warm)
+  std::vector<Locator_t> registered_;    // every destination ever registered (a few per peer)
+  rtps::SendResourceList spare_;         // destroyed before the low-level transport (a base)
+};
+
+struct RegisteringUdpDescriptor final : public rtps::ChainingTransportDescriptor {
+  explicit RegisteringUdpDescriptor(std::shared_ptr<rtps::UDPv4TransportDescriptor> udp)
+      : rtps::ChainingTransportDescriptor(std::move(udp)) {}
+  rtps::TransportInterface* create_transport() const override {
+    return new RegisteringUdpTransport(*this);  // owned by Fast DDS's NetworkFactory
+  }
+};
+
+// Fast DDS's default shared-memory segment is 512 KiB, and a larger sample silently falls back
+// to UDP (ros2/rmw_fastrtps#576): 16 MiB carries 4 MiB samples with room for a queue.
+std::shared_ptr<rtps::SharedMemTransportDescriptor> shared_memory_transport() {
+  auto shm = std::make_shared<rtps::SharedMemTransportDescriptor>();
+  shm->segment_size(16u << 20);
+  return shm;
+}
+
+void set_transports(dds::DomainParticipantQos& qos, bool shared_memory,
+                    std::shared_ptr<rtps::UDPv4TransportDescriptor> udp) {
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  if (shared_memory) qos.transport().user_transports.push_back(shared_memory_transport());
+  qos.transport().user_transports.push_back(guarded_udp_transport(std::move(udp)));
+}
+
+}  // namespace
+
+std::shared_ptr<rtps::TransportDescriptorInterface> guarded_udp_transport(
+    std::shared_ptr<rtps::UDPv4TransportDescriptor> udp) {
+  if (!udp) udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  return std::make_shared<RegisteringUdpDescriptor>(std::move(udp));
+}
+
+void make_default_transports(dds::DomainParticipantQos& qos) { set_transports(qos, true, nullptr); }
+
+void make_udp_only(dds::DomainParticipantQos& qos) { set_transports(qos, false, nullptr); }
+
+void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
+  using eprosima::fastrtps::rtps::IPLocator;
+  auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList = {"127.0.0.1"};
+  set_transports(qos, shared_memory, std::move(udp));
+
+  Locator_t local;
+  local.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(local, 127, 0, 0, 1);
+  local.port = 0;  // the well-known port of this participant id
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(local);
+  builtin.initialPeersList.clear();
+  builtin.initialPeersList.push_back(local);
+}
+
+}  // namespace iahrl::graph
