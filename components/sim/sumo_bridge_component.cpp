@@ -107,6 +107,14 @@ void set_pose(geometry_msgs::msg::Pose& p, const iahrl::sim::Pose2& q) {
   p.orientation().w(std::cos(q.yaw / 2));
 }
 
+// `mode`: lockstep (the default) or real_time; true for real_time. Throws for anything else.
+bool real_time_mode(Context& ctx) {
+  const std::string mode = ctx.param<std::string>("mode", "lockstep");
+  if (mode != "lockstep" && mode != "real_time")
+    throw GraphError("mode must be 'lockstep' or 'real_time' (got '" + mode + "')");
+  return mode == "real_time";
+}
+
 }  // namespace
 
 class SumoBridge {
@@ -116,7 +124,7 @@ class SumoBridge {
         config_(read_config(ctx)),
         seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
         episodes_(ctx.param<int64_t>("episodes", 0)),
-        real_time_(ctx.param<std::string>("mode", "lockstep") == "real_time"),
+        real_time_(real_time_mode(ctx)),
         command_timeout_s_(ctx.param<double>("command_timeout_s", 10.0)),
         wait_for_readers_(ctx.param<int64_t>("wait_for_readers", 1)),
         ego_pub_(ctx.publisher<msg::EgoState>("/sim/ego")),
@@ -126,9 +134,6 @@ class SumoBridge {
         map_pub_(ctx.publisher<msg::LaneMap>("/sim/map", Qos::latched())),
         clock_pub_(
             ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
-    const std::string mode = ctx.param<std::string>("mode", "lockstep");
-    if (mode != "lockstep" && mode != "real_time")
-      throw GraphError("mode must be 'lockstep' or 'real_time' (got '" + mode + "')");
     if (episodes_ < 0) throw GraphError("episodes must be >= 0 (0: until stopped)");
     if (!(command_timeout_s_ > 0)) throw GraphError("command_timeout_s must be > 0");
     if (const std::string problems = config_.validate(); !problems.empty() && !ctx.describing())

@@ -225,6 +225,7 @@ class Describer final : public Backend {
     std::string topic;
     std::string type;  // ROS type
     bool publisher;
+    std::string written;  // the name as the component wrote it
   };
 
   explicit Describer(const ComponentSpec& spec) : spec_(spec) {}
@@ -238,10 +239,10 @@ class Describer final : public Backend {
     declare(r, false);
   }
   void create_serialized_reader(Context&, const SerializedRequest& r, SerializedHandler) override {
-    declared.push_back({resolve(r.topic), ros_type(dds_type(r.type)), false});
+    declared.push_back({resolve(r.topic), ros_type(dds_type(r.type)), false, r.topic});
   }
   SerializedWriterPort& create_serialized_writer(Context&, const SerializedRequest& r) override {
-    declared.push_back({resolve(r.topic), ros_type(dds_type(r.type)), true});
+    declared.push_back({resolve(r.topic), ros_type(dds_type(r.type)), true, r.topic});
     return null_serialized_;
   }
   void watch_topics(Context&, std::function<void(const TopicInfo&)>) override {}
@@ -276,7 +277,7 @@ class Describer final : public Backend {
     return resolve_topic(topic, spec_.ns, spec_.name, spec_.remaps);
   }
   void declare(const EndpointRequest& r, bool publisher) {
-    declared.push_back({resolve(r.topic), r.type->ros_name, publisher});
+    declared.push_back({resolve(r.topic), r.type->ros_name, publisher, r.topic});
   }
 
   class NullSerialized final : public SerializedWriterPort {
@@ -316,7 +317,8 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
                                              "' (it declares: " + join(declared) + ")");
       }
       for (const auto& e : d.declared) {
-        b.endpoints.push_back({e.topic, e.type, e.publisher, cs.name, node_fqn(c.ns, c.name)});
+        b.endpoints.push_back(
+            {e.topic, e.type, e.publisher, cs.name, node_fqn(c.ns, c.name), e.written, c.location});
       }
     }
   }
@@ -332,8 +334,17 @@ void check_topics(Checker& check, Bringup& b) {
     if (inserted || it->second->type == e.type) continue;
     const std::string key = e.topic + "|" + e.component;
     if (!reported.insert(key).second) continue;
-    check.add(b.file, "topic " + e.topic + " has type " + it->second->type + " at " +
-                          it->second->component + " but " + e.type + " at " + e.component);
+    // Reported at the second component's entry, saying how each wrote the topic (a remap or a
+    // namespace is what usually joins two names that were not meant to meet).
+    const auto side = [](const Endpoint& x) {
+      std::string out =
+          x.component + (x.publisher ? " publishes it as " : " subscribes to it as ") + x.type;
+      if (x.written != x.topic) out += " (its '" + x.written + "')";
+      return out;
+    };
+    check.add(e.location.empty() ? b.file : e.location, "topic " + e.topic + ": " + side(e) +
+                                                            ", but " + side(*it->second) + " at " +
+                                                            it->second->location);
   }
   for (ContainerSpec& cs : b.containers) {
     for (const auto& [topic, names] : containers) {

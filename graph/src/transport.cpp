@@ -17,6 +17,13 @@
 // discovery and data) the builtin endpoints happened to register it. Fast DDS fixed this
 // upstream in 2025 (eProsima/Fast-DDS#5704) by registering every remote locator at match time;
 // the guard does the same at send time, through the public ChainingTransport API.
+//
+// UDP sends never block (UDPv4TransportDescriptor::non_blocking_send): a socket whose buffer
+// fills (datagrams queued for addresses that never answer ARP, announced by a flood of bogus
+// participants) would otherwise block every send for up to the writer's max blocking time, under
+// the participant's send mutex, and stall the container's executor for seconds (measured: 12 s of
+// a 100 Hz talker lost to 300 fake participants). A send that would block is dropped as a lost
+// datagram instead: reliable writers repair it, best-effort readers lose it, as on any network.
 
 #include <algorithm>
 #include <memory>
@@ -143,6 +150,7 @@ void set_transports(dds::DomainParticipantQos& qos, bool shared_memory,
 std::shared_ptr<rtps::TransportDescriptorInterface> guarded_udp_transport(
     std::shared_ptr<rtps::UDPv4TransportDescriptor> udp) {
   if (!udp) udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  udp->non_blocking_send = true;  // see the top of this file
   return std::make_shared<RegisteringUdpDescriptor>(std::move(udp));
 }
 

@@ -11,13 +11,18 @@
 #   forward  our talker's loaned Ping (reliable, then best effort) to two Cyclone readers
 #   reverse  a Cyclone writer's Ping to our listener (reliable, then best effort), beside a
 #            second Cyclone participant reading our pings
-# plus one forward case with Cyclone's bare default configuration.
+# plus one forward case with Cyclone's bare default configuration, and
+#   hostile  while our talker streams: hand-made malformed participant announcements from host
+#            B (tests/interop/malformed_discovery.py), and a Cyclone reader killed -9 while a
+#            reliable stream to it is under way; then a fresh Cyclone reader must still get
+#            every ping, and the container must still be running
 #
 # usage: foreign_peer_netns.sh IAHRL CYCLONE_PEER BRINGUP
 # Exit 0 when every case passed, 1 on a failure, 77 (skipped) where namespaces cannot be made.
 set -uo pipefail
 
 iahrl=$1 peer=$2 bringup=$3
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 domain=${IAHRL_TEST_DOMAIN:-42}
 tag=$$
 ns_a=iahrl_fp${tag}_a ns_b=iahrl_fp${tag}_b
@@ -137,12 +142,50 @@ reverse() {
   echo "$name: container exit $rc, $(grep -c 'ping [0-9]* after' "$log") pings heard"
 }
 
+# hostile: malformed discovery data and a reader that vanishes mid-send.
+hostile() {
+  local name=hostile log="$work/hostile.log"
+  local t0=$SECONDS
+  start_container "$log" --set listener.expect=0 --set talker.rate_hz=100
+  sleep 1
+  ip netns exec "$ns_b" "$peer" read --ros-graph --network ros2 --domain "$domain" \
+    --topic rt/ping --count 100000 --timeout-s 30 >/dev/null 2>&1 &
+  local doomed=$!
+  pids+=("$doomed")
+  ip netns exec "$ns_b" /usr/bin/python3 "$here/malformed_discovery.py" "$domain" 198.18.14.1 \
+    >"$work/hostile.sent" 2>&1 || fail "$name: malformed_discovery.py failed: $(cat "$work/hostile.sent")"
+  sleep 1
+  kill -9 "$doomed"
+  sleep 0.5
+  ip netns exec "$ns_b" "$peer" read --ros-graph --network ros2 --domain "$domain" \
+    --topic rt/ping --count 100 --timeout-s 40 >"$work/hostile.r" 2>&1 ||
+    fail "$name: a fresh Cyclone reader: $(cat "$work/hostile.r")"
+  if ! kill -0 "$container" 2>/dev/null || container_failed "$log"; then
+    fail "$name: the container died"
+    grep -v INFO "$log" | tail -5
+  fi
+  kill -TERM "$container" 2>/dev/null
+  wait "$container"
+  # The talker's timer must have kept its pace: a send that blocks (a socket whose buffer fills
+  # with datagrams for hosts that never answer ARP) would stall the whole container.
+  local published elapsed
+  published=$(grep -c 'published hello world' "$log")
+  elapsed=$((SECONDS - t0))
+  if ((published * 10 < elapsed * 100 * 6)); then
+    fail "$name: the talker published $published times in ${elapsed} s at 100 Hz: the container stalled"
+  fi
+  echo "$name: $(grep -c '^sent' "$work/hostile.sent") malformed cases sent, a reader killed" \
+    "mid-stream; the talker published $published times in ${elapsed} s; then" \
+    "$(tail -n1 "$work/hostile.r")"
+}
+
 # 2. The cases.
 forward forward_reliable ros2 reliable
 forward forward_best_effort ros2 best_effort
 forward forward_cyclone_default default reliable
 reverse reverse_reliable reliable
 reverse reverse_best_effort best_effort
+hostile
 
 if [[ $failed -ne 0 ]]; then
   echo "foreign peers: FAILED"

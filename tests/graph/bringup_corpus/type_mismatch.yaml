@@ -1,4 +1,4 @@
-# expect: type_mismatch.yaml: topic /ping has type std_msgs/msg/String at /talker but iahrl_msgs/msg/Ping at /talker
+# expect: type_mismatch.yaml:5:9: topic /ping: /talker publishes it as iahrl_msgs/msg/Ping (its 'ping'), but /talker publishes it as std_msgs/msg/String (its 'chatter') at 
 containers:
   - name: demo
     components:

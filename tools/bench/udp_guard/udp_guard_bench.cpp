@@ -1,10 +1,12 @@
-// What the UDP send guard (graph/src/transport.cpp) costs: round trips of a Ping over UDPv4 on
-// 127.0.0.1 between two participants whose UDP transport is the guarded one, against two whose
-// UDP transport is Fast DDS's plain UDPv4, interleaved in blocks in one run (intra-process
-// delivery and shared memory off, so every sample crosses the UDP transport). Reliable QoS.
+// What iahrl's UDP transport (graph/src/transport.cpp: the send guard, non-blocking sends) costs:
+// round trips of a Ping over UDPv4 on 127.0.0.1 between two participants with that transport,
+// against two with Fast DDS's plain UDPv4 (its default, blocking sends) and two with plain UDPv4
+// and non-blocking sends, interleaved in blocks in one run (intra-process delivery and shared
+// memory off, so every sample crosses the UDP transport). Reliable QoS.
 //
 // usage: iahrl_bench_udp_guard [--round-trips N] [--block B]
-// Prints a Markdown table: median and p99 round trip (µs) per transport, and guarded / plain.
+// Prints a Markdown table: median and p99 round trip (µs) per transport, and each median over
+// the plain default's.
 
 #include <unistd.h>
 
@@ -31,6 +33,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "iahrl/graph/transport.hpp"
@@ -44,15 +47,27 @@ using iahrl_msgs::msg::Ping;
 
 constexpr const char* kType = "iahrl_msgs::msg::dds_::Ping_";
 
-// One participant on `domain`, loopback only, UDP only: guarded or plain UDPv4.
-dds::DomainParticipant* make_participant(uint32_t domain, bool guarded) {
+enum class Udp { kIahrl, kPlain, kPlainNonBlocking };
+
+// One participant on `domain`, loopback only, UDP only, with participant id `id`, discovering its
+// partner `partner` by unicast to its well-known port (participant ids are unique per process,
+// beyond the ids 0-3 that localhost-only discovery probes).
+dds::DomainParticipant* make_participant(uint32_t domain, Udp udp_kind, int32_t id,
+                                         int32_t partner) {
   dds::DomainParticipantQos q;
-  iahrl::graph::make_localhost_only(q, /*shared_memory=*/false);  // guarded UDP on 127.0.0.1
-  if (!guarded) {
+  iahrl::graph::make_localhost_only(q, /*shared_memory=*/false);  // iahrl's UDP on 127.0.0.1
+  if (udp_kind != Udp::kIahrl) {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList = {"127.0.0.1"};
+    udp->non_blocking_send = udp_kind == Udp::kPlainNonBlocking;
     q.transport().user_transports = {udp};
   }
+  q.wire_protocol().participant_id = id;
+  eprosima::fastrtps::rtps::Locator_t peer;
+  peer.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+  peer.port = 7400 + 250 * domain + 10 + 2 * static_cast<uint32_t>(partner);
+  q.wire_protocol().builtin.initialPeersList.push_back(peer);
   auto* p = dds::DomainParticipantFactory::get_instance()->create_participant(domain, q);
   if (!p)
     throw std::runtime_error("cannot create a participant on domain " + std::to_string(domain));
@@ -92,9 +107,9 @@ class Relay : public dds::DataReaderListener {
 // A ping participant and an echo participant on one domain.
 class Pair {
  public:
-  Pair(uint32_t domain, bool guarded)
-      : ping_side_(make_participant(domain, guarded)),
-        echo_side_(make_participant(domain, guarded)) {
+  Pair(uint32_t domain, Udp udp, int32_t first_id)
+      : ping_side_(make_participant(domain, udp, first_id, first_id + 1)),
+        echo_side_(make_participant(domain, udp, first_id + 1, first_id)) {
     dds::DataWriterQos wq = dds::DATAWRITER_QOS_DEFAULT;
     wq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
     wq.history().depth = 4;
@@ -113,17 +128,32 @@ class Pair {
     // echo side: reads rt/bench_ping, writes rt/bench_pong
     dds::Topic* e_ping = topic(echo_side_, "rt/bench_ping");
     dds::Topic* e_pong = topic(echo_side_, "rt/bench_pong");
-    dds::DataWriter* echo_writer =
+    echo_writer_ =
         echo_side_->create_publisher(dds::PUBLISHER_QOS_DEFAULT)->create_datawriter(e_pong, wq);
-    echo_ = std::make_unique<Relay>(echo_writer);
+    echo_ = std::make_unique<Relay>(echo_writer_);
     echo_side_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT)
         ->create_datareader(e_ping, rq, echo_.get());
-    if (!writer_ || !echo_writer) throw std::runtime_error("cannot create the benchmark endpoints");
+    if (!writer_ || !echo_writer_)
+      throw std::runtime_error("cannot create the benchmark endpoints");
   }
   ~Pair() {
     for (auto* p : {ping_side_, echo_side_}) {
       p->delete_contained_entities();
       dds::DomainParticipantFactory::get_instance()->delete_participant(p);
+    }
+  }
+
+  // Waits until both writers have matched their readers; throws after 20 s.
+  void wait_matched() {
+    const auto deadline = Clock::now() + std::chrono::seconds(20);
+    for (;;) {
+      dds::PublicationMatchedStatus a, b;
+      writer_->get_publication_matched_status(a);
+      echo_writer_->get_publication_matched_status(b);
+      if (a.current_count > 0 && b.current_count > 0) return;
+      if (Clock::now() > deadline)
+        throw std::runtime_error("the benchmark endpoints never matched");
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
 
@@ -151,6 +181,7 @@ class Pair {
   dds::DomainParticipant* ping_side_;
   dds::DomainParticipant* echo_side_;
   dds::DataWriter* writer_ = nullptr;
+  dds::DataWriter* echo_writer_ = nullptr;
   Relay pongs_;
   std::unique_ptr<Relay> echo_;
 };
@@ -185,29 +216,36 @@ int main(int argc, char** argv) {
     settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
     eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
 
-    const uint32_t domain = 170 + static_cast<uint32_t>(getpid()) % 50;  // and domain + 1
-    Pair guarded(domain, true), plain(domain + 1, false);
-    std::this_thread::sleep_for(std::chrono::seconds(2));  // discovery and matching
+    const uint32_t domain = 170 + static_cast<uint32_t>(getpid()) % 50;  // .. domain + 2
+    const char* const names[] = {"iahrl (guard, non-blocking)", "plain Fast DDS UDPv4 (default)",
+                                 "plain Fast DDS UDPv4, non-blocking"};
+    std::vector<std::unique_ptr<Pair>> pairs;
+    for (Udp u : {Udp::kIahrl, Udp::kPlain, Udp::kPlainNonBlocking}) {
+      const auto k = static_cast<int32_t>(pairs.size());
+      pairs.push_back(std::make_unique<Pair>(domain + static_cast<uint32_t>(k), u, 2 * k));
+    }
+    for (auto& pair : pairs) pair->wait_matched();
     uint64_t seq = 0;
     for (int k = 0; k < 200; ++k) {  // warm-up
-      guarded.round_trip(seq++);
-      plain.round_trip(seq++);
+      for (auto& pair : pairs) pair->round_trip(seq++);
     }
-    std::vector<double> g, p;
+    std::vector<std::vector<double>> rtt(pairs.size());
     for (long done = 0; done < round_trips; done += block) {
-      for (long k = 0; k < block; ++k) g.push_back(guarded.round_trip(seq++));
-      for (long k = 0; k < block; ++k) p.push_back(plain.round_trip(seq++));
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        for (long k = 0; k < block; ++k) rtt[i].push_back(pairs[i]->round_trip(seq++));
+      }
     }
-    const double gm = percentile(g, 0.5), pm = percentile(p, 0.5);
-    const double g99 = percentile(g, 0.99), p99 = percentile(p, 0.99);
     std::printf(
         "UDPv4 round trip on 127.0.0.1, reliable Ping (40 B), %zu per transport, "
         "interleaved in blocks of %ld\n\n",
-        g.size(), block);
-    std::printf("| UDP transport | median µs | p99 µs |\n|---|---|---|\n");
-    std::printf("| guarded (iahrl) | %.1f | %.1f |\n", gm, g99);
-    std::printf("| plain Fast DDS UDPv4 | %.1f | %.1f |\n", pm, p99);
-    std::printf("| guarded / plain | %.3f | %.3f |\n", gm / pm, g99 / p99);
+        rtt[0].size(), block);
+    std::printf("| UDP transport | median µs | p99 µs | median / default's |\n|---|---|---|---|\n");
+    const double plain_median = percentile(rtt[1], 0.5);
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      const double m = percentile(rtt[i], 0.5);
+      std::printf("| %s | %.1f | %.1f | %.3f |\n", names[i], m, percentile(rtt[i], 0.99),
+                  m / plain_median);
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "iahrl_bench_udp_guard: %s\n", e.what());

@@ -61,6 +61,8 @@ struct Endpoint {
   bool publisher;
   std::string container;
   std::string component;  // instance fqn
+  std::string written;    // the name as the component wrote it ("~/input", "chatter")
+  std::string location;   // "file:line:col" of the component's entry
 };
 
 struct Bringup {

@@ -34,6 +34,7 @@ void make_udp_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
 // with Fast DDS's statistics bookkeeping before its first send. Debian's Fast DDS 2.9.1 aborts
 // (an assertion in OutputTrafficManager) when a writer sends to a locator that was never
 // registered, which two ROS 2 peers on rmw_cyclonedds_cpp sharing a multicast locator cause.
+// Its sends never block (non_blocking_send): a send that would block is a lost datagram.
 std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> guarded_udp_transport(
     std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> udp = nullptr);
 
