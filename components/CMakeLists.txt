@@ -1,5 +1,7 @@
 # One add_subdirectory() per component folder.
+add_subdirectory(driving_core)
 add_subdirectory(demo)
+add_subdirectory(_template)
 add_subdirectory(recorder)
 add_subdirectory(sim)
 add_subdirectory(control)

@@ -22,7 +22,14 @@ find_program(IAHRL_CLANG_FORMAT clang-format)
 if(IAHRL_CLANG_FORMAT)
   add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/check_format.sh)
 endif()
+# Components depend on graph/, idl/ and components/driving_core/ only.
+add_test(NAME components_layering
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/components_layering_test.sh ${PROJECT_SOURCE_DIR})
+# The component template's generator (tools/new_component.sh) on a scratch copy.
+add_test(NAME new_component_generator
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/new_component_test.sh ${PROJECT_SOURCE_DIR})
 add_subdirectory(recorder)
+add_subdirectory(driving_core)
 add_subdirectory(sim)
 add_subdirectory(control)
 add_subdirectory(eval)
@@ -30,3 +37,4 @@ add_subdirectory(route)
 add_subdirectory(perception)
 add_subdirectory(imagination)
 add_subdirectory(decision)
+add_subdirectory(_template)

@@ -109,7 +109,7 @@ class PidController {
   iahrl::graph::Publisher<msg::ControlCommand> pub_;
   double step_s_ = 0.1;
   iahrl::control::Trajectory traj_;
-  iahrl::sim::EgoKinematics ego_;
+  iahrl::driving::EgoKinematics ego_;
   msg::StepStamp ego_stamp_;
   std::optional<uint64_t> ego_step_, decision_step_, acted_;
   uint64_t episode_ = ~0ULL;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "iahrl/driving/lane_map.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/behaviors.hpp"
@@ -122,7 +123,7 @@ class FrenetImagination {
                                  {Qos::latched(), {}, true});
     ctx.subscribe<msg::LaneMap>("/sim/map",
                                 [this](const msg::LaneMap& m) {
-                                  map_ = m;
+                                  lanes_ = iahrl::driving::lanes_from_msg(m);
                                   update_stop_line();
                                 },
                                 {Qos::latched(), {}, true});
@@ -152,12 +153,12 @@ class FrenetImagination {
   // The stop line: where the route enters its first junction (the first internal lane's start).
   void update_stop_line() {
     s_stop_ = -1;
-    if (!task_ || !map_ || !frame_) return;
+    if (!task_ || lanes_.empty() || !frame_) return;
     for (int64_t li : task_->route_lanes()) {
-      if (li < 0 || static_cast<std::size_t>(li) >= map_->lanes().size()) continue;
-      const auto& lane = map_->lanes()[static_cast<std::size_t>(li)];
-      if (!lane.internal() || lane.centerline().empty()) continue;
-      s_stop_ = frame_->project(lane.centerline().front().x(), lane.centerline().front().y());
+      if (li < 0 || static_cast<std::size_t>(li) >= lanes_.size()) continue;
+      const auto& lane = lanes_[static_cast<std::size_t>(li)];
+      if (!lane.internal || lane.centre.x.empty()) continue;
+      s_stop_ = frame_->project(lane.centre.x.front(), lane.centre.y.front());
       break;
     }
   }
@@ -300,7 +301,7 @@ class FrenetImagination {
   core::Reference target_;
   std::optional<uint64_t> reference_episode_, target_episode_, done_;
   std::optional<msg::TaskInfo> task_;
-  std::optional<msg::LaneMap> map_;
+  std::vector<iahrl::driving::LaneInfo> lanes_;  // the road map, empty until it arrives
   std::optional<msg::EgoState> ego_;
   std::optional<msg::PredictedObjects> predictions_;
   std::array<std::optional<core::Behaviour>, 4> previous_;

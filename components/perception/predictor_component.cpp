@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "iahrl/driving/lane_map.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/ego_state.hpp"
@@ -51,20 +52,7 @@ class Predictor {
     ctx.subscribe<msg::LaneMap>(
         "/sim/map",
         [this](const msg::LaneMap& m) {
-          std::vector<iahrl::sim::LaneInfo> lanes;
-          for (const auto& l : m.lanes()) {
-            iahrl::sim::LaneInfo li;
-            li.width = l.width_m();
-            li.internal = l.internal();
-            std::vector<double> x, y;
-            for (const auto& p : l.centerline()) {
-              x.push_back(p.x());
-              y.push_back(p.y());
-            }
-            li.centre = iahrl::sim::Polyline::from_points(x, y);
-            li.successors = l.successors();
-            lanes.push_back(std::move(li));
-          }
+          std::vector<iahrl::driving::LaneInfo> lanes = iahrl::driving::lanes_from_msg(m);
           if (lanes.size() !=
               lane_count_) {  // the network changed (the same one is re-sent each episode)
             lane_count_ = lanes.size();

@@ -7,6 +7,6 @@ find_package(Eigen3 REQUIRED)
 add_library(iahrl_route_core STATIC src/route_planner.cpp)
 target_include_directories(iahrl_route_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(iahrl_route_core SYSTEM PRIVATE ${IAHRL_OMPL_INCLUDE_DIR})
-target_link_libraries(iahrl_route_core PUBLIC iahrl_sim PRIVATE ${IAHRL_OMPL_LIBRARY} Eigen3::Eigen
+target_link_libraries(iahrl_route_core PUBLIC iahrl_driving_core PRIVATE ${IAHRL_OMPL_LIBRARY} Eigen3::Eigen
                       iahrl_warnings)
-iahrl_add_component(iahrl_route_components SOURCES route_planner_component.cpp LIBS iahrl_route_core)
+iahrl_add_component(iahrl_route_components SOURCES route_planner_component.cpp LIBS iahrl_route_core iahrl_driving_msgs)

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "iahrl/driving/lane_map.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/lane_map.hpp"
@@ -68,23 +69,7 @@ class OmplRoutePlanner {
     ctx.subscribe<msg::LaneMap>("/sim/map",
                                 [this](const msg::LaneMap& m) {
                                   map_episode_ = m.stamp().episode();
-                                  lanes_.clear();
-                                  for (const auto& l : m.lanes()) {
-                                    iahrl::sim::LaneInfo li;
-                                    li.id = l.id();
-                                    li.edge = l.edge_id();
-                                    li.internal = l.internal();
-                                    li.width = l.width_m();
-                                    li.speed_limit = l.speed_limit_mps();
-                                    std::vector<double> x, y;
-                                    for (const auto& p : l.centerline()) {
-                                      x.push_back(p.x());
-                                      y.push_back(p.y());
-                                    }
-                                    li.centre = iahrl::sim::Polyline::from_points(x, y);
-                                    li.successors = l.successors();
-                                    lanes_.push_back(std::move(li));
-                                  }
+                                  lanes_ = iahrl::driving::lanes_from_msg(m);
                                   try_plan();
                                 },
                                 {Qos::latched(), {}, true});
@@ -115,8 +100,8 @@ class OmplRoutePlanner {
     if (lane_change &&
         !req.corridor.empty()) {  // keep-lane reference: the goal's station on the start lane
       const auto& lane = lanes_[static_cast<std::size_t>(req.corridor.front())].centre;
-      iahrl::sim::point_at(lane, iahrl::sim::project(lane, req.goal.x, req.goal.y).s, req.goal.x,
-                           req.goal.y, req.goal.yaw);
+      iahrl::driving::point_at(lane, iahrl::driving::project(lane, req.goal.x, req.goal.y).s,
+                               req.goal.x, req.goal.y, req.goal.yaw);
     }
     const core::RouteResult r = core::plan_route(req, cfg_);
     if (r.status == core::RouteStatus::kOk) {
@@ -132,10 +117,11 @@ class OmplRoutePlanner {
       core::ReferenceLine target = core::lane_reference(lanes_, {t.target_lane()}, cfg_.spacing_m);
       // only the stretch the episode can use: from 20 m behind the start to 100 m past the goal
       if (!target.s.empty()) {
-        const iahrl::sim::Polyline tl = iahrl::sim::Polyline::from_points(target.x, target.y);
-        const double lo = iahrl::sim::project(tl, req.start.x, req.start.y).s - 20;
+        const iahrl::driving::Polyline tl =
+            iahrl::driving::Polyline::from_points(target.x, target.y);
+        const double lo = iahrl::driving::project(tl, req.start.x, req.start.y).s - 20;
         const double hi =
-            iahrl::sim::project(tl, t.goal().position().x(), t.goal().position().y()).s + 100;
+            iahrl::driving::project(tl, t.goal().position().x(), t.goal().position().y()).s + 100;
         core::ReferenceLine cut;
         for (std::size_t i = 0; i < target.s.size(); ++i) {
           if (target.s[i] < lo || target.s[i] > hi) continue;
@@ -201,7 +187,7 @@ class OmplRoutePlanner {
   iahrl::graph::Publisher<nav_msgs::msg::Path> path_pub_;
   std::optional<msg::TaskInfo> task_;
   std::optional<uint64_t> map_episode_, planned_;
-  std::vector<iahrl::sim::LaneInfo> lanes_;
+  std::vector<iahrl::driving::LaneInfo> lanes_;
 };
 
 }  // namespace route

@@ -26,10 +26,11 @@ add_custom_target(iahrl_sumo_networks ALL DEPENDS ${nets})
 find_library(IAHRL_LIBSUMO sumocpp REQUIRED)
 find_library(IAHRL_LIBTRACI tracicpp REQUIRED)
 
-# The environment core (no DDS), shared so its backend modules and networks are found beside it.
+# The environment core (no DDS; geometry, lanes and the vehicle model come from
+# components/driving_core), shared so its backend modules and networks are found beside it.
 add_library(iahrl_sim SHARED src/sim_core.cpp src/tasks.cpp src/sumo_env.cpp src/sumo_api_loader.cpp)
 target_include_directories(iahrl_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(iahrl_sim PRIVATE iahrl_warnings ${CMAKE_DL_LIBS})
+target_link_libraries(iahrl_sim PUBLIC iahrl_driving_core PRIVATE iahrl_warnings ${CMAKE_DL_LIBS})
 set_target_properties(iahrl_sim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IAHRL_LIB_DIR})
 add_dependencies(iahrl_sim iahrl_sumo_networks)
 
@@ -44,4 +45,5 @@ endforeach()
 target_link_libraries(iahrl_sumo_libsumo PRIVATE ${IAHRL_LIBSUMO})
 target_link_libraries(iahrl_sumo_libtraci PRIVATE ${IAHRL_LIBTRACI})
 
-iahrl_add_component(iahrl_sim_components SOURCES sumo_bridge_component.cpp LIBS iahrl_sim)
+iahrl_add_component(iahrl_sim_components SOURCES sumo_bridge_component.cpp
+                    LIBS iahrl_sim iahrl_driving_msgs)

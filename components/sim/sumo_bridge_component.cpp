@@ -9,6 +9,7 @@
 #include <cmath>
 #include <string>
 
+#include "iahrl/driving/lane_map.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/control_command.hpp"
@@ -248,24 +249,8 @@ class SumoBridge {
     info.target_lane(t.target_lane);
     task_pub_.publish(info);
     {
-      msg::LaneMap map;
+      msg::LaneMap map = iahrl::driving::lanes_to_msg(env_->lanes());
       stamp(map.stamp());
-      for (const auto& l : env_->lanes()) {
-        msg::Lane lane;
-        lane.id(l.id);
-        lane.edge_id(l.edge);
-        lane.internal(l.internal);
-        lane.width_m(l.width);
-        lane.speed_limit_mps(l.speed_limit);
-        for (std::size_t i = 0; i < l.centre.x.size(); ++i) {
-          geometry_msgs::msg::Point p;
-          p.x(l.centre.x[i]);
-          p.y(l.centre.y[i]);
-          lane.centerline().push_back(p);
-        }
-        lane.successors(l.successors);
-        map.lanes().push_back(std::move(lane));
-      }
       map_pub_.publish(map);  // stamped with the episode it belongs to
     }
   }

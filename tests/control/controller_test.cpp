@@ -36,10 +36,10 @@ struct Result {
 };
 
 template <class Path>
-Result track(Path path, double v, sim::EgoKinematics ego, int steps, int settle) {
+Result track(Path path, double v, driving::EgoKinematics ego, int steps, int settle) {
   ControllerConfig cfg;
   TrackingController ctl(cfg);
-  sim::BicycleModel model(cfg.vehicle);
+  driving::BicycleModel model(cfg.vehicle);
   Result r;
   for (int k = 0; k < steps; ++k) {
     // re-plan from the closest point each step, as the imagination does
@@ -68,7 +68,7 @@ TEST(TrackingController, Straight) {
     x = s;
     y = 0;
   };
-  sim::EgoKinematics ego;
+  driving::EgoKinematics ego;
   ego.y = 1.0;  // starts 1 m to the side, at rest
   const Result r = track(line, 8.0, ego, 300, 100);
   EXPECT_LT(r.max_lateral, 0.05);
@@ -81,7 +81,7 @@ TEST(TrackingController, Circle) {
     x = radius * std::sin(s / radius);
     y = radius - radius * std::cos(s / radius);
   };
-  sim::EgoKinematics ego;
+  driving::EgoKinematics ego;
   ego.speed = 6;
   const Result r = track(circle, 6.0, ego, 200, 50);
   EXPECT_LT(r.max_lateral, 0.3) << "pure pursuit cuts the corner by a little";
@@ -91,8 +91,8 @@ TEST(TrackingController, Circle) {
 TEST(TrackingController, StopsAndHolds) {
   ControllerConfig cfg;
   TrackingController ctl(cfg);
-  sim::BicycleModel model(cfg.vehicle);
-  sim::EgoKinematics ego;
+  driving::BicycleModel model(cfg.vehicle);
+  driving::EgoKinematics ego;
   ego.speed = 8;
   Trajectory stop;
   for (int i = 0; i < 80; ++i) {

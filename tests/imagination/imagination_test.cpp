@@ -111,7 +111,7 @@ struct Loop {
   control::ControllerConfig cc;
   FrenetFrame frame;
   explicit Loop(Reference r) : frame(std::move(r)) {}
-  sim::EgoKinematics ego;
+  driving::EgoKinematics ego;
   std::vector<Mover> movers;
   double min_gap = 1e9;
   Behaviour last;
@@ -119,7 +119,7 @@ struct Loop {
            double target_d = 0) {
     BehaviourPlanner planner(pc);
     control::TrackingController ctl(cc);
-    sim::BicycleModel model(cc.vehicle);
+    driving::BicycleModel model(cc.vehicle);
     for (int k = 0; k < steps; ++k) {
       PlanInput in;
       in.frame = &frame;
@@ -137,9 +137,9 @@ struct Loop {
       for (Mover& m : movers) {
         m.step(0.1);
         const double off = cc.vehicle.length_m / 2 - cc.vehicle.rear_overhang_m;
-        const sim::Box e{ego.x + off * std::cos(ego.yaw), ego.y + off * std::sin(ego.yaw), ego.yaw,
-                         4.5, 1.8};
-        min_gap = std::min(min_gap, sim::box_gap(e, {m.x, m.y, m.yaw, 4.5, 1.8}));
+        const driving::Box e{ego.x + off * std::cos(ego.yaw), ego.y + off * std::sin(ego.yaw),
+                             ego.yaw, 4.5, 1.8};
+        min_gap = std::min(min_gap, driving::box_gap(e, {m.x, m.y, m.yaw, 4.5, 1.8}));
       }
     }
   }
@@ -187,7 +187,7 @@ TEST(Behaviours, ACrossingVehicleIsAvoided) {
   l.ego.speed = 8;
   // crossing the reference at x = 50 from the right, timed to meet a constant-speed ego
   // the ego reaches x = 50 in ~6 s at 8 m/s; the crosser (6 m/s) starts 36 m to the side
-  l.movers.push_back({50, -36.0, sim::kPi / 2, 6.0});
+  l.movers.push_back({50, -36.0, driving::kPi / 2, 6.0});
   l.run(Action::kGo, 120, 8.0);
   EXPECT_GT(l.min_gap, 0.3) << "no contact with the crossing vehicle";
   EXPECT_GT(l.ego.x, 60.0) << "and the ego went on";

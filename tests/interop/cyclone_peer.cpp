@@ -74,6 +74,23 @@ struct CyclonePeer::Impl {
     dds_qset_data_representation(q, 1, &xcdr1);
     return q;
   }
+
+  // A ros_discovery_info writer or reader (Jazzy layout; reliable, transient local, keep last 1,
+  // as rmw participants use). Throws when Cyclone refuses it.
+  dds_entity_t discovery_info_endpoint(bool writer) {
+    const dds_entity_t t =
+        topic("rmw_dds_common/msg/ParticipantEntitiesInfo",
+              "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
+    dds_qos_t* q = qos(DDS_DURABILITY_TRANSIENT_LOCAL, DDS_HISTORY_KEEP_LAST, 1);
+    const dds_entity_t e = writer ? dds_create_writer(participant, t, q, nullptr)
+                                  : dds_create_reader(participant, t, q, nullptr);
+    dds_delete_qos(q);
+    if (e < 0) {
+      throw std::runtime_error(std::string("cyclone peer: cannot ") + (writer ? "write" : "read") +
+                               " ros_discovery_info");
+    }
+    return e;
+  }
 };
 
 CyclonePeer::CyclonePeer(uint32_t domain, CycloneNetwork network)
@@ -192,13 +209,7 @@ CycloneParticipantInfo decode(const Info& msg) {
 
 void CyclonePeer::announce_nodes(
     const std::vector<std::pair<std::string, std::string>>& ns_and_names) {
-  const dds_entity_t topic =
-      impl_->topic("rmw_dds_common/msg/ParticipantEntitiesInfo",
-                   "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
-  dds_qos_t* q = Impl::qos(DDS_DURABILITY_TRANSIENT_LOCAL, DDS_HISTORY_KEEP_LAST, 1);
-  const dds_entity_t writer = dds_create_writer(impl_->participant, topic, q, nullptr);
-  dds_delete_qos(q);
-  if (writer < 0) throw std::runtime_error("cyclone peer: cannot write ros_discovery_info");
+  const dds_entity_t writer = impl_->discovery_info_endpoint(true);
   dds_guid_t guid;
   dds_get_guid(impl_->participant, &guid);
   std::vector<rmw_dds_common_msg_NodeEntitiesInfo> nodes(ns_and_names.size());
@@ -221,13 +232,7 @@ void CyclonePeer::announce_nodes(
 
 void CyclonePeer::join_ros_graph(const std::string& node) {
   announce_nodes({{"/", node}});
-  const dds_entity_t topic =
-      impl_->topic("rmw_dds_common/msg/ParticipantEntitiesInfo",
-                   "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", "ros_discovery_info");
-  dds_qos_t* q = Impl::qos(DDS_DURABILITY_TRANSIENT_LOCAL, DDS_HISTORY_KEEP_LAST, 1);
-  const dds_entity_t reader = dds_create_reader(impl_->participant, topic, q, nullptr);
-  dds_delete_qos(q);
-  if (reader < 0) throw std::runtime_error("cyclone peer: cannot read ros_discovery_info");
+  impl_->discovery_info_endpoint(false);
 }
 
 std::vector<CycloneParticipantInfo> CyclonePeer::read_discovery_info(

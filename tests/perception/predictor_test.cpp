@@ -18,23 +18,23 @@ namespace {
 
 using namespace std::chrono_literals;
 
-sim::LaneInfo straight_lane(double y, double x0 = 0, double x1 = 200) {
-  sim::LaneInfo l;
+driving::LaneInfo straight_lane(double y, double x0 = 0, double x1 = 200) {
+  driving::LaneInfo l;
   l.width = 3.2;
-  l.centre = sim::Polyline::from_points({x0, x1}, {y, y});
+  l.centre = driving::Polyline::from_points({x0, x1}, {y, y});
   return l;
 }
 
-sim::LaneInfo arc_lane(double radius, int n = 200) {
-  sim::LaneInfo l;
+driving::LaneInfo arc_lane(double radius, int n = 200) {
+  driving::LaneInfo l;
   l.width = 3.2;
   std::vector<double> x, y;
   for (int i = 0; i <= n; ++i) {
-    const double a = -sim::kPi / 2 + sim::kPi * i / n;  // a half circle, counter-clockwise
+    const double a = -driving::kPi / 2 + driving::kPi * i / n;  // a half circle, counter-clockwise
     x.push_back(radius * std::cos(a));
     y.push_back(radius * std::sin(a));
   }
-  l.centre = sim::Polyline::from_points(x, y);
+  l.centre = driving::Polyline::from_points(x, y);
   return l;
 }
 
@@ -78,11 +78,11 @@ TEST(Predictor, CurvedLaneFollowsTheArc) {
   const Vehicle v{1, 0, 0, -r, 0, 6.0, 0, 4.5, 1.8};  // at the bottom, heading +x
   const Prediction a = p.predict_one(v);
   for (int i = 0; i < 8; ++i) {
-    const double ang = -sim::kPi / 2 + 6.0 * 0.5 * i / r;
+    const double ang = -driving::kPi / 2 + 6.0 * 0.5 * i / r;
     EXPECT_NEAR(a.x[i], r * std::cos(ang), 2e-3) << i;
     EXPECT_NEAR(a.y[i], r * std::sin(ang), 2e-3) << i;
     if (i > 0) {
-      EXPECT_NEAR(sim::wrap_angle(a.yaw[i] - (ang + sim::kPi / 2)), 0, 2e-3);
+      EXPECT_NEAR(driving::wrap_angle(a.yaw[i] - (ang + driving::kPi / 2)), 0, 2e-3);
     }
   }
 }

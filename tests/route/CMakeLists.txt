@@ -1,1 +1,1 @@
-iahrl_add_gtest(route_test SOURCES route_test.cpp LIBS iahrl_route_core iahrl_test_support TIMEOUT 300)
+iahrl_add_gtest(route_test SOURCES route_test.cpp LIBS iahrl_route_core iahrl_sim iahrl_driving_msgs iahrl_test_support TIMEOUT 300)

@@ -5,13 +5,14 @@
 #include <cmath>
 
 #include "route_planner.hpp"
+#include "iahrl/driving/lane_map.hpp"
 #include "sumo_env.hpp"
 
 namespace iahrl::route {
 namespace {
 
 struct TaskMap {
-  std::vector<sim::LaneInfo> lanes;
+  std::vector<driving::LaneInfo> lanes;
   RouteRequest request;
 };
 
@@ -30,8 +31,8 @@ TaskMap setup_for(const std::string& task, uint64_t seed = 1) {
   s.request.goal = t.goal;
   if (c.task.lane_change) {  // keep-lane reference: the goal's station on the start lane
     const auto& lane = s.lanes[static_cast<std::size_t>(t.route_lanes.front())].centre;
-    const sim::Projection p = sim::project(lane, t.goal.x, t.goal.y);
-    sim::point_at(lane, p.s, s.request.goal.x, s.request.goal.y, s.request.goal.yaw);
+    const driving::Projection p = driving::project(lane, t.goal.x, t.goal.y);
+    driving::point_at(lane, p.s, s.request.goal.x, s.request.goal.y, s.request.goal.yaw);
   }
   s.request.seed = seed;
   return s;
@@ -80,7 +81,7 @@ TEST(RoutePlanner, BadRequestsGetAStatus) {
   RouteRequest bad_start = s.request;
   bad_start.start.yaw += 1.2;  // across the lane: the footprint sticks out
   EXPECT_EQ(plan_route(bad_start, cfg).status, RouteStatus::kInvalidStart);
-  std::vector<sim::LaneInfo> none;
+  std::vector<driving::LaneInfo> none;
   RouteRequest empty = s.request;
   empty.lanes = &none;
   const RouteResult e = plan_route(empty, cfg);
@@ -98,15 +99,15 @@ TEST(RoutePlanner, BadRequestsGetAStatus) {
 TEST(Spline, ReproducesACircleAndItsCurvature) {
   std::vector<double> x, y;
   for (int i = 0; i <= 60; ++i) {
-    x.push_back(20 * std::cos(i * sim::kPi / 60));
-    y.push_back(20 * std::sin(i * sim::kPi / 60));
+    x.push_back(20 * std::cos(i * driving::kPi / 60));
+    y.push_back(20 * std::sin(i * driving::kPi / 60));
   }
   const ReferenceLine l = spline_resample(x, y, 0.5);
   for (std::size_t i = 10; i + 10 < l.s.size(); ++i) {
     EXPECT_NEAR(std::hypot(l.x[i], l.y[i]), 20, 1e-3);
     EXPECT_NEAR(l.curvature[i], 1.0 / 20, 1e-3);
   }
-  EXPECT_NEAR(l.s.back(), 20 * sim::kPi, 0.5);
+  EXPECT_NEAR(l.s.back(), 20 * driving::kPi, 0.5);
 }
 
 }  // namespace
@@ -131,26 +132,13 @@ void to_msgs(const std::string& task, msg::LaneMap& map, msg::TaskInfo& info) {
   c.task.spawn_count = 0;
   sim::SumoEnv env(c);
   env.reset(9);
-  for (const auto& l : env.lanes()) {
-    msg::Lane m;
-    m.id(l.id);
-    m.width_m(l.width);
-    m.internal(l.internal);
-    for (std::size_t i = 0; i < l.centre.x.size(); ++i) {
-      geometry_msgs::msg::Point p;
-      p.x(l.centre.x[i]);
-      p.y(l.centre.y[i]);
-      m.centerline().push_back(p);
-    }
-    m.successors(l.successors);
-    map.lanes().push_back(m);
-  }
+  map = iahrl::driving::lanes_to_msg(env.lanes());
   const auto& t = env.task();
   info.task(task);
   info.seed(9);
   info.route_lanes(t.route_lanes);
   info.target_lane(t.target_lane);
-  auto pose = [](geometry_msgs::msg::Pose& p, const sim::Pose2& q) {
+  auto pose = [](geometry_msgs::msg::Pose& p, const driving::Pose2& q) {
     p.position().x(q.x);
     p.position().y(q.y);
     p.orientation().z(std::sin(q.yaw / 2));

@@ -28,15 +28,15 @@ void TrackingController::reset() {
   has_last_ = false;
 }
 
-Tracking TrackingController::update(const sim::EgoKinematics& ego, const Trajectory& traj,
+Tracking TrackingController::update(const driving::EgoKinematics& ego, const Trajectory& traj,
                                     double dt) {
   Tracking t;
-  const sim::Polyline path = sim::Polyline::from_points(traj.x, traj.y);
+  const driving::Polyline path = driving::Polyline::from_points(traj.x, traj.y);
   // Speed and acceleration references at the closest point, by arc length.
   double s0 = 0;
   std::size_t i0 = 0;
   if (!path.empty()) {
-    const sim::Projection p = sim::project(path, ego.x, ego.y);
+    const driving::Projection p = driving::project(path, ego.x, ego.y);
     s0 = std::max(0.0, p.s);
     t.lateral_error = p.lateral;
   }
@@ -54,7 +54,7 @@ Tracking TrackingController::update(const sim::EgoKinematics& ego, const Traject
   t.speed_ref = speed_ref;
 
   // Longitudinal: PID on the speed error plus feed-forward, as acceleration.
-  const sim::VehicleLimits& v = cfg_.vehicle;
+  const driving::VehicleLimits& v = cfg_.vehicle;
   const double e = speed_ref - ego.speed;
   // The integral acts near the reference only (|e| < integral_zone): no wind-up while ramping.
   if (std::abs(e) < cfg_.speed.integral_zone_mps)
@@ -80,10 +80,10 @@ Tracking TrackingController::update(const sim::EgoKinematics& ego, const Traject
     return t;
   }
   double gx, gy, gh;
-  sim::point_at(path, s0 + t.lookahead_m, gx, gy, gh);
+  driving::point_at(path, s0 + t.lookahead_m, gx, gy, gh);
   const double dx = gx - ego.x, dy = gy - ego.y;
   const double ld = std::max(std::hypot(dx, dy), 1e-3);
-  const double alpha = sim::wrap_angle(std::atan2(dy, dx) - ego.yaw);
+  const double alpha = driving::wrap_angle(std::atan2(dy, dx) - ego.yaw);
   t.command.steering_rad = std::clamp(std::atan2(2.0 * v.wheelbase_m * std::sin(alpha), ld),
                                       -v.max_steer_rad, v.max_steer_rad);
   return t;

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "sim_core.hpp"
+#include "iahrl/driving/core.hpp"
 
 namespace iahrl::control {
 
@@ -23,7 +23,7 @@ struct ControllerConfig {
   double lookahead_time_s = 0.6;
   double stop_speed_mps = 0.2;  // below this reference the vehicle is held with `hold_brake`
   double hold_brake = 0.5;
-  sim::VehicleLimits vehicle;  // wheelbase, steering and acceleration limits
+  driving::VehicleLimits vehicle;  // wheelbase, steering and acceleration limits
   std::string validate() const;
 };
 
@@ -34,7 +34,7 @@ struct Trajectory {
 };
 
 struct Tracking {
-  sim::Actuation command;
+  driving::Actuation command;
   double speed_ref = 0;
   double lateral_error = 0;  // signed, of the rear axle from the path (left positive)
   double lookahead_m = 0;
@@ -44,7 +44,7 @@ class TrackingController {
  public:
   explicit TrackingController(const ControllerConfig& config);
   // One control step of length dt (the simulation step).
-  Tracking update(const sim::EgoKinematics& ego, const Trajectory& trajectory, double dt);
+  Tracking update(const driving::EgoKinematics& ego, const Trajectory& trajectory, double dt);
   void reset();
 
  private:

@@ -47,7 +47,7 @@ RefPoint FrenetFrame::at(double s) const {
   const double h0 = heading(0), hm = heading(ds / 2), h1 = heading(ds);
   p.x = ref_.x[lo] + ds / 6 * (std::cos(h0) + 4 * std::cos(hm) + std::cos(h1));
   p.y = ref_.y[lo] + ds / 6 * (std::sin(h0) + 4 * std::sin(hm) + std::sin(h1));
-  p.yaw = sim::wrap_angle(h1);
+  p.yaw = driving::wrap_angle(h1);
   return p;
 }
 
@@ -81,7 +81,7 @@ FrenetState FrenetFrame::to_frenet(const CartesianState& c) const {
   const RefPoint r = at(f.s);
   const double dx = c.x - r.x, dy = c.y - r.y;
   f.d = std::copysign(std::hypot(dx, dy), -dx * std::sin(r.yaw) + dy * std::cos(r.yaw));
-  const double dtheta = sim::wrap_angle(c.yaw - r.yaw);
+  const double dtheta = driving::wrap_angle(c.yaw - r.yaw);
   const double one = 1 - r.kappa * f.d;
   const double tan_dt = std::tan(dtheta), cos_dt = std::cos(dtheta);
   const double d_prime = one * tan_dt;  // dd/ds
@@ -108,7 +108,7 @@ CartesianState FrenetFrame::to_cartesian(const FrenetState& f, const RefPoint& r
   const double d_prime = std::abs(s_d) > 1e-6 ? f.d_d / s_d : 0.0;
   const double d_pp = std::abs(s_d) > 1e-6 ? (f.d_dd - d_prime * f.s_dd) / (s_d * s_d) : 0.0;
   const double dtheta = std::atan2(d_prime, one);
-  c.yaw = sim::wrap_angle(r.yaw + dtheta);
+  c.yaw = driving::wrap_angle(r.yaw + dtheta);
   const double cos_dt = std::cos(dtheta), tan_dt = std::tan(dtheta);
   const double kd = r.dkappa * f.d + r.kappa * d_prime;
   c.kappa = ((d_pp + kd * tan_dt) * cos_dt * cos_dt / one + r.kappa) * cos_dt / one;

@@ -4,7 +4,7 @@
 #include <array>
 #include <vector>
 
-#include "sim_core.hpp"
+#include "iahrl/driving/core.hpp"
 
 namespace iahrl::imagination {
 

@@ -89,7 +89,7 @@ struct Candidate {
 // The predicted footprint of every obstacle at every sample time (interpolated, extrapolated at
 // constant velocity past the prediction).
 struct ObstacleTrack {
-  std::vector<sim::Box> boxes;
+  std::vector<driving::Box> boxes;
   double radius = 0;
 };
 
@@ -114,7 +114,8 @@ std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t 
         const double f = u - static_cast<double>(i);  // > 1 past the end: extrapolation
         x = o.x[i] + f * (o.x[i + 1] - o.x[i]);
         y = o.y[i] + f * (o.y[i + 1] - o.y[i]);
-        yaw = f <= 1 ? o.yaw[i] + std::clamp(f, 0.0, 1.0) * sim::wrap_angle(o.yaw[i + 1] - o.yaw[i])
+        yaw = f <= 1 ? o.yaw[i] +
+                           std::clamp(f, 0.0, 1.0) * driving::wrap_angle(o.yaw[i + 1] - o.yaw[i])
                      : o.yaw[i + 1];
       }
       tr.boxes.push_back({x, y, yaw, o.length, o.width});
@@ -311,15 +312,15 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
           return false;
         const double cy = std::cos(cs.yaw), sy = std::sin(cs.yaw);
         // the ego's footprint inflated by the margin on every side (conservative at the corners)
-        const sim::Box ego{cs.x + centre_off * cy, cs.y + centre_off * sy, cs.yaw,
-                           c.vehicle.length_m + 2 * c.collision_margin_m,
-                           c.vehicle.width_m + 2 * c.collision_margin_m};
+        const driving::Box ego{cs.x + centre_off * cy, cs.y + centre_off * sy, cs.yaw,
+                               c.vehicle.length_m + 2 * c.collision_margin_m,
+                               c.vehicle.width_m + 2 * c.collision_margin_m};
         for (const ObstacleTrack& o : obstacles) {
-          const sim::Box& ob = o.boxes[k];
+          const driving::Box& ob = o.boxes[k];
           if (std::hypot(ob.cx - ego.cx, ob.cy - ego.cy) >
               ego_radius + o.radius + c.collision_margin_m)
             continue;
-          if (sim::boxes_overlap(ego, ob)) return false;
+          if (driving::boxes_overlap(ego, ob)) return false;
         }
         fr[k] = f;
         x[k] = cs.x;
@@ -393,7 +394,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     const double f = std::clamp(u - static_cast<double>(i), 0.0, 1.0);
     b.zeta_x.push_back(x[i] + f * (x[i + 1] - x[i]));
     b.zeta_y.push_back(y[i] + f * (y[i + 1] - y[i]));
-    b.zeta_yaw.push_back(yaw[i] + f * sim::wrap_angle(yaw[i + 1] - yaw[i]));
+    b.zeta_yaw.push_back(yaw[i] + f * driving::wrap_angle(yaw[i + 1] - yaw[i]));
     b.zeta_speed.push_back(v[i] + f * (v[i + 1] - v[i]));
   }
   return b;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "frenet.hpp"
-#include "sim_core.hpp"
+#include "iahrl/driving/core.hpp"
 
 namespace iahrl::imagination {
 
@@ -46,7 +46,7 @@ struct PlannerConfig {
   double horizon_s = 6.0, dt_s = 0.1;  // the full-rate trajectory
   int64_t imagined_points = 6;         // zeta: K + 1 points
   double imagined_dt_s = 0.5;
-  sim::VehicleLimits vehicle;  // the footprint
+  driving::VehicleLimits vehicle;  // the footprint
   std::string validate() const;
 };
 

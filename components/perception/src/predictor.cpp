@@ -22,7 +22,7 @@ std::string PredictorConfig::validate() const {
 
 Predictor::Predictor(const PredictorConfig& config) : cfg_(config) {}
 
-void Predictor::set_map(std::vector<sim::LaneInfo> lanes) {
+void Predictor::set_map(std::vector<driving::LaneInfo> lanes) {
   lanes_ = std::move(lanes);
   if (!route_.empty()) set_route(route_);
 }
@@ -30,13 +30,13 @@ void Predictor::set_map(std::vector<sim::LaneInfo> lanes) {
 namespace {
 
 // Smallest distance between two lane centrelines (points of `a` every metre against `b`).
-double centreline_distance(const sim::Polyline& a, const sim::Polyline& b) {
+double centreline_distance(const driving::Polyline& a, const driving::Polyline& b) {
   if (a.empty() || b.empty()) return std::numeric_limits<double>::infinity();
   double best = std::numeric_limits<double>::infinity();
   for (double s = 0; s <= a.length() + 1e-9; s += 1.0) {
     double x, y, h;
-    sim::point_at(a, std::min(s, a.length()), x, y, h);
-    const sim::Projection p = sim::project(b, x, y);
+    driving::point_at(a, std::min(s, a.length()), x, y, h);
+    const driving::Projection p = driving::project(b, x, y);
     const double inside =
         (p.s >= 0 && p.s <= b.length()) ? p.distance : std::numeric_limits<double>::infinity();
     best = std::min(best, inside);
@@ -98,7 +98,7 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
     x.insert(x.end(), c.x.begin(), c.x.end());
     y.insert(y.end(), c.y.begin(), c.y.end());
   }
-  route_line_ = sim::Polyline::from_points(x, y);
+  route_line_ = driving::Polyline::from_points(x, y);
 }
 
 bool Predictor::relevant_lane(int64_t lane) const {
@@ -118,7 +118,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
   p.yaw.resize(k);
   p.speed.resize(k);
   // the centreline ahead: the vehicle's lane, then the straightest successors
-  sim::Polyline chain;
+  driving::Polyline chain;
   double s0 = 0;
   if (v.lane_index >= 0 && static_cast<std::size_t>(v.lane_index) < lanes_.size()) {
     std::vector<double> cx, cy;
@@ -131,7 +131,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
       const auto& l = lanes_[static_cast<std::size_t>(lane)];
       cx.insert(cx.end(), l.centre.x.begin(), l.centre.x.end());
       cy.insert(cy.end(), l.centre.y.begin(), l.centre.y.end());
-      if (hops == 0) s0 = std::max(0.0, sim::project(l.centre, v.x, v.y).s);
+      if (hops == 0) s0 = std::max(0.0, driving::project(l.centre, v.x, v.y).s);
       covered += l.centre.length() - (hops == 0 ? s0 : 0.0);
       if (covered > needed || l.successors.empty() || l.centre.empty()) break;
       // the successor whose first segment turns least
@@ -143,7 +143,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
         const auto& c = lanes_[static_cast<std::size_t>(s)].centre;
         if (c.empty()) continue;
         const double h = std::atan2(c.y.back() - c.y.front(), c.x.back() - c.x.front());
-        const double turn = std::abs(sim::wrap_angle(h - end_heading));
+        const double turn = std::abs(driving::wrap_angle(h - end_heading));
         if (turn < best_turn - 1e-12) {
           best_turn = turn;
           best = s;
@@ -151,7 +151,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
       }
       lane = best;
     }
-    chain = sim::Polyline::from_points(cx, cy);
+    chain = driving::Polyline::from_points(cx, cy);
   }
   for (std::size_t i = 0; i < k; ++i) {
     const double t = cfg_.dt_s * static_cast<double>(i);
@@ -167,7 +167,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
     }
     if (!chain.empty()) {
       double x, y, h;
-      sim::point_at(chain, s0 + d, x, y, h);
+      driving::point_at(chain, s0 + d, x, y, h);
       p.x[i] = x;
       p.y[i] = y;
       p.yaw[i] = h;
@@ -189,7 +189,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
 std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
                                            const std::vector<Vehicle>& vehicles,
                                            uint64_t step) const {
-  const double ego_s = route_line_.empty() ? 0.0 : sim::project(route_line_, ego_x, ego_y).s;
+  const double ego_s = route_line_.empty() ? 0.0 : driving::project(route_line_, ego_x, ego_y).s;
   std::vector<std::pair<double, const Vehicle*>> chosen;
   for (const Vehicle& v : vehicles) {
     const double dist = std::hypot(v.x - ego_x, v.y - ego_y);
@@ -198,7 +198,7 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
     if (!relevant && v.lane_index >= 0 &&
         static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
         on_route_[static_cast<std::size_t>(v.lane_index)])
-      relevant = sim::project(route_line_, v.x, v.y).s > ego_s;  // ahead on the route
+      relevant = driving::project(route_line_, v.x, v.y).s > ego_s;  // ahead on the route
     if (relevant) chosen.emplace_back(dist, &v);
   }
   std::sort(chosen.begin(), chosen.end(), [](const auto& a, const auto& b) {
@@ -210,7 +210,7 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
   auto uniform = [&] { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); };
   auto gaussian = [&] {
     const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    return std::sqrt(-2 * std::log(u1)) * std::cos(2 * sim::kPi * u2);
+    return std::sqrt(-2 * std::log(u1)) * std::cos(2 * driving::kPi * u2);
   };
   for (std::size_t i = 0; i < chosen.size() && i < m; ++i) {
     Prediction p = predict_one(*chosen[i].second);

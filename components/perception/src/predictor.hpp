@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_core.hpp"
+#include "iahrl/driving/core.hpp"
 
 namespace iahrl::perception {
 
@@ -48,7 +48,7 @@ class Predictor {
   const PredictorConfig& config() const noexcept { return cfg_; }
 
   // The road map and the ego's route (its lanes in order, plus the lane change's target lane).
-  void set_map(std::vector<sim::LaneInfo> lanes);
+  void set_map(std::vector<driving::LaneInfo> lanes);
   void set_route(const std::vector<int64_t>& route_lanes, int64_t target_lane = -1);
   bool ready() const noexcept { return !lanes_.empty() && !route_.empty(); }
   bool relevant_lane(int64_t lane) const;  // a conflicting lane (not a route lane)
@@ -62,10 +62,10 @@ class Predictor {
 
  private:
   PredictorConfig cfg_;
-  std::vector<sim::LaneInfo> lanes_;
+  std::vector<driving::LaneInfo> lanes_;
   std::vector<int64_t> route_;
   std::vector<char> on_route_, conflicting_;
-  sim::Polyline route_line_;
+  driving::Polyline route_line_;
 };
 
 }  // namespace iahrl::perception

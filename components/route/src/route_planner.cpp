@@ -65,12 +65,12 @@ std::string RoutePlannerConfig::validate() const {
 
 namespace {
 
-bool point_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor,
+bool point_inside(const std::vector<driving::LaneInfo>& lanes, const std::vector<int64_t>& corridor,
                   double margin, double x, double y) {
   for (int64_t li : corridor) {
-    const sim::LaneInfo& l = lanes[static_cast<std::size_t>(li)];
+    const driving::LaneInfo& l = lanes[static_cast<std::size_t>(li)];
     if (l.centre.empty()) continue;
-    const sim::Projection p = sim::project(l.centre, x, y);
+    const driving::Projection p = driving::project(l.centre, x, y);
     if (p.distance <= l.width / 2 + margin) return true;
   }
   return false;
@@ -78,8 +78,9 @@ bool point_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int
 
 }  // namespace
 
-bool footprint_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor,
-                      const sim::VehicleLimits& v, double margin, const sim::Pose2& pose) {
+bool footprint_inside(const std::vector<driving::LaneInfo>& lanes,
+                      const std::vector<int64_t>& corridor, const driving::VehicleLimits& v,
+                      double margin, const driving::Pose2& pose) {
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   const double front = v.length_m - v.rear_overhang_m, rear = -v.rear_overhang_m,
                half = v.width_m / 2;
@@ -174,7 +175,7 @@ ReferenceLine spline_resample(const std::vector<double>& xs, const std::vector<d
   return out;
 }
 
-ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes,
+ReferenceLine lane_reference(const std::vector<driving::LaneInfo>& lanes,
                              const std::vector<int64_t>& chain, double spacing_m) {
   std::vector<double> x, y;
   for (int64_t li : chain) {
@@ -211,36 +212,36 @@ class CorridorSampler : public ob::StateSampler {
     const double u = uniform() * cumulative_.back();
     const std::size_t k = static_cast<std::size_t>(
         std::lower_bound(cumulative_.begin(), cumulative_.end(), u) - cumulative_.begin());
-    const sim::LaneInfo& lane =
+    const driving::LaneInfo& lane =
         (*req_.lanes)[static_cast<std::size_t>(req_.corridor[std::min(k, cumulative_.size() - 1)])];
     double x, y, h;
-    sim::point_at(lane.centre, uniform() * lane.centre.length(), x, y, h);
+    driving::point_at(lane.centre, uniform() * lane.centre.length(), x, y, h);
     const double d = (uniform() - 0.5) * lane.width * 0.5;
     auto* se2 = state->as<ob::SE2StateSpace::StateType>();
     se2->setX(x - std::sin(h) * d);
     se2->setY(y + std::cos(h) * d);
-    se2->setYaw(sim::wrap_angle(h + sigma_ * gaussian()));
+    se2->setYaw(driving::wrap_angle(h + sigma_ * gaussian()));
   }
   void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
     const auto* n = near->as<ob::SE2StateSpace::StateType>();
     auto* se2 = state->as<ob::SE2StateSpace::StateType>();
     se2->setX(n->getX() + (2 * uniform() - 1) * distance);
     se2->setY(n->getY() + (2 * uniform() - 1) * distance);
-    se2->setYaw(sim::wrap_angle(n->getYaw() + sigma_ * gaussian()));
+    se2->setYaw(driving::wrap_angle(n->getYaw() + sigma_ * gaussian()));
   }
   void sampleGaussian(ob::State* state, const ob::State* mean, double std_dev) override {
     const auto* n = mean->as<ob::SE2StateSpace::StateType>();
     auto* se2 = state->as<ob::SE2StateSpace::StateType>();
     se2->setX(n->getX() + std_dev * gaussian());
     se2->setY(n->getY() + std_dev * gaussian());
-    se2->setYaw(sim::wrap_angle(n->getYaw() + sigma_ * gaussian()));
+    se2->setYaw(driving::wrap_angle(n->getYaw() + sigma_ * gaussian()));
   }
 
  private:
   double uniform() { return static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0); }
   double gaussian() {  // Box-Muller on our uniform draws (identical on every standard library)
     const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    return std::sqrt(-2 * std::log(u1)) * std::cos(2 * sim::kPi * u2);
+    return std::sqrt(-2 * std::log(u1)) * std::cos(2 * driving::kPi * u2);
   }
   const RouteRequest& req_;
   double sigma_;
@@ -379,10 +380,10 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
         cx.insert(cx.end(), c.x.begin(), c.x.end());
         cy.insert(cy.end(), c.y.begin(), c.y.end());
       }
-      const sim::Polyline route_line = sim::Polyline::from_points(cx, cy);
+      const driving::Polyline route_line = driving::Polyline::from_points(cx, cy);
       double last_s = -std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < d.x.size(); ++i) {
-        const double st = sim::project(route_line, d.x[i], d.y[i]).s;
+        const double st = driving::project(route_line, d.x[i], d.y[i]).s;
         if (i + 1 < d.x.size() && st < last_s + 0.2) continue;
         x.push_back(d.x[i]);
         y.push_back(d.y[i]);
@@ -411,12 +412,12 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
       for (std::size_t i = 0; i < ox.size(); ++i) {
         double best = std::numeric_limits<double>::infinity(), cx = ox[i], cy = oy[i];
         for (int64_t li : req.corridor) {
-          const sim::Polyline& c = lanes[static_cast<std::size_t>(li)].centre;
-          const sim::Projection p = sim::project(c, ox[i], oy[i]);
+          const driving::Polyline& c = lanes[static_cast<std::size_t>(li)].centre;
+          const driving::Projection p = driving::project(c, ox[i], oy[i]);
           if (p.distance < best && p.s >= 0 && p.s <= c.length()) {
             best = p.distance;
             double h;
-            sim::point_at(c, p.s, cx, cy, h);
+            driving::point_at(c, p.s, cx, cy, h);
           }
         }
         tx[i] = ox[i] + cfg.centering_weight * (cx - ox[i]);
@@ -448,9 +449,9 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
     for (std::size_t i = 0; i < r.line.s.size(); ++i) {
       double best = std::numeric_limits<double>::infinity();
       for (int64_t li : req.corridor)
-        best = std::min(
-            best, sim::project(lanes[static_cast<std::size_t>(li)].centre, r.line.x[i], r.line.y[i])
-                      .distance);
+        best = std::min(best, driving::project(lanes[static_cast<std::size_t>(li)].centre,
+                                               r.line.x[i], r.line.y[i])
+                                  .distance);
       r.max_lateral_deviation_m = std::max(r.max_lateral_deviation_m, best);
       sum += best;
     }

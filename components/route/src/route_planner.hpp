@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "sim_core.hpp"
-#include "sim_core.hpp"
+#include "iahrl/driving/core.hpp"
+#include "iahrl/driving/core.hpp"
 
 namespace iahrl::route {
 
@@ -41,15 +41,15 @@ struct RoutePlannerConfig {
   double smoothing_weight = 0.3;    // neighbour pull per iteration (data pull 0.05)
   double centering_weight = 0.8;    // 0: smooth the planned path as is; 1: toward the lane centre
   double max_curvature_1pm = 0.25;  // the vehicle's limit, tan(max steer) / wheelbase
-  sim::VehicleLimits vehicle;       // footprint
+  driving::VehicleLimits vehicle;   // footprint
   std::string validate() const;
 };
 
 struct RouteRequest {
-  const std::vector<sim::LaneInfo>* lanes = nullptr;
+  const std::vector<driving::LaneInfo>* lanes = nullptr;
   std::vector<int64_t> corridor;  // lane indices whose union is the drivable area
-  sim::Pose2 start;               // rear axle
-  sim::Pose2 goal;
+  driving::Pose2 start;           // rear axle
+  driving::Pose2 goal;
   uint64_t seed = 0;
 };
 
@@ -73,7 +73,7 @@ struct RouteResult {
 RouteResult plan_route(const RouteRequest& request, const RoutePlannerConfig& config);
 
 // A lane centreline (or a chain of them) as a reference: spline-fitted, resampled.
-ReferenceLine lane_reference(const std::vector<sim::LaneInfo>& lanes,
+ReferenceLine lane_reference(const std::vector<driving::LaneInfo>& lanes,
                              const std::vector<int64_t>& chain, double spacing_m);
 
 // Natural cubic spline through (x, y) parameterised by chord length, sampled every `spacing`.
@@ -81,7 +81,8 @@ ReferenceLine spline_resample(const std::vector<double>& x, const std::vector<do
                               double spacing);
 
 // Whether the footprint of a vehicle whose rear axle is at `pose` lies in the corridor.
-bool footprint_inside(const std::vector<sim::LaneInfo>& lanes, const std::vector<int64_t>& corridor,
-                      const sim::VehicleLimits& vehicle, double margin, const sim::Pose2& pose);
+bool footprint_inside(const std::vector<driving::LaneInfo>& lanes,
+                      const std::vector<int64_t>& corridor, const driving::VehicleLimits& vehicle,
+                      double margin, const driving::Pose2& pose);
 
 }  // namespace iahrl::route

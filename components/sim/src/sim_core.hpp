@@ -1,111 +1,28 @@
 #pragma once
-// The SUMO-free parts of the environment: the ego's kinematic bicycle model, oriented boxes
-// (overlap and gap), polylines (distance, projection) and the paper's low-level reward.
+// The simulator's own core: the paper's low-level reward, and the driving core's names that the
+// environment uses unqualified.
 
-#include <cstdint>
-#include <string>
-#include <vector>
+#include "iahrl/driving/core.hpp"
 
 namespace iahrl::sim {
 
-constexpr double kPi = 3.14159265358979323846;
-
-double wrap_angle(double a);  // to (-pi, pi]
-// Navigational degrees (0 north, clockwise) <-> mathematical radians (0 east, counter-clockwise).
-double nav_deg_to_yaw(double deg);
-double yaw_to_nav_deg(double yaw);
-
-// --- the ego vehicle ---------------------------------------------------------------------
-
-struct VehicleLimits {
-  double wheelbase_m = 2.7;
-  double length_m = 4.5;
-  double width_m = 1.8;
-  double rear_overhang_m = 0.8;  // rear bumper to rear axle
-  double max_steer_rad = 0.6;    // front-wheel angle
-  double max_steer_rate_radps = 0.8;
-  double max_accel_mps2 = 3.0;  // at full throttle
-  double max_brake_mps2 = 6.0;  // at full brake
-  double max_speed_mps = 16.7;
-  std::string validate() const;  // empty when sane, else what is wrong
-};
-
-struct EgoKinematics {
-  double x = 0;  // rear axle, map frame
-  double y = 0;
-  double yaw = 0;
-  double speed = 0;
-  double accel = 0;
-  double steer = 0;
-  double yaw_rate = 0;
-};
-
-struct Actuation {
-  double throttle = 0;  // [0, 1]
-  double brake = 0;     // [0, 1]
-  double steering_rad = 0;
-};
-
-// Kinematic bicycle model about the rear axle: the steering angle follows the command at the
-// limited rate, acceleration = throttle * max_accel - brake * max_brake, speed in
-// [0, max_speed] (no reverse). Inputs outside their ranges are clamped.
-class BicycleModel {
- public:
-  explicit BicycleModel(const VehicleLimits& limits) : lim_(limits) {}
-  const VehicleLimits& limits() const noexcept { return lim_; }
-  EgoKinematics step(const EgoKinematics& s, const Actuation& u, double dt) const;
-  // Centre of the footprint and of the front bumper, from the rear-axle state.
-  double centre_offset() const noexcept { return lim_.length_m / 2 - lim_.rear_overhang_m; }
-  double front_offset() const noexcept { return lim_.length_m - lim_.rear_overhang_m; }
-
- private:
-  VehicleLimits lim_;
-};
-
-// --- geometry ----------------------------------------------------------------------------
-
-struct Box {
-  double cx = 0, cy = 0;  // centre
-  double yaw = 0;
-  double length = 0, width = 0;
-  // corners counter-clockwise starting front-left
-  void corners(double out_x[4], double out_y[4]) const;
-};
-
-bool boxes_overlap(const Box& a, const Box& b);  // separating axis test
-double box_gap(const Box& a, const Box& b);      // 0 when overlapping, else the shortest distance
-
-struct Polyline {
-  std::vector<double> x, y, s;  // s: cumulative arc length
-  static Polyline from_points(const std::vector<double>& x, const std::vector<double>& y);
-  double length() const { return s.empty() ? 0.0 : s.back(); }
-  bool empty() const { return x.size() < 2; }
-};
-
-struct Projection {
-  double s = 0;         // arc length of the closest point
-  double lateral = 0;   // signed: positive to the left of the direction of travel
-  double distance = 0;  // |lateral| inside, distance to the end point beyond the ends
-  double heading = 0;   // direction of the segment at the closest point
-};
-Projection project(const Polyline& line, double x, double y);
-void point_at(const Polyline& line, double s, double& x, double& y, double& heading);
-
-// --- the road map ---------------------------------------------------------------------
-
-struct LaneInfo {
-  std::string id;
-  std::string edge;
-  bool internal = false;
-  double width = 0;
-  double speed_limit = 0;
-  Polyline centre;
-  std::vector<int64_t> successors;
-};
-
-struct Pose2 {
-  double x = 0, y = 0, yaw = 0;
-};
+using driving::Actuation;
+using driving::BicycleModel;
+using driving::Box;
+using driving::box_gap;
+using driving::boxes_overlap;
+using driving::EgoKinematics;
+using driving::kPi;
+using driving::LaneInfo;
+using driving::nav_deg_to_yaw;
+using driving::point_at;
+using driving::Polyline;
+using driving::Pose2;
+using driving::project;
+using driving::Projection;
+using driving::VehicleLimits;
+using driving::wrap_angle;
+using driving::yaw_to_nav_deg;
 
 // --- reward ------------------------------------------------------------------------------
 

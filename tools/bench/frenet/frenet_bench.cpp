@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
       while (in.obstacles.size() <
              5) {  // 5 vehicles within 40 m, any heading, 0-10 m/s, not touching the ego
         const double x = 20 + 80 * u(rng) - 40, y = 16 * u(rng) - 8,
-                     yaw = 2 * iahrl::sim::kPi * u(rng);
+                     yaw = 2 * iahrl::driving::kPi * u(rng);
         if (std::hypot(x - 21.45, y) < 7.0) continue;
         const double speed = 10 * u(rng);
         Obstacle o;

@@ -58,7 +58,7 @@ Row run(const std::string& task, sim::EgoDriver driver, uint64_t target_steps) {
     sim::StepOutcome out;
     const auto t0 = clock::now();
     while (!out.done && row.steps < target_steps) {
-      const sim::Actuation u = ctl.update(env.ego().kin, path, cfg.step_s).command;
+      const driving::Actuation u = ctl.update(env.ego().kin, path, cfg.step_s).command;
       out = env.step(u);
       ++row.steps;
     }

@@ -1,0 +1,1 @@
+iahrl_add_gtest(skeleton_test SOURCES skeleton_test.cpp LIBS iahrl_skeleton_core iahrl_test_support)

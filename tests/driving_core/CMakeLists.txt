@@ -1,0 +1,1 @@
+iahrl_add_gtest(driving_core_test SOURCES driving_core_test.cpp LIBS iahrl_driving_msgs)

@@ -1,0 +1,150 @@
+// The driving core: the ego model's limits, boxes, polylines, angles, the road map's message.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "iahrl/driving/core.hpp"
+#include "iahrl/driving/lane_map.hpp"
+
+namespace iahrl::driving {
+namespace {
+
+TEST(BicycleModel, SteeringFollowsTheCommandAtTheLimitedRate) {
+  VehicleLimits lim;
+  BicycleModel m(lim);
+  EgoKinematics s;
+  s.speed = 5;
+  s = m.step(s, {0, 0, 1.0}, 0.1);
+  EXPECT_NEAR(s.steer, lim.max_steer_rate_radps * 0.1, 1e-12);
+  for (int i = 0; i < 100; ++i) s = m.step(s, {0, 0, 1.0}, 0.1);
+  EXPECT_NEAR(s.steer, lim.max_steer_rad, 1e-12) << "clamped to the steering limit";
+  for (int i = 0; i < 100; ++i) s = m.step(s, {0, 0, -5.0}, 0.1);
+  EXPECT_NEAR(s.steer, -lim.max_steer_rad, 1e-12);
+}
+
+TEST(BicycleModel, AccelerationBrakingAndSpeedLimits) {
+  VehicleLimits lim;
+  BicycleModel m(lim);
+  EgoKinematics s;
+  s = m.step(s, {1, 0, 0}, 0.1);
+  EXPECT_NEAR(s.speed, lim.max_accel_mps2 * 0.1, 1e-12);
+  EXPECT_NEAR(s.accel, lim.max_accel_mps2, 1e-9);
+  s = m.step(s, {5, -3, 0}, 0.1);  // out-of-range inputs are clamped
+  EXPECT_NEAR(s.speed, 2 * lim.max_accel_mps2 * 0.1, 1e-12);
+  for (int i = 0; i < 1000; ++i) s = m.step(s, {1, 0, 0}, 0.1);
+  EXPECT_DOUBLE_EQ(s.speed, lim.max_speed_mps);
+  s = m.step(s, {0, 1, 0}, 0.1);
+  EXPECT_NEAR(s.speed, lim.max_speed_mps - lim.max_brake_mps2 * 0.1, 1e-12);
+  EXPECT_NEAR(s.accel, -lim.max_brake_mps2, 1e-9);
+  for (int i = 0; i < 100; ++i) s = m.step(s, {0, 1, 0}, 0.1);
+  EXPECT_EQ(s.speed, 0.0) << "no reverse";
+  const double x = s.x;
+  s = m.step(s, {0, 1, 0}, 0.1);
+  EXPECT_EQ(s.x, x);
+  s = m.step(s, {std::nan(""), std::nan(""), std::nan("")}, 0.1);
+  EXPECT_TRUE(std::isfinite(s.speed) && std::isfinite(s.steer));
+}
+
+TEST(BicycleModel, StraightAndCircle) {
+  VehicleLimits lim;
+  BicycleModel m(lim);
+  EgoKinematics s;
+  s.speed = 10;
+  s.yaw = 0.5;
+  for (int i = 0; i < 10; ++i) s = m.step(s, {0, 0, 0}, 0.1);
+  EXPECT_NEAR(s.x, 10 * std::cos(0.5), 1e-9);
+  EXPECT_NEAR(s.y, 10 * std::sin(0.5), 1e-9);
+  // Constant steering: a circle of radius L / tan(delta) around a fixed centre.
+  EgoKinematics c;
+  c.speed = 5;
+  c.steer = 0.2;
+  const double radius = lim.wheelbase_m / std::tan(0.2);
+  for (int i = 0; i < 400; ++i) {
+    c = m.step(c, {0, 0, 0.2}, 0.05);
+    EXPECT_NEAR(std::hypot(c.x, c.y - radius), radius, 1e-3);
+  }
+  EXPECT_NEAR(c.yaw_rate, 5 * std::tan(0.2) / lim.wheelbase_m, 1e-12);
+}
+
+TEST(BicycleModel, BadLimitsAreNamed) {
+  VehicleLimits lim;
+  lim.wheelbase_m = -1;
+  EXPECT_NE(lim.validate().find("wheelbase_m"), std::string::npos);
+  lim = {};
+  lim.max_steer_rad = 2;
+  EXPECT_NE(lim.validate().find("max_steer_rad"), std::string::npos);
+  EXPECT_TRUE(VehicleLimits{}.validate().empty());
+}
+
+TEST(Boxes, OverlapAndGap) {
+  Box a{0, 0, 0, 4, 2};
+  EXPECT_TRUE(boxes_overlap(a, Box{3.9, 0, 0, 4, 2}));
+  EXPECT_FALSE(boxes_overlap(a, Box{4.1, 0, 0, 4, 2}));
+  EXPECT_NEAR(box_gap(a, Box{5, 0, 0, 4, 2}), 1.0, 1e-12);
+  EXPECT_NEAR(box_gap(a, Box{0, 3, 0, 4, 2}), 1.0, 1e-12);
+  EXPECT_EQ(box_gap(a, Box{1, 1, 0.3, 4, 2}), 0.0);
+  // Rotated 45 degrees: corner to edge. Axis-aligned bounds would overlap, the boxes do not.
+  const Box r{3.6, 2.6, kPi / 4, 4, 2};
+  EXPECT_FALSE(boxes_overlap(a, r));
+  EXPECT_GT(box_gap(a, r), 0.0);
+  EXPECT_TRUE(boxes_overlap(a, Box{3.0, 2.0, kPi / 4, 4, 2}));
+}
+
+TEST(Polyline, ProjectionIsSignedAndExtendsBeyondTheEnds) {
+  const Polyline p = Polyline::from_points({0, 10, 10}, {0, 0, 10});
+  EXPECT_DOUBLE_EQ(p.length(), 20);
+  Projection q = project(p, 5, 1);
+  EXPECT_NEAR(q.s, 5, 1e-12);
+  EXPECT_NEAR(q.lateral, 1, 1e-12);
+  q = project(p, 11, 5);
+  EXPECT_NEAR(q.s, 15, 1e-12);
+  EXPECT_NEAR(q.lateral, -1, 1e-12) << "right of the northbound leg";
+  q = project(p, 10, 13);
+  EXPECT_NEAR(q.s, 23, 1e-12);
+  EXPECT_NEAR(q.distance, 3, 1e-12);
+  double x, y, h;
+  point_at(p, 15, x, y, h);
+  EXPECT_NEAR(x, 10, 1e-12);
+  EXPECT_NEAR(y, 5, 1e-12);
+  EXPECT_NEAR(h, kPi / 2, 1e-12);
+}
+
+TEST(Angles, NavigationalDegrees) {
+  EXPECT_NEAR(nav_deg_to_yaw(0), kPi / 2, 1e-12);
+  EXPECT_NEAR(nav_deg_to_yaw(90), 0, 1e-12);
+  EXPECT_NEAR(yaw_to_nav_deg(kPi), 270, 1e-12);
+  EXPECT_NEAR(wrap_angle(3 * kPi), kPi, 1e-12);
+}
+
+TEST(LaneMap, RoundTripsEveryField) {
+  LaneInfo a;
+  a.id = "e1_0";
+  a.edge = "e1";
+  a.internal = true;
+  a.width = 3.2;
+  a.speed_limit = 13.89;
+  a.centre = Polyline::from_points({0, 3, 3}, {0, 0, 4});
+  a.successors = {1, 2};
+  LaneInfo b;
+  b.id = "e2_0";
+  b.centre = Polyline::from_points({5, 6}, {1, 1});
+  const auto msg = lanes_to_msg({a, b});
+  ASSERT_EQ(msg.lanes().size(), 2u);
+  EXPECT_EQ(msg.lanes()[0].centerline().size(), 3u);
+  const auto back = lanes_from_msg(msg);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].id, "e1_0");
+  EXPECT_EQ(back[0].edge, "e1");
+  EXPECT_TRUE(back[0].internal);
+  EXPECT_DOUBLE_EQ(back[0].width, 3.2);
+  EXPECT_DOUBLE_EQ(back[0].speed_limit, 13.89);
+  EXPECT_EQ(back[0].successors, (std::vector<int64_t>{1, 2}));
+  EXPECT_EQ(back[0].centre.x, a.centre.x);
+  EXPECT_EQ(back[0].centre.y, a.centre.y);
+  EXPECT_DOUBLE_EQ(back[0].centre.length(), 7.0) << "arc length rebuilt from the points";
+  EXPECT_FALSE(back[1].internal);
+  EXPECT_TRUE(lanes_from_msg(lanes_to_msg({})).empty());
+}
+
+}  // namespace
+}  // namespace iahrl::driving
