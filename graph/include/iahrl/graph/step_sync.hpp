@@ -1,0 +1,193 @@
+#pragma once
+// Exact-time synchronisation of lockstep topics, in the manner of message_filters' ExactTime
+// policy: a component asks for the samples of topics A, B (, C …) that carry the same StepStamp
+// (episode, step) and gets one call per step with all of them.
+//
+//   sync_.emplace(ctx, std::array<std::string, 2>{"/sim/ego", "/decision/behavior"},
+//                 [this](const EgoState& e, const Decision& d) { act(e, d); return true; });
+//
+// Each sample is kept (copied) until its partners arrive, at most `queue_steps` per topic. When
+// a step completes, every older step is dropped (one that some topic never delivered is reported
+// with one warning naming the missing topics, at most one warning per episode, the rest counted)
+// and the handler runs; returning false keeps the step so that retry() offers it again (for a
+// component that also waits for per-episode state, e.g. a route). A
+// sample of a newer episode drops every step of older ones and calls on_episode once. Samples of
+// a step at or before the last one used are ignored. A late joiner starts at the first step it
+// sees complete. Every Msg has `stamp()` with `episode()` and `step()` (iahrl_msgs' StepStamp).
+// Runs on the component's executor (callbacks of one component are never concurrent).
+
+#include <array>
+#include <compare>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <utility>
+
+#include "iahrl/graph/component.hpp"
+
+namespace iahrl::graph {
+
+// The step a sample belongs to, ordered by episode, then step.
+struct StepKey {
+  uint64_t episode = 0;
+  uint64_t step = 0;
+  auto operator<=>(const StepKey&) const = default;
+};
+
+template <class Msg>
+StepKey step_key(const Msg& m) {
+  return {m.stamp().episode(), m.stamp().step()};
+}
+
+struct StepSyncOptions {
+  std::size_t queue_steps = 16;  // >= 1: samples kept per topic while waiting for partners
+};
+
+template <class... Msgs>
+class StepSync {
+ public:
+  static constexpr std::size_t kTopics = sizeof...(Msgs);
+  static_assert(kTopics >= 2, "StepSync joins two topics or more");
+  // true: the step was used; false: keep it for retry().
+  using Handler = std::function<bool(const Msgs&...)>;
+
+  // Subscribes to `topics` (resolved like any subscription) with `options` per topic.
+  StepSync(Context& ctx, std::array<std::string, kTopics> topics, Handler handler,
+           std::tuple<SubscriptionOptions<Msgs>...> options = {}, StepSyncOptions sync = {})
+      : ctx_(ctx), topics_(std::move(topics)), handler_(std::move(handler)), sync_(sync) {
+    if (sync_.queue_steps == 0) sync_.queue_steps = 1;
+    subscribe_all(options, std::index_sequence_for<Msgs...>{});
+  }
+  StepSync(const StepSync&) = delete;
+  StepSync& operator=(const StepSync&) = delete;
+
+  // Called once per new episode, before the first step of it is offered.
+  void on_episode(std::function<void(uint64_t episode)> f) { on_episode_ = std::move(f); }
+
+  // Offers again the newest complete step that the handler did not use.
+  void retry() {
+    if (ready_) deliver(*ready_);
+  }
+
+  std::optional<StepKey> last_used() const noexcept { return last_used_; }
+  // Steps dropped without being used (incomplete, or superseded while kept for retry()).
+  uint64_t dropped_steps() const noexcept { return incomplete_; }
+
+ private:
+  template <std::size_t... I>
+  void subscribe_all(std::tuple<SubscriptionOptions<Msgs>...>& options, std::index_sequence<I...>) {
+    (ctx_.subscribe<Msgs>(
+         topics_[I], [this](const Msgs& m) { on_sample<I>(m); }, std::get<I>(options)),
+     ...);
+  }
+
+  template <std::size_t I>
+  void on_sample(const std::tuple_element_t<I, std::tuple<Msgs...>>& m) {
+    const StepKey k = step_key(m);
+    if (last_used_ && k <= *last_used_) return;  // a step already used, or an older one
+    if (!episode_ || k.episode > *episode_) start_episode(k.episode);
+    if (k.episode < *episode_) return;  // a straggler of an episode that is over
+    auto& q = std::get<I>(pending_);
+    q.insert_or_assign(k, m);
+    while (q.size() > sync_.queue_steps) {
+      drop_step(q.begin()->first);
+    }
+    if (complete(k)) deliver(k);
+  }
+
+  void start_episode(uint64_t episode) {
+    // Everything of older episodes goes; incomplete steps among them are reported.
+    StepKey first{episode, 0};
+    while (auto oldest = oldest_key()) {
+      if (!(*oldest < first)) break;
+      drop_step(*oldest);
+    }
+    ready_.reset();
+    episode_ = episode;
+    warned_episode_.reset();
+    if (on_episode_) on_episode_(episode);
+  }
+
+  bool complete(const StepKey& k) const {
+    return std::apply([&](const auto&... q) { return (q.contains(k) && ...); }, pending_);
+  }
+
+  // Step `k` is complete: every older step is superseded (dropped, with the warning), then the
+  // handler runs.
+  void deliver(const StepKey& k) {
+    if (!complete(k)) {
+      ready_.reset();
+      return;
+    }
+    while (auto oldest = oldest_key()) {
+      if (!(*oldest < k)) break;
+      drop_step(*oldest);
+    }
+    const bool used = std::apply([&](const auto&... q) { return handler_(q.at(k)...); }, pending_);
+    if (!used) {
+      ready_ = k;
+      return;
+    }
+    last_used_ = k;
+    ready_.reset();
+    erase_step(k);
+  }
+
+  std::optional<StepKey> oldest_key() const {
+    std::optional<StepKey> out;
+    std::apply(
+        [&](const auto&... q) {
+          ((!q.empty() && (!out || q.begin()->first < *out) ? (out = q.begin()->first, 0) : 0),
+           ...);
+        },
+        pending_);
+    return out;
+  }
+
+  void erase_step(const StepKey& k) {
+    std::apply([&](auto&... q) { (q.erase(k), ...); }, pending_);
+  }
+
+  // Drops step `k`, which will never complete, with one warning per episode naming what is
+  // missing.
+  void drop_step(const StepKey& k) {
+    std::string missing;
+    std::size_t i = 0;
+    std::apply(
+        [&](const auto&... q) {
+          ((q.contains(k) ? 0 : (missing += (missing.empty() ? "" : ", ") + topics_[i], 0), ++i),
+           ...);
+        },
+        pending_);
+    erase_step(k);
+    if (ready_ && *ready_ == k) ready_.reset();
+    ++incomplete_;
+    if (warned_episode_ && *warned_episode_ == k.episode) return;
+    warned_episode_ = k.episode;
+    if (missing.empty()) {
+      ctx_.log().warn("step ", k.step, " of episode ", k.episode,
+                      " was complete but never used before a later step (", incomplete_,
+                      " steps dropped so far)");
+    } else {
+      ctx_.log().warn("step ", k.step, " of episode ", k.episode, " never completed: nothing on ",
+                      missing, " (", incomplete_, " steps dropped so far)");
+    }
+  }
+
+  Context& ctx_;
+  std::array<std::string, kTopics> topics_;
+  Handler handler_;
+  StepSyncOptions sync_;
+  std::function<void(uint64_t)> on_episode_;
+  std::tuple<std::map<StepKey, Msgs>...> pending_;
+  std::optional<uint64_t> episode_;
+  std::optional<StepKey> last_used_, ready_;
+  std::optional<uint64_t> warned_episode_;
+  uint64_t incomplete_ = 0;
+};
+
+}  // namespace iahrl::graph
