@@ -1,6 +1,6 @@
 // control::PidController: follows the selected behaviour's full-rate trajectory. For each step
-// it waits for both the ego state and the decision of that step (lockstep: matching stamps),
-// then publishes the command for that step. Gains in params.yaml.
+// the framework's StepSync hands it the ego state and the decision of that step together
+// (lockstep: matching stamps), and it publishes the command for that step. Gains in params.yaml.
 
 #include <cmath>
 #include <optional>
@@ -8,6 +8,7 @@
 
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/step_sync.hpp"
 #include "iahrl_msgs/msg/control_command.hpp"
 #include "iahrl_msgs/msg/decision.hpp"
 #include "iahrl_msgs/msg/ego_state.hpp"
@@ -36,9 +37,14 @@ class PidController {
           return "non-finite trajectory point " + std::to_string(i);
       return std::nullopt;
     };
-    ctx.subscribe<msg::Decision>(
-        "/decision/behavior", [this](const msg::Decision& d) { on_decision(d); }, dopts);
-    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) { on_ego(e); });
+    sync_.emplace(
+        ctx, std::array<std::string, 2>{"/sim/ego", "/decision/behavior"},
+        [this](const msg::EgoState& e, const msg::Decision& d) {
+          act(e, d);
+          return true;
+        },
+        std::tuple{iahrl::graph::SubscriptionOptions<msg::EgoState>{}, dopts});
+    sync_->on_episode([this](uint64_t) { ctl_.reset(); });
   }
 
  private:
@@ -63,56 +69,35 @@ class PidController {
     return c;
   }
 
-  void on_decision(const msg::Decision& d) {
+  void act(const msg::EgoState& e, const msg::Decision& d) {
     const auto& b = d.behavior();
-    traj_.x.assign(b.x_m().begin(), b.x_m().begin() + static_cast<long>(b.point_count()));
-    traj_.y.assign(b.y_m().begin(), b.y_m().begin() + static_cast<long>(b.point_count()));
-    traj_.speed.assign(b.speed_mps().begin(),
-                       b.speed_mps().begin() + static_cast<long>(b.point_count()));
-    traj_.accel.assign(b.accel_mps2().begin(),
-                       b.accel_mps2().begin() + static_cast<long>(b.point_count()));
+    const auto n = static_cast<long>(b.point_count());
+    traj_.x.assign(b.x_m().begin(), b.x_m().begin() + n);
+    traj_.y.assign(b.y_m().begin(), b.y_m().begin() + n);
+    traj_.speed.assign(b.speed_mps().begin(), b.speed_mps().begin() + n);
+    traj_.accel.assign(b.accel_mps2().begin(), b.accel_mps2().begin() + n);
     traj_.dt = b.dt_s();
-    decision_step_ = d.stamp().step();
-    if (d.stamp().episode() != episode_) {
-      ctl_.reset();
-      episode_ = d.stamp().episode();
-    }
-    try_act();
-  }
-
-  void on_ego(const msg::EgoState& e) {
     ego_.x = e.x_m();
     ego_.y = e.y_m();
     ego_.yaw = e.yaw_rad();
     ego_.speed = e.speed_mps();
     ego_.steer = e.steer_rad();
-    ego_step_ = e.stamp().step();
-    ego_stamp_ = e.stamp();
-    try_act();
-  }
-
-  void try_act() {
-    if (!ego_step_ || !decision_step_ || *ego_step_ != *decision_step_) return;
-    if (acted_ && *acted_ == *ego_step_) return;
     const iahrl::control::Tracking t = ctl_.update(ego_, traj_, step_s_);
     auto s = pub_.loan();
-    s->stamp(ego_stamp_);
+    s->stamp(e.stamp());
     s->throttle(t.command.throttle);
     s->brake(t.command.brake);
     s->steering_rad(t.command.steering_rad);
     pub_.publish(std::move(s));
-    acted_ = *ego_step_;
   }
 
   Context& ctx_;
   iahrl::control::TrackingController ctl_;
   iahrl::graph::Publisher<msg::ControlCommand> pub_;
   double step_s_ = 0.1;
-  iahrl::control::Trajectory traj_;
+  iahrl::control::Trajectory traj_;  // buffers reused every step
   iahrl::driving::EgoKinematics ego_;
-  msg::StepStamp ego_stamp_;
-  std::optional<uint64_t> ego_step_, decision_step_, acted_;
-  uint64_t episode_ = ~0ULL;
+  std::optional<iahrl::graph::StepSync<msg::EgoState, msg::Decision>> sync_;
 };
 
 }  // namespace control

@@ -15,6 +15,7 @@
 
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/step_sync.hpp"
 #include "iahrl_msgs/msg/behaviors.hpp"
 #include "iahrl_msgs/msg/decision.hpp"
 #include "iahrl_msgs/msg/decision_stats.hpp"
@@ -92,28 +93,30 @@ class AttentionSac {
       ctx.log().info("loaded ", checkpoint_, " (", sac_->updates(), " updates, ", sac_->env_steps,
                      " steps, ", sac_->buffer_size(), " transitions)");
     }
-    ctx.subscribe<msg::Behaviors>("/imagination/behaviors",
-                                  [this](const msg::Behaviors& b) {
-                                    behaviors_ = b;
-                                    act();
-                                  },
-                                  {iahrl::graph::Qos::ros_default(), {}, true});
-    ctx.subscribe<msg::PredictedObjects>("/perception/predictions",
-                                         [this](const msg::PredictedObjects& p) {
-                                           predictions_ = p;
-                                           act();
-                                         },
-                                         {iahrl::graph::Qos::ros_default(), {}, true});
-    ctx.subscribe<msg::StepResult>("/sim/step",
-                                   [this](const msg::StepResult& r) {
-                                     step_ = r;
-                                     act();
-                                   },
-                                   {iahrl::graph::Qos::ros_default().keep_last(1000), {}, true});
-    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
-      ego_ = e;
-      act();
-    });
+    // The four inputs of a step, joined by StepSync (/sim/step keeps up to 1000 samples, as
+    // the bridge's writer does).
+    iahrl::graph::SubscriptionOptions<msg::StepResult> step_options;
+    step_options.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
+    sync_.emplace(
+        ctx,
+        std::array<std::string, 4>{"/imagination/behaviors", "/perception/predictions", "/sim/step",
+                                   "/sim/ego"},
+        [this](const msg::Behaviors& b, const msg::PredictedObjects& p, const msg::StepResult& r,
+               const msg::EgoState& e) {
+          behaviors_ = &b;
+          predictions_ = &p;
+          step_ = &r;
+          ego_ = &e;
+          act();
+          behaviors_ = nullptr;
+          predictions_ = nullptr;
+          step_ = nullptr;
+          ego_ = nullptr;
+          return true;
+        },
+        std::tuple{iahrl::graph::SubscriptionOptions<msg::Behaviors>{},
+                   iahrl::graph::SubscriptionOptions<msg::PredictedObjects>{}, step_options,
+                   iahrl::graph::SubscriptionOptions<msg::EgoState>{}});
   }
 
   ~AttentionSac() {
@@ -178,13 +181,7 @@ class AttentionSac {
   }
 
   void act() {
-    if (!behaviors_ || !predictions_ || !step_ || !ego_) return;
     const uint64_t k = ego_->stamp().step();
-    if (behaviors_->stamp().step() != k || predictions_->stamp().step() != k ||
-        step_->stamp().step() != k)
-      return;
-    if (last_ && *last_ == k) return;
-    last_ = k;
     if (static_cast<int>(behaviors_->count()) != actions_)
       throw GraphError("/imagination/behaviors has " + std::to_string(behaviors_->count()) +
                        " behaviours, this policy " + std::to_string(actions_) + " actions");
@@ -293,11 +290,14 @@ class AttentionSac {
   iahrl::graph::Publisher<msg::Decision> pub_;
   iahrl::graph::Publisher<msg::DecisionStats> stats_pub_;
   std::unique_ptr<core::DiscreteSac> sac_;
-  std::optional<msg::Behaviors> behaviors_;
-  std::optional<msg::PredictedObjects> predictions_;
-  std::optional<msg::StepResult> step_;
-  std::optional<msg::EgoState> ego_;
-  std::optional<uint64_t> last_;
+  // The step being acted on: set by the StepSync handler for the duration of act() only.
+  const msg::Behaviors* behaviors_ = nullptr;
+  const msg::PredictedObjects* predictions_ = nullptr;
+  const msg::StepResult* step_ = nullptr;
+  const msg::EgoState* ego_ = nullptr;
+  std::optional<
+      iahrl::graph::StepSync<msg::Behaviors, msg::PredictedObjects, msg::StepResult, msg::EgoState>>
+      sync_;
   std::optional<Pending> pending_;
   int chosen_ = 0;
   uint64_t high_level_steps_ = 0;

@@ -12,6 +12,7 @@
 #include "iahrl/driving/lane_map.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/step_sync.hpp"
 #include "iahrl_msgs/msg/behaviors.hpp"
 #include "iahrl_msgs/msg/ego_state.hpp"
 #include "iahrl_msgs/msg/lane_map.hpp"
@@ -91,6 +92,18 @@ class FrenetImagination {
       : ctx_(ctx),
         planner_(read(ctx)),
         pub_(ctx.publisher<msg::Behaviors>("/imagination/behaviors")) {
+    iahrl::graph::SubscriptionOptions<msg::PredictedObjects> popts;
+    popts.validate = [](const msg::PredictedObjects& p) -> std::optional<std::string> {
+      if (p.count() > msg::PredictedObjects_Constants::CAPACITY) return "count over capacity";
+      for (uint64_t i = 0; i < p.count(); ++i)
+        if (p.objects()[i].point_count() > msg::PredictedTrajectory_Constants::MAX_POINTS)
+          return "point_count over capacity";
+      return std::nullopt;
+    };
+    sync_.emplace(
+        ctx, std::array<std::string, 2>{"/sim/ego", "/perception/predictions"},
+        [this](const msg::EgoState& e, const msg::PredictedObjects& p) { return act(e, p); },
+        std::tuple{iahrl::graph::SubscriptionOptions<msg::EgoState>{}, popts});
     ctx.subscribe<msg::ReferencePath>(
         "/route/reference",
         [this](const msg::ReferencePath& r) {
@@ -103,14 +116,14 @@ class FrenetImagination {
                              r.status(), "): every behaviour is an emergency stop");
           }
           update_stop_line();
-          act();
+          sync_->retry();
         },
         {Qos::latched(), {}, true});
     ctx.subscribe<msg::ReferencePath>("/route/target_lane",
                                       [this](const msg::ReferencePath& r) {
                                         target_episode_ = r.stamp().episode();
                                         target_ = to_reference(r);
-                                        act();
+                                        sync_->retry();
                                       },
                                       {Qos::latched(), {}, true});
     ctx.subscribe<msg::TaskInfo>("/sim/task",
@@ -118,7 +131,7 @@ class FrenetImagination {
                                    task_ = t;
                                    previous_.fill(std::nullopt);
                                    update_stop_line();
-                                   act();
+                                   sync_->retry();
                                  },
                                  {Qos::latched(), {}, true});
     ctx.subscribe<msg::LaneMap>("/sim/map",
@@ -127,26 +140,6 @@ class FrenetImagination {
                                   update_stop_line();
                                 },
                                 {Qos::latched(), {}, true});
-    iahrl::graph::SubscriptionOptions<msg::PredictedObjects> popts;
-    popts.copy = true;
-    popts.validate = [](const msg::PredictedObjects& p) -> std::optional<std::string> {
-      if (p.count() > msg::PredictedObjects_Constants::CAPACITY) return "count over capacity";
-      for (uint64_t i = 0; i < p.count(); ++i)
-        if (p.objects()[i].point_count() > msg::PredictedTrajectory_Constants::MAX_POINTS)
-          return "point_count over capacity";
-      return std::nullopt;
-    };
-    ctx.subscribe<msg::PredictedObjects>(
-        "/perception/predictions",
-        [this](const msg::PredictedObjects& p) {
-          predictions_ = p;
-          act();
-        },
-        popts);
-    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
-      ego_ = e;
-      act();
-    });
   }
 
  private:
@@ -163,26 +156,25 @@ class FrenetImagination {
     }
   }
 
-  void act() {
-    if (!ego_ || !predictions_ || !task_) return;
-    const uint64_t step = ego_->stamp().step(), episode = ego_->stamp().episode();
-    if (predictions_->stamp().step() != step || task_->stamp().episode() != episode) return;
-    if (!reference_episode_ || *reference_episode_ != episode) return;
+  // One step (ego and predictions of the same step, joined by StepSync); false (the step kept
+  // for retry) until this episode's task, reference and, on the lane change, target lane are in.
+  bool act(const msg::EgoState& ego, const msg::PredictedObjects& preds) {
+    if (!task_) return false;
+    const uint64_t episode = ego.stamp().episode();
+    if (task_->stamp().episode() != episode) return false;
+    if (!reference_episode_ || *reference_episode_ != episode) return false;
     const uint32_t n =
         std::clamp<uint32_t>(task_->action_count(), 1, msg::Behaviors_Constants::CAPACITY);
     const bool lane_change = task_->target_lane() >= 0;
-    if (lane_change && (!target_episode_ || *target_episode_ != episode)) return;
-    if (done_ && *done_ == step) return;
-    done_ = step;
+    if (lane_change && (!target_episode_ || *target_episode_ != episode)) return false;
 
-    const double kappa = std::tan(ego_->steer_rad()) / std::max(0.1, ego_->wheelbase_m());
+    const double kappa = std::tan(ego.steer_rad()) / std::max(0.1, ego.wheelbase_m());
     core::PlanInput in;
-    in.ego = {ego_->x_m(),       ego_->y_m(),        ego_->yaw_rad(),
-              ego_->speed_mps(), ego_->accel_mps2(), kappa};
+    in.ego = {ego.x_m(), ego.y_m(), ego.yaw_rad(), ego.speed_mps(), ego.accel_mps2(), kappa};
     in.target_speed_mps = task_->target_speed_mps();
     in.s_stop = s_stop_;
-    for (uint64_t i = 0; i < predictions_->count(); ++i) {
-      const auto& p = predictions_->objects()[i];
+    for (uint64_t i = 0; i < preds.count(); ++i) {
+      const auto& p = preds.objects()[i];
       if (!p.valid()) continue;
       core::Obstacle o;
       const auto k = static_cast<long>(p.point_count());
@@ -195,7 +187,7 @@ class FrenetImagination {
       in.obstacles.push_back(std::move(o));
     }
     auto out = pub_.loan();
-    out->stamp(ego_->stamp());
+    out->stamp(ego.stamp());
     out->count(n);
     for (uint32_t i = 0; i < n; ++i) {
       const core::Action action = core::action_of(i, n);
@@ -217,6 +209,7 @@ class FrenetImagination {
       out->items()[i].feasible(0);
     }
     pub_.publish(std::move(out));
+    return true;
   }
 
   // The target lane's lateral offset from the reference at the ego's station.
@@ -299,11 +292,10 @@ class FrenetImagination {
   iahrl::graph::Publisher<msg::Behaviors> pub_;
   std::optional<core::FrenetFrame> frame_;
   core::Reference target_;
-  std::optional<uint64_t> reference_episode_, target_episode_, done_;
+  std::optional<uint64_t> reference_episode_, target_episode_;
   std::optional<msg::TaskInfo> task_;
   std::vector<iahrl::driving::LaneInfo> lanes_;  // the road map, empty until it arrives
-  std::optional<msg::EgoState> ego_;
-  std::optional<msg::PredictedObjects> predictions_;
+  std::optional<iahrl::graph::StepSync<msg::EgoState, msg::PredictedObjects>> sync_;
   std::array<std::optional<core::Behaviour>, 4> previous_;
   double s_stop_ = -1;
 };

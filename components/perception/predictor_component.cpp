@@ -1,6 +1,8 @@
 // perception::Predictor: for every step, the m nearest relevant vehicles' predicted
 // trajectories (/perception/predictions, a loaned plain sample), from /sim/objects and /sim/ego
-// of the same step, the road map (/sim/map) and the ego's route (/sim/task).
+// of the same step (joined by the framework's StepSync), the road map (/sim/map) and the ego's
+// route (/sim/task); a step that comes before the map or the route is kept and offered again
+// when they arrive.
 
 #include <cmath>
 #include <optional>
@@ -9,6 +11,7 @@
 #include "iahrl/driving/lane_map.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/step_sync.hpp"
 #include "iahrl_msgs/msg/ego_state.hpp"
 #include "iahrl_msgs/msg/lane_map.hpp"
 #include "iahrl_msgs/msg/object_array.hpp"
@@ -49,6 +52,15 @@ class Predictor {
   explicit Predictor(Context& ctx)
       : predictor_(read(ctx)),
         pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")) {
+    iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
+    oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
+      if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";
+      return std::nullopt;
+    };
+    sync_.emplace(
+        ctx, std::array<std::string, 2>{"/sim/objects", "/sim/ego"},
+        [this](const msg::ObjectArray& a, const msg::EgoState& e) { return act(a, e); },
+        std::tuple{oopts, iahrl::graph::SubscriptionOptions<msg::EgoState>{}});
     ctx.subscribe<msg::LaneMap>(
         "/sim/map",
         [this](const msg::LaneMap& m) {
@@ -58,7 +70,7 @@ class Predictor {
             lane_count_ = lanes.size();
             predictor_.set_map(std::move(lanes));
           }
-          act();
+          sync_->retry();
         },
         {Qos::latched(), {}, true});
     ctx.subscribe<msg::TaskInfo>("/sim/task",
@@ -67,52 +79,35 @@ class Predictor {
                                    target_ = t.target_lane();
                                    route_episode_ = t.stamp().episode();
                                    routed_ = false;
-                                   act();  // the step's ego and objects may have come first
+                                   sync_->retry();  // the step's ego and objects may be waiting
                                  },
                                  {Qos::latched(), {}, true});
-    iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
-    oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
-      if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";
-      return std::nullopt;
-    };
-    oopts.copy = true;  // kept until the ego of the same step arrives
-    ctx.subscribe<msg::ObjectArray>(
-        "/sim/objects",
-        [this](const msg::ObjectArray& a) {
-          objects_ = a;
-          act();
-        },
-        oopts);
-    ctx.subscribe<msg::EgoState>("/sim/ego", [this](const msg::EgoState& e) {
-      ego_ = e;
-      act();
-    });
   }
 
  private:
-  void act() {
-    if (!ego_ || !objects_ || ego_->stamp().step() != objects_->stamp().step()) return;
-    if (done_ && *done_ == ego_->stamp().step()) return;
-    if (lane_count_ == 0 || !route_episode_ || *route_episode_ != ego_->stamp().episode()) return;
+  // false (the step kept for retry) until the map and this episode's route are there.
+  bool act(const msg::ObjectArray& objects, const msg::EgoState& ego) {
+    if (lane_count_ == 0 || !route_episode_ || *route_episode_ != ego.stamp().episode()) {
+      return false;
+    }
     if (!routed_) {
       predictor_.set_route(route_, target_);
       routed_ = true;
     }
-    done_ = ego_->stamp().step();
-    std::vector<core::Vehicle> vehicles;
-    for (uint64_t i = 0; i < objects_->count(); ++i) {
-      const auto& o = objects_->objects()[i];
-      vehicles.push_back({o.id(), o.lane_index(), o.x_m(), o.y_m(), o.yaw_rad(), o.speed_mps(),
-                          o.accel_mps2(), o.length_m(), o.width_m()});
+    vehicles_.clear();
+    for (uint64_t i = 0; i < objects.count(); ++i) {
+      const auto& o = objects.objects()[i];
+      vehicles_.push_back({o.id(), o.lane_index(), o.x_m(), o.y_m(), o.yaw_rad(), o.speed_mps(),
+                           o.accel_mps2(), o.length_m(), o.width_m()});
     }
     // the ego's footprint centre, from the rear axle (overhangs taken equal: EgoState has no
     // overhang)
-    const double off = ego_->length_m() / 2 - (ego_->length_m() - ego_->wheelbase_m()) / 2;
-    const auto preds = predictor_.predict(ego_->x_m() + off * std::cos(ego_->yaw_rad()),
-                                          ego_->y_m() + off * std::sin(ego_->yaw_rad()), vehicles,
-                                          ego_->stamp().step());
+    const double off = ego.length_m() / 2 - (ego.length_m() - ego.wheelbase_m()) / 2;
+    const auto preds = predictor_.predict(ego.x_m() + off * std::cos(ego.yaw_rad()),
+                                          ego.y_m() + off * std::sin(ego.yaw_rad()), vehicles_,
+                                          ego.stamp().step());
     auto s = pub_.loan_zeroed();
-    s->stamp(ego_->stamp());
+    s->stamp(ego.stamp());
     s->count(preds.size());
     for (std::size_t i = 0; i < preds.size(); ++i) {
       auto& t = s->objects()[i];
@@ -131,6 +126,7 @@ class Predictor {
       }
     }
     pub_.publish(std::move(s));
+    return true;
   }
 
   core::Predictor predictor_;
@@ -138,10 +134,10 @@ class Predictor {
   std::size_t lane_count_ = 0;
   std::vector<int64_t> route_;
   int64_t target_ = -1;
-  std::optional<uint64_t> route_episode_, done_;
+  std::optional<uint64_t> route_episode_;
   bool routed_ = false;
-  std::optional<msg::EgoState> ego_;
-  std::optional<msg::ObjectArray> objects_;
+  std::vector<core::Vehicle> vehicles_;  // reused every step
+  std::optional<iahrl::graph::StepSync<msg::ObjectArray, msg::EgoState>> sync_;
 };
 
 }  // namespace perception

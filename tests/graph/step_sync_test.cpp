@@ -190,6 +190,18 @@ TEST_F(StepSyncTest, StaleSamplesAndStragglersOfOldEpisodesAreIgnored) {
   EXPECT_EQ(calls()[1].dropped, 0u) << "ignored samples are not steps dropped";
 }
 
+TEST_F(StepSyncTest, ALateJoinerStartsAtTheFirstStepItSeesComplete) {
+  make();
+  b(3, 57);  // joined in the middle of episode 3: /a's step 57 went by before
+  a(3, 58);
+  b(3, 58);
+  ASSERT_TRUE(wait_calls(1));
+  EXPECT_EQ(calls()[0].key.episode, 3u);
+  EXPECT_EQ(calls()[0].key.step, 58u);
+  std::lock_guard lock(mutex_);
+  EXPECT_EQ(episodes_, (std::vector<uint64_t>{3})) << "the episode it joined, announced once";
+}
+
 TEST_F(StepSyncTest, AStepTheHandlerKeepsIsOfferedAgainByRetry) {
   make();
   {

@@ -6,7 +6,8 @@
 //   sync_.emplace(ctx, std::array<std::string, 2>{"/sim/ego", "/decision/behavior"},
 //                 [this](const EgoState& e, const Decision& d) { act(e, d); return true; });
 //
-// Each sample is kept (copied) until its partners arrive, at most `queue_steps` per topic. When
+// Each sample is kept (copied into slots allocated once) until its partners arrive, at most
+// `queue_steps` per topic. When
 // a step completes, every older step is dropped (one that some topic never delivered is reported
 // with one warning naming the missing topics, at most one warning per episode, the rest counted)
 // and the handler runs; returning false keeps the step so that retry() offers it again (for a
@@ -16,16 +17,17 @@
 // sees complete. Every Msg has `stamp()` with `episode()` and `step()` (iahrl_msgs' StepStamp).
 // Runs on the component's executor (callbacks of one component are never concurrent).
 
+#include <algorithm>
 #include <array>
 #include <compare>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <optional>
 #include <string>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "iahrl/graph/component.hpp"
 
@@ -44,8 +46,59 @@ StepKey step_key(const Msg& m) {
 }
 
 struct StepSyncOptions {
-  std::size_t queue_steps = 16;  // >= 1: samples kept per topic while waiting for partners
+  std::size_t queue_steps = 8;  // >= 1: samples kept per topic while waiting for partners
 };
+
+namespace detail {
+
+// The samples of one topic awaiting their partners: `capacity` slots allocated once, so a step
+// costs one copy of each sample and no allocation.
+template <class Msg>
+class StepQueue {
+ public:
+  explicit StepQueue(std::size_t capacity) : slots_(capacity) {}
+  bool contains(const StepKey& k) const { return find(k) != nullptr; }
+  const Msg& at(const StepKey& k) const { return find(k)->msg; }
+  bool full() const {
+    for (const Slot& s : slots_)
+      if (!s.key) return false;
+    return true;
+  }
+  // Stores `m` for `k`; the caller makes room first when the queue is full.
+  void put(const StepKey& k, const Msg& m) {
+    Slot* slot = find(k);
+    for (std::size_t i = 0; !slot && i < slots_.size(); ++i)
+      if (!slots_[i].key) slot = &slots_[i];
+    slot->key = k;
+    slot->msg = m;
+  }
+  void erase(const StepKey& k) {
+    if (Slot* s = find(k)) s->key.reset();
+  }
+  std::optional<StepKey> oldest() const {
+    std::optional<StepKey> out;
+    for (const Slot& s : slots_)
+      if (s.key && (!out || *s.key < *out)) out = s.key;
+    return out;
+  }
+
+ private:
+  struct Slot {
+    std::optional<StepKey> key;
+    Msg msg;
+  };
+  const Slot* find(const StepKey& k) const {
+    for (const Slot& s : slots_)
+      if (s.key && *s.key == k) return &s;
+    return nullptr;
+  }
+  Slot* find(const StepKey& k) {
+    return const_cast<Slot*>(static_cast<const StepQueue*>(this)->find(k));
+  }
+  std::vector<Slot> slots_;
+};
+
+}  // namespace detail
 
 template <class... Msgs>
 class StepSync {
@@ -58,8 +111,10 @@ class StepSync {
   // Subscribes to `topics` (resolved like any subscription) with `options` per topic.
   StepSync(Context& ctx, std::array<std::string, kTopics> topics, Handler handler,
            std::tuple<SubscriptionOptions<Msgs>...> options = {}, StepSyncOptions sync = {})
-      : ctx_(ctx), topics_(std::move(topics)), handler_(std::move(handler)), sync_(sync) {
-    if (sync_.queue_steps == 0) sync_.queue_steps = 1;
+      : ctx_(ctx),
+        topics_(std::move(topics)),
+        handler_(std::move(handler)),
+        pending_(detail::StepQueue<Msgs>(std::max<std::size_t>(sync.queue_steps, 1))...) {
     subscribe_all(options, std::index_sequence_for<Msgs...>{});
   }
   StepSync(const StepSync&) = delete;
@@ -92,10 +147,8 @@ class StepSync {
     if (!episode_ || k.episode > *episode_) start_episode(k.episode);
     if (k.episode < *episode_) return;  // a straggler of an episode that is over
     auto& q = std::get<I>(pending_);
-    q.insert_or_assign(k, m);
-    while (q.size() > sync_.queue_steps) {
-      drop_step(q.begin()->first);
-    }
+    if (!q.contains(k) && q.full()) drop_step(*q.oldest());
+    q.put(k, m);
     if (complete(k)) deliver(k);
   }
 
@@ -141,8 +194,12 @@ class StepSync {
     std::optional<StepKey> out;
     std::apply(
         [&](const auto&... q) {
-          ((!q.empty() && (!out || q.begin()->first < *out) ? (out = q.begin()->first, 0) : 0),
-           ...);
+          (
+              [&] {
+                const std::optional<StepKey> o = q.oldest();
+                if (o && (!out || *o < *out)) out = o;
+              }(),
+              ...);
         },
         pending_);
     return out;
@@ -181,9 +238,8 @@ class StepSync {
   Context& ctx_;
   std::array<std::string, kTopics> topics_;
   Handler handler_;
-  StepSyncOptions sync_;
   std::function<void(uint64_t)> on_episode_;
-  std::tuple<std::map<StepKey, Msgs>...> pending_;
+  std::tuple<detail::StepQueue<Msgs>...> pending_;
   std::optional<uint64_t> episode_;
   std::optional<StepKey> last_used_, ready_;
   std::optional<uint64_t> warned_episode_;
