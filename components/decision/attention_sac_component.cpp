@@ -207,7 +207,10 @@ class AttentionSac {
         if (train) {
           sac_->add(std::move(t));
           if (sac_->ready()) {
-            const core::UpdateStats st = sac_->update();
+            const core::UpdateStats st = [&] {
+              auto timer = update_stage_.time();
+              return sac_->update();
+            }();
             publish_stats(st);
             if (checkpoint_every_ > 0 && sac_->updates() % checkpoint_every_ == 0) save();
           }
@@ -224,7 +227,10 @@ class AttentionSac {
     const int z = pending_ ? pending_->z : chosen_;
     chosen_ = z;
     // probabilities and attention of this step (for the record and ROS tools)
-    const Eigen::VectorXd p = sac_->probabilities(one(obs, actions_));
+    const Eigen::VectorXd p = [&] {
+      auto timer = forward_stage_.time();
+      return sac_->probabilities(one(obs, actions_));
+    }();
     auto d = pub_.loan_zeroed();
     d->stamp(behaviors_->stamp());
     d->high_level_step(high_level_steps_);
@@ -290,6 +296,10 @@ class AttentionSac {
   iahrl::graph::Publisher<msg::Decision> pub_;
   iahrl::graph::Publisher<msg::DecisionStats> stats_pub_;
   std::unique_ptr<core::DiscreteSac> sac_;
+  // Profiled stages (IAHRL_PROFILE_DIR): one SAC update, the per-step forward pass for the
+  // published probabilities and attention.
+  iahrl::graph::ProfileStage update_stage_ = ctx_.profile_stage("sac.update");
+  iahrl::graph::ProfileStage forward_stage_ = ctx_.profile_stage("sac.forward");
   // The step being acted on: set by the StepSync handler for the duration of act() only.
   const msg::Behaviors* behaviors_ = nullptr;
   const msg::PredictedObjects* predictions_ = nullptr;

@@ -186,6 +186,7 @@ class FrenetImagination {
       o.width = p.width_m();
       in.obstacles.push_back(std::move(o));
     }
+    auto timer = plan_stage_.time();  // the planning, the loan and the publish
     auto out = pub_.loan();
     out->stamp(ego.stamp());
     out->count(n);
@@ -296,6 +297,7 @@ class FrenetImagination {
   std::optional<msg::TaskInfo> task_;
   std::vector<iahrl::driving::LaneInfo> lanes_;  // the road map, empty until it arrives
   std::optional<iahrl::graph::StepSync<msg::EgoState, msg::PredictedObjects>> sync_;
+  iahrl::graph::ProfileStage plan_stage_ = ctx_.profile_stage("frenet.plan");
   std::array<std::optional<core::Behaviour>, 4> previous_;
   double s_stop_ = -1;
 };

@@ -51,7 +51,8 @@ class Predictor {
  public:
   explicit Predictor(Context& ctx)
       : predictor_(read(ctx)),
-        pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")) {
+        pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")),
+        predict_stage_(ctx.profile_stage("predict")) {
     iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
     oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
       if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";
@@ -103,6 +104,7 @@ class Predictor {
     // the ego's footprint centre, from the rear axle (overhangs taken equal: EgoState has no
     // overhang)
     const double off = ego.length_m() / 2 - (ego.length_m() - ego.wheelbase_m()) / 2;
+    auto timer = predict_stage_.time();  // the prediction, the loan and the publish
     const auto preds = predictor_.predict(ego.x_m() + off * std::cos(ego.yaw_rad()),
                                           ego.y_m() + off * std::sin(ego.yaw_rad()), vehicles_,
                                           ego.stamp().step());
@@ -138,6 +140,7 @@ class Predictor {
   bool routed_ = false;
   std::vector<core::Vehicle> vehicles_;  // reused every step
   std::optional<iahrl::graph::StepSync<msg::ObjectArray, msg::EgoState>> sync_;
+  iahrl::graph::ProfileStage predict_stage_;
 };
 
 }  // namespace perception

@@ -199,7 +199,10 @@ class SumoBridge {
   }
 
   void advance(const iahrl::sim::Actuation& u) {
-    const iahrl::sim::StepOutcome out = env_->step(u);
+    const iahrl::sim::StepOutcome out = [&] {
+      auto t = sumo_step_stage_.time();
+      return env_->step(u);
+    }();
     ++step_;
     publish_step(out);
     if (!out.done) return;
@@ -217,7 +220,10 @@ class SumoBridge {
   }
 
   void begin_episode() {
-    env_->reset(seed_ + episode_);
+    {
+      auto t = sumo_reset_stage_.time();
+      env_->reset(seed_ + episode_);
+    }
     publish_task();
     publish_step(iahrl::sim::StepOutcome{});
   }
@@ -328,6 +334,9 @@ class SumoBridge {
   Publisher<msg::StepResult> step_pub_;
   Publisher<msg::TaskInfo> task_pub_;
   Publisher<msg::LaneMap> map_pub_;
+  // Profiled stages (IAHRL_PROFILE_DIR): SUMO's step and an episode's reset.
+  iahrl::graph::ProfileStage sumo_step_stage_ = ctx_.profile_stage("sumo.step");
+  iahrl::graph::ProfileStage sumo_reset_stage_ = ctx_.profile_stage("sumo.reset");
   Publisher<rosgraph_msgs::msg::Clock> clock_pub_;
   std::unique_ptr<SumoEnv> env_;
   bool started_ = false;

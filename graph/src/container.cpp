@@ -5,6 +5,8 @@
 #include <csignal>
 #include <cstring>
 #include <future>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <set>
@@ -65,6 +67,9 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     std::vector<Guid> readers;
     std::vector<Guid> writers;
     std::atomic<bool> failed{false};
+    // IAHRL_PROFILE_DIR: time per callback ("topic", "timer", …) and per named stage
+    // (Context::profile_stage); written by the container at exit.
+    std::map<std::string, ProfileStat> profile;
   };
 
   class Writer final : public WriterPort {
@@ -253,7 +258,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   };
 
   Impl(ContainerOptions o, PluginIndex index)
-      : loader(std::move(index)), options(std::move(o)), executor(options.threads) {}
+      : loader(std::move(index)), options(std::move(o)), executor(options.threads) {
+    if (const char* dir = std::getenv("IAHRL_PROFILE_DIR"); dir && *dir) {
+      profile_dir = dir;
+      profiling = true;
+    }
+  }
 
   // --- Backend ---------------------------------------------------------------------------
 
@@ -439,6 +449,40 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     throw ParameterError(message);
   }
 
+  ProfileStat* profile_stat(Context& ctx, const std::string& name) override {
+    if (!profiling) return nullptr;
+    Record& rec = record_of(ctx);
+    std::lock_guard lock(mutex);
+    return &rec.profile["stage " + name];  // std::map: the address stays valid
+  }
+
+  // <IAHRL_PROFILE_DIR>/<container>.profile.csv: component, what, calls, total and longest ns;
+  // first the span from the first callback's start to the last one's end, and the time some
+  // callback was running (with several executor threads, callbacks overlap).
+  void write_profile() const {
+    const std::string file = profile_dir + "/" + options.name + ".profile.csv";
+    std::FILE* f = std::fopen(file.c_str(), "w");
+    if (!f) {
+      Logger(options.name).error("cannot write the profile ", file);
+      return;
+    }
+    std::fprintf(f, "component,what,count,total_ns,max_ns\n");
+    std::fprintf(f, "%s,span,1,%lld,%lld\n", options.name.c_str(),
+                 static_cast<long long>(last_callback_ns - first_callback_ns),
+                 static_cast<long long>(last_callback_ns - first_callback_ns));
+    std::fprintf(f, "%s,busy,1,%lld,%lld\n", options.name.c_str(), static_cast<long long>(busy_ns),
+                 static_cast<long long>(busy_ns));
+    for (const auto& rec : records) {
+      for (const auto& [what, st] : rec->profile) {
+        std::fprintf(f, "%s,%s,%llu,%lld,%lld\n", node_fqn(rec->ns, rec->name).c_str(),
+                     what.c_str(), static_cast<unsigned long long>(st.count),
+                     static_cast<long long>(st.total_ns), static_cast<long long>(st.max_ns));
+      }
+    }
+    std::fclose(f);
+    Logger(options.name).info("profile written to ", file);
+  }
+
   // --- internals -------------------------------------------------------------------------
 
   DataSharing sharing(const std::string& ros_topic) const {
@@ -482,8 +526,30 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     return topic_named(ros, type.dds_name);
   }
 
-  // Runs `fn` for component `rec`, turning an exception into a reported failure.
+  // Runs `fn` for component `rec`, turning an exception into a reported failure (and timing it
+  // when profiling).
   void guarded(Record& rec, const std::string& what, const std::function<void()>& fn) {
+    if (profiling) {
+      const int64_t t0 = steady_ns();
+      {
+        std::lock_guard lock(profile_mutex);
+        if (first_callback_ns == 0) first_callback_ns = t0;
+        if (active_callbacks++ == 0) busy_since_ns = t0;
+      }
+      guarded_untimed(rec, what, fn);
+      const int64_t t1 = steady_ns();
+      rec.profile["callback " + what].add(t1 - t0);
+      std::lock_guard lock(profile_mutex);
+      last_callback_ns = t1;
+      if (--active_callbacks == 0) busy_ns += t1 - busy_since_ns;
+      return;
+    }
+    guarded_untimed(rec, what, fn);
+  }
+
+  static int64_t steady_ns() { return std::chrono::steady_clock::now().time_since_epoch().count(); }
+
+  void guarded_untimed(Record& rec, const std::string& what, const std::function<void()>& fn) {
     try {
       fn();
     } catch (const std::exception& e) {
@@ -585,6 +651,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   std::condition_variable stop_cv;
   bool stop_requested = false;
   int exit_code = 0;
+
+  bool profiling = false;
+  std::string profile_dir;
+  std::mutex profile_mutex;  // guards the four below
+  int64_t first_callback_ns = 0, last_callback_ns = 0, busy_since_ns = 0, busy_ns = 0;
+  int active_callbacks = 0;
 };
 
 Container::Container(ContainerOptions options, PluginIndex index)
@@ -623,6 +695,7 @@ Container::~Container() {
   Impl& m = *impl_;
   m.executor.stop();
   m.executor.join();
+  if (m.profiling) m.write_profile();
   // Serialized subscriptions (recorders) get what already arrived, so a stop loses nothing
   // received before it; no thread runs callbacks any more.
   for (auto& r : m.serial_readers) {

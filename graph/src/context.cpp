@@ -83,6 +83,10 @@ Time Context::now(ClockKind clock) const { return backend_.now(clock); }
 
 void Context::request_shutdown(int exit_code) { backend_.request_shutdown(*this, exit_code); }
 
+ProfileStage Context::profile_stage(const std::string& name) {
+  return ProfileStage(backend_.profile_stat(*this, name));
+}
+
 WriterPort* Context::create_writer(const EndpointRequest& request) {
   return backend_.create_writer(*this, request);
 }

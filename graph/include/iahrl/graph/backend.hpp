@@ -28,6 +28,8 @@ class Backend {
   // A parameter that is missing or malformed ("file:line:col: component 'x' (P): ..."): the
   // container throws ParameterError, the describer records it and construction goes on.
   virtual void parameter_problem(Context& ctx, const std::string& message) = 0;
+  // The accumulator of stage `name` of the component, or null when nothing is profiled.
+  virtual ProfileStat* profile_stat(Context&, const std::string&) { return nullptr; }
 };
 
 }  // namespace iahrl::graph

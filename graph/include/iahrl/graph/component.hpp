@@ -116,6 +116,50 @@ struct TopicInfo {
 
 class Backend;  // implemented by the container and by the bringup describer
 
+// --- profiling -------------------------------------------------------------------------------
+
+// Time spent in one stage of a component: calls, total and longest (steady clock, ns).
+struct ProfileStat {
+  uint64_t count = 0;
+  int64_t total_ns = 0;
+  int64_t max_ns = 0;
+  void add(int64_t ns) noexcept {
+    ++count;
+    total_ns += ns;
+    if (ns > max_ns) max_ns = ns;
+  }
+};
+
+// A named stage inside a component's callbacks (Context::profile_stage), timed only when the
+// container profiles (IAHRL_PROFILE_DIR set); otherwise time() costs one branch.
+//   stage_ = ctx.profile_stage("sumo.step");   // once, in the constructor
+//   { auto t = stage_.time(); env.step(u); }     // per call
+class ProfileStage {
+ public:
+  ProfileStage() = default;
+  explicit ProfileStage(ProfileStat* stat) : stat_(stat) {}
+  class Timer {
+   public:
+    explicit Timer(ProfileStat* stat) noexcept
+        : stat_(stat),
+          t0_(stat ? std::chrono::steady_clock::now().time_since_epoch().count() : 0) {}
+    ~Timer() {
+      if (stat_) stat_->add(std::chrono::steady_clock::now().time_since_epoch().count() - t0_);
+    }
+    Timer(const Timer&) = delete;
+    Timer& operator=(const Timer&) = delete;
+
+   private:
+    ProfileStat* stat_;
+    int64_t t0_;
+  };
+  [[nodiscard]] Timer time() const noexcept { return Timer(stat_); }
+  bool enabled() const noexcept { return stat_ != nullptr; }
+
+ private:
+  ProfileStat* stat_ = nullptr;
+};
+
 // --- typed endpoints -------------------------------------------------------------------------
 
 // A sample loaned from a publisher: fill it, then publish(std::move(loan)). A loan that is never
@@ -279,6 +323,9 @@ class Context {
 
   // Asks the container to stop after the current callback with this exit code (0: done).
   void request_shutdown(int exit_code = 0);
+
+  // A stage of this component's callbacks to profile (see ProfileStage); call in the constructor.
+  ProfileStage profile_stage(const std::string& name);
 
  private:
   WriterPort* create_writer(const EndpointRequest& request);
