@@ -12,6 +12,9 @@ iahrl_add_gtest(graph_ros_presence_test SOURCES ros_presence_test.cpp
 iahrl_add_isolated_test(graph_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR}
   TIMEOUT 180)
+iahrl_add_isolated_test(graph_profile
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/profile_test.sh $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR}
+  TIMEOUT 60)
 file(GLOB smoke_graphs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/bringup/*.yaml)
 foreach(graph IN LISTS smoke_graphs)
   get_filename_component(name ${graph} NAME_WE)
