@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # iahrl quick start.
 #   tools/quickstart.sh demo   install missing Debian packages, build, run the main job
-#   tools/quickstart.sh test   install missing Debian packages, build, run the whole ctest suite
+#   tools/quickstart.sh test   install missing Debian packages and the npm test readers, build,
+#                              run the whole ctest suite (which then needs no registry)
 #   tools/quickstart.sh extras   also install the @extra packages: PyTorch (golden values, the
 #                                training benchmark) and matplotlib (experiment plots)
 # Both are idempotent: installed packages are skipped and the build is incremental.
@@ -17,7 +18,7 @@ log() { printf '[quickstart] %s\n' "$*"; }
 die() { printf '[quickstart] error: %s\n' "$*" >&2; exit 1; }
 
 usage() {
-  sed -n '2,6p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   exit 2
 }
 
@@ -83,6 +84,23 @@ run_demo() {
       "All tasks and methods: README, \"The driving stack\""
 }
 
+# 2b. What the tests need from the npm registry, installed here so that ctest never reaches a
+#     registry: the independent MCAP readers of tests/recorder (pinned by its package-lock.json),
+#     with `npm ci` into $build_dir/npm/bag_readers; skipped while the lockfile is unchanged.
+install_test_tools() {
+  local src=tests/recorder/npm dir="$build_dir/npm/bag_readers"
+  if [[ -f "$dir/package-lock.json" && -d "$dir/node_modules" ]] &&
+    cmp -s "$src/package-lock.json" "$dir/package-lock.json"; then
+    log "npm test readers present ($dir)"
+    return
+  fi
+  log "installing the npm test readers into $dir (npm ci, pinned by $src/package-lock.json)"
+  mkdir -p "$dir"
+  cp "$src/package.json" "$src/package-lock.json" "$dir/"
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) ||
+    die "npm ci of the test readers failed (the npm registry is needed once, at install)"
+}
+
 # 3b. The whole ctest suite; ctest's exit code is ours.
 run_tests() {
   log "running ctest"
@@ -92,7 +110,7 @@ run_tests() {
 [[ $# -eq 1 ]] || usage
 case "$1" in
   demo) install_packages; build; run_demo ;;
-  test) install_packages; build; run_tests ;;
+  test) install_packages; build; install_test_tools; run_tests ;;
   extras) install_packages; install_packages extras ;;
   -h|--help) usage ;;
   *) usage ;;

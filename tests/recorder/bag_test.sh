@@ -9,12 +9,14 @@ fail=0
 ok() { echo "ok: $*"; }
 bad() { echo "FAIL: $*"; fail=1; }
 
-# 0. The readers, from the npm registry (pinned in tests/recorder/npm/package.json).
-mkdir -p "$npm_dir"
-cp "$src/tests/recorder/npm/package.json" "$src/tests/recorder/npm/read_bag.cjs" "$npm_dir/"
-if ! (cd "$npm_dir" && npm install --no-audit --no-fund --loglevel=error > npm.log 2>&1); then
-  cat "$npm_dir/npm.log"; echo "FAIL: npm install of the independent readers"; exit 1
+# 0. The readers, installed from the npm registry by tools/quickstart.sh test (npm ci, pinned by
+#    tests/recorder/npm/package-lock.json); this test never reaches a registry.
+if [[ ! -d "$npm_dir/node_modules/@mcap/core" || ! -d "$npm_dir/node_modules/@foxglove/rosmsg2-serialization" ]]; then
+  echo "FAIL: the npm readers are not installed in $npm_dir: run tools/quickstart.sh test (its"
+  echo "install step runs npm ci there from tests/recorder/npm/package-lock.json)"
+  exit 1
 fi
+cp "$src/tests/recorder/npm/read_bag.cjs" "$npm_dir/"
 reader() { node "$npm_dir/read_bag.cjs" "$@"; }
 
 # 1. A real graph run, recorded by a recorder container, read by @mcap/core + rosmsg2.
