@@ -219,18 +219,20 @@ class AttentionSac {
     }
     if (step_->done()) last_return_ = step_->episode_return();
     if (train) ++sac_->env_steps;
+    // One forward pass per step: the probabilities (and the attention) published with every
+    // decision are the ones a new high-level choice samples from.
+    const Eigen::VectorXd p = [&] {
+      auto timer = forward_stage_.time();
+      return sac_->probabilities(one(obs, actions_));
+    }();
     if (!pending_ && !step_->done()) {
-      const int z = sac_->act(one(obs, actions_), !train);
+      const int z = sac_->sample(p, !train);
       pending_ = Pending{obs, z, k, 0.0};
       ++high_level_steps_;
     }
     const int z = pending_ ? pending_->z : chosen_;
     chosen_ = z;
     // probabilities and attention of this step (for the record and ROS tools)
-    const Eigen::VectorXd p = [&] {
-      auto timer = forward_stage_.time();
-      return sac_->probabilities(one(obs, actions_));
-    }();
     auto d = pub_.loan_zeroed();
     d->stamp(behaviors_->stamp());
     d->high_level_step(high_level_steps_);

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
+#include <vector>
 
 #include "nets.hpp"
 #include "sac.hpp"
@@ -203,6 +205,27 @@ TEST(Sac, SolvesAChainMdp) {
     EXPECT_EQ(sac.act(obs(s), true), 1) << "state " << s;
     EXPECT_GT(sac.probabilities(obs(s))[1], 0.75) << "state " << s;
   }
+}
+
+TEST(Sac, SamplingGivenProbabilitiesIsActing) {
+  // Two agents with the same seed: one acts from the state, the other samples from the
+  // probabilities computed first (the component's one forward pass per step). Same draws.
+  const int N = 4;
+  SacConfig c;
+  c.seed = 21;
+  DiscreteSac a(c, make_mlp_net(N, 16, 3, 1), make_mlp_net(N, 16, 3, 2), 3);
+  DiscreteSac b(c, make_mlp_net(N, 16, 3, 1), make_mlp_net(N, 16, 3, 2), 3);
+  std::vector<int> from_state, from_probabilities;
+  for (int k = 0; k < 200; ++k) {
+    Transition t;
+    t.flat = {0.1 * k, 1.0, -0.5, static_cast<double>(k % 3)};
+    std::vector<const Transition*> one{&t};
+    const ObsBatch s = make_batch(one, false, 3, 0, 0, N);
+    from_state.push_back(a.act(s, k % 5 == 0));
+    from_probabilities.push_back(b.sample(b.probabilities(s), k % 5 == 0));
+  }
+  EXPECT_EQ(from_state, from_probabilities);
+  EXPECT_GT(std::set<int>(from_state.begin(), from_state.end()).size(), 1u) << "not a constant";
 }
 
 TEST(Sac, CheckpointsRoundTripAndBadOnesAreNamed) {

@@ -102,8 +102,9 @@ DiscreteSac::DiscreteSac(const SacConfig& config, std::unique_ptr<Net> policy,
 
 Vector DiscreteSac::probabilities(const ObsBatch& s) { return softmax_row(policy_->forward(s), 0); }
 
-int DiscreteSac::act(const ObsBatch& s, bool greedy) {
-  const Vector p = probabilities(s);
+int DiscreteSac::act(const ObsBatch& s, bool greedy) { return sample(probabilities(s), greedy); }
+
+int DiscreteSac::sample(const Vector& p, bool greedy) {
   if (greedy) {
     Eigen::Index best;
     p.maxCoeff(&best);

@@ -64,6 +64,9 @@ class DiscreteSac {
   // pi(.|s) for one observation (a batch of one).
   Vector probabilities(const ObsBatch& s);
   int act(const ObsBatch& s, bool greedy);  // samples (or argmax) from pi
+  // A choice from probabilities `p` already computed for the state (argmax when greedy; one
+  // draw of the agent's generator otherwise): act(s, g) == sample(probabilities(s), g).
+  int sample(const Vector& p, bool greedy);
 
   void add(Transition t);
   std::size_t buffer_size() const { return buffer_.size(); }
