@@ -87,15 +87,18 @@ class RegisteringUdpTransport final : public rtps::ChainingTransport {
     for (rtps::LocatorsIterator& it = *destination_locators_begin; it != *destination_locators_end;
          ++it) {
       const Locator_t& locator = *it;
-      destinations_.push_back(locator);
-      if (!low_level_transport_->IsLocatorSupported(locator)) continue;
-      if (std::find(registered_.begin(), registered_.end(), locator) != registered_.end()) {
+      if (!low_level_transport_->IsLocatorSupported(locator) ||
+          std::find(registered_.begin(), registered_.end(), locator) != registered_.end()) {
+        destinations_.push_back(locator);  // the low-level transport skips unsupported ones
         continue;
       }
       // The first call opens one idle output socket per interface into spare_ (the low-level
-      // transport opens sockets for interfaces a list lacks); later calls only register.
-      low_level_transport_->OpenOutputChannel(spare_, locator);
+      // transport opens sockets for interfaces a list lacks); later calls only register. A
+      // locator it could not register is left out of this send (it would hit the assertion)
+      // and tried again at the next one.
+      if (!low_level_transport_->OpenOutputChannel(spare_, locator)) continue;
       registered_.push_back(locator);
+      destinations_.push_back(locator);
     }
     RangeIterator begin(destinations_.data());
     RangeIterator end(destinations_.data() + destinations_.size());
