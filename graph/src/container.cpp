@@ -3,10 +3,10 @@
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
-#include <cstring>
-#include <future>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <future>
 #include <map>
 #include <mutex>
 #include <set>
@@ -259,10 +259,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
 
   Impl(ContainerOptions o, PluginIndex index)
       : loader(std::move(index)), options(std::move(o)), executor(options.threads) {
-    if (const char* dir = std::getenv("IAHRL_PROFILE_DIR"); dir && *dir) {
-      profile_dir = dir;
-      profiling = true;
-    }
+    if (const char* dir = std::getenv("IAHRL_PROFILE_DIR")) profile_dir = dir;
   }
 
   // --- Backend ---------------------------------------------------------------------------
@@ -449,10 +446,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     throw ParameterError(message);
   }
 
+  bool profiling() const noexcept { return !profile_dir.empty(); }
+
   ProfileStat* profile_stat(Context& ctx, const std::string& name) override {
-    if (!profiling) return nullptr;
+    if (!profiling()) return nullptr;
     Record& rec = record_of(ctx);
-    std::lock_guard lock(mutex);
+    std::lock_guard lock(profile_mutex);
     return &rec.profile["stage " + name];  // std::map: the address stays valid
   }
 
@@ -529,7 +528,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   // Runs `fn` for component `rec`, turning an exception into a reported failure (and timing it
   // when profiling).
   void guarded(Record& rec, const std::string& what, const std::function<void()>& fn) {
-    if (profiling) {
+    if (profiling()) {
       const int64_t t0 = steady_ns();
       {
         std::lock_guard lock(profile_mutex);
@@ -538,8 +537,8 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
       }
       guarded_untimed(rec, what, fn);
       const int64_t t1 = steady_ns();
-      rec.profile["callback " + what].add(t1 - t0);
       std::lock_guard lock(profile_mutex);
+      rec.profile["callback " + what].add(t1 - t0);
       last_callback_ns = t1;
       if (--active_callbacks == 0) busy_ns += t1 - busy_since_ns;
       return;
@@ -652,9 +651,8 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   bool stop_requested = false;
   int exit_code = 0;
 
-  bool profiling = false;
-  std::string profile_dir;
-  std::mutex profile_mutex;  // guards the four below
+  std::string profile_dir;   // IAHRL_PROFILE_DIR; empty: no profiling
+  std::mutex profile_mutex;  // guards every Record::profile map and the five below
   int64_t first_callback_ns = 0, last_callback_ns = 0, busy_since_ns = 0, busy_ns = 0;
   int active_callbacks = 0;
 };
@@ -695,7 +693,7 @@ Container::~Container() {
   Impl& m = *impl_;
   m.executor.stop();
   m.executor.join();
-  if (m.profiling) m.write_profile();
+  if (m.profiling()) m.write_profile();
   // Serialized subscriptions (recorders) get what already arrived, so a stop loses nothing
   // received before it; no thread runs callbacks any more.
   for (auto& r : m.serial_readers) {

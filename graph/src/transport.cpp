@@ -87,9 +87,9 @@ class RegisteringUdpTransport final : public rtps::ChainingTransport {
     for (rtps::LocatorsIterator& it = *destination_locators_begin; it != *destination_locators_end;
          ++it) {
       const Locator_t& locator = *it;
-      if (!low_level_transport_->IsLocatorSupported(locator) ||
-          std::find(registered_.begin(), registered_.end(), locator) != registered_.end()) {
-        destinations_.push_back(locator);  // the low-level transport skips unsupported ones
+      if (!low_level_transport_->IsLocatorSupported(locator)) continue;  // not UDPv4
+      if (std::find(registered_.begin(), registered_.end(), locator) != registered_.end()) {
+        destinations_.push_back(locator);
         continue;
       }
       // The first call opens one idle output socket per interface into spare_ (the low-level
@@ -140,22 +140,20 @@ std::shared_ptr<rtps::SharedMemTransportDescriptor> shared_memory_transport() {
   return shm;
 }
 
+// Every participant's transports: optionally shared memory, and `udp` (a default UDPv4 when
+// null) with non-blocking sends behind the registering guard.
 void set_transports(dds::DomainParticipantQos& qos, bool shared_memory,
                     std::shared_ptr<rtps::UDPv4TransportDescriptor> udp) {
+  if (!udp) udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  udp->non_blocking_send = true;  // see the top of this file
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.clear();
   if (shared_memory) qos.transport().user_transports.push_back(shared_memory_transport());
-  qos.transport().user_transports.push_back(guarded_udp_transport(std::move(udp)));
+  qos.transport().user_transports.push_back(
+      std::make_shared<RegisteringUdpDescriptor>(std::move(udp)));
 }
 
 }  // namespace
-
-std::shared_ptr<rtps::TransportDescriptorInterface> guarded_udp_transport(
-    std::shared_ptr<rtps::UDPv4TransportDescriptor> udp) {
-  if (!udp) udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
-  udp->non_blocking_send = true;  // see the top of this file
-  return std::make_shared<RegisteringUdpDescriptor>(std::move(udp));
-}
 
 void make_default_transports(dds::DomainParticipantQos& qos) { set_transports(qos, true, nullptr); }
 

@@ -9,11 +9,11 @@ fail=0
 ok() { echo "ok: $*"; }
 bad() { echo "FAIL: $*"; fail=1; }
 
-# 0. The readers, installed from the npm registry by tools/quickstart.sh test (npm ci, pinned by
-#    tests/recorder/npm/package-lock.json); this test never reaches a registry.
+# 0. The readers: installed beforehand by the quick start's test step (tools/quickstart.sh test,
+#    pinned by tests/recorder/npm/package-lock.json); this test only uses what is on disk.
 if [[ ! -d "$npm_dir/node_modules/@mcap/core" || ! -d "$npm_dir/node_modules/@foxglove/rosmsg2-serialization" ]]; then
-  echo "FAIL: the npm readers are not installed in $npm_dir: run tools/quickstart.sh test (its"
-  echo "install step runs npm ci there from tests/recorder/npm/package-lock.json)"
+  echo "FAIL: the MCAP readers are not installed in $npm_dir: run tools/quickstart.sh test, whose"
+  echo "install step puts them there (pinned by tests/recorder/npm/package-lock.json)"
   exit 1
 fi
 cp "$src/tests/recorder/npm/read_bag.cjs" "$npm_dir/"

@@ -128,9 +128,8 @@ class StepSync {
     if (ready_) deliver(*ready_);
   }
 
-  std::optional<StepKey> last_used() const noexcept { return last_used_; }
   // Steps dropped without being used (incomplete, or superseded while kept for retry()).
-  uint64_t dropped_steps() const noexcept { return incomplete_; }
+  uint64_t dropped_steps() const noexcept { return dropped_; }
 
  private:
   template <std::size_t... I>
@@ -161,7 +160,6 @@ class StepSync {
     }
     ready_.reset();
     episode_ = episode;
-    warned_episode_.reset();
     if (on_episode_) on_episode_(episode);
   }
 
@@ -169,13 +167,9 @@ class StepSync {
     return std::apply([&](const auto&... q) { return (q.contains(k) && ...); }, pending_);
   }
 
-  // Step `k` is complete: every older step is superseded (dropped, with the warning), then the
-  // handler runs.
+  // Step `k` is complete (a dropped step is never kept in ready_): every older step is
+  // superseded (dropped, with the warning), then the handler runs.
   void deliver(const StepKey& k) {
-    if (!complete(k)) {
-      ready_.reset();
-      return;
-    }
     while (auto oldest = oldest_key()) {
       if (!(*oldest < k)) break;
       drop_step(*oldest);
@@ -222,16 +216,16 @@ class StepSync {
         pending_);
     erase_step(k);
     if (ready_ && *ready_ == k) ready_.reset();
-    ++incomplete_;
+    ++dropped_;
     if (warned_episode_ && *warned_episode_ == k.episode) return;
     warned_episode_ = k.episode;
     if (missing.empty()) {
       ctx_.log().warn("step ", k.step, " of episode ", k.episode,
-                      " was complete but never used before a later step (", incomplete_,
+                      " was complete but never used before a later step (", dropped_,
                       " steps dropped so far)");
     } else {
       ctx_.log().warn("step ", k.step, " of episode ", k.episode, " never completed: nothing on ",
-                      missing, " (", incomplete_, " steps dropped so far)");
+                      missing, " (", dropped_, " steps dropped so far)");
     }
   }
 
@@ -243,7 +237,7 @@ class StepSync {
   std::optional<uint64_t> episode_;
   std::optional<StepKey> last_used_, ready_;
   std::optional<uint64_t> warned_episode_;
-  uint64_t incomplete_ = 0;
+  uint64_t dropped_ = 0;
 };
 
 }  // namespace iahrl::graph

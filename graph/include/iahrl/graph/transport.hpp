@@ -1,17 +1,15 @@
 #pragma once
-// Participant transport setups. Every participant iahrl creates uses one of them, and each puts
-// UDPv4 behind guarded_udp_transport (transport.cpp says why).
+// Participant transport setups. Every participant iahrl creates uses one of them. Each puts UDPv4
+// behind a guard that registers every destination with Fast DDS's statistics bookkeeping before
+// its first send (Debian's Fast DDS 2.9.1 aborts on a locator never registered, which two ROS 2
+// peers on rmw_cyclonedds_cpp sharing a multicast locator cause), and makes UDP sends
+// non-blocking (a send that would block is a lost datagram). transport.cpp says why.
 
-#include <memory>
 #include <string>
 
 namespace eprosima::fastdds::dds {
 class DomainParticipantQos;
 }
-namespace eprosima::fastdds::rtps {
-struct TransportDescriptorInterface;
-struct UDPv4TransportDescriptor;
-}  // namespace eprosima::fastdds::rtps
 
 namespace iahrl::graph {
 
@@ -29,14 +27,6 @@ void make_default_transports(eprosima::fastdds::dds::DomainParticipantQos& qos);
 
 // UDPv4 only (no shared memory), on every interface: for short-lived tools.
 void make_udp_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
-
-// `udp` (a default UDPv4 descriptor when null) wrapped so that every destination is registered
-// with Fast DDS's statistics bookkeeping before its first send. Debian's Fast DDS 2.9.1 aborts
-// (an assertion in OutputTrafficManager) when a writer sends to a locator that was never
-// registered, which two ROS 2 peers on rmw_cyclonedds_cpp sharing a multicast locator cause.
-// Its sends never block (non_blocking_send): a send that would block is a lost datagram.
-std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> guarded_udp_transport(
-    std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> udp = nullptr);
 
 // True when the environment asks for localhost-only discovery, as ROS 2 does:
 // ROS_LOCALHOST_ONLY=1 (Humble) or ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (Jazzy).
