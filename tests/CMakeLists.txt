@@ -38,3 +38,8 @@ add_subdirectory(perception)
 add_subdirectory(imagination)
 add_subdirectory(decision)
 add_subdirectory(_template)
+
+# The in-process stack (tools/rollout) drives the graph's episodes; the oracle bounds always-go.
+iahrl_add_isolated_test(rollout_matches_graph
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rollout/rollout_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+  TIMEOUT 300)

@@ -8,3 +8,14 @@ add_subdirectory(bench)
 add_executable(iahrl_export_policy policy/export_policy.cpp)
 target_link_libraries(iahrl_export_policy PRIVATE iahrl_decision_core iahrl_warnings)
 set_target_properties(iahrl_export_policy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
+
+# iahrl_rollout: scripted and privileged (oracle) high levels on the in-process driving stack.
+add_library(iahrl_rollout_pipeline STATIC rollout/pipeline.cpp)
+target_include_directories(iahrl_rollout_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rollout)
+target_link_libraries(iahrl_rollout_pipeline
+  PUBLIC iahrl_sim iahrl_route_core iahrl_perception_core iahrl_imagination_core
+         iahrl_control_core iahrl_driving_msgs
+  PRIVATE iahrl_warnings)
+add_executable(iahrl_rollout rollout/rollout_main.cpp)
+target_link_libraries(iahrl_rollout PRIVATE iahrl_rollout_pipeline iahrl_eval_core iahrl_warnings)
+set_target_properties(iahrl_rollout PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})

@@ -143,17 +143,11 @@ class FrenetImagination {
   }
 
  private:
-  // The stop line: where the route enters its first junction (the first internal lane's start).
+  // The stop line: where the route enters its first junction.
   void update_stop_line() {
     s_stop_ = -1;
     if (!task_ || lanes_.empty() || !frame_) return;
-    for (int64_t li : task_->route_lanes()) {
-      if (li < 0 || static_cast<std::size_t>(li) >= lanes_.size()) continue;
-      const auto& lane = lanes_[static_cast<std::size_t>(li)];
-      if (!lane.internal || lane.centre.x.empty()) continue;
-      s_stop_ = frame_->project(lane.centre.x.front(), lane.centre.y.front());
-      break;
-    }
+    s_stop_ = core::stop_station(*frame_, lanes_, task_->route_lanes());
   }
 
   // One step (ego and predictions of the same step, joined by StepSync); false (the step kept
@@ -195,11 +189,11 @@ class FrenetImagination {
       core::Behaviour b;
       if (frame_) {
         in.frame = &*frame_;
-        in.target_d_m = lane_change ? target_offset(in.ego) : 0.0;
+        in.target_d_m = lane_change ? core::target_offset(*frame_, target_, in.ego) : 0.0;
         in.previous = previous_[i] ? &*previous_[i] : nullptr;
         b = planner_.plan(action, in);
       } else {
-        b = standstill(action, in.ego);
+        b = core::standstill(planner_.config(), action, in.ego);
       }
       write(out->items()[i], i, b);
       previous_[i] = std::move(b);
@@ -211,52 +205,6 @@ class FrenetImagination {
     }
     pub_.publish(std::move(out));
     return true;
-  }
-
-  // The target lane's lateral offset from the reference at the ego's station.
-  double target_offset(const core::CartesianState& ego) const {
-    const double s = frame_->project(ego.x, ego.y);
-    const core::RefPoint r = frame_->at(s);
-    double best = std::numeric_limits<double>::infinity(), d = 0;
-    for (std::size_t i = 0; i < target_.x.size(); ++i) {
-      const double dist = std::hypot(target_.x[i] - r.x, target_.y[i] - r.y);
-      if (dist < best) {
-        best = dist;
-        d = -(target_.x[i] - r.x) * std::sin(r.yaw) + (target_.y[i] - r.y) * std::cos(r.yaw);
-      }
-    }
-    return d;
-  }
-
-  // Without a reference: braking in place along the heading, flagged infeasible.
-  core::Behaviour standstill(core::Action action, const core::CartesianState& ego) const {
-    const auto& c = planner_.config();
-    core::Behaviour b;
-    b.action = action;
-    b.cost = std::numeric_limits<double>::infinity();
-    const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
-    const double t_stop = ego.speed / c.max_decel_mps2;
-    for (std::size_t k = 0; k < samples; ++k) {
-      const double t = std::min(c.dt_s * static_cast<double>(k), t_stop);
-      const double d = ego.speed * t - 0.5 * c.max_decel_mps2 * t * t;
-      b.x.push_back(ego.x + d * std::cos(ego.yaw));
-      b.y.push_back(ego.y + d * std::sin(ego.yaw));
-      b.yaw.push_back(ego.yaw);
-      b.speed.push_back(std::max(0.0, ego.speed - c.max_decel_mps2 * t));
-      b.accel.push_back(t < t_stop ? -c.max_decel_mps2 : 0.0);
-      b.curvature.push_back(0);
-    }
-    for (int64_t k = 0; k < c.imagined_points; ++k) {
-      const auto i = std::min(samples - 1,
-                              static_cast<std::size_t>(std::llround(c.imagined_dt_s * k / c.dt_s)));
-      b.zeta_x.push_back(b.x[i]);
-      b.zeta_y.push_back(b.y[i]);
-      b.zeta_yaw.push_back(b.yaw[i]);
-      b.zeta_speed.push_back(b.speed[i]);
-    }
-    b.dt_s = c.dt_s;
-    b.imagined_dt_s = c.imagined_dt_s;
-    return b;
   }
 
   static void write(msg::Behavior& m, uint32_t index, const core::Behaviour& b) {

@@ -81,28 +81,12 @@ class OmplRoutePlanner {
     if (planned_ && *planned_ == task_->stamp().episode()) return;
     planned_ = task_->stamp().episode();
     const msg::TaskInfo& t = *task_;
-    core::RouteRequest req;
-    req.lanes = &lanes_;
     const bool lane_change = t.target_lane() >= 0;
-    req.corridor = lane_change && !t.route_lanes().empty()
-                       ? std::vector<int64_t>{t.route_lanes().front()}
-                       : t.route_lanes();
-    req.start = {t.start().position().x(), t.start().position().y(),
-                 yaw_of(t.start().orientation())};
-    req.goal = {t.goal().position().x(), t.goal().position().y(), yaw_of(t.goal().orientation())};
-    req.seed = t.seed();
-    for (int64_t li : req.corridor) {
-      if (li < 0 || static_cast<std::size_t>(li) >= lanes_.size()) {
-        req.corridor.clear();
-        break;
-      }
-    }
-    if (lane_change &&
-        !req.corridor.empty()) {  // keep-lane reference: the goal's station on the start lane
-      const auto& lane = lanes_[static_cast<std::size_t>(req.corridor.front())].centre;
-      iahrl::driving::point_at(lane, iahrl::driving::project(lane, req.goal.x, req.goal.y).s,
-                               req.goal.x, req.goal.y, req.goal.yaw);
-    }
+    const core::RouteRequest req = core::task_request(
+        lanes_, t.route_lanes(), t.target_lane(),
+        {t.start().position().x(), t.start().position().y(), yaw_of(t.start().orientation())},
+        {t.goal().position().x(), t.goal().position().y(), yaw_of(t.goal().orientation())},
+        t.seed());
     const core::RouteResult r = core::plan_route(req, cfg_);
     if (r.status == core::RouteStatus::kOk) {
       ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
@@ -114,26 +98,9 @@ class OmplRoutePlanner {
     publish(reference_pub_, t.stamp(), r.status, r.line);
     publish_path(t.stamp(), r.line);
     if (lane_change) {
-      core::ReferenceLine target = core::lane_reference(lanes_, {t.target_lane()}, cfg_.spacing_m);
-      // only the stretch the episode can use: from 20 m behind the start to 100 m past the goal
-      if (!target.s.empty()) {
-        const iahrl::driving::Polyline tl =
-            iahrl::driving::Polyline::from_points(target.x, target.y);
-        const double lo = iahrl::driving::project(tl, req.start.x, req.start.y).s - 20;
-        const double hi =
-            iahrl::driving::project(tl, t.goal().position().x(), t.goal().position().y()).s + 100;
-        core::ReferenceLine cut;
-        for (std::size_t i = 0; i < target.s.size(); ++i) {
-          if (target.s[i] < lo || target.s[i] > hi) continue;
-          cut.s.push_back(target.s[i] - std::max(0.0, lo));
-          cut.x.push_back(target.x[i]);
-          cut.y.push_back(target.y[i]);
-          cut.yaw.push_back(target.yaw[i]);
-          cut.curvature.push_back(target.curvature[i]);
-          cut.max_abs_curvature = std::max(cut.max_abs_curvature, std::abs(target.curvature[i]));
-        }
-        target = std::move(cut);
-      }
+      const core::ReferenceLine target = core::target_lane_line(
+          lanes_, t.target_lane(), req.start,
+          {t.goal().position().x(), t.goal().position().y(), 0.0}, cfg_.spacing_m);
       publish(target_pub_, t.stamp(),
               target.s.empty() ? core::RouteStatus::kEmptyMap : core::RouteStatus::kOk, target);
     }
@@ -143,12 +110,10 @@ class OmplRoutePlanner {
                core::RouteStatus status, core::ReferenceLine line) {
     constexpr std::size_t cap = msg::ReferencePath_Constants::CAPACITY;
     double spacing = cfg_.spacing_m;
-    if (line.s.size() > cap) {  // too long for the fixed capacity: resample coarser
-      spacing = line.s.back() / static_cast<double>(cap - 1) * 1.0001;
-      ctx_.log().warn("reference of ", line.s.back(), " m resampled at ", spacing, " m to fit ",
-                      cap, " points");
-      line = core::spline_resample(line.x, line.y, spacing);
-    }
+    const double length = line.s.empty() ? 0.0 : line.s.back();
+    if (core::fit_capacity(line, cap, spacing))  // too long for the fixed capacity
+      ctx_.log().warn("reference of ", length, " m resampled at ", spacing, " m to fit ", cap,
+                      " points");
     auto s = pub.loan_zeroed();
     s->stamp(stamp);
     s->status(static_cast<uint64_t>(status));

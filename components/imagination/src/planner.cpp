@@ -400,4 +400,58 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   return b;
 }
 
+double stop_station(const FrenetFrame& frame, const std::vector<driving::LaneInfo>& lanes,
+                    const std::vector<int64_t>& route_lanes) {
+  for (int64_t li : route_lanes) {
+    if (li < 0 || static_cast<std::size_t>(li) >= lanes.size()) continue;
+    const auto& lane = lanes[static_cast<std::size_t>(li)];
+    if (!lane.internal || lane.centre.x.empty()) continue;
+    return frame.project(lane.centre.x.front(), lane.centre.y.front());
+  }
+  return -1;
+}
+
+double target_offset(const FrenetFrame& frame, const Reference& target, const CartesianState& ego) {
+  const double s = frame.project(ego.x, ego.y);
+  const RefPoint r = frame.at(s);
+  double best = std::numeric_limits<double>::infinity(), d = 0;
+  for (std::size_t i = 0; i < target.x.size(); ++i) {
+    const double dist = std::hypot(target.x[i] - r.x, target.y[i] - r.y);
+    if (dist < best) {
+      best = dist;
+      d = -(target.x[i] - r.x) * std::sin(r.yaw) + (target.y[i] - r.y) * std::cos(r.yaw);
+    }
+  }
+  return d;
+}
+
+Behaviour standstill(const PlannerConfig& c, Action action, const CartesianState& ego) {
+  Behaviour b;
+  b.action = action;
+  b.cost = std::numeric_limits<double>::infinity();
+  const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
+  const double t_stop = ego.speed / c.max_decel_mps2;
+  for (std::size_t k = 0; k < samples; ++k) {
+    const double t = std::min(c.dt_s * static_cast<double>(k), t_stop);
+    const double d = ego.speed * t - 0.5 * c.max_decel_mps2 * t * t;
+    b.x.push_back(ego.x + d * std::cos(ego.yaw));
+    b.y.push_back(ego.y + d * std::sin(ego.yaw));
+    b.yaw.push_back(ego.yaw);
+    b.speed.push_back(std::max(0.0, ego.speed - c.max_decel_mps2 * t));
+    b.accel.push_back(t < t_stop ? -c.max_decel_mps2 : 0.0);
+    b.curvature.push_back(0);
+  }
+  for (int64_t k = 0; k < c.imagined_points; ++k) {
+    const auto i =
+        std::min(samples - 1, static_cast<std::size_t>(std::llround(c.imagined_dt_s * k / c.dt_s)));
+    b.zeta_x.push_back(b.x[i]);
+    b.zeta_y.push_back(b.y[i]);
+    b.zeta_yaw.push_back(b.yaw[i]);
+    b.zeta_speed.push_back(b.speed[i]);
+  }
+  b.dt_s = c.dt_s;
+  b.imagined_dt_s = c.imagined_dt_s;
+  return b;
+}
+
 }  // namespace iahrl::imagination

@@ -83,6 +83,17 @@ struct Behaviour {
   bool stitched = false;            // planned from the previous cycle's state
 };
 
+// The stop line's station on the reference: where the route enters its first junction (the first
+// internal lane's start); -1 when the route has none.
+double stop_station(const FrenetFrame& frame, const std::vector<driving::LaneInfo>& lanes,
+                    const std::vector<int64_t>& route_lanes);
+
+// The target lane's lateral offset from the reference at the ego's station (the lane change).
+double target_offset(const FrenetFrame& frame, const Reference& target, const CartesianState& ego);
+
+// Without a reference: braking in place along the heading, flagged infeasible.
+Behaviour standstill(const PlannerConfig& config, Action action, const CartesianState& ego);
+
 class BehaviourPlanner {
  public:
   explicit BehaviourPlanner(const PlannerConfig& config);

@@ -466,4 +466,57 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
                 last_problem + " (" + std::to_string(cfg.attempts) + " attempts)");
 }
 
+RouteRequest task_request(const std::vector<driving::LaneInfo>& lanes,
+                          const std::vector<int64_t>& route_lanes, int64_t target_lane,
+                          driving::Pose2 start, driving::Pose2 goal, uint64_t seed) {
+  RouteRequest req;
+  req.lanes = &lanes;
+  const bool lane_change = target_lane >= 0;
+  req.corridor =
+      lane_change && !route_lanes.empty() ? std::vector<int64_t>{route_lanes.front()} : route_lanes;
+  req.start = start;
+  req.goal = goal;
+  req.seed = seed;
+  for (int64_t li : req.corridor) {
+    if (li < 0 || static_cast<std::size_t>(li) >= lanes.size()) {
+      req.corridor.clear();
+      break;
+    }
+  }
+  if (lane_change && !req.corridor.empty()) {
+    const auto& lane = lanes[static_cast<std::size_t>(req.corridor.front())].centre;
+    driving::point_at(lane, driving::project(lane, req.goal.x, req.goal.y).s, req.goal.x,
+                      req.goal.y, req.goal.yaw);
+  }
+  return req;
+}
+
+ReferenceLine target_lane_line(const std::vector<driving::LaneInfo>& lanes, int64_t target_lane,
+                               const driving::Pose2& start, const driving::Pose2& goal,
+                               double spacing_m) {
+  ReferenceLine target = lane_reference(lanes, {target_lane}, spacing_m);
+  if (target.s.empty()) return target;
+  const driving::Polyline tl = driving::Polyline::from_points(target.x, target.y);
+  const double lo = driving::project(tl, start.x, start.y).s - 20;
+  const double hi = driving::project(tl, goal.x, goal.y).s + 100;
+  ReferenceLine cut;
+  for (std::size_t i = 0; i < target.s.size(); ++i) {
+    if (target.s[i] < lo || target.s[i] > hi) continue;
+    cut.s.push_back(target.s[i] - std::max(0.0, lo));
+    cut.x.push_back(target.x[i]);
+    cut.y.push_back(target.y[i]);
+    cut.yaw.push_back(target.yaw[i]);
+    cut.curvature.push_back(target.curvature[i]);
+    cut.max_abs_curvature = std::max(cut.max_abs_curvature, std::abs(target.curvature[i]));
+  }
+  return cut;
+}
+
+bool fit_capacity(ReferenceLine& line, std::size_t capacity, double& spacing_m) {
+  if (line.s.size() <= capacity || capacity < 2) return false;
+  spacing_m = line.s.back() / static_cast<double>(capacity - 1) * 1.0001;
+  line = spline_resample(line.x, line.y, spacing_m);
+  return true;
+}
+
 }  // namespace iahrl::route

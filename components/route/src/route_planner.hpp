@@ -72,6 +72,23 @@ struct RouteResult {
 
 RouteResult plan_route(const RouteRequest& request, const RoutePlannerConfig& config);
 
+// The request of a task: the corridor is the route's lanes; for a lane change (target_lane >= 0)
+// it is the start lane alone and the goal moves to the goal's station on it (the keep-lane
+// reference). A lane index out of range leaves the corridor empty (plan_route: kEmptyMap).
+RouteRequest task_request(const std::vector<driving::LaneInfo>& lanes,
+                          const std::vector<int64_t>& route_lanes, int64_t target_lane,
+                          driving::Pose2 start, driving::Pose2 goal, uint64_t seed);
+
+// The lane change's target lane as a reference, cut to the stretch an episode can use: from 20 m
+// behind the start to 100 m past the goal. Empty when the lane has no centreline.
+ReferenceLine target_lane_line(const std::vector<driving::LaneInfo>& lanes, int64_t target_lane,
+                               const driving::Pose2& start, const driving::Pose2& goal,
+                               double spacing_m);
+
+// A line of more than `capacity` points resampled coarser so that it fits; `spacing_m` becomes
+// the spacing used. Returns whether it was resampled.
+bool fit_capacity(ReferenceLine& line, std::size_t capacity, double& spacing_m);
+
 // A lane centreline (or a chain of them) as a reference: spline-fitted, resampled.
 ReferenceLine lane_reference(const std::vector<driving::LaneInfo>& lanes,
                              const std::vector<int64_t>& chain, double spacing_m);

@@ -1,0 +1,76 @@
+#pragma once
+// The driving stack of a bringup graph in one thread, without DDS: SumoEnv, the route planner,
+// the predictor, the Frenet imagination and the tracking controller, called in the order the
+// lockstep graph runs them and fed the same values the messages carry (so a fixed or H-RANDOM
+// high level drives the same episodes as `iahrl launch`; tests/rollout checks it). What it adds
+// is speed (no DDS hop, ~3x the graph's steps per second) and exact re-simulation: an episode is
+// a function of its seed and the high-level choices, which the privileged oracle uses to try
+// every behaviour from the same state.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "frenet.hpp"
+#include "planner.hpp"
+#include "predictor.hpp"
+#include "route_planner.hpp"
+#include "sumo_env.hpp"
+#include "tracking_controller.hpp"
+
+namespace iahrl::rollout {
+
+struct PipelineConfig {
+  sim::EnvConfig env;
+  route::RoutePlannerConfig route;
+  perception::PredictorConfig predictor;
+  imagination::PlannerConfig planner;
+  control::ControllerConfig controller;
+};
+
+// The reference configuration of every part: the components' params.yaml defaults.
+PipelineConfig reference_config(const std::string& task);
+
+class Pipeline {
+ public:
+  explicit Pipeline(const PipelineConfig& config);
+
+  // Starts an episode with seed `seed`: SUMO's reset, the route, the map for the predictor and
+  // the imagination's stop line. Returns false (see route_message()) when the route planner
+  // found no reference: every behaviour is then an emergency stop, as in the graph.
+  // `first_step`: the graph's global step number of the episode's first step (the predictor's
+  // noise is seeded by it); by default the number the bridge gives it after the last episode.
+  bool reset(uint64_t seed, std::optional<uint64_t> first_step = std::nullopt);
+  uint64_t first_step() const noexcept { return first_step_; }
+  // The behaviours of the current step (one per high-level action).
+  const std::vector<imagination::Behaviour>& behaviours();
+  // Tracks behaviour `action` for one step; the behaviours of the step must have been planned.
+  sim::StepOutcome step(uint32_t action);
+
+  uint32_t action_count() const noexcept;
+  uint64_t episode_step() const noexcept { return env_.episode_steps(); }
+  sim::SumoEnv& env() noexcept { return env_; }
+  const std::string& route_message() const noexcept { return route_message_; }
+
+ private:
+  PipelineConfig cfg_;
+  sim::SumoEnv env_;
+  imagination::BehaviourPlanner planner_;
+  perception::Predictor predictor_;
+  control::TrackingController controller_;
+  std::vector<driving::LaneInfo> lanes_;
+  bool map_set_ = false;
+  std::optional<imagination::FrenetFrame> frame_;
+  imagination::Reference target_;
+  double s_stop_ = -1;
+  std::array<std::optional<imagination::Behaviour>, 4> previous_;
+  std::vector<imagination::Behaviour> behaviours_;
+  bool planned_ = false;
+  uint64_t step_ = 0, first_step_ = 0;
+  bool first_episode_ = true;
+  std::string route_message_;
+};
+
+}  // namespace iahrl::rollout

@@ -1,0 +1,329 @@
+// iahrl_rollout: episodes of one task with a scripted or privileged high level on the in-process
+// stack (tools/rollout/pipeline.hpp), written as eval::Metrics writes them.
+//
+//   iahrl_rollout --task four_way --policy oracle --episodes 200 --seed 3000000 --out DIR
+//
+// Policies: fixed:K (always behaviour K), h_random (a uniformly random behaviour every H steps,
+// drawn as decision::RandomPolicy draws), random (every step), oracle (privileged: at every
+// decision it saves the whole stack, runs each behaviour k for H steps followed by the
+// continuation behaviour until the episode ends or the look-ahead runs out, and commits the best
+// branch (a success, soonest; else no collision; else the highest return); each branch is an exact re-simulation from the episode's seed,
+// so the committed episode is the run the oracle evaluated).
+//
+// Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
+// ignore_foe_prob=P, sigma=S, impatience=I, max_steps=T, min_spawn_gap_m=G,
+// spawn_speed_max_mps=V, target_speed_mps=V. Prints one line per episode in the bridge's words
+// and the metrics table; writes <out>/<stem>.{json,csv,md}.
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <optional>
+#include <utility>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "metrics_core.hpp"
+#include "pipeline.hpp"
+
+namespace {
+
+using iahrl::rollout::Pipeline;
+using iahrl::rollout::PipelineConfig;
+using iahrl::sim::EndReason;
+using iahrl::sim::StepOutcome;
+
+[[noreturn]] void usage(const std::string& problem) {
+  std::fprintf(stderr,
+               "iahrl_rollout: %s\n"
+               "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle\n"
+               "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
+               "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
+               "         [--continue K (0)] [--out DIR] [--stem NAME] [--method NAME]\n"
+               "         [--set key=value]...\n",
+               problem.c_str());
+  std::exit(2);
+}
+
+struct Options {
+  std::string task, policy, out, stem, method;
+  int64_t episodes = 100;
+  uint64_t seed = 1000000, decision_seed = 1;
+  int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
+  std::map<std::string, std::string> sets;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(a + " needs a value");
+      return argv[++i];
+    };
+    auto integer = [&]() -> int64_t {
+      const std::string v = value();
+      char* end = nullptr;
+      const long long n = std::strtoll(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0') usage(a + ": not an integer: " + v);
+      return n;
+    };
+    if (a == "--task") {
+      o.task = value();
+    } else if (a == "--policy") {
+      o.policy = value();
+    } else if (a == "--episodes") {
+      o.episodes = integer();
+    } else if (a == "--seed") {
+      o.seed = static_cast<uint64_t>(integer());
+    } else if (a == "--decision-seed") {
+      o.decision_seed = static_cast<uint64_t>(integer());
+    } else if (a == "--horizon") {
+      o.horizon = integer();
+    } else if (a == "--lookahead") {
+      o.lookahead = integer();
+    } else if (a == "--continue") {
+      o.continuation = integer();
+    } else if (a == "--out") {
+      o.out = value();
+    } else if (a == "--stem") {
+      o.stem = value();
+    } else if (a == "--method") {
+      o.method = value();
+    } else if (a == "--set") {
+      const std::string kv = value();
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) usage("--set needs key=value (got " + kv + ")");
+      o.sets[kv.substr(0, eq)] = kv.substr(eq + 1);
+    } else if (a == "-h" || a == "--help") {
+      usage("episodes of a task with a scripted or privileged high level");
+    } else {
+      usage("unknown argument " + a);
+    }
+  }
+  if (o.task.empty()) usage("--task is required");
+  if (o.policy.rfind("fixed:", 0) == 0) {
+    o.fixed = std::atoll(o.policy.c_str() + 6);
+    o.policy = "fixed";
+  }
+  if (o.policy != "fixed" && o.policy != "h_random" && o.policy != "random" &&
+      o.policy != "oracle")
+    usage("--policy must be fixed:K, h_random, random or oracle (got '" + o.policy + "')");
+  if (o.episodes <= 0) usage("--episodes must be > 0");
+  if (o.horizon < 1) usage("--horizon must be >= 1");
+  if (o.lookahead < 0) usage("--lookahead must be >= 0");
+  if (o.method.empty())
+    o.method = o.policy == "fixed" ? "always_" + std::to_string(o.fixed) : o.policy;
+  if (o.stem.empty()) o.stem = o.task + "_" + o.method;
+  return o;
+}
+
+void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
+  for (const auto& [k, v] : sets) {
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end != '\0') usage("--set " + k + ": not a number: " + v);
+    if (k == "spawn_count")
+      c.env.task.spawn_count = static_cast<int>(x);
+    else if (k == "spawn_radius_m")
+      c.env.task.spawn_radius_m = x;
+    else if (k == "min_spawn_gap_m")
+      c.env.task.min_spawn_gap_m = x;
+    else if (k == "spawn_speed_max_mps")
+      c.env.task.spawn_speed_max_mps = x;
+    else if (k == "target_speed_mps")
+      c.env.task.target_speed_mps = x;
+    else if (k == "ignore_foe_prob")
+      c.env.ignore_foe_prob = x;
+    else if (k == "sigma")
+      c.env.driver_sigma = x;
+    else if (k == "impatience")
+      c.env.impatience = x;
+    else if (k == "max_steps")
+      c.env.max_steps = static_cast<int>(x);
+    else
+      usage("--set: unknown key " + k);
+  }
+}
+
+// One high-level choice tried by the oracle: the committed choices replayed from the episode's
+// seed, behaviour k for H steps, then the continuation behaviour.
+struct Branch {
+  uint32_t k = 0;
+  std::vector<double> boundary;  // the return at every later decision step the branch reached
+  double final_return = 0;       // where the branch's run stopped (end or look-ahead)
+  uint64_t final_steps = 0;
+  StepOutcome final_outcome;
+  bool complete = false;  // ran to the episode's end
+  // The branch seen from the next decision, when the next choice is the continuation: the same
+  // run, one decision later.
+  Branch shifted() const {
+    Branch b = *this;
+    b.boundary.erase(b.boundary.begin());
+    return b;
+  }
+  // The episode ended within the branch's own H steps.
+  bool ended() const { return boundary.empty(); }
+  // What the oracle maximises, in the paper's metrics: success first (then fewer steps), then no
+  // collision, then the return. A branch cut by the look-ahead counts as not yet failed.
+  std::pair<int, double> key(double base) const {
+    if (complete && final_outcome.reason == EndReason::kSuccess)
+      return {2, -static_cast<double>(final_steps)};
+    if (complete && final_outcome.reason == EndReason::kCollision) return {0, final_return - base};
+    return {1, final_return - base};
+  }
+};
+
+class Runner {
+ public:
+  explicit Runner(const Options& o) : o_(o), cfg_(iahrl::rollout::reference_config(o.task)) {
+    apply(cfg_, o.sets);
+    pipe_.emplace(cfg_);
+    if (o.policy == "fixed" && o.fixed >= static_cast<int64_t>(pipe_->action_count()))
+      usage("fixed:" + std::to_string(o.fixed) + " out of range: the task has " +
+            std::to_string(pipe_->action_count()) + " behaviours");
+    if (o.continuation >= static_cast<int64_t>(pipe_->action_count()))
+      usage("--continue out of range");
+  }
+
+  iahrl::eval::EpisodeRecord episode(uint64_t index) {
+    Pipeline& p = *pipe_;
+    const uint64_t seed = o_.seed + index;
+    if (!p.reset(seed))
+      std::fprintf(stderr, "episode %llu: no reference (%s)\n",
+                   static_cast<unsigned long long>(index), p.route_message().c_str());
+    StepOutcome out;
+    double ret = 0;
+    uint64_t steps = 0;
+    if (o_.policy == "oracle") {
+      oracle_episode(seed, p.first_step(), out, ret, steps);
+    } else {
+      const uint32_t n = p.action_count();
+      std::mt19937_64 rng(o_.decision_seed * 0x9E3779B97F4A7C15ULL + index);
+      uint32_t chosen = 0;
+      while (true) {
+        const bool decide = p.episode_step() % static_cast<uint64_t>(o_.horizon) == 0;
+        if (o_.policy == "fixed")
+          chosen = static_cast<uint32_t>(o_.fixed);
+        else if (o_.policy == "random" || (o_.policy == "h_random" && decide))
+          chosen = static_cast<uint32_t>(rng() % n);
+        out = p.step(chosen);
+        if (out.done) break;
+      }
+      ret = p.env().episode_return();
+      steps = p.env().episode_steps();
+    }
+    iahrl::eval::EpisodeRecord e;
+    e.episode = index;
+    e.episode_return = ret;
+    e.steps = steps;
+    e.success = out.reason == EndReason::kSuccess;
+    e.collision = out.reason == EndReason::kCollision;
+    e.reason = iahrl::sim::to_string(out.reason);
+    std::printf("episode %llu (seed %llu): %s after %llu steps, return %g\n",
+                static_cast<unsigned long long>(index), static_cast<unsigned long long>(seed),
+                e.reason.c_str(), static_cast<unsigned long long>(steps), ret);
+    std::fflush(stdout);
+    return e;
+  }
+
+  uint64_t decisions() const noexcept { return decisions_; }
+  uint64_t simulated_steps() { return pipe_->env().timing().steps; }
+
+ private:
+  // The oracle: at every decision, every behaviour is tried by re-simulating the episode from
+  // its seed (exact: an episode is a function of its seed and its choices) and the best branch
+  // (Branch::key) is committed. Ties go to the lower index.
+  void oracle_episode(uint64_t seed, uint64_t first_step, StepOutcome& out, double& ret,
+                      uint64_t& steps) {
+    const uint32_t n = pipe_->action_count();
+    const auto c = static_cast<uint32_t>(o_.continuation);
+    std::vector<uint32_t> committed;
+    double base = 0;  // the return at the current decision
+    std::optional<Branch> cached;  // the continuation's branch, from the previous decision
+    while (true) {
+      ++decisions_;
+      std::optional<Branch> best;
+      std::pair<int, double> best_key;
+      for (uint32_t k = 0; k < n; ++k) {
+        Branch b = (k == c && cached) ? cached->shifted() : run_branch(seed, first_step, committed, k);
+        const std::pair<int, double> key = b.key(base);
+        if (!best || key > best_key) {
+          best_key = key;
+          best = std::move(b);
+        }
+      }
+      if (best->ended()) {
+        out = best->final_outcome;
+        ret = best->final_return;
+        steps = best->final_steps;
+        return;
+      }
+      committed.push_back(best->k);
+      base = best->boundary.front();
+      cached.reset();
+      if (best->k == c && best->complete) cached = *best;
+    }
+  }
+
+  Branch run_branch(uint64_t seed, uint64_t first_step, const std::vector<uint32_t>& committed,
+                    uint32_t k) {
+    Pipeline& p = *pipe_;
+    p.reset(seed, first_step);
+    const auto h = static_cast<uint64_t>(o_.horizon);
+    StepOutcome out;
+    for (uint32_t a : committed)
+      for (uint64_t i = 0; i < h; ++i)
+        if (out = p.step(a); out.done)
+          throw std::logic_error("the oracle's replay ended where the committed run did not: "
+                                 "the episode is not reproducible from its seed");
+    Branch b;
+    b.k = k;
+    const auto c = static_cast<uint32_t>(o_.continuation);
+    const uint64_t start = p.episode_step();
+    while (!out.done) {
+      const uint64_t in_branch = p.episode_step() - start;
+      if (in_branch > 0 && in_branch % h == 0) b.boundary.push_back(p.env().episode_return());
+      if (o_.lookahead > 0 && in_branch >= h + static_cast<uint64_t>(o_.lookahead)) break;
+      out = p.step(in_branch < h ? k : c);
+    }
+    b.complete = out.done;
+    b.final_outcome = out;
+    b.final_return = p.env().episode_return();
+    b.final_steps = p.env().episode_steps();
+    return b;
+  }
+
+  const Options& o_;
+  PipelineConfig cfg_;
+  std::optional<Pipeline> pipe_;
+  uint64_t decisions_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  try {
+    Runner runner(o);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<iahrl::eval::EpisodeRecord> records;
+    for (int64_t i = 0; i < o.episodes; ++i) records.push_back(runner.episode(static_cast<uint64_t>(i)));
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const iahrl::eval::Summary s = iahrl::eval::summarize(o.task, o.method, records);
+    if (!o.out.empty()) iahrl::eval::write_results(o.out, o.stem, s, records);
+    std::printf("%s%s", iahrl::eval::markdown_header().c_str(),
+                iahrl::eval::to_markdown_row(s).c_str());
+    std::fprintf(stderr, "%lld episodes in %.1f s (%llu simulated steps, %llu oracle decisions)\n",
+                 static_cast<long long>(o.episodes), wall,
+                 static_cast<unsigned long long>(runner.simulated_steps()),
+                 static_cast<unsigned long long>(runner.decisions()));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iahrl_rollout: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
