@@ -2,7 +2,7 @@
 """Trains and evaluates methods on tasks and writes the results table and plots.
 
     tools/experiment.py --task four_way --method iahrl [--seeds 3]
-    tools/experiment.py --all [--seeds 3] [--steps 150000] [--episodes 100]
+    tools/experiment.py --all [--seeds 3] [--steps 150000] [--episodes 200]
 
 For a learning method (iahrl, hctrl) and each seed s: `iahrl launch bringup/train/<task>_<method>.yaml`
 for --steps environment steps (training seeds s*100000...; checkpoint, policy file and logs under
@@ -26,11 +26,24 @@ import os
 import re
 import statistics
 import subprocess
+import random
 import sys
+import time
 
 TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
-METHODS = ["random", "h_random", "sumo", "hctrl", "iahrl"]
+METHODS = ["random", "h_random", "always_0", "always_1", "always_2", "sumo", "hctrl", "iahrl", "oracle"]
 LEARNING = {"iahrl", "hctrl"}
+# Scripted and privileged high levels on the in-process stack (build/bin/iahrl_rollout, which
+# drives exactly the graph's episodes; tests/rollout): deterministic, one run each.
+ROLLOUT = {"always_0", "always_1", "always_2", "oracle"}
+DETERMINISTIC = ROLLOUT | {"sumo"}
+ACTIONS = {"lane_change": 3}  # behaviours per task (2 elsewhere)
+
+
+def methods_of(task):
+    """The methods that exist for a task: always_k for each of its behaviours."""
+    n = ACTIONS.get(task, 2)
+    return [m for m in METHODS if not m.startswith("always_") or int(m[7:]) < n]
 EPISODE = re.compile(r"episode (\d+) \(seed \d+\): (\w+) after (\d+) steps, return (-?[\d.e+-]+)")
 
 
@@ -81,7 +94,9 @@ def run(iahrl, task, method, seed, a):
     out = os.path.join(exp, "runs", name)
     os.makedirs(out, exist_ok=True)
     shipped = a.shipped_seed0 and seed == 0 and method in LEARNING
-    want = {"task": task, "method": method, "seed": seed, "episodes": a.episodes,
+    episodes = a.oracle_episodes if method == "oracle" else a.episodes
+    want = {"task": task, "method": method, "seed": seed, "episodes": episodes,
+            "curve_every": a.curve_every if method in LEARNING and not shipped else 0,
             "steps": a.steps if method in LEARNING and not shipped else 0,
             "policy": "bringup/policies/%s_%s.policy" % (task, method) if shipped else "",
             # the random policies' draws: seed s + 1, so seed 0 is the evaluation bringup's own seed 1
@@ -93,15 +108,27 @@ def run(iahrl, task, method, seed, a):
         sys.stderr.write("%-32s cached (%s)\n" % (name, os.path.join(out, "run.json")))
         return record
     sets = []
+    t0 = time.time()
+    if method in ROLLOUT:
+        policy = "oracle" if method == "oracle" else "fixed:" + method[7:]
+        rollout = os.path.join(a.build, "bin", "iahrl_rollout")
+        rc = launch([rollout, "--task", task, "--policy", policy, "--episodes", str(episodes), "--seed", "1000000",
+                     "--method", method, "--out", out, "--stem", "result"],
+                    "eval  " + name, episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
+        if rc != 0:
+            sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
+        return finish(out, want, t0)
     if method in LEARNING and not shipped:
         ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
         rc = launch([iahrl, "launch", "bringup/train/%s_%s.yaml" % (task, method),
                      "--set", "decision.seed=%d" % seed, "--set", "sim.seed=%d" % (seed * 100000),
                      "--set", "decision.train_steps=%d" % a.steps, "--set", "decision.checkpoint=" + ckpt,
-                     "--set", "decision.policy_file=" + policy],
+                     "--set", "decision.policy_file=" + policy,
+                     "--set", "decision.snapshot_every=%d" % a.curve_every],
                     "train " + name, a.steps, "steps", os.path.join(out, "train.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("training %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "train.log")))
+        curve = greedy_curve(iahrl, task, method, name, policy, out, a)
         sets = ["--set", "decision.checkpoint=" + policy]
         want["policy"] = policy
     elif method in ("random", "h_random"):
@@ -111,10 +138,49 @@ def run(iahrl, task, method, seed, a):
                 "eval  " + name, a.episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
     if rc != 0:
         sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
+    record = finish(out, want, t0)
+    if method in LEARNING and not shipped:
+        record["curve"] = curve
+        with open(os.path.join(out, "run.json"), "w") as f:
+            json.dump(record, f, indent=1)
+    return record
+
+
+def greedy_curve(iahrl, task, method, name, policy, out, a):
+    """The learning curve: every snapshot of the training (decision.snapshot_every) evaluated
+    greedily on the --curve-episodes calibration episodes (seeds 7000000..., disjoint from training
+    and from the evaluation). [(steps, SR, CR, AR, AS)], the untrained policy first."""
+    if a.curve_every <= 0:
+        return []
+    curve = []
+    stem = policy[:-len(".policy")]
+    for steps in range(0, a.steps + 1, a.curve_every):
+        snap = "%s_step%d.policy" % (stem, steps)
+        if not os.path.exists(snap):
+            continue
+        cdir = os.path.join(out, "curve")
+        rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "decision.checkpoint=" + snap,
+                     "--set", "sim.seed=7000000", "--set", "metrics.episodes=%d" % a.curve_episodes,
+                     "--set", "metrics.output_dir=" + cdir, "--set", "metrics.file_stem=step%d" % steps],
+                    "curve %s@%d" % (name, steps), a.curve_episodes, "episodes",
+                    os.path.join(cdir + ".log"), lambda s, r: None)
+        r = load_json(os.path.join(cdir, "step%d.json" % steps))
+        if rc != 0 or r is None:
+            sys.exit("evaluating the snapshot %s failed (exit %d): see %s.log" % (snap, rc, cdir))
+        curve.append([steps, r["SR"], r["CR"], r["AR"], r["AS"]])
+    return curve
+
+
+def finish(out, want, t0):
+    """The run's record from its result.json: the metrics, every episode, the wall time."""
     result = load_json(os.path.join(out, "result.json"))
     if result is None:
-        sys.exit("evaluating %s wrote no %s" % (name, os.path.join(out, "result.json")))
+        sys.exit("evaluating %s wrote no %s" % (out, os.path.join(out, "result.json")))
     record = dict(want, **{k: result[k] for k in ("AR", "AS", "SR", "CR")})
+    record["per_episode"] = [{k: e[k] for k in ("episode", "return", "steps", "success", "collision")}
+                             for e in result.get("per_episode", [])]
+    record["wall_s"] = round(time.time() - t0, 1)
+    sys.stderr.write("%-32s %.0f s\n" % (os.path.basename(out), record["wall_s"]))
     with open(os.path.join(out, "run.json"), "w") as f:
         json.dump(record, f, indent=1)
     return record
@@ -124,18 +190,23 @@ def finished_runs(a, task):
     """Every finished run of the task under build/experiments/runs with the current settings, by method."""
     rows = {}
     root = os.path.join(a.build, "experiments", "runs")
-    for method in METHODS:
+    for method in methods_of(task):
         for seed in range(1000):
             record = load_json(os.path.join(root, "%s_%s_s%d" % (task, method, seed), "run.json"))
             if record is None:
                 continue
-            if record.get("episodes") != a.episodes or (method in LEARNING and record["steps"] not in (0, a.steps)):
+            if record.get("episodes") != (a.oracle_episodes if method == "oracle" else a.episodes) or (method in LEARNING and record["steps"] not in (0, a.steps)):
                 continue
             rows.setdefault(method, []).append(record)
     return rows
 
 
 def learning_curves(a, task, rows):
+    """Greedy evaluation curves (run.json "curve") where runs have them, else the training returns."""
+    greedy = {"%s seed %d" % (m, r["seed"]): r["curve"] for m, rs in rows.items() for r in rs if r.get("curve")}
+    if greedy:
+        return {"greedy": greedy, "baselines": {m: statistics.mean(r["SR"] for r in rs)
+                                                for m, rs in rows.items() if m not in LEARNING}}
     curves = {}
     for method, records in rows.items():
         for r in records:
@@ -157,6 +228,45 @@ def spread(values):
     return statistics.stdev(values) if len(values) > 1 else 0.0
 
 
+def wilson(successes, n, z=1.959964):
+    """95% Wilson score interval of a proportion."""
+    if n == 0:
+        return (0.0, 0.0)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def mean_ci(values, z=1.959964):
+    if len(values) < 2:
+        return (values[0], values[0]) if values else (0.0, 0.0)
+    m, half = statistics.mean(values), z * statistics.stdev(values) / len(values) ** 0.5
+    return (m - half, m + half)
+
+
+def per_episode(runs, key):
+    """episode index -> the mean of `key` over the method's runs (seeds) on that episode."""
+    by = {}
+    for r in runs:
+        for e in r.get("per_episode", []):
+            by.setdefault(e["episode"], []).append(float(e[key]))
+    return {i: statistics.mean(v) for i, v in by.items()}
+
+
+def paired_test(a, b, rounds=20000):
+    """Two-sided sign-flip permutation test of mean(a_i - b_i) over the episodes both have:
+    (mean difference, p-value, episodes)."""
+    common = sorted(set(a) & set(b))
+    d = [a[i] - b[i] for i in common]
+    if not d:
+        return (0.0, 1.0, 0)
+    observed = abs(sum(d))
+    rng = random.Random(12345)
+    hits = sum(1 for _ in range(rounds) if abs(sum(x if rng.random() < 0.5 else -x for x in d)) >= observed - 1e-12)
+    return (sum(d) / len(d), (hits + 1) / (rounds + 1), len(d))
+
+
 def write_task(results_dir, task, rows, curves):
     os.makedirs(results_dir, exist_ok=True)
     with open(os.path.join(results_dir, task + ".csv"), "w", newline="") as f:
@@ -173,19 +283,64 @@ def write_task(results_dir, task, rows, curves):
             for r in runs:
                 w.writerow([method, r["seed"]] + ["%.4f" % r[k] for k in ("AR", "AS", "SR", "CR")] + [r["policy"]])
     with open(os.path.join(results_dir, task + ".md"), "w") as f:
-        f.write("| method | AR | AS | SR | CR | seeds |\n|---|---:|---:|---:|---:|---:|\n")
+        f.write("SR, CR: mean over seeds [95%% Wilson interval over all evaluation episodes]; AS: mean [95%% interval]; "
+                "± the standard deviation over seeds. Paired: IAHRL's success rate minus the method's on the same "
+                "episodes, with the p-value of a two-sided sign-flip permutation test. oracle is privileged (it "
+                "re-simulates every behaviour) and bounds what a high level can win.\n\n")
+        f.write("| method | AR | AS | SR | CR | seeds | episodes | paired ΔSR (p) |\n"
+                "|---|---:|---:|---:|---:|---:|---:|---:|\n")
+        iahrl_sr = per_episode(rows.get("iahrl", []), "success")
         for method, runs in rows.items():
             m = {k: statistics.mean([r[k] for r in runs]) for k in ("AR", "AS", "SR", "CR")}
             s = {k: spread([r[k] for r in runs]) for k in ("SR", "CR")}
-            f.write("| %s | %.1f | %.1f | %.2f ± %.2f | %.2f ± %.2f | %d |\n" %
-                    (method, m["AR"], m["AS"], m["SR"], s["SR"], m["CR"], s["CR"], len(runs)))
+            eps = [e for r in runs for e in r.get("per_episode", [])]
+            n = len(eps)
+            if n:
+                sr_lo, sr_hi = wilson(sum(1 for e in eps if e["success"]), n)
+                cr_lo, cr_hi = wilson(sum(1 for e in eps if e["collision"]), n)
+                as_lo, as_hi = mean_ci([float(e["steps"]) for e in eps])
+                sr = "%.2f [%.2f, %.2f]" % (m["SR"], sr_lo, sr_hi)
+                cr = "%.2f [%.2f, %.2f]" % (m["CR"], cr_lo, cr_hi)
+                steps = "%.1f [%.0f, %.0f]" % (m["AS"], as_lo, as_hi)
+            else:  # a run kept from before per-episode records
+                sr, cr, steps = "%.2f" % m["SR"], "%.2f" % m["CR"], "%.1f" % m["AS"]
+            if len(runs) > 1:
+                sr += " ± %.2f" % s["SR"]
+                cr += " ± %.2f" % s["CR"]
+            paired = "—"
+            if method != "iahrl" and iahrl_sr and n:
+                diff, pv, k = paired_test(iahrl_sr, per_episode(runs, "success"))
+                if k:
+                    paired = "%+.2f (p %.3g)" % (diff, pv)
+            f.write("| %s | %.1f | %s | %s | %s | %d | %d | %s |\n" %
+                    (method, m["AR"], steps, sr, cr, len(runs), n, paired))
     try:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
         return
-    if curves:
+    if curves and "greedy" in curves:
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+        for label, c in curves["greedy"].items():
+            xs = [p[0] for p in c]
+            axes[0].plot(xs, [p[1] for p in c], marker="o", label=label)
+            axes[1].plot(xs, [p[4] for p in c], marker="o", label=label)
+        for m, sr in curves["baselines"].items():
+            if m.startswith("always_") or m in ("oracle", "h_random"):
+                axes[0].axhline(sr, linestyle="--", linewidth=1, color="grey" if m != "oracle" else "black")
+                axes[0].annotate(m, (0, sr), fontsize=7, va="bottom")
+        axes[0].set_ylabel("success rate (greedy, calibration episodes)")
+        axes[0].set_ylim(0, 1.02)
+        axes[1].set_ylabel("average steps (greedy, calibration episodes)")
+        for ax in axes:
+            ax.set_xlabel("environment steps")
+            ax.set_title(task)
+        axes[0].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(results_dir, task + "_learning.png"), dpi=100)
+        plt.close(fig)
+    elif curves:
         # Trailing means over the last 50 training episodes: return and success rate.
         fig, axes = plt.subplots(1, 2, figsize=(12, 4))
         for label, c in curves.items():
@@ -246,7 +401,14 @@ def main():
     p.add_argument("--seeds", type=int, default=1,
                    help="seeds 0..N-1 per learning and random method (sumo is deterministic: one run)")
     p.add_argument("--steps", type=int, default=150000, help="training steps per seed")
-    p.add_argument("--episodes", type=int, default=100, help="evaluation episodes")
+    p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per run")
+    p.add_argument("--oracle-episodes", type=int, default=100,
+                   help="evaluation episodes of the oracle (the first of the others' episodes; it re-simulates "
+                        "every decision, ~10x the steps)")
+    p.add_argument("--curve-every", type=int, default=50000,
+                   help="learning curve: evaluate the policy greedily every this many training steps (0: no curve)")
+    p.add_argument("--curve-episodes", type=int, default=50,
+                   help="learning curve: calibration episodes per point (seeds 7000000...)")
     p.add_argument("--shipped-seed0", action="store_true",
                    help="seed 0 of iahrl/hctrl evaluates the shipped bringup/policies file (trained by "
                         "bringup/train/<task>_<method>.yaml: seed 0, 150K steps) instead of training again")
@@ -264,10 +426,12 @@ def main():
     if not os.access(iahrl, os.X_OK):
         sys.exit("%s not found: build first (tools/quickstart.sh test, or cmake --build build)" % iahrl)
     tasks = TASKS if a.all else [a.task]
-    methods = METHODS if (a.all or not a.method) else [a.method]
     for task in tasks:
+        methods = methods_of(task) if (a.all or not a.method) else [a.method]
+        if a.method and a.method not in methods_of(task):
+            p.error("%s has no method %s" % (task, a.method))
         for method in methods if not a.report else []:
-            for seed in range(1 if method == "sumo" else a.seeds):
+            for seed in range(1 if method in DETERMINISTIC else a.seeds):
                 run(iahrl, task, method, seed, a)
         rows = finished_runs(a, task)
         if not rows:

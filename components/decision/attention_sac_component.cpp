@@ -45,6 +45,8 @@ class AttentionSac {
         points_(static_cast<int>(ctx.param<int64_t>("points", 6))),
         scale_(ctx.param<double>("position_scale_m", 10.0)),
         checkpoint_every_(ctx.param<int64_t>("checkpoint_every", 500)),
+        snapshot_every_(ctx.param<int64_t>("snapshot_every", 0)),
+        updates_per_transition_(ctx.param<int64_t>("sac.updates_per_transition", 1)),
         train_steps_(ctx.param<int64_t>("train_steps", 0)),
         resume_(ctx.param<bool>("resume", true)),
         save_replay_(ctx.param<bool>("checkpoint_replay", true)),
@@ -57,6 +59,11 @@ class AttentionSac {
     if (actions_ < 1 || actions_ > 4) throw GraphError("actions must be in [1, 4]");
     if (vehicles_ < 1 || vehicles_ > 16) throw GraphError("vehicles must be in [1, 16]");
     if (points_ < 1 || points_ > 32) throw GraphError("points must be in [1, 32]");
+    if (snapshot_every_ < 0) throw GraphError("snapshot_every must be >= 0 (0: no snapshots)");
+    if (snapshot_every_ > 0 && policy_file_.empty())
+      throw GraphError("snapshot_every needs policy_file (the snapshots are named after it)");
+    if (updates_per_transition_ < 1 || updates_per_transition_ > 64)
+      throw GraphError("sac.updates_per_transition must be in [1, 64]");
     core::SacConfig c;
     c.gamma = ctx.param<double>("sac.gamma", c.gamma);
     c.horizon_steps = ctx.param<int64_t>("sac.horizon_steps", c.horizon_steps);
@@ -207,17 +214,19 @@ class AttentionSac {
         if (train) {
           sac_->add(std::move(t));
           if (sac_->ready()) {
-            const core::UpdateStats st = [&] {
+            core::UpdateStats st;
+            for (int64_t u = 0; u < updates_per_transition_; ++u) {
               auto timer = update_stage_.time();
-              return sac_->update();
-            }();
+              st = sac_->update();
+            }
             publish_stats(st);
-            if (checkpoint_every_ > 0 && sac_->updates() % checkpoint_every_ == 0) save();
+            if (checkpoint_every_ > 0 && sac_->updates() - saved_at_ >= checkpoint_every_) save();
           }
         }
       }
     }
     if (step_->done()) last_return_ = step_->episode_return();
+    if (train && snapshot_every_ > 0 && sac_->env_steps % snapshot_every_ == 0) snapshot();
     if (train) ++sac_->env_steps;
     // One forward pass per step: the probabilities (and the attention) published with every
     // decision are the ones a new high-level choice samples from.
@@ -282,6 +291,19 @@ class AttentionSac {
                     " s)");
   }
 
+  // The policy as it is after env_steps steps, for learning curves from greedy evaluations:
+  // <policy_file minus .policy>_step<N>.policy.
+  void snapshot() {
+    std::string stem = policy_file_;
+    if (stem.size() > 7 && stem.compare(stem.size() - 7, 7, ".policy") == 0)
+      stem.resize(stem.size() - 7);
+    const std::string file = stem + "_step" + std::to_string(sac_->env_steps) + ".policy";
+    std::error_code ec;
+    const auto dir = std::filesystem::path(file).parent_path();
+    if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+    sac_->save_policy(file);
+  }
+
   struct Pending {
     core::Transition s;
     int z;
@@ -293,7 +315,7 @@ class AttentionSac {
   std::string policy_kind_, mode_, checkpoint_, policy_file_;
   int actions_, vehicles_, points_;
   double scale_;
-  int64_t checkpoint_every_, train_steps_;
+  int64_t checkpoint_every_, snapshot_every_, updates_per_transition_, train_steps_;
   bool resume_, save_replay_;
   iahrl::graph::Publisher<msg::Decision> pub_;
   iahrl::graph::Publisher<msg::DecisionStats> stats_pub_;

@@ -9,6 +9,7 @@ decision:
     hidden: 64               # width of the two hidden layers: W_q/W_k/W_v (iahrl), the MLP (hctrl)
     seed: 0
     checkpoint_every: 500    # updates between checkpoints (train)
+    snapshot_every: 0        # train: the policy every this many steps as <policy_file>_step<N>.policy (0: none)
     checkpoint_replay: true  # include the replay buffer (exact resume); false for small policy files
     resume: true             # train: continue from the checkpoint when it exists
     train_steps: 0           # train: end the launch after this many environment steps (0: never)
@@ -21,6 +22,7 @@ decision:
       batch: 128
       replay: 50000
       warmup: 256            # transitions before the first update
+      updates_per_transition: 1   # SAC updates after each high-level transition (update-to-data ratio)
       tau: 0.005             # Polyak
       alpha0: 0.4            # initial temperature
       target_entropy_ratio: 0.6   # of log n

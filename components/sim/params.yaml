@@ -40,7 +40,9 @@ sim:
       v_des_mps: 0.0        # task default: 0 (8.33 for the lane change)
       survive_penalty: on_failure   # on_failure (timeout/off route) | per_step
     background:             # SUMO vType attributes of the other vehicles
-      ignore_foe_prob: 0.5  # jmIgnoreFoeProb and jmIgnoreJunctionFoeProb
+      ignore_foe_prob: 1.0  # jmIgnoreFoeProb and jmIgnoreJunctionFoeProb (1: nobody yields, as in the paper)
+      inflow_vph: 200.0     # vehicles/hour entering per entry edge during the episode; task default:
+                            # 200 (three-way), 150 (four-way), 300 (five-way), 400 (roundabout), 0 (lane change)
       impatience: 0.5
       sigma: 0.5
       lc_assertive: 3.0

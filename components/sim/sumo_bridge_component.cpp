@@ -90,6 +90,7 @@ EnvConfig read_config(Context& ctx) {
   c.lc_assertive = ctx.param<double>("background.lc_assertive", c.lc_assertive);
   c.lane_change_duration_s =
       ctx.param<double>("background.lane_change_duration_s", c.lane_change_duration_s);
+  c.task.inflow_vph = ctx.param<double>("background.inflow_vph", c.task.inflow_vph);
   return c;
 }
 

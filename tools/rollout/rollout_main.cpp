@@ -11,7 +11,7 @@
 // so the committed episode is the run the oracle evaluated).
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
-// ignore_foe_prob=P, sigma=S, impatience=I, max_steps=T, min_spawn_gap_m=G,
+// ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
 // spawn_speed_max_mps=V, target_speed_mps=V. Prints one line per episode in the bridge's words
 // and the metrics table; writes <out>/<stem>.{json,csv,md}.
 
@@ -142,6 +142,8 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
       c.env.driver_sigma = x;
     else if (k == "impatience")
       c.env.impatience = x;
+    else if (k == "inflow_vph")
+      c.env.task.inflow_vph = x;
     else if (k == "max_steps")
       c.env.max_steps = static_cast<int>(x);
     else

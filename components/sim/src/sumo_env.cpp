@@ -51,6 +51,7 @@ std::string EnvConfig::validate() const {
   need(task.min_spawn_gap_m > 0, "min_spawn_gap_m must be > 0");
   need(ignore_foe_prob >= 0 && ignore_foe_prob <= 1, "ignore_foe_prob must be in [0, 1]");
   need(impatience >= 0 && impatience <= 1, "impatience must be in [0, 1]");
+  need(task.inflow_vph >= 0 && task.inflow_vph <= 3600, "inflow_vph must be in [0, 3600]");
   need(driver_sigma >= 0 && driver_sigma <= 1, "driver_sigma must be in [0, 1]");
   need(reward.v_max_mps > 0, "v_max_mps must be > 0");
   need(connection.backend == "libsumo" || connection.backend == "libtraci",
@@ -407,6 +408,19 @@ void SumoEnv::reset(uint64_t seed) {
         << "\" depart=\"0\" departLane=\"" << s.lane << "\" departPos=\"" << fmt(s.pos)
         << "\" departSpeed=\"" << fmt(s.speed) << "\" insertionChecks=\"none\"/>\n";
     }
+    if (cfg_.task.inflow_vph > 0) {
+      // one flow per background route, the entry's rate shared among the routes leaving it
+      std::unordered_map<std::string, int> routes_from;
+      for (const auto& r : bg_routes_) ++routes_from[r.front()];
+      for (std::size_t i = 0; i < bg_routes_.size(); ++i) {
+        const double per_s = cfg_.task.inflow_vph / 3600.0 / routes_from[bg_routes_[i].front()];
+        const std::string type = t.background_keeps_speed ? "background_0" : "background";
+        f << "  <flow id=\"in" << i << "\" type=\"" << type << "\" route=\"r" << i
+          << "\" begin=\"" << fmt(cfg_.step_s) << "\" end=\"1000000\" probability=\""
+          << fmt(std::min(1.0, per_s))
+          << "\" departLane=\"best\" departSpeed=\"max\"/>\n";
+      }
+    }
     f << "</routes>\n";
     if (!f) throw std::runtime_error("cannot write " + vtypes_file_);
   }
@@ -435,6 +449,7 @@ void SumoEnv::reset(uint64_t seed) {
   episode_steps_ = 0;
   episode_return_ = 0;
   bg_collisions_ = 0;
+  flow_ids_.clear();
   sim_time_ = api_->time();
   episode_live_ = true;
   observe();
@@ -451,7 +466,13 @@ void SumoEnv::observe() {
   for (const auto& [id, r] : readings) {
     ObjectObservation o;
     o.sumo_id = id;
-    o.id = std::strtoull(id.c_str() + 3, nullptr, 10);
+    if (id.rfind("bg_", 0) == 0) {
+      o.id = std::strtoull(id.c_str() + 3, nullptr, 10);
+    } else {  // a vehicle that entered during the episode: the next id after the spawned ones
+      auto [it, fresh] = flow_ids_.try_emplace(id, 0);
+      if (fresh) it->second = static_cast<uint64_t>(cfg_.task.spawn_count) + flow_ids_.size() - 1;
+      o.id = it->second;
+    }
     o.lane_index = lane_index(r.lane);
     o.lane_s = r.lane_pos;
     const double yaw = nav_deg_to_yaw(r.angle_deg);

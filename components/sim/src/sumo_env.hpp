@@ -57,7 +57,7 @@ struct EnvConfig {
   double goal_lateral_m = 0.5;    // lane change: centred on the target lane within this
   double goal_heading_rad = 0.1;  // lane change: aligned with the target lane within this
   // Background traffic (SUMO vType attributes).
-  double ignore_foe_prob = 0.5;  // jmIgnoreFoeProb and jmIgnoreJunctionFoeProb
+  double ignore_foe_prob = 1.0;  // jmIgnoreFoeProb and jmIgnoreJunctionFoeProb
   double impatience = 0.5;
   double driver_sigma = 0.5;
   double lc_assertive = 3.0;            // lane change task: lcAssertive of the background
@@ -164,6 +164,7 @@ class SumoEnv {
   double episode_return_ = 0;
   double sim_time_ = 0;
   uint64_t bg_collisions_ = 0;
+  std::unordered_map<std::string, uint64_t> flow_ids_;  // entered vehicles' ObjectObservation ids
   bool episode_live_ = false;
   StepTiming timing_;
 };

@@ -28,20 +28,24 @@ std::optional<TaskSpec> find_task(const std::string& name) {
     // from the minor southern arm, left across both lanes of the priority road
     t.ego_from = "S_in";
     t.ego_to = "W_out";
+    t.inflow_vph = 200;  // components/sim/README.md, Calibration
   } else if (name == "four_way") {
     // from the minor southern arm, left across the east-west priority road and the oncoming arm
     t.ego_from = "S_in";
     t.ego_to = "W_out";
+    t.inflow_vph = 150;
   } else if (name == "five_way") {
     // from minor arm A3 across the A0-A2 priority road to A1
     t.ego_from = "A3_in";
     t.ego_to = "A1_out";
+    t.inflow_vph = 300;
   } else if (name == "roundabout") {
     // enter from the south, half way round, leave to the north
     t.ego_from = "S_in";
     t.ego_to = "N_out";
     t.spawn_count = 10;
     t.spawn_radius_m = 80;
+    t.inflow_vph = 400;
   } else if (name == "lane_change") {
     t.lane_change = true;
     t.ego_from = t.ego_to = "road";

@@ -28,6 +28,10 @@ struct TaskSpec {
   // Background vehicles keep their spawn speed as their desired speed (slow and fast traffic side
   // by side) instead of accelerating to the speed limit.
   bool background_keeps_speed = false;
+  // Background vehicles entering through every entry edge during the episode (vehicles per
+  // hour per entry, SUMO flows drawn from its seeded RNG): traffic that persists, as the paper's
+  // roaming CARLA autopilots do, instead of draining away as the spawned vehicles leave.
+  double inflow_vph = 0;
   int action_count = 2;
   double target_speed_mps = 8.33;
 };
