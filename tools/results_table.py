@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Prints the results table (Markdown) from results/<task>.csv, written by tools/experiment.py, with
 the paper's success / collision rates beside ours. Learning methods show the mean and standard
-deviation over their seeds.
+deviation over their seeds. always_k (behaviour k throughout) and the privileged oracle have no
+counterpart in the paper.
 
     tools/results_table.py [RESULTS_DIR]     (default: results)
 """
@@ -10,7 +11,7 @@ import os
 import sys
 
 TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
-METHODS = ["random", "h_random", "sumo", "hctrl", "iahrl"]
+METHODS = ["random", "h_random", "always_0", "always_1", "always_2", "sumo", "hctrl", "iahrl", "oracle"]
 # SR / CR in the paper (CARLA); "sumo" stands for the paper's CARLA autopilot.
 PAPER = {
     "random": [(0.57, 0.01), (0.65, 0.06), (0.54, 0.03), (0.02, 0.05), (0.47, 0.53)],
@@ -40,7 +41,7 @@ def main(directory):
                 text = "%.*f" % (digits, float(r[key]))
                 return text + (" ± %.*f" % (digits, float(r[key + "_std"])) if seeds > 1 else "")
 
-            paper = PAPER[method][ti]
+            paper = PAPER[method][ti] if method in PAPER else None
             ref = "%.2f / %.2f" % paper if paper else "—"
             print("| %s | %s | %d | %s | %s | %s | %s | %s |" % (task, method, seeds, cell("AR", 1), cell("AS", 1),
                                                                cell("SR", 2), cell("CR", 2), ref))

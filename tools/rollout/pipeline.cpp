@@ -30,7 +30,6 @@ PipelineConfig reference_config(const std::string& task) {
   if (!spec) throw sim::ConfigError("unknown task '" + task + "'");
   c.env.task = *spec;
   c.env.reward = sim::reward_for(c.env.task);
-  c.planner.speed_split_mps = 1.389;  // components/imagination/params.yaml
   return c;
 }
 

@@ -30,7 +30,8 @@ struct PipelineConfig {
   control::ControllerConfig controller;
 };
 
-// The reference configuration of every part: the components' params.yaml defaults.
+// The configuration of every part as the task bringups give it (the components' defaults, the
+// task's reward).
 PipelineConfig reference_config(const std::string& task);
 
 class Pipeline {
