@@ -39,9 +39,8 @@ Pipeline::Pipeline(const PipelineConfig& config)
       planner_(cfg_.planner),
       predictor_(cfg_.predictor),
       controller_(cfg_.controller) {
-  for (const std::string& p :
-       {cfg_.route.validate(), cfg_.predictor.validate(), cfg_.planner.validate(),
-        cfg_.controller.validate()})
+  for (const std::string& p : {cfg_.route.validate(), cfg_.predictor.validate(),
+                               cfg_.planner.validate(), cfg_.controller.validate()})
     if (!p.empty()) throw sim::ConfigError(p);
 }
 
@@ -76,9 +75,8 @@ bool Pipeline::reset(uint64_t seed, std::optional<uint64_t> first_step) {
   if (r.status == route::RouteStatus::kOk && r.line.s.size() >= 2)
     frame_.emplace(to_reference(r.line));
   if (t.target_lane >= 0) {
-    route::ReferenceLine target =
-        route::target_lane_line(lanes_, t.target_lane, req.start, {goal.x, goal.y, 0.0},
-                                cfg_.route.spacing_m);
+    route::ReferenceLine target = route::target_lane_line(
+        lanes_, t.target_lane, req.start, {goal.x, goal.y, 0.0}, cfg_.route.spacing_m);
     double target_spacing = cfg_.route.spacing_m;
     route::fit_capacity(target, cap, target_spacing);
     target_ = to_reference(target);
@@ -146,8 +144,8 @@ sim::StepOutcome Pipeline::step(uint32_t action) {
   if (action >= behaviours_.size()) throw std::out_of_range("action out of range");
   const imagination::Behaviour& b = behaviours_[action];
   // control: the trajectory as iahrl_msgs/Behavior carries it
-  const std::size_t n = std::min<std::size_t>(
-      b.x.size(), iahrl_msgs::msg::Behavior_Constants::MAX_TRAJECTORY_POINTS);
+  const std::size_t n =
+      std::min<std::size_t>(b.x.size(), iahrl_msgs::msg::Behavior_Constants::MAX_TRAJECTORY_POINTS);
   control::Trajectory traj;
   traj.x.assign(b.x.begin(), b.x.begin() + static_cast<long>(n));
   traj.y.assign(b.y.begin(), b.y.begin() + static_cast<long>(n));

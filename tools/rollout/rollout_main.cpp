@@ -7,8 +7,8 @@
 // drawn as decision::RandomPolicy draws), random (every step), oracle (privileged: at every
 // decision it saves the whole stack, runs each behaviour k for H steps followed by the
 // continuation behaviour until the episode ends or the look-ahead runs out, and commits the best
-// branch (a success, soonest; else no collision; else the highest return); each branch is an exact re-simulation from the episode's seed,
-// so the committed episode is the run the oracle evaluated).
+// branch (a success, soonest; else no collision; else the highest return); each branch is an exact
+// re-simulation from the episode's seed, so the committed episode is the run the oracle evaluated).
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
@@ -109,8 +109,7 @@ Options parse(int argc, char** argv) {
     o.fixed = std::atoll(o.policy.c_str() + 6);
     o.policy = "fixed";
   }
-  if (o.policy != "fixed" && o.policy != "h_random" && o.policy != "random" &&
-      o.policy != "oracle")
+  if (o.policy != "fixed" && o.policy != "h_random" && o.policy != "random" && o.policy != "oracle")
     usage("--policy must be fixed:K, h_random, random or oracle (got '" + o.policy + "')");
   if (o.episodes <= 0) usage("--episodes must be > 0");
   if (o.horizon < 1) usage("--horizon must be >= 1");
@@ -244,14 +243,15 @@ class Runner {
     const uint32_t n = pipe_->action_count();
     const auto c = static_cast<uint32_t>(o_.continuation);
     std::vector<uint32_t> committed;
-    double base = 0;  // the return at the current decision
+    double base = 0;               // the return at the current decision
     std::optional<Branch> cached;  // the continuation's branch, from the previous decision
     while (true) {
       ++decisions_;
       std::optional<Branch> best;
       std::pair<int, double> best_key;
       for (uint32_t k = 0; k < n; ++k) {
-        Branch b = (k == c && cached) ? cached->shifted() : run_branch(seed, first_step, committed, k);
+        Branch b =
+            (k == c && cached) ? cached->shifted() : run_branch(seed, first_step, committed, k);
         const std::pair<int, double> key = b.key(base);
         if (!best || key > best_key) {
           best_key = key;
@@ -280,8 +280,9 @@ class Runner {
     for (uint32_t a : committed)
       for (uint64_t i = 0; i < h; ++i)
         if (out = p.step(a); out.done)
-          throw std::logic_error("the oracle's replay ended where the committed run did not: "
-                                 "the episode is not reproducible from its seed");
+          throw std::logic_error(
+              "the oracle's replay ended where the committed run did not: "
+              "the episode is not reproducible from its seed");
     Branch b;
     b.k = k;
     const auto c = static_cast<uint32_t>(o_.continuation);
@@ -313,8 +314,10 @@ int main(int argc, char** argv) {
     Runner runner(o);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<iahrl::eval::EpisodeRecord> records;
-    for (int64_t i = 0; i < o.episodes; ++i) records.push_back(runner.episode(static_cast<uint64_t>(i)));
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (int64_t i = 0; i < o.episodes; ++i)
+      records.push_back(runner.episode(static_cast<uint64_t>(i)));
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const iahrl::eval::Summary s = iahrl::eval::summarize(o.task, o.method, records);
     if (!o.out.empty()) iahrl::eval::write_results(o.out, o.stem, s, records);
     std::printf("%s%s", iahrl::eval::markdown_header().c_str(),

@@ -415,9 +415,8 @@ void SumoEnv::reset(uint64_t seed) {
       for (std::size_t i = 0; i < bg_routes_.size(); ++i) {
         const double per_s = cfg_.task.inflow_vph / 3600.0 / routes_from[bg_routes_[i].front()];
         const std::string type = t.background_keeps_speed ? "background_0" : "background";
-        f << "  <flow id=\"in" << i << "\" type=\"" << type << "\" route=\"r" << i
-          << "\" begin=\"" << fmt(cfg_.step_s) << "\" end=\"1000000\" probability=\""
-          << fmt(std::min(1.0, per_s))
+        f << "  <flow id=\"in" << i << "\" type=\"" << type << "\" route=\"r" << i << "\" begin=\""
+          << fmt(cfg_.step_s) << "\" end=\"1000000\" probability=\"" << fmt(std::min(1.0, per_s))
           << "\" departLane=\"best\" departSpeed=\"max\"/>\n";
       }
     }
