@@ -283,7 +283,7 @@ def write_task(results_dir, task, rows, curves):
             for r in runs:
                 w.writerow([method, r["seed"]] + ["%.4f" % r[k] for k in ("AR", "AS", "SR", "CR")] + [r["policy"]])
     with open(os.path.join(results_dir, task + ".md"), "w") as f:
-        f.write("SR, CR: mean over seeds [95%% Wilson interval over all evaluation episodes]; AS: mean [95%% interval]; "
+        f.write("SR, CR: mean over seeds [95% Wilson interval over all evaluation episodes]; AS: mean [95% interval]; "
                 "± the standard deviation over seeds. Paired: IAHRL's success rate minus the method's on the same "
                 "episodes, with the p-value of a two-sided sign-flip permutation test. oracle is privileged (it "
                 "re-simulates every behaviour) and bounds what a high level can win.\n\n")

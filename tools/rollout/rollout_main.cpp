@@ -15,6 +15,7 @@
 // spawn_speed_max_mps=V, target_speed_mps=V. Prints one line per episode in the bridge's words
 // and the metrics table; writes <out>/<stem>.{json,csv,md}.
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -232,6 +233,14 @@ class Runner {
   }
 
   uint64_t decisions() const noexcept { return decisions_; }
+  // How often the oracle committed each behaviour (decisions that ended the episode excluded).
+  std::string choices() const {
+    std::string s;
+    for (std::size_t k = 0; k < chosen_.size(); ++k)
+      if (chosen_[k] > 0)
+        s += " behaviour " + std::to_string(k) + ": " + std::to_string(chosen_[k]);
+    return s;
+  }
   uint64_t simulated_steps() { return pipe_->env().timing().steps; }
 
  private:
@@ -265,6 +274,7 @@ class Runner {
         return;
       }
       committed.push_back(best->k);
+      ++chosen_[best->k];
       base = best->boundary.front();
       cached.reset();
       if (best->k == c && best->complete) cached = *best;
@@ -304,6 +314,7 @@ class Runner {
   PipelineConfig cfg_;
   std::optional<Pipeline> pipe_;
   uint64_t decisions_ = 0;
+  std::array<uint64_t, 4> chosen_{};
 };
 
 }  // namespace
@@ -326,6 +337,8 @@ int main(int argc, char** argv) {
                  static_cast<long long>(o.episodes), wall,
                  static_cast<unsigned long long>(runner.simulated_steps()),
                  static_cast<unsigned long long>(runner.decisions()));
+    if (o.policy == "oracle")
+      std::fprintf(stderr, "oracle committed%s\n", runner.choices().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "iahrl_rollout: %s\n", e.what());
     return 1;
