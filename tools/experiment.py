@@ -98,7 +98,8 @@ def run(iahrl, task, method, seed, a):
     want = {"task": task, "method": method, "seed": seed, "episodes": episodes,
             "curve_every": a.curve_every if method in LEARNING and not shipped else 0,
             "steps": a.steps if method in LEARNING and not shipped else 0,
-            "policy": "bringup/policies/%s_%s.policy" % (task, method) if shipped else "",
+            "policy": ("bringup/policies/%s_%s.policy" % (task, method) if shipped else
+                       os.path.join(exp, name + ".policy") if method in LEARNING else ""),
             # the random policies' draws: seed s + 1, so seed 0 is the evaluation bringup's own seed 1
             "decision_seed": seed + 1 if method in ("random", "h_random") else seed}
     record = load_json(os.path.join(out, "run.json"))
@@ -283,10 +284,12 @@ def write_task(results_dir, task, rows, curves):
             for r in runs:
                 w.writerow([method, r["seed"]] + ["%.4f" % r[k] for k in ("AR", "AS", "SR", "CR")] + [r["policy"]])
     with open(os.path.join(results_dir, task + ".md"), "w") as f:
-        f.write("SR, CR: mean over seeds [95% Wilson interval over all evaluation episodes]; AS: mean [95% interval]; "
+        f.write("SR, CR: mean over seeds [95% interval: Wilson over the episodes for one seed, else normal over "
+                "the per-episode means across seeds]; AS: mean [95% interval]; "
                 "± the standard deviation over seeds. Paired: IAHRL's success rate minus the method's on the same "
                 "episodes, with the p-value of a two-sided sign-flip permutation test. oracle is privileged (it "
-                "re-simulates every behaviour) and bounds what a high level can win.\n\n")
+                "re-simulates every behaviour) and bounds what a high level can win; it runs the first of the others' "
+                "episodes only (its episodes column).\n\n")
         f.write("| method | AR | AS | SR | CR | seeds | episodes | paired ΔSR (p) |\n"
                 "|---|---:|---:|---:|---:|---:|---:|---:|\n")
         iahrl_sr = per_episode(rows.get("iahrl", []), "success")
@@ -295,7 +298,11 @@ def write_task(results_dir, task, rows, curves):
             s = {k: spread([r[k] for r in runs]) for k in ("SR", "CR")}
             eps = [e for r in runs for e in r.get("per_episode", [])]
             n = len(eps)
-            if n:
+            if n and len(runs) > 1:  # the seeds share their episodes: intervals over episode means
+                sr_lo, sr_hi = mean_ci(list(per_episode(runs, "success").values()))
+                cr_lo, cr_hi = mean_ci(list(per_episode(runs, "collision").values()))
+                as_lo, as_hi = mean_ci(list(per_episode(runs, "steps").values()))
+            elif n:
                 sr_lo, sr_hi = wilson(sum(1 for e in eps if e["success"]), n)
                 cr_lo, cr_hi = wilson(sum(1 for e in eps if e["collision"]), n)
                 as_lo, as_hi = mean_ci([float(e["steps"]) for e in eps])

@@ -97,6 +97,7 @@ class AttentionSac {
     std::error_code ec;
     if (mode_ == "eval" || (resume_ && std::filesystem::exists(checkpoint_, ec))) {
       sac_->load(checkpoint_);  // throws with the file named
+      saved_at_ = sac_->updates();
       ctx.log().info("loaded ", checkpoint_, " (", sac_->updates(), " updates, ", sac_->env_steps,
                      " steps, ", sac_->buffer_size(), " transitions)");
     }
@@ -188,6 +189,7 @@ class AttentionSac {
   }
 
   void act() {
+    if (finished_) return;  // trained: nothing more until the launch ends
     const uint64_t k = ego_->stamp().step();
     if (static_cast<int>(behaviors_->count()) != actions_)
       throw GraphError("/imagination/behaviors has " + std::to_string(behaviors_->count()) +
@@ -256,6 +258,7 @@ class AttentionSac {
     pub_.publish(std::move(d));
     if (train && train_steps_ > 0 && sac_->env_steps >= train_steps_ && !finished_) {
       finished_ = true;
+      if (snapshot_every_ > 0 && sac_->env_steps % snapshot_every_ == 0) snapshot();
       save();
       ctx_.log().info("trained for ", sac_->env_steps, " steps (", sac_->updates(),
                       " updates): ", checkpoint_);

@@ -6,6 +6,7 @@
 
 #include "iahrl/driving/lane_map.hpp"
 #include "iahrl_msgs/msg/Behavior.h"
+#include "iahrl_msgs/msg/ObjectArray.h"
 #include "iahrl_msgs/msg/ReferencePath.h"
 
 namespace iahrl::rollout {
@@ -97,9 +98,14 @@ const std::vector<imagination::Behaviour>& Pipeline::behaviours() {
   // perception: the ego's footprint centre as the predictor computes it from EgoState
   const double off = v.length_m / 2 - (v.length_m - v.wheelbase_m) / 2;
   std::vector<perception::Vehicle> vehicles;
-  for (const sim::ObjectObservation& o : env_.objects())
+  // as many as iahrl_msgs/ObjectArray carries (the bridge drops the rest, the newest last)
+  const std::size_t count = std::min<std::size_t>(env_.objects().size(),
+                                                  iahrl_msgs::msg::ObjectArray_Constants::CAPACITY);
+  for (std::size_t i = 0; i < count; ++i) {
+    const sim::ObjectObservation& o = env_.objects()[i];
     vehicles.push_back({o.id, o.lane_index, o.box.cx, o.box.cy, o.box.yaw, o.speed, o.accel,
                         o.box.length, o.box.width});
+  }
   const std::vector<perception::Prediction> preds =
       predictor_.predict(ego.kin.x + off * std::cos(ego.kin.yaw),
                          ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);

@@ -45,6 +45,9 @@ class Pipeline {
   // noise is seeded by it); by default the number the bridge gives it after the last episode.
   bool reset(uint64_t seed, std::optional<uint64_t> first_step = std::nullopt);
   uint64_t first_step() const noexcept { return first_step_; }
+  // The graph's step counter as it stands after an episode of `steps` steps that began at
+  // `first_step` (the oracle's last re-simulation may have stopped elsewhere).
+  void end_episode_at(uint64_t first_step, uint64_t steps) noexcept { step_ = first_step + steps; }
   // The behaviours of the current step (one per high-level action).
   const std::vector<imagination::Behaviour>& behaviours();
   // Tracks behaviour `action` for one step; the behaviours of the step must have been planned.
@@ -72,6 +75,11 @@ class Pipeline {
   uint64_t step_ = 0, first_step_ = 0;
   bool first_episode_ = true;
   std::string route_message_;
+  // The route of the last seed: a re-simulation of the same episode reuses it (the planner is
+  // seeded, but its wall-time guard could cut an attempt on a loaded machine).
+  std::optional<uint64_t> route_seed_;
+  route::RouteResult route_;
+  route::ReferenceLine target_line_;
 };
 
 }  // namespace iahrl::rollout

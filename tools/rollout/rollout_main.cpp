@@ -107,7 +107,11 @@ Options parse(int argc, char** argv) {
   }
   if (o.task.empty()) usage("--task is required");
   if (o.policy.rfind("fixed:", 0) == 0) {
-    o.fixed = std::atoll(o.policy.c_str() + 6);
+    const std::string k = o.policy.substr(6);
+    char* end = nullptr;
+    o.fixed = std::strtoll(k.c_str(), &end, 10);
+    if (k.empty() || *end != '\0' || o.fixed < 0)
+      usage("--policy fixed:K needs a behaviour index K >= 0 (got '" + o.policy + "')");
     o.policy = "fixed";
   }
   if (o.policy != "fixed" && o.policy != "h_random" && o.policy != "random" && o.policy != "oracle")
@@ -115,6 +119,7 @@ Options parse(int argc, char** argv) {
   if (o.episodes <= 0) usage("--episodes must be > 0");
   if (o.horizon < 1) usage("--horizon must be >= 1");
   if (o.lookahead < 0) usage("--lookahead must be >= 0");
+  if (o.continuation < 0) usage("--continue must be >= 0");
   if (o.method.empty())
     o.method = o.policy == "fixed" ? "always_" + std::to_string(o.fixed) : o.policy;
   if (o.stem.empty()) o.stem = o.task + "_" + o.method;
@@ -201,7 +206,9 @@ class Runner {
     double ret = 0;
     uint64_t steps = 0;
     if (o_.policy == "oracle") {
-      oracle_episode(seed, p.first_step(), out, ret, steps);
+      const uint64_t first = p.first_step();
+      oracle_episode(seed, first, out, ret, steps);
+      p.end_episode_at(first, steps);
     } else {
       const uint32_t n = p.action_count();
       std::mt19937_64 rng(o_.decision_seed * 0x9E3779B97F4A7C15ULL + index);
