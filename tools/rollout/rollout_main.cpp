@@ -9,6 +9,9 @@
 // continuation behaviour until the episode ends or the look-ahead runs out, and commits the best
 // branch (a success, soonest; else no collision; else the highest return); each branch is an exact
 // re-simulation from the episode's seed, so the committed episode is the run the oracle evaluated).
+// `--objective discounted` ranks the branches by the discounted return sum gamma^t r_t instead,
+// what the learned high level maximises: how good the best choice under the training objective
+// is, with perfect foresight.
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
@@ -17,6 +20,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -43,7 +47,8 @@ using iahrl::sim::StepOutcome;
                "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle\n"
                "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
                "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
-               "         [--continue K (0)] [--out DIR] [--stem NAME] [--method NAME]\n"
+               "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
+               "         [--gamma G (0.99)] [--out DIR] [--stem NAME] [--method NAME]\n"
                "         [--set key=value]...\n",
                problem.c_str());
   std::exit(2);
@@ -54,6 +59,8 @@ struct Options {
   int64_t episodes = 100;
   uint64_t seed = 1000000, decision_seed = 1;
   int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
+  std::string objective = "metrics";
+  double gamma = 0.99;
   std::map<std::string, std::string> sets;
 };
 
@@ -86,6 +93,10 @@ Options parse(int argc, char** argv) {
       o.horizon = integer();
     } else if (a == "--lookahead") {
       o.lookahead = integer();
+    } else if (a == "--objective") {
+      o.objective = value();
+    } else if (a == "--gamma") {
+      o.gamma = std::strtod(value().c_str(), nullptr);
     } else if (a == "--continue") {
       o.continuation = integer();
     } else if (a == "--out") {
@@ -120,6 +131,9 @@ Options parse(int argc, char** argv) {
   if (o.horizon < 1) usage("--horizon must be >= 1");
   if (o.lookahead < 0) usage("--lookahead must be >= 0");
   if (o.continuation < 0) usage("--continue must be >= 0");
+  if (o.objective != "metrics" && o.objective != "discounted")
+    usage("--objective must be metrics or discounted (got '" + o.objective + "')");
+  if (!(o.gamma > 0 && o.gamma <= 1)) usage("--gamma must be in (0, 1]");
   if (o.method.empty())
     o.method = o.policy == "fixed" ? "always_" + std::to_string(o.fixed) : o.policy;
   if (o.stem.empty()) o.stem = o.task + "_" + o.method;
@@ -165,18 +179,28 @@ struct Branch {
   uint64_t final_steps = 0;
   StepOutcome final_outcome;
   bool complete = false;  // ran to the episode's end
+  // --objective discounted: the sum of gamma^t r_t from the branch's start, to every later
+  // decision step and to where the run stopped.
+  std::vector<double> disc_boundary;
+  double disc_total = 0;
   // The branch seen from the next decision, when the next choice is the continuation: the same
-  // run, one decision later.
-  Branch shifted() const {
+  // run, one decision later (`gamma_h`: gamma^H).
+  Branch shifted(double gamma_h) const {
     Branch b = *this;
     b.boundary.erase(b.boundary.begin());
+    const double first = disc_boundary.front();
+    b.disc_boundary.clear();
+    for (std::size_t i = 1; i < disc_boundary.size(); ++i)
+      b.disc_boundary.push_back((disc_boundary[i] - first) / gamma_h);
+    b.disc_total = (disc_total - first) / gamma_h;
     return b;
   }
   // The episode ended within the branch's own H steps.
   bool ended() const { return boundary.empty(); }
   // What the oracle maximises, in the paper's metrics: success first (then fewer steps), then no
   // collision, then the return. A branch cut by the look-ahead counts as not yet failed.
-  std::pair<int, double> key(double base) const {
+  std::pair<int, double> key(double base, bool discounted) const {
+    if (discounted) return {0, disc_total};
     if (complete && final_outcome.reason == EndReason::kSuccess)
       return {2, -static_cast<double>(final_steps)};
     if (complete && final_outcome.reason == EndReason::kCollision) return {0, final_return - base};
@@ -266,9 +290,9 @@ class Runner {
       std::optional<Branch> best;
       std::pair<int, double> best_key;
       for (uint32_t k = 0; k < n; ++k) {
-        Branch b =
-            (k == c && cached) ? cached->shifted() : run_branch(seed, first_step, committed, k);
-        const std::pair<int, double> key = b.key(base);
+        Branch b = (k == c && cached) ? cached->shifted(std::pow(o_.gamma, o_.horizon))
+                                      : run_branch(seed, first_step, committed, k);
+        const std::pair<int, double> key = b.key(base, o_.objective == "discounted");
         if (!best || key > best_key) {
           best_key = key;
           best = std::move(b);
@@ -304,11 +328,17 @@ class Runner {
     b.k = k;
     const auto c = static_cast<uint32_t>(o_.continuation);
     const uint64_t start = p.episode_step();
+    double discount = 1;
     while (!out.done) {
       const uint64_t in_branch = p.episode_step() - start;
-      if (in_branch > 0 && in_branch % h == 0) b.boundary.push_back(p.env().episode_return());
+      if (in_branch > 0 && in_branch % h == 0) {
+        b.boundary.push_back(p.env().episode_return());
+        b.disc_boundary.push_back(b.disc_total);
+      }
       if (o_.lookahead > 0 && in_branch >= h + static_cast<uint64_t>(o_.lookahead)) break;
       out = p.step(in_branch < h ? k : c);
+      b.disc_total += discount * out.reward;
+      discount *= o_.gamma;
     }
     b.complete = out.done;
     b.final_outcome = out;
