@@ -268,59 +268,70 @@ def paired_test(a, b, rounds=20000):
     return (sum(d) / len(d), (hits + 1) / (rounds + 1), len(d))
 
 
+def method_stats(runs, iahrl_sr):
+    """Means, 95% intervals and IAHRL's paired difference for one method's runs."""
+    m = {k: statistics.mean([r[k] for r in runs]) for k in ("AR", "AS", "SR", "CR")}
+    st = dict(m, seeds=len(runs), SR_std=spread([r["SR"] for r in runs]), CR_std=spread([r["CR"] for r in runs]),
+              AR_std=spread([r["AR"] for r in runs]), AS_std=spread([r["AS"] for r in runs]))
+    eps = [e for r in runs for e in r.get("per_episode", [])]
+    st["episodes"] = len(eps) // max(1, len(runs))
+    if eps and len(runs) > 1:  # the seeds share their episodes: intervals over episode means
+        st["SR_lo"], st["SR_hi"] = mean_ci(list(per_episode(runs, "success").values()))
+        st["CR_lo"], st["CR_hi"] = mean_ci(list(per_episode(runs, "collision").values()))
+        st["AS_lo"], st["AS_hi"] = mean_ci(list(per_episode(runs, "steps").values()))
+    elif eps:
+        st["SR_lo"], st["SR_hi"] = wilson(sum(1 for e in eps if e["success"]), len(eps))
+        st["CR_lo"], st["CR_hi"] = wilson(sum(1 for e in eps if e["collision"]), len(eps))
+        st["AS_lo"], st["AS_hi"] = mean_ci([float(e["steps"]) for e in eps])
+    st["paired_dSR"], st["paired_p"] = None, None
+    if iahrl_sr is not None and eps:
+        diff, pv, k = paired_test(iahrl_sr, per_episode(runs, "success"))
+        if k:
+            st["paired_dSR"], st["paired_p"] = diff, pv
+    return st
+
+
 def write_task(results_dir, task, rows, curves):
     os.makedirs(results_dir, exist_ok=True)
+    iahrl_sr = per_episode(rows["iahrl"], "success") if rows.get("iahrl") else None
+    stats = {m: method_stats(runs, iahrl_sr if m != "iahrl" else None) for m, runs in rows.items()}
+    keys = ["AR", "AS", "SR", "CR", "AR_std", "AS_std", "SR_std", "CR_std", "seeds", "episodes",
+            "SR_lo", "SR_hi", "CR_lo", "CR_hi", "AS_lo", "AS_hi", "paired_dSR", "paired_p"]
     with open(os.path.join(results_dir, task + ".csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["method", "AR", "AS", "SR", "CR", "AR_std", "AS_std", "SR_std", "CR_std", "seeds"])
-        for method, runs in rows.items():
-            col = {k: [r[k] for r in runs] for k in ("AR", "AS", "SR", "CR")}
-            w.writerow([method] + ["%.4f" % statistics.mean(col[k]) for k in ("AR", "AS", "SR", "CR")] +
-                       ["%.4f" % spread(col[k]) for k in ("AR", "AS", "SR", "CR")] + [len(runs)])
+        w.writerow(["method"] + keys)
+        for method, st in stats.items():
+            w.writerow([method] + ["" if st.get(k) is None else
+                                   ("%d" % st[k] if k in ("seeds", "episodes") else "%.4g" % st[k]) for k in keys])
     with open(os.path.join(results_dir, task + "_runs.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["method", "seed", "AR", "AS", "SR", "CR", "policy"])
+        w.writerow(["method", "seed", "AR", "AS", "SR", "CR", "policy", "wall_s"])
         for method, runs in rows.items():
             for r in runs:
-                w.writerow([method, r["seed"]] + ["%.4f" % r[k] for k in ("AR", "AS", "SR", "CR")] + [r["policy"]])
+                w.writerow([method, r["seed"]] + ["%.4f" % r[k] for k in ("AR", "AS", "SR", "CR")] +
+                           [r["policy"], r.get("wall_s", "")])
     with open(os.path.join(results_dir, task + ".md"), "w") as f:
         f.write("SR, CR: mean over seeds [95% interval: Wilson over the episodes for one seed, else normal over "
-                "the per-episode means across seeds]; AS: mean [95% interval]; "
-                "± the standard deviation over seeds. Paired: IAHRL's success rate minus the method's on the same "
-                "episodes, with the p-value of a two-sided sign-flip permutation test. oracle is privileged (it "
-                "re-simulates every behaviour) and bounds what a high level can win; it runs the first of the others' "
-                "episodes only (its episodes column).\n\n")
+                "the per-episode means across seeds]; AS: mean [95% interval]; ± the standard deviation over seeds. "
+                "Paired: IAHRL's success rate minus the method's on the same episodes, with the p-value of a "
+                "two-sided sign-flip permutation test. oracle is privileged (it re-simulates every behaviour) and "
+                "bounds what a high level can win; it runs the first of the others' episodes only (its episodes "
+                "column).\n\n")
         f.write("| method | AR | AS | SR | CR | seeds | episodes | paired ΔSR (p) |\n"
                 "|---|---:|---:|---:|---:|---:|---:|---:|\n")
-        iahrl_sr = per_episode(rows.get("iahrl", []), "success")
-        for method, runs in rows.items():
-            m = {k: statistics.mean([r[k] for r in runs]) for k in ("AR", "AS", "SR", "CR")}
-            s = {k: spread([r[k] for r in runs]) for k in ("SR", "CR")}
-            eps = [e for r in runs for e in r.get("per_episode", [])]
-            n = len(eps)
-            if n and len(runs) > 1:  # the seeds share their episodes: intervals over episode means
-                sr_lo, sr_hi = mean_ci(list(per_episode(runs, "success").values()))
-                cr_lo, cr_hi = mean_ci(list(per_episode(runs, "collision").values()))
-                as_lo, as_hi = mean_ci(list(per_episode(runs, "steps").values()))
-            elif n:
-                sr_lo, sr_hi = wilson(sum(1 for e in eps if e["success"]), n)
-                cr_lo, cr_hi = wilson(sum(1 for e in eps if e["collision"]), n)
-                as_lo, as_hi = mean_ci([float(e["steps"]) for e in eps])
-                sr = "%.2f [%.2f, %.2f]" % (m["SR"], sr_lo, sr_hi)
-                cr = "%.2f [%.2f, %.2f]" % (m["CR"], cr_lo, cr_hi)
-                steps = "%.1f [%.0f, %.0f]" % (m["AS"], as_lo, as_hi)
+        for method, st in stats.items():
+            if "SR_lo" in st:
+                sr = "%.2f [%.2f, %.2f]" % (st["SR"], st["SR_lo"], st["SR_hi"])
+                cr = "%.2f [%.2f, %.2f]" % (st["CR"], st["CR_lo"], st["CR_hi"])
+                steps = "%.1f [%.0f, %.0f]" % (st["AS"], st["AS_lo"], st["AS_hi"])
             else:  # a run kept from before per-episode records
-                sr, cr, steps = "%.2f" % m["SR"], "%.2f" % m["CR"], "%.1f" % m["AS"]
-            if len(runs) > 1:
-                sr += " ± %.2f" % s["SR"]
-                cr += " ± %.2f" % s["CR"]
-            paired = "—"
-            if method != "iahrl" and iahrl_sr and n:
-                diff, pv, k = paired_test(iahrl_sr, per_episode(runs, "success"))
-                if k:
-                    paired = "%+.2f (p %.3g)" % (diff, pv)
+                sr, cr, steps = "%.2f" % st["SR"], "%.2f" % st["CR"], "%.1f" % st["AS"]
+            if st["seeds"] > 1:
+                sr += " ± %.2f" % st["SR_std"]
+                cr += " ± %.2f" % st["CR_std"]
+            paired = "—" if st["paired_dSR"] is None else "%+.2f (p %.3g)" % (st["paired_dSR"], st["paired_p"])
             f.write("| %s | %.1f | %s | %s | %s | %d | %d | %s |\n" %
-                    (method, m["AR"], steps, sr, cr, len(runs), n, paired))
+                    (method, st["AR"], steps, sr, cr, st["seeds"], st["episodes"], paired))
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -336,7 +347,7 @@ def write_task(results_dir, task, rows, curves):
         for m, sr in curves["baselines"].items():
             if m.startswith("always_") or m in ("oracle", "h_random"):
                 axes[0].axhline(sr, linestyle="--", linewidth=1, color="grey" if m != "oracle" else "black")
-                axes[0].annotate(m, (0, sr), fontsize=7, va="bottom")
+                axes[0].annotate(m + " (evaluation episodes)", (0, sr), fontsize=7, va="bottom")
         axes[0].set_ylabel("success rate (greedy, calibration episodes)")
         axes[0].set_ylim(0, 1.02)
         axes[1].set_ylabel("average steps (greedy, calibration episodes)")

@@ -23,8 +23,8 @@ PAPER = {
 
 
 def main(directory):
-    print("| task | method | seeds | AR | AS | SR | CR | paper SR / CR |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    print("| task | method | seeds | episodes | AR | AS | SR [95% CI] | CR [95% CI] | IAHRL − method, SR (p) | paper SR / CR |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for ti, task in enumerate(TASKS):
         path = os.path.join(directory, task + ".csv")
         if not os.path.exists(path):
@@ -39,12 +39,18 @@ def main(directory):
 
             def cell(key, digits):
                 text = "%.*f" % (digits, float(r[key]))
+                if r.get(key + "_lo"):
+                    text += " [%.*f, %.*f]" % (digits, float(r[key + "_lo"]), digits, float(r[key + "_hi"]))
                 return text + (" ± %.*f" % (digits, float(r[key + "_std"])) if seeds > 1 else "")
 
             paper = PAPER[method][ti] if method in PAPER else None
             ref = "%.2f / %.2f" % paper if paper else "—"
-            print("| %s | %s | %d | %s | %s | %s | %s | %s |" % (task, method, seeds, cell("AR", 1), cell("AS", 1),
-                                                               cell("SR", 2), cell("CR", 2), ref))
+            paired = "—"
+            if r.get("paired_dSR"):
+                paired = "%+.2f (%.2g)" % (float(r["paired_dSR"]), float(r["paired_p"]))
+            print("| %s | %s | %d | %s | %.1f | %.1f | %s | %s | %s | %s |" %
+                  (task, method, seeds, r.get("episodes", ""), float(r["AR"]), float(r["AS"]), cell("SR", 2),
+                   cell("CR", 2), paired, ref))
 
 
 if __name__ == "__main__":
