@@ -43,3 +43,7 @@ add_subdirectory(_template)
 iahrl_add_isolated_test(rollout_matches_graph
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rollout/rollout_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
   TIMEOUT 300)
+
+# tools/experiment.py's intervals and paired test against values worked out by hand.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME experiment_stats COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/experiment_stats_test.py)

@@ -1,0 +1,46 @@
+#!/usr/bin/env python3
+"""The statistics of tools/experiment.py against values worked out by hand: the Wilson interval,
+the normal interval of a mean, per-episode means across seeds, and the paired sign-flip test."""
+import importlib.util
+import os
+import sys
+
+spec = importlib.util.spec_from_file_location(
+    "experiment", os.path.join(os.path.dirname(__file__), "..", "..", "tools", "experiment.py"))
+ex = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ex)
+failed = []
+
+
+def check(name, ok):
+    print(("ok: " if ok else "FAIL: ") + name)
+    if not ok:
+        failed.append(name)
+
+
+lo, hi = ex.wilson(0, 200)
+check("Wilson of 0/200 is [0, 0.0188]", lo == 0.0 and abs(hi - 0.01884) < 1e-4)
+lo, hi = ex.wilson(100, 200)
+check("Wilson of 100/200 is symmetric, [0.4314, 0.5686]", abs(lo - 0.43143) < 1e-4 and abs(hi - 0.56857) < 1e-4)
+lo, hi = ex.wilson(190, 200)
+check("Wilson of 190/200 is [0.9104, 0.9726]", abs(lo - 0.91042) < 1e-4 and abs(hi - 0.97262) < 1e-4)
+lo, hi = ex.mean_ci([1.0, 2.0, 3.0, 4.0])
+half = 1.959964 * (1.2909944 / 2.0)
+check("normal interval of a mean", abs(lo - (2.5 - half)) < 1e-6 and abs(hi - (2.5 + half)) < 1e-6)
+runs = [{"per_episode": [{"episode": 0, "success": True}, {"episode": 1, "success": False}]},
+        {"per_episode": [{"episode": 0, "success": False}, {"episode": 1, "success": False}]}]
+check("per-episode means across seeds", ex.per_episode(runs, "success") == {0: 0.5, 1: 0.0})
+same = {i: float(i % 2) for i in range(100)}
+diff, p, n = ex.paired_test(same, dict(same))
+check("identical methods: difference 0, p 1", diff == 0 and p == 1.0 and n == 100)
+better = {i: 1.0 for i in range(100)}
+worse = {i: (1.0 if i < 60 else 0.0) for i in range(100)}
+diff, p, n = ex.paired_test(better, worse)
+check("40 of 100 episodes won, none lost: +0.40, p < 0.001", abs(diff - 0.4) < 1e-12 and p < 1e-3)
+few = {i: (1.0 if i < 2 else 0.0) for i in range(100)}
+diff, p, n = ex.paired_test(few, {i: 0.0 for i in range(100)})
+check("2 of 100 won: p = 0.5 (exactly: 2 flips of 4 reach it)", abs(p - 0.5) < 0.02)
+partial = {i: 1.0 for i in range(50)}
+diff, p, n = ex.paired_test(partial, worse)
+check("only common episodes are paired", n == 50 and diff == 0.0)
+sys.exit(1 if failed else 0)
