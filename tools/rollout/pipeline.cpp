@@ -97,7 +97,8 @@ const std::vector<imagination::Behaviour>& Pipeline::behaviours() {
   const driving::VehicleLimits& v = cfg_.env.vehicle;
   // perception: the ego's footprint centre as the predictor computes it from EgoState
   const double off = v.length_m / 2 - (v.length_m - v.wheelbase_m) / 2;
-  std::vector<perception::Vehicle> vehicles;
+  std::vector<perception::Vehicle>& vehicles = vehicles_;  // reused every step
+  vehicles.clear();
   // as many as iahrl_msgs/ObjectArray carries (the bridge drops the rest, the newest last)
   const std::size_t count = std::min<std::size_t>(env_.objects().size(),
                                                   iahrl_msgs::msg::ObjectArray_Constants::CAPACITY);

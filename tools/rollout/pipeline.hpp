@@ -71,6 +71,7 @@ class Pipeline {
   double s_stop_ = -1;
   std::array<std::optional<imagination::Behaviour>, 4> previous_;
   std::vector<imagination::Behaviour> behaviours_;
+  std::vector<perception::Vehicle> vehicles_;
   bool planned_ = false;
   uint64_t step_ = 0, first_step_ = 0;
   bool first_episode_ = true;
