@@ -17,5 +17,10 @@ target_link_libraries(iahrl_rollout_pipeline
          iahrl_control_core iahrl_driving_msgs
   PRIVATE iahrl_warnings)
 add_executable(iahrl_rollout rollout/rollout_main.cpp)
-target_link_libraries(iahrl_rollout PRIVATE iahrl_rollout_pipeline iahrl_eval_core iahrl_warnings)
+target_link_libraries(iahrl_rollout PRIVATE iahrl_rollout_pipeline iahrl_eval_core iahrl_decision_core iahrl_warnings)
 set_target_properties(iahrl_rollout PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
+
+# iahrl_clone_policy: the policy network fitted to the oracle's recorded choices.
+add_executable(iahrl_clone_policy policy/clone_policy.cpp)
+target_link_libraries(iahrl_clone_policy PRIVATE iahrl_decision_core iahrl_warnings)
+set_target_properties(iahrl_clone_policy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})

@@ -2,7 +2,7 @@
 # decision::AttentionSac component (IAHRL and H-CtRL) and the RANDOM / H-RANDOM baselines.
 find_package(Eigen3 REQUIRED)
 find_package(ZLIB REQUIRED)
-add_library(iahrl_decision_core STATIC src/nets.cpp src/sac.cpp)
+add_library(iahrl_decision_core STATIC src/nets.cpp src/sac.cpp src/observation.cpp)
 target_include_directories(iahrl_decision_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(iahrl_decision_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB iahrl_files iahrl_warnings)
 if(IAHRL_NATIVE)

@@ -7,10 +7,13 @@
 // for the controller, the action probabilities and the attention over the vehicles) and, after
 // each update, /decision/stats.
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "iahrl/graph/component.hpp"
@@ -23,6 +26,7 @@
 #include "iahrl_msgs/msg/predicted_objects.hpp"
 #include "iahrl_msgs/msg/step_result.hpp"
 #include "nets.hpp"
+#include "observation.hpp"
 #include "sac.hpp"
 
 namespace decision {
@@ -80,20 +84,7 @@ class AttentionSac {
     const int hidden = static_cast<int>(ctx.param<int64_t>("hidden", 64));
     if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
     if (ctx.describing()) return;
-    std::unique_ptr<core::Net> pi, q;
-    if (policy_kind_ == "iahrl") {
-      core::AttentionShape s;
-      s.n = actions_;
-      s.m = vehicles_;
-      s.D = 2 * points_;
-      s.hidden = hidden;
-      pi = core::make_attention_net(s, c.seed * 2 + 1);
-      q = core::make_attention_net(s, c.seed * 2 + 2);
-    } else {
-      pi = core::make_mlp_net(flat_size(), hidden, actions_, c.seed * 2 + 1);
-      q = core::make_mlp_net(flat_size(), hidden, actions_, c.seed * 2 + 2);
-    }
-    sac_ = std::make_unique<core::DiscreteSac>(c, std::move(pi), std::move(q), actions_);
+    sac_ = core::make_agent(policy_kind_, layout(), hidden, c);
     std::error_code ec;
     if (mode_ == "eval" || (resume_ && std::filesystem::exists(checkpoint_, ec))) {
       sac_->load(checkpoint_);  // throws with the file named
@@ -132,60 +123,31 @@ class AttentionSac {
   }
 
  private:
-  int flat_size() const { return vehicles_ * 5 + 1; }
+  core::ObservationLayout layout() const { return {actions_, vehicles_, points_, scale_}; }
 
   // The observation of this step: ego behaviours and predicted vehicles in the ego frame.
   core::Transition observe() const {
-    core::Transition t;
-    const double c = std::cos(ego_->yaw_rad()), s = std::sin(ego_->yaw_rad());
-    auto local = [&](double x, double y, double& lx, double& ly) {
-      const double dx = x - ego_->x_m(), dy = y - ego_->y_m();
-      lx = (c * dx + s * dy) / scale_;
-      ly = (-s * dx + c * dy) / scale_;
-    };
+    std::array<core::Track, 4> behaviours;
     for (int i = 0; i < actions_; ++i) {
       const auto& b = behaviors_->items()[static_cast<std::size_t>(i)];
-      for (int k = 0; k < points_; ++k) {
-        const int kk = std::min<int>(k, static_cast<int>(b.imagined_count()) - 1);
-        double lx = 0, ly = 0;
-        if (kk >= 0) local(b.imagined_x_m()[kk], b.imagined_y_m()[kk], lx, ly);
-        t.ego.push_back(lx);
-        t.ego.push_back(ly);
-      }
+      const std::size_t n = std::min<std::size_t>(b.imagined_count(), b.imagined_x_m().size());
+      behaviours[static_cast<std::size_t>(i)] = {true, std::span(b.imagined_x_m()).first(n),
+                                                 std::span(b.imagined_y_m()).first(n),
+                                                 std::span(b.imagined_yaw_rad()).first(n),
+                                                 std::span(b.imagined_speed_mps()).first(n)};
     }
-    for (int j = 0; j < vehicles_; ++j) {
-      const bool have =
-          j < static_cast<int>(predictions_->count()) && predictions_->objects()[j].valid();
-      t.mask.push_back(have ? 1.0 : 0.0);
-      for (int k = 0; k < points_; ++k) {
-        double lx = 0, ly = 0;
-        if (have) {
-          const auto& p = predictions_->objects()[j];
-          const int kk = std::min<int>(k, static_cast<int>(p.point_count()) - 1);
-          local(p.x_m()[kk], p.y_m()[kk], lx, ly);
-        }
-        t.veh.push_back(lx);
-        t.veh.push_back(ly);
-      }
-      // H-CtRL's current state: position, speed, heading (relative), validity
-      double lx = 0, ly = 0, v = 0, dyaw = 0;
-      if (have) {
-        const auto& p = predictions_->objects()[j];
-        local(p.x_m()[0], p.y_m()[0], lx, ly);
-        v = p.speed_mps()[0] / scale_;
-        dyaw = std::remainder(p.yaw_rad()[0] - ego_->yaw_rad(), 2 * M_PI) / M_PI;
-      }
-      t.flat.insert(t.flat.end(), {lx, ly, v, dyaw, have ? 1.0 : 0.0});
+    std::array<core::Track, 16> vehicles;
+    const std::size_t count = std::min<std::size_t>(
+        {predictions_->count(), predictions_->objects().size(), vehicles.size()});
+    for (std::size_t j = 0; j < count; ++j) {
+      const auto& p = predictions_->objects()[j];
+      const std::size_t n = std::min<std::size_t>(p.point_count(), p.x_m().size());
+      vehicles[j] = {p.valid() != 0, std::span(p.x_m()).first(n), std::span(p.y_m()).first(n),
+                     std::span(p.yaw_rad()).first(n), std::span(p.speed_mps()).first(n)};
     }
-    t.flat.push_back(ego_->speed_mps() / scale_);
-    return t;
-  }
-
-  static core::ObsBatch one(const core::Transition& t, int n) {
-    std::vector<const core::Transition*> v{&t};
-    const int m = static_cast<int>(t.mask.size());
-    return core::make_batch(v, false, n, m, static_cast<int>(t.ego.size()) / n,
-                            static_cast<int>(t.flat.size()));
+    return core::observe(layout(), {ego_->x_m(), ego_->y_m(), ego_->yaw_rad(), ego_->speed_mps()},
+                         std::span(behaviours).first(static_cast<std::size_t>(actions_)),
+                         std::span(vehicles).first(count));
   }
 
   void act() {
@@ -234,7 +196,7 @@ class AttentionSac {
     // decision are the ones a new high-level choice samples from.
     const Eigen::VectorXd p = [&] {
       auto timer = forward_stage_.time();
-      return sac_->probabilities(one(obs, actions_));
+      return sac_->probabilities(core::batch_of_one(obs, actions_));
     }();
     if (!pending_ && !step_->done()) {
       const int z = sac_->sample(p, !train);

@@ -3,9 +3,14 @@
 # behaviour, on a few episodes:
 #  1. H-RANDOM on four_way and "always keep lane fast" on the lane change drive exactly the
 #     episodes `iahrl launch` drives (the per-episode lines are compared: outcome, steps, return);
+#     the shipped IAHRL and H-CtRL policies (--policy file:) drive the episodes the evaluation
+#     bringups drive (the observation is the component's);
 #  2. the oracle is at least as good as always-go on every episode: it succeeds wherever always-go
 #     does, never in more steps (its continuation is go, so always-go is one of the plans it
-#     compares at the first decision, and each later decision only keeps or improves it).
+#     compares at the first decision, and each later decision only keeps or improves it);
+#  3. --record: labelling always-go's decisions with the oracle leaves always-go's episodes as
+#     they were; the oracle's record has one row per decision it made; iahrl_clone_policy fits a
+#     policy to the records, and the policy file drives an episode.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -35,6 +40,10 @@ compare h_random "--task four_way --policy h_random --episodes 3 --seed 1000000 
   "bringup/four_way_h_random.yaml --set metrics.episodes=3"
 compare keep_fast "--task lane_change --policy fixed:1 --episodes 2 --seed 1000000" \
   "bringup/lane_change_h_random.yaml --set decision.mode=fixed --set decision.action=1 --set metrics.episodes=2"
+compare iahrl "--task four_way --policy file:bringup/policies/four_way_iahrl.policy --episodes 3 --seed 1000000" \
+  "bringup/four_way_iahrl.yaml --set metrics.episodes=3"
+compare hctrl "--task three_way --policy file:bringup/policies/three_way_hctrl.policy --kind hctrl --episodes 3 --seed 1000000" \
+  "bringup/three_way_hctrl.yaml --set metrics.episodes=3"
 
 "$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 --seed 1000000 >"$work/go" 2>&1
 "$build/bin/iahrl_rollout" --task four_way --policy oracle --episodes 4 --seed 1000000 >"$work/oracle" 2>&1
@@ -45,3 +54,26 @@ paste -d' ' <(lines "$work/go") <(lines "$work/oracle") | awk '
     n++ }
   END { if (n != 4) { print "FAIL: expected 4 episodes of each, got " n; bad = 1 }
         if (!bad) print "ok: the oracle is at least as good as always-go on " n " episodes"; exit bad }'
+
+# 3. records, labels and a cloned policy
+"$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 --seed 1000000 \
+  --record "$work/go.csv" >"$work/go_labelled" 2>&1
+if ! diff <(lines "$work/go") <(lines "$work/go_labelled"); then
+  echo "FAIL: labelling always-go's decisions changed its episodes"; exit 1
+fi
+"$build/bin/iahrl_rollout" --task four_way --policy oracle --episodes 4 --seed 1000000 \
+  --record "$work/oracle.csv" >"$work/oracle_rec" 2>&1
+decisions=$(sed -nE 's/.*, ([0-9]+) oracle decisions\).*/\1/p' "$work/oracle_rec")
+rows=$(($(wc -l <"$work/oracle.csv") - 1))
+if [[ -z $decisions || $rows -ne $decisions ]]; then
+  echo "FAIL: the oracle made ${decisions:-?} decisions, its record has $rows rows"; exit 1
+fi
+# the oracle's rows: its choice is the best it found
+awk -F, 'NR > 1 && $4 != $5 { bad = 1 } END { exit bad }' "$work/oracle.csv" ||
+  { echo "FAIL: an oracle row whose choice is not its best"; exit 1; }
+"$build/bin/iahrl_clone_policy" --data "$work/go.csv" --data "$work/oracle.csv" --epochs 3 \
+  --valid 0.5 --out "$work/clone.policy" >"$work/clone" 2>&1 || { cat "$work/clone"; exit 1; }
+"$build/bin/iahrl_rollout" --task four_way --policy "file:$work/clone.policy" --episodes 1 \
+  --seed 1000000 >"$work/clone_run" 2>&1 || { cat "$work/clone_run"; exit 1; }
+[[ $(lines "$work/clone_run" | wc -l) -eq 1 ]] || { echo "FAIL: the cloned policy drove no episode"; exit 1; }
+echo "ok: $rows oracle decisions recorded, a policy cloned from them drives an episode"

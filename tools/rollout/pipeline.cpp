@@ -107,8 +107,7 @@ const std::vector<imagination::Behaviour>& Pipeline::behaviours() {
     vehicles.push_back({o.id, o.lane_index, o.box.cx, o.box.cy, o.box.yaw, o.speed, o.accel,
                         o.box.length, o.box.width});
   }
-  const std::vector<perception::Prediction> preds =
-      predictor_.predict(ego.kin.x + off * std::cos(ego.kin.yaw),
+  predictions_ = predictor_.predict(ego.kin.x + off * std::cos(ego.kin.yaw),
                          ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);
   // imagination
   imagination::PlanInput in;
@@ -116,7 +115,7 @@ const std::vector<imagination::Behaviour>& Pipeline::behaviours() {
             ego.kin.speed, ego.kin.accel, std::tan(ego.kin.steer) / std::max(0.1, v.wheelbase_m)};
   in.target_speed_mps = cfg_.env.task.target_speed_mps;
   in.s_stop = s_stop_;
-  for (const perception::Prediction& p : preds) {
+  for (const perception::Prediction& p : predictions_) {
     if (!p.valid) continue;
     imagination::Obstacle o;
     o.x = p.x;

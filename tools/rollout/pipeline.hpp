@@ -50,6 +50,8 @@ class Pipeline {
   void end_episode_at(uint64_t first_step, uint64_t steps) noexcept { step_ = first_step + steps; }
   // The behaviours of the current step (one per high-level action).
   const std::vector<imagination::Behaviour>& behaviours();
+  // The predictions the behaviours of the current step were planned against (after behaviours()).
+  const std::vector<perception::Prediction>& predictions() const noexcept { return predictions_; }
   // Tracks behaviour `action` for one step; the behaviours of the step must have been planned.
   sim::StepOutcome step(uint32_t action);
 
@@ -72,6 +74,7 @@ class Pipeline {
   std::array<std::optional<imagination::Behaviour>, 4> previous_;
   std::vector<imagination::Behaviour> behaviours_;
   std::vector<perception::Vehicle> vehicles_;
+  std::vector<perception::Prediction> predictions_;
   bool planned_ = false;
   uint64_t step_ = 0, first_step_ = 0;
   bool first_episode_ = true;

@@ -9,6 +9,14 @@
 // continuation behaviour until the episode ends or the look-ahead runs out, and commits the best
 // branch (a success, soonest; else no collision; else the highest return); each branch is an exact
 // re-simulation from the episode's seed, so the committed episode is the run the oracle evaluated).
+// file:PATH (a learned high level: the policy network of a checkpoint or policy file, greedy,
+// with --kind iahrl|hctrl and --hidden as its bringup; the observation is decision::observe's, as
+// decision::AttentionSac builds it from the messages).
+// `--record FILE` writes one CSV row per decision: the observation the high level saw, the choice
+// it made, and what the oracle found for every behaviour from that state (its ranking key), so a
+// policy can be judged or cloned decision by decision (iahrl_clone_policy). With a policy other
+// than the oracle every decision is labelled by re-simulating each behaviour from it (the
+// oracle's cost) while the policy's own choice is committed.
 // `--objective discounted` ranks the branches by the discounted return sum gamma^t r_t instead,
 // what the learned high level maximises: how good the best choice under the training objective
 // is, with perfect foresight.
@@ -23,6 +31,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <span>
 #include <map>
 #include <optional>
 #include <utility>
@@ -32,6 +43,7 @@
 #include <vector>
 
 #include "metrics_core.hpp"
+#include "observation.hpp"
 #include "pipeline.hpp"
 
 namespace {
@@ -40,11 +52,13 @@ using iahrl::rollout::Pipeline;
 using iahrl::rollout::PipelineConfig;
 using iahrl::sim::EndReason;
 using iahrl::sim::StepOutcome;
+namespace core = iahrl::decision;
 
 [[noreturn]] void usage(const std::string& problem) {
   std::fprintf(stderr,
                "iahrl_rollout: %s\n"
-               "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle\n"
+               "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle|file:PATH\n"
+               "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--record FILE]\n"
                "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
                "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
                "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
@@ -55,7 +69,8 @@ using iahrl::sim::StepOutcome;
 }
 
 struct Options {
-  std::string task, policy, out, stem, method;
+  std::string task, policy, out, stem, method, policy_file, kind = "iahrl", record;
+  int hidden = 64;
   int64_t episodes = 100;
   uint64_t seed = 1000000, decision_seed = 1;
   int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
@@ -105,6 +120,12 @@ Options parse(int argc, char** argv) {
       o.stem = value();
     } else if (a == "--method") {
       o.method = value();
+    } else if (a == "--kind") {
+      o.kind = value();
+    } else if (a == "--hidden") {
+      o.hidden = static_cast<int>(integer());
+    } else if (a == "--record") {
+      o.record = value();
     } else if (a == "--set") {
       const std::string kv = value();
       const auto eq = kv.find('=');
@@ -125,8 +146,20 @@ Options parse(int argc, char** argv) {
       usage("--policy fixed:K needs a behaviour index K >= 0 (got '" + o.policy + "')");
     o.policy = "fixed";
   }
-  if (o.policy != "fixed" && o.policy != "h_random" && o.policy != "random" && o.policy != "oracle")
-    usage("--policy must be fixed:K, h_random, random or oracle (got '" + o.policy + "')");
+  if (o.policy.rfind("file:", 0) == 0) {
+    o.policy_file = o.policy.substr(5);
+    if (o.policy_file.empty()) usage("--policy file:PATH needs a path");
+    o.policy = "file";
+  }
+  if (o.policy != "fixed" && o.policy != "h_random" && o.policy != "random" &&
+      o.policy != "oracle" && o.policy != "file")
+    usage("--policy must be fixed:K, h_random, random, oracle or file:PATH (got '" + o.policy +
+          "')");
+  if (o.kind != "iahrl" && o.kind != "hctrl")
+    usage("--kind must be iahrl or hctrl (got '" + o.kind + "')");
+  if (o.hidden < 1) usage("--hidden must be >= 1");
+  if (!o.record.empty() && o.policy == "random")
+    usage("--record labels high-level decisions: not with --policy random (a choice every step)");
   if (o.episodes <= 0) usage("--episodes must be > 0");
   if (o.horizon < 1) usage("--horizon must be >= 1");
   if (o.lookahead < 0) usage("--lookahead must be >= 0");
@@ -135,7 +168,9 @@ Options parse(int argc, char** argv) {
     usage("--objective must be metrics or discounted (got '" + o.objective + "')");
   if (!(o.gamma > 0 && o.gamma <= 1)) usage("--gamma must be in (0, 1]");
   if (o.method.empty())
-    o.method = o.policy == "fixed" ? "always_" + std::to_string(o.fixed) : o.policy;
+    o.method = o.policy == "fixed" ? "always_" + std::to_string(o.fixed)
+               : o.policy == "file" ? o.kind
+                                    : o.policy;
   if (o.stem.empty()) o.stem = o.task + "_" + o.method;
   return o;
 }
@@ -218,6 +253,23 @@ class Runner {
             std::to_string(pipe_->action_count()) + " behaviours");
     if (o.continuation >= static_cast<int64_t>(pipe_->action_count()))
       usage("--continue out of range");
+    layout_.actions = static_cast<int>(pipe_->action_count());
+    if (o.policy == "file") {
+      agent_ = core::make_agent(o.kind, layout_, o.hidden, core::SacConfig{});
+      agent_->load(o.policy_file);  // throws with the file named
+    }
+    if (!o.record.empty()) {
+      record_.open(o.record);
+      if (!record_) throw std::runtime_error("--record " + o.record + ": cannot be written");
+      record_ << "seed,decision,episode_step,chosen,best";
+      for (int k = 0; k < layout_.actions; ++k) record_ << ",class_" << k << ",value_" << k;
+      const int D = 2 * layout_.points;
+      for (int i = 0; i < layout_.actions * D; ++i) record_ << ",ego_" << i;
+      for (int i = 0; i < layout_.vehicles * D; ++i) record_ << ",veh_" << i;
+      for (int i = 0; i < layout_.vehicles; ++i) record_ << ",mask_" << i;
+      for (int i = 0; i < layout_.flat_size(); ++i) record_ << ",flat_" << i;
+      record_ << "\n";
+    }
   }
 
   iahrl::eval::EpisodeRecord episode(uint64_t index) {
@@ -229,9 +281,10 @@ class Runner {
     StepOutcome out;
     double ret = 0;
     uint64_t steps = 0;
-    if (o_.policy == "oracle") {
+    if (o_.policy == "oracle" || record_.is_open()) {
       const uint64_t first = p.first_step();
-      oracle_episode(seed, first, out, ret, steps);
+      std::mt19937_64 rng(o_.decision_seed * 0x9E3779B97F4A7C15ULL + index);
+      oracle_episode(seed, first, rng, out, ret, steps);
       p.end_episode_at(first, steps);
     } else {
       const uint32_t n = p.action_count();
@@ -239,10 +292,10 @@ class Runner {
       uint32_t chosen = 0;
       while (true) {
         const bool decide = p.episode_step() % static_cast<uint64_t>(o_.horizon) == 0;
-        if (o_.policy == "fixed")
-          chosen = static_cast<uint32_t>(o_.fixed);
-        else if (o_.policy == "random" || (o_.policy == "h_random" && decide))
+        if (o_.policy == "random")
           chosen = static_cast<uint32_t>(rng() % n);
+        else if (decide)
+          chosen = choose(rng, [&] { return observation(); });
         out = p.step(chosen);
         if (out.done) break;
       }
@@ -277,43 +330,94 @@ class Runner {
  private:
   // The oracle: at every decision, every behaviour is tried by re-simulating the episode from
   // its seed (exact: an episode is a function of its seed and its choices) and the best branch
-  // (Branch::key) is committed. Ties go to the lower index.
-  void oracle_episode(uint64_t seed, uint64_t first_step, StepOutcome& out, double& ret,
-                      uint64_t& steps) {
+  // (Branch::key) is committed. Ties go to the lower index. With --record and another policy, the
+  // same branches label the decision and the policy's choice is committed instead.
+  void oracle_episode(uint64_t seed, uint64_t first_step, std::mt19937_64& rng, StepOutcome& out,
+                      double& ret, uint64_t& steps) {
     const uint32_t n = pipe_->action_count();
+    const bool oracle = o_.policy == "oracle";
     const auto c = static_cast<uint32_t>(o_.continuation);
     std::vector<uint32_t> committed;
     double base = 0;               // the return at the current decision
     std::optional<Branch> cached;  // the continuation's branch, from the previous decision
     while (true) {
       ++decisions_;
-      std::optional<Branch> best;
-      std::pair<int, double> best_key;
+      std::vector<Branch> branches;
+      std::optional<core::Transition> obs;  // captured by the first branch re-simulated
       for (uint32_t k = 0; k < n; ++k) {
-        Branch b = (k == c && cached) ? cached->shifted(std::pow(o_.gamma, o_.horizon))
-                                      : run_branch(seed, first_step, committed, k);
-        const std::pair<int, double> key = b.key(base, o_.objective == "discounted");
-        if (!best || key > best_key) {
-          best_key = key;
-          best = std::move(b);
-        }
+        const bool reuse = k == c && cached;
+        branches.push_back(reuse ? cached->shifted(std::pow(o_.gamma, o_.horizon))
+                                 : run_branch(seed, first_step, committed, k,
+                                              obs || !needs_observation() ? nullptr : &obs));
       }
-      if (best->ended()) {
-        out = best->final_outcome;
-        ret = best->final_return;
-        steps = best->final_steps;
+      uint32_t best = 0;
+      std::vector<std::pair<int, double>> keys;
+      for (uint32_t k = 0; k < n; ++k) {
+        keys.push_back(branches[k].key(base, o_.objective == "discounted"));
+        if (keys[k] > keys[best]) best = k;
+      }
+      const uint32_t z = oracle ? best : choose(rng, [&] { return *obs; });
+      if (record_.is_open()) write_record(seed, committed.size(), *obs, z, best, keys);
+      const Branch& taken = branches[z];
+      if (taken.ended()) {
+        out = taken.final_outcome;
+        ret = taken.final_return;
+        steps = taken.final_steps;
         return;
       }
-      committed.push_back(best->k);
-      ++chosen_[best->k];
-      base = best->boundary.front();
+      committed.push_back(z);
+      ++chosen_[z];
+      base = taken.boundary.front();
       cached.reset();
-      if (best->k == c && best->complete) cached = *best;
+      if (z == c && taken.complete) cached = taken;
     }
   }
 
+  bool needs_observation() const { return record_.is_open() || agent_ != nullptr; }
+
+  // The high-level choice of a scripted or learned policy at a decision (fixed, h_random, file);
+  // `observe` gives the observation (only the learned policy asks for it).
+  template <typename Observe>
+  uint32_t choose(std::mt19937_64& rng, Observe&& observe) {
+    if (o_.policy == "fixed") return static_cast<uint32_t>(o_.fixed);
+    if (o_.policy == "file") {
+      const core::Transition obs = observe();
+      return static_cast<uint32_t>(agent_->act(core::batch_of_one(obs, layout_.actions), true));
+    }
+    return static_cast<uint32_t>(rng() % pipe_->action_count());  // h_random
+  }
+
+  // The observation of the pipeline's current step, as decision::AttentionSac would build it.
+  core::Transition observation() {
+    Pipeline& p = *pipe_;
+    const auto& behaviours = p.behaviours();
+    std::vector<core::Track> b, v;
+    for (const auto& x : behaviours) b.push_back({true, x.zeta_x, x.zeta_y, x.zeta_yaw, x.zeta_speed});
+    for (const auto& x : p.predictions()) v.push_back({x.valid, x.x, x.y, x.yaw, x.speed});
+    const auto& kin = p.env().ego().kin;
+    return core::observe(layout_, {kin.x, kin.y, kin.yaw, kin.speed}, b, v);
+  }
+
+  void write_record(uint64_t seed, std::size_t decision, const core::Transition& obs, uint32_t z,
+                    uint32_t best, const std::vector<std::pair<int, double>>& keys) {
+    record_ << seed << ',' << decision << ',' << decision * static_cast<uint64_t>(o_.horizon) << ','
+            << z << ',' << best;
+    char buf[32];
+    for (const auto& [cls, value] : keys) {
+      std::snprintf(buf, sizeof buf, "%.9g", value);
+      record_ << ',' << cls << ',' << buf;
+    }
+    for (const auto* part : {&obs.ego, &obs.veh, &obs.mask, &obs.flat})
+      for (double x : *part) {
+        std::snprintf(buf, sizeof buf, "%.7g", x);
+        record_ << ',' << buf;
+      }
+    record_ << '\n';
+  }
+
+  // `obs`: when given, receives the observation at the decision (after the replay).
   Branch run_branch(uint64_t seed, uint64_t first_step, const std::vector<uint32_t>& committed,
-                    uint32_t k) {
+                    uint32_t k, std::optional<core::Transition>* obs = nullptr) {
     Pipeline& p = *pipe_;
     p.reset(seed, first_step);
     const auto h = static_cast<uint64_t>(o_.horizon);
@@ -324,6 +428,7 @@ class Runner {
           throw std::logic_error(
               "the oracle's replay ended where the committed run did not: "
               "the episode is not reproducible from its seed");
+    if (obs) *obs = observation();
     Branch b;
     b.k = k;
     const auto c = static_cast<uint32_t>(o_.continuation);
@@ -350,6 +455,9 @@ class Runner {
   const Options& o_;
   PipelineConfig cfg_;
   std::optional<Pipeline> pipe_;
+  core::ObservationLayout layout_;
+  std::unique_ptr<core::DiscreteSac> agent_;
+  std::ofstream record_;
   uint64_t decisions_ = 0;
   std::array<uint64_t, 4> chosen_{};
 };
