@@ -6,3 +6,4 @@ iahrl_add_isolated_test(decision_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resu
                         ${PROJECT_SOURCE_DIR} TIMEOUT 400)
 iahrl_add_isolated_test(decision_shipped_policies COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shipped_policies_test.sh
                         $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR} TIMEOUT 600)
+iahrl_add_gtest(decision_observation_test SOURCES observation_test.cpp LIBS iahrl_decision_core)

@@ -10,7 +10,7 @@
 #include <exception>
 #include <string>
 
-#include "nets.hpp"
+#include "observation.hpp"
 #include "sac.hpp"
 
 int main(int argc, char** argv) {
@@ -47,21 +47,10 @@ int main(int argc, char** argv) {
   }
   using namespace iahrl::decision;
   try {
-    std::unique_ptr<Net> pi, q;
-    if (policy == "iahrl") {
-      AttentionShape s;
-      s.n = actions;
-      s.m = vehicles;
-      s.D = 2 * points;
-      s.hidden = hidden > 0 ? hidden : 64;
-      pi = make_attention_net(s, 1);
-      q = make_attention_net(s, 2);
-    } else {
-      const int h = hidden > 0 ? hidden : 64;
-      pi = make_mlp_net(vehicles * 5 + 1, h, actions, 1);
-      q = make_mlp_net(vehicles * 5 + 1, h, actions, 2);
-    }
-    DiscreteSac sac(SacConfig{}, std::move(pi), std::move(q), actions);
+    const ObservationLayout layout{actions, vehicles, points, 10.0};
+    const std::unique_ptr<DiscreteSac> agent =
+        make_agent(policy, layout, hidden > 0 ? hidden : 64, SacConfig{});
+    DiscreteSac& sac = *agent;
     sac.load(in);
     sac.save_policy(out);
     std::printf("%s: %s policy of %s (%lld updates) -> %s\n", argv[0], policy.c_str(), in.c_str(),

@@ -43,6 +43,12 @@ Pipeline::Pipeline(const PipelineConfig& config)
   for (const std::string& p : {cfg_.route.validate(), cfg_.predictor.validate(),
                                cfg_.planner.validate(), cfg_.controller.validate()})
     if (!p.empty()) throw sim::ConfigError(p);
+  if (cfg_.observe_points > 0) {
+    perception::PredictorConfig o = cfg_.predictor;
+    o.points = cfg_.observe_points;
+    if (const std::string p = o.validate(); !p.empty()) throw sim::ConfigError(p);
+    observer_.emplace(o);
+  }
 }
 
 uint32_t Pipeline::action_count() const noexcept {
@@ -59,10 +65,12 @@ bool Pipeline::reset(uint64_t seed, std::optional<uint64_t> first_step) {
   lanes_ = driving::lanes_from_msg(driving::lanes_to_msg(env_.lanes()));
   if (!map_set_) {
     predictor_.set_map(lanes_);
+    if (observer_) observer_->set_map(lanes_);
     map_set_ = true;
   }
   const sim::TaskDescription& t = env_.task();
   predictor_.set_route(t.route_lanes, t.target_lane);
+  if (observer_) observer_->set_route(t.route_lanes, t.target_lane);
   const driving::Pose2 start{t.start.x, t.start.y, through_quaternion(t.start.yaw)};
   const driving::Pose2 goal{t.goal.x, t.goal.y, through_quaternion(t.goal.yaw)};
   const route::RouteRequest req =
@@ -109,6 +117,9 @@ const std::vector<imagination::Behaviour>& Pipeline::behaviours() {
   }
   predictions_ = predictor_.predict(ego.kin.x + off * std::cos(ego.kin.yaw),
                          ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);
+  if (observer_)
+    observed_ = observer_->predict(ego.kin.x + off * std::cos(ego.kin.yaw),
+                                   ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);
   // imagination
   imagination::PlanInput in;
   in.ego = {ego.kin.x,     ego.kin.y,     ego.kin.yaw,

@@ -28,6 +28,10 @@ struct PipelineConfig {
   perception::PredictorConfig predictor;
   imagination::PlannerConfig planner;
   control::ControllerConfig controller;
+  // A probe of the observation alone: when > 0, observed_predictions() holds predictions with
+  // this many points (a second predictor, same settings otherwise) while the imagination still
+  // plans against the predictor's own; 0: the same predictions.
+  int64_t observe_points = 0;
 };
 
 // The configuration of every part as the task bringups give it (the components' defaults, the
@@ -52,6 +56,10 @@ class Pipeline {
   const std::vector<imagination::Behaviour>& behaviours();
   // The predictions the behaviours of the current step were planned against (after behaviours()).
   const std::vector<perception::Prediction>& predictions() const noexcept { return predictions_; }
+  // The predictions the observation is built from (PipelineConfig::observe_points).
+  const std::vector<perception::Prediction>& observed_predictions() const noexcept {
+    return cfg_.observe_points > 0 ? observed_ : predictions_;
+  }
   // Tracks behaviour `action` for one step; the behaviours of the step must have been planned.
   sim::StepOutcome step(uint32_t action);
 
@@ -65,6 +73,8 @@ class Pipeline {
   sim::SumoEnv env_;
   imagination::BehaviourPlanner planner_;
   perception::Predictor predictor_;
+  std::optional<perception::Predictor> observer_;
+  std::vector<perception::Prediction> observed_;
   control::TrackingController controller_;
   std::vector<driving::LaneInfo> lanes_;
   bool map_set_ = false;

@@ -23,7 +23,9 @@
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
-// spawn_speed_max_mps=V, target_speed_mps=V. Prints one line per episode in the bridge's words
+// spawn_speed_max_mps=V, target_speed_mps=V; and observe_points=N, a probe of the observation:
+// the high level sees N points of each imagined behaviour and predicted vehicle while the
+// imagination plans as before (a second predictor with N points feeds only the observation). Prints one line per episode in the bridge's words
 // and the metrics table; writes <out>/<stem>.{json,csv,md}.
 
 #include <array>
@@ -200,6 +202,10 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
       c.env.task.inflow_vph = x;
     else if (k == "max_steps")
       c.env.max_steps = static_cast<int>(x);
+    else if (k == "observe_points") {  // a probe: a longer observation, the same plans
+      c.observe_points = static_cast<int64_t>(x);
+      c.planner.imagined_points = static_cast<int64_t>(x);
+    }
     else
       usage("--set: unknown key " + k);
   }
@@ -254,6 +260,7 @@ class Runner {
     if (o.continuation >= static_cast<int64_t>(pipe_->action_count()))
       usage("--continue out of range");
     layout_.actions = static_cast<int>(pipe_->action_count());
+    if (cfg_.observe_points > 0) layout_.points = static_cast<int>(cfg_.observe_points);
     if (o.policy == "file") {
       agent_ = core::make_agent(o.kind, layout_, o.hidden, core::SacConfig{});
       agent_->load(o.policy_file);  // throws with the file named
@@ -393,7 +400,7 @@ class Runner {
     const auto& behaviours = p.behaviours();
     std::vector<core::Track> b, v;
     for (const auto& x : behaviours) b.push_back({true, x.zeta_x, x.zeta_y, x.zeta_yaw, x.zeta_speed});
-    for (const auto& x : p.predictions()) v.push_back({x.valid, x.x, x.y, x.yaw, x.speed});
+    for (const auto& x : p.observed_predictions()) v.push_back({x.valid, x.x, x.y, x.yaw, x.speed});
     const auto& kin = p.env().ego().kin;
     return core::observe(layout_, {kin.x, kin.y, kin.yaw, kin.speed}, b, v);
   }
