@@ -131,10 +131,9 @@ class AttentionSac {
     for (int i = 0; i < actions_; ++i) {
       const auto& b = behaviors_->items()[static_cast<std::size_t>(i)];
       const std::size_t n = std::min<std::size_t>(b.imagined_count(), b.imagined_x_m().size());
-      behaviours[static_cast<std::size_t>(i)] = {true, std::span(b.imagined_x_m()).first(n),
-                                                 std::span(b.imagined_y_m()).first(n),
-                                                 std::span(b.imagined_yaw_rad()).first(n),
-                                                 std::span(b.imagined_speed_mps()).first(n)};
+      behaviours[static_cast<std::size_t>(i)] = {
+          true, std::span(b.imagined_x_m()).first(n), std::span(b.imagined_y_m()).first(n),
+          std::span(b.imagined_yaw_rad()).first(n), std::span(b.imagined_speed_mps()).first(n)};
     }
     std::array<core::Track, 16> vehicles;
     const std::size_t count = std::min<std::size_t>(

@@ -17,7 +17,8 @@ TEST(Observation, TokensAreInTheEgoFrameScaledWithTheLastPointRepeated) {
   const EgoPose ego{1, 2, M_PI / 2, 5};
   const std::vector<double> bx{1, 1}, by{12, 22}, empty;
   const std::vector<double> vx{-9}, vy{2}, vyaw{M_PI}, vv{3};
-  const std::vector<Track> behaviours{{true, bx, by, empty, empty}, {true, empty, empty, empty, empty}};
+  const std::vector<Track> behaviours{{true, bx, by, empty, empty},
+                                      {true, empty, empty, empty, empty}};
   const std::vector<Track> vehicles{{true, vx, vy, vyaw, vv}};
   const Transition t = observe(l, ego, behaviours, vehicles);
   ASSERT_EQ(t.ego.size(), 2u * 3 * 2);

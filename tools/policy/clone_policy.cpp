@@ -96,7 +96,8 @@ Options parse(int argc, char** argv) {
   if (o.data.empty()) usage("--data is required");
   if (o.out.empty()) usage("--out is required");
   if (o.kind != "iahrl" && o.kind != "hctrl") usage("--kind must be iahrl or hctrl");
-  if (o.hidden < 1 || o.epochs < 1 || o.batch < 1) usage("--hidden, --epochs, --batch must be >= 1");
+  if (o.hidden < 1 || o.epochs < 1 || o.batch < 1)
+    usage("--hidden, --epochs, --batch must be >= 1");
   if (!(o.lr > 0)) usage("--lr must be > 0");
   if (!(o.valid > 0 && o.valid < 1)) usage("--valid must be in (0, 1)");
   if (o.critical_weight < 0) usage("--critical-weight must be >= 0");
@@ -130,9 +131,8 @@ void read(const std::string& path, ObservationLayout& layout, bool& have_layout,
   if (!std::getline(f, line)) throw std::runtime_error(path + ": empty");
   const std::vector<std::string> h = split(line);
   auto count = [&](const std::string& prefix) {
-    return static_cast<int>(std::count_if(h.begin(), h.end(), [&](const std::string& c) {
-      return c.rfind(prefix, 0) == 0;
-    }));
+    return static_cast<int>(std::count_if(
+        h.begin(), h.end(), [&](const std::string& c) { return c.rfind(prefix, 0) == 0; }));
   };
   ObservationLayout l;
   l.actions = count("class_");
@@ -144,8 +144,8 @@ void read(const std::string& path, ObservationLayout& layout, bool& have_layout,
       flat != l.vehicles * 5 + 1)
     throw std::runtime_error(path + ": inconsistent observation columns");
   l.points = ego / l.actions / 2;
-  if (have_layout && (l.actions != layout.actions || l.vehicles != layout.vehicles ||
-                      l.points != layout.points))
+  if (have_layout &&
+      (l.actions != layout.actions || l.vehicles != layout.vehicles || l.points != layout.points))
     throw std::runtime_error(path + ": another layout than the first --data file");
   layout = l;
   have_layout = true;
@@ -156,14 +156,14 @@ void read(const std::string& path, ObservationLayout& layout, bool& have_layout,
     ++row;
     const std::vector<std::string> v = split(line);
     if (v.size() != expected)
-      throw std::runtime_error(path + ":" + std::to_string(row) + ": " +
-                               std::to_string(v.size()) + " fields, expected " +
-                               std::to_string(expected));
+      throw std::runtime_error(path + ":" + std::to_string(row) + ": " + std::to_string(v.size()) +
+                               " fields, expected " + std::to_string(expected));
     Decision d;
     d.seed = std::stoull(v[0]);
     std::vector<std::pair<int, double>> keys;
     std::size_t c = 5;
-    for (int k = 0; k < l.actions; ++k, c += 2) keys.emplace_back(std::stoi(v[c]), std::stod(v[c + 1]));
+    for (int k = 0; k < l.actions; ++k, c += 2)
+      keys.emplace_back(std::stoi(v[c]), std::stod(v[c + 1]));
     auto take = [&](int n, std::vector<double>& dst) {
       for (int i = 0; i < n; ++i) dst.push_back(std::stod(v[c++]));
     };
@@ -190,9 +190,9 @@ void read(const std::string& path, ObservationLayout& layout, bool& have_layout,
 }
 
 struct Eval {
-  double loss = 0;       // weighted cross-entropy
-  double in_best = 0;    // the argmax is one of the best behaviours
-  double mistakes = 0;   // critical decisions whose argmax ranks below the best class
+  double loss = 0;              // weighted cross-entropy
+  double in_best = 0;           // the argmax is one of the best behaviours
+  double mistakes = 0;          // critical decisions whose argmax ranks below the best class
   double default_mistakes = 0;  // the same for always behaviour 0
   int critical = 0;
 };
@@ -203,9 +203,9 @@ Eval evaluate(DiscreteSac& agent, const std::vector<const Decision*>& ds, int n)
   std::vector<const Transition*> ts;
   for (const Decision* d : ds) ts.push_back(&d->obs);
   const Transition& t0 = ds.front()->obs;
-  const ObsBatch x = make_batch(ts, false, n, static_cast<int>(t0.mask.size()),
-                                static_cast<int>(t0.ego.size()) / n,
-                                static_cast<int>(t0.flat.size()));
+  const ObsBatch x =
+      make_batch(ts, false, n, static_cast<int>(t0.mask.size()),
+                 static_cast<int>(t0.ego.size()) / n, static_cast<int>(t0.flat.size()));
   const Matrix logits = agent.policy().forward(x);
   double wsum = 0;
   for (std::size_t b = 0; b < ds.size(); ++b) {
@@ -215,7 +215,8 @@ Eval evaluate(DiscreteSac& agent, const std::vector<const Decision*>& ds, int n)
     const double lse = mx + std::log((r.array() - mx).exp().sum());
     Eigen::Index arg;
     r.maxCoeff(&arg);
-    for (int k = 0; k < n; ++k) e.loss -= d.weight * d.target[static_cast<std::size_t>(k)] * (r[k] - lse);
+    for (int k = 0; k < n; ++k)
+      e.loss -= d.weight * d.target[static_cast<std::size_t>(k)] * (r[k] - lse);
     wsum += d.weight;
     e.in_best += d.target[static_cast<std::size_t>(arg)] > 0 ? 1 : 0;
     if (d.critical) {
@@ -257,10 +258,11 @@ int main(int argc, char** argv) {
     auto critical = [](const std::vector<const Decision*>& v) {
       return std::count_if(v.begin(), v.end(), [](const Decision* d) { return d->critical; });
     };
-    std::printf("%zu decisions (%ld critical) for training, %zu (%ld critical) for validation; "
-                "%d behaviours, %d vehicles, %d points\n",
-                train.size(), static_cast<long>(critical(train)), valid.size(),
-                static_cast<long>(critical(valid)), n, layout.vehicles, layout.points);
+    std::printf(
+        "%zu decisions (%ld critical) for training, %zu (%ld critical) for validation; "
+        "%d behaviours, %d vehicles, %d points\n",
+        train.size(), static_cast<long>(critical(train)), valid.size(),
+        static_cast<long>(critical(valid)), n, layout.vehicles, layout.points);
     SacConfig cfg;
     cfg.seed = o.seed;
     std::unique_ptr<DiscreteSac> agent = make_agent(o.kind, layout, o.hidden, cfg);
@@ -283,9 +285,9 @@ int main(int argc, char** argv) {
           wsum += train[order[i]]->weight;
         }
         const Transition& t0 = *ts.front();
-        const ObsBatch x = make_batch(ts, false, n, layout.vehicles,
-                                      static_cast<int>(t0.ego.size()) / n,
-                                      static_cast<int>(t0.flat.size()));
+        const ObsBatch x =
+            make_batch(ts, false, n, layout.vehicles, static_cast<int>(t0.ego.size()) / n,
+                       static_cast<int>(t0.flat.size()));
         const Matrix logits = net.forward(x);
         Matrix dl(x.B, n);
         for (int b = 0; b < x.B; ++b) {
@@ -316,9 +318,10 @@ int main(int argc, char** argv) {
     net.params() = best_params;
     const Eval va = evaluate(*agent, valid, n);
     agent->save_policy(o.out);
-    std::printf("kept epoch %d (validation loss %.4f, best choice %.3f, critical mistakes %.3f vs "
-                "always-0 %.3f): %s\n",
-                best_epoch, va.loss, va.in_best, va.mistakes, va.default_mistakes, o.out.c_str());
+    std::printf(
+        "kept epoch %d (validation loss %.4f, best choice %.3f, critical mistakes %.3f vs "
+        "always-0 %.3f): %s\n",
+        best_epoch, va.loss, va.in_best, va.mistakes, va.default_mistakes, o.out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "iahrl_clone_policy: %s\n", e.what());
     return 1;

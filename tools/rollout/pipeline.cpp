@@ -116,7 +116,7 @@ const std::vector<imagination::Behaviour>& Pipeline::behaviours() {
                         o.box.length, o.box.width});
   }
   predictions_ = predictor_.predict(ego.kin.x + off * std::cos(ego.kin.yaw),
-                         ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);
+                                    ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);
   if (observer_)
     observed_ = observer_->predict(ego.kin.x + off * std::cos(ego.kin.yaw),
                                    ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);

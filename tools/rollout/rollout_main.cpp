@@ -25,8 +25,9 @@
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
 // spawn_speed_max_mps=V, target_speed_mps=V; and observe_points=N, a probe of the observation:
 // the high level sees N points of each imagined behaviour and predicted vehicle while the
-// imagination plans as before (a second predictor with N points feeds only the observation). Prints one line per episode in the bridge's words
-// and the metrics table; writes <out>/<stem>.{json,csv,md}.
+// imagination plans as before (a second predictor with N points feeds only the observation). Prints
+// one line per episode in the bridge's words and the metrics table; writes
+// <out>/<stem>.{json,csv,md}.
 
 #include <array>
 #include <chrono>
@@ -57,16 +58,17 @@ using iahrl::sim::StepOutcome;
 namespace core = iahrl::decision;
 
 [[noreturn]] void usage(const std::string& problem) {
-  std::fprintf(stderr,
-               "iahrl_rollout: %s\n"
-               "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle|file:PATH\n"
-               "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--record FILE]\n"
-               "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
-               "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
-               "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
-               "         [--gamma G (0.99)] [--out DIR] [--stem NAME] [--method NAME]\n"
-               "         [--set key=value]...\n",
-               problem.c_str());
+  std::fprintf(
+      stderr,
+      "iahrl_rollout: %s\n"
+      "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle|file:PATH\n"
+      "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--record FILE]\n"
+      "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
+      "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
+      "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
+      "         [--gamma G (0.99)] [--out DIR] [--stem NAME] [--method NAME]\n"
+      "         [--set key=value]...\n",
+      problem.c_str());
   std::exit(2);
 }
 
@@ -170,7 +172,7 @@ Options parse(int argc, char** argv) {
     usage("--objective must be metrics or discounted (got '" + o.objective + "')");
   if (!(o.gamma > 0 && o.gamma <= 1)) usage("--gamma must be in (0, 1]");
   if (o.method.empty())
-    o.method = o.policy == "fixed" ? "always_" + std::to_string(o.fixed)
+    o.method = o.policy == "fixed"  ? "always_" + std::to_string(o.fixed)
                : o.policy == "file" ? o.kind
                                     : o.policy;
   if (o.stem.empty()) o.stem = o.task + "_" + o.method;
@@ -205,8 +207,7 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
     else if (k == "observe_points") {  // a probe: a longer observation, the same plans
       c.observe_points = static_cast<int64_t>(x);
       c.planner.imagined_points = static_cast<int64_t>(x);
-    }
-    else
+    } else
       usage("--set: unknown key " + k);
   }
 }
@@ -399,7 +400,8 @@ class Runner {
     Pipeline& p = *pipe_;
     const auto& behaviours = p.behaviours();
     std::vector<core::Track> b, v;
-    for (const auto& x : behaviours) b.push_back({true, x.zeta_x, x.zeta_y, x.zeta_yaw, x.zeta_speed});
+    for (const auto& x : behaviours)
+      b.push_back({true, x.zeta_x, x.zeta_y, x.zeta_yaw, x.zeta_speed});
     for (const auto& x : p.observed_predictions()) v.push_back({x.valid, x.x, x.y, x.yaw, x.speed});
     const auto& kin = p.env().ego().kin;
     return core::observe(layout_, {kin.x, kin.y, kin.yaw, kin.speed}, b, v);

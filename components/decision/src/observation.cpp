@@ -35,8 +35,8 @@ Transition observe(const ObservationLayout& layout, const EgoPose& ego,
       t.ego.insert(t.ego.end(), static_cast<std::size_t>(layout.points * 2), 0.0);
   }
   for (int j = 0; j < layout.vehicles; ++j) {
-    const Track* v = j < static_cast<int>(vehicles.size()) ? &vehicles[static_cast<std::size_t>(j)]
-                                                           : nullptr;
+    const Track* v =
+        j < static_cast<int>(vehicles.size()) ? &vehicles[static_cast<std::size_t>(j)] : nullptr;
     const bool have = v && v->valid;
     t.mask.push_back(have ? 1.0 : 0.0);
     if (have)

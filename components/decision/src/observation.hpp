@@ -14,10 +14,10 @@
 namespace iahrl::decision {
 
 struct ObservationLayout {
-  int actions = 2;          // n ego-behaviour tokens
-  int vehicles = 5;         // m vehicle tokens
-  int points = 6;           // K + 1 points per token (the last point repeats when fewer)
-  double scale_m = 10.0;    // positions are divided by this
+  int actions = 2;        // n ego-behaviour tokens
+  int vehicles = 5;       // m vehicle tokens
+  int points = 6;         // K + 1 points per token (the last point repeats when fewer)
+  double scale_m = 10.0;  // positions are divided by this
   int flat_size() const noexcept { return vehicles * 5 + 1; }
 };
 
