@@ -10,7 +10,9 @@
 #     compares at the first decision, and each later decision only keeps or improves it);
 #  3. --record: labelling always-go's decisions with the oracle leaves always-go's episodes as
 #     they were; the oracle's record has one row per decision it made; iahrl_clone_policy fits a
-#     policy to the records, and the policy file drives an episode.
+#     policy to the records, and the policy file drives an episode;
+#  4. --explain accounts for every collision of always-go (one line each, the shares) and does not
+#     change the episodes.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -77,3 +79,17 @@ awk -F, 'NR > 1 && $4 != $5 { bad = 1 } END { exit bad }' "$work/oracle.csv" ||
   --seed 1000000 >"$work/clone_run" 2>&1 || { cat "$work/clone_run"; exit 1; }
 [[ $(lines "$work/clone_run" | wc -l) -eq 1 ]] || { echo "FAIL: the cloned policy drove no episode"; exit 1; }
 echo "ok: $rows oracle decisions recorded, a policy cloned from them drives an episode"
+
+# 4. --explain
+"$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 --seed 1000000 --explain \
+  >"$work/go_explained" 2>&1
+if ! diff <(lines "$work/go") <(lines "$work/go_explained"); then
+  echo "FAIL: --explain changed always-go's episodes"; exit 1
+fi
+collided=$(lines "$work/go" | grep -c ': collision after' || true)
+explained=$(grep -c '^  collision in episode' "$work/go_explained" || true)
+summary=$(grep -E '^[0-9]+ collisions: ' "$work/go_explained" | cut -d' ' -f1)
+if [[ $explained -ne $collided || $summary != "$collided" ]]; then
+  echo "FAIL: $collided collisions, $explained explained, summary says ${summary:-nothing}"; exit 1
+fi
+echo "ok: --explain accounts for the $collided collisions of always-go"

@@ -17,17 +17,19 @@
 // policy can be judged or cloned decision by decision (iahrl_clone_policy). With a policy other
 // than the oracle every decision is labelled by re-simulating each behaviour from it (the
 // oracle's cost) while the policy's own choice is committed.
+// `--explain` prints, for every collision, the vehicle nearest the ego (where, how fast, heading)
+// and whether the last decision's predictions had it, then the shares over all collisions.
 // `--objective discounted` ranks the branches by the discounted return sum gamma^t r_t instead,
 // what the learned high level maximises: how good the best choice under the training objective
 // is, with perfect foresight.
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
-// spawn_speed_max_mps=V, target_speed_mps=V; and observe_points=N, a probe of the observation:
-// the high level sees N points of each imagined behaviour and predicted vehicle while the
-// imagination plans as before (a second predictor with N points feeds only the observation). Prints
-// one line per episode in the bridge's words and the metrics table; writes
-// <out>/<stem>.{json,csv,md}.
+// spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D, constant_accel=0|1; and
+// observe_points=N, a probe of the observation: the high level sees N points of each imagined
+// behaviour and predicted vehicle while the imagination plans as before (a second predictor with N
+// points feeds only the observation). Prints one line per episode in the bridge's words and the
+// metrics table; writes <out>/<stem>.{json,csv,md}.
 
 #include <array>
 #include <chrono>
@@ -75,6 +77,7 @@ namespace core = iahrl::decision;
 struct Options {
   std::string task, policy, out, stem, method, policy_file, kind = "iahrl", record;
   int hidden = 64;
+  bool explain = false;
   int64_t episodes = 100;
   uint64_t seed = 1000000, decision_seed = 1;
   int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
@@ -128,6 +131,8 @@ Options parse(int argc, char** argv) {
       o.kind = value();
     } else if (a == "--hidden") {
       o.hidden = static_cast<int>(integer());
+    } else if (a == "--explain") {
+      o.explain = true;
     } else if (a == "--record") {
       o.record = value();
     } else if (a == "--set") {
@@ -162,6 +167,8 @@ Options parse(int argc, char** argv) {
   if (o.kind != "iahrl" && o.kind != "hctrl")
     usage("--kind must be iahrl or hctrl (got '" + o.kind + "')");
   if (o.hidden < 1) usage("--hidden must be >= 1");
+  if (o.explain && (o.policy == "oracle" || !o.record.empty()))
+    usage("--explain follows one run of the episode: not with the oracle or --record");
   if (!o.record.empty() && o.policy == "random")
     usage("--record labels high-level decisions: not with --policy random (a choice every step)");
   if (o.episodes <= 0) usage("--episodes must be > 0");
@@ -204,6 +211,10 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
       c.env.task.inflow_vph = x;
     else if (k == "max_steps")
       c.env.max_steps = static_cast<int>(x);
+    else if (k == "safe_distance_m")  // a box gap below this counts as a collision
+      c.env.safe_distance_m = x;
+    else if (k == "constant_accel")  // the predictor's motion model (0: constant speed)
+      c.predictor.constant_accel = x != 0;
     else if (k == "observe_points") {  // a probe: a longer observation, the same plans
       c.observe_points = static_cast<int64_t>(x);
       c.planner.imagined_points = static_cast<int64_t>(x);
@@ -304,9 +315,11 @@ class Runner {
           chosen = static_cast<uint32_t>(rng() % n);
         else if (decide)
           chosen = choose(rng, [&] { return observation(); });
+        if (decide && o_.explain) remember_decision();
         out = p.step(chosen);
         if (out.done) break;
       }
+      if (o_.explain && out.reason == EndReason::kCollision) explain(index, out);
       ret = p.env().episode_return();
       steps = p.env().episode_steps();
     }
@@ -325,6 +338,22 @@ class Runner {
   }
 
   uint64_t decisions() const noexcept { return decisions_; }
+
+  // --explain: what the collisions were (one line each, then the shares).
+  std::string explanation() const {
+    char b[512];
+    const auto share = [&](int n) {
+      return collisions_ ? static_cast<double>(n) / collisions_ : 0.0;
+    };
+    std::snprintf(
+        b, sizeof b,
+        "%d collisions: %.2f with the ego at a standstill (< 0.5 m/s), %.2f a safe-distance "
+        "violation without overlap; the other vehicle ahead %.2f, behind %.2f, beside %.2f; "
+        "%.2f among the predictions of the last decision\n",
+        collisions_, share(standstill_), share(gap_only_), share(ahead_), share(behind_),
+        share(collisions_ - ahead_ - behind_), share(predicted_));
+    return b;
+  }
   // How often the oracle committed each behaviour (decisions that ended the episode excluded).
   std::string choices() const {
     std::string s;
@@ -379,6 +408,66 @@ class Runner {
       cached.reset();
       if (z == c && taken.complete) cached = taken;
     }
+  }
+
+  // The state at the last decision, for --explain.
+  void remember_decision() {
+    pipe_->behaviours();
+    decision_predictions_ = pipe_->predictions();
+    decision_step_ = pipe_->episode_step();
+  }
+
+  // The vehicle nearest the ego at the collision, where it was and whether the predictions of the
+  // last decision had it (and how far off they were at the collision's time).
+  void explain(uint64_t index, const StepOutcome& out) {
+    const auto& ego = pipe_->env().ego();
+    const iahrl::sim::ObjectObservation* other = nullptr;
+    double nearest = 0;
+    for (const auto& o : pipe_->env().objects()) {
+      const double d = std::hypot(o.box.cx - ego.box.cx, o.box.cy - ego.box.cy);
+      if (!other || d < nearest) {
+        nearest = d;
+        other = &o;
+      }
+    }
+    ++collisions_;
+    if (ego.kin.speed < 0.5) ++standstill_;
+    if (!out.overlap) ++gap_only_;
+    if (!other) {
+      std::printf("  collision in episode %llu: no other vehicle in view\n",
+                  static_cast<unsigned long long>(index));
+      return;
+    }
+    const double c = std::cos(ego.kin.yaw), s = std::sin(ego.kin.yaw);
+    const double dx = other->box.cx - ego.box.cx, dy = other->box.cy - ego.box.cy;
+    const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+    if (lx > ego.box.length / 2)
+      ++ahead_;
+    else if (lx < -ego.box.length / 2)
+      ++behind_;
+    const double heading = std::remainder(other->box.yaw - ego.kin.yaw, 2 * M_PI) * 180 / M_PI;
+    const uint64_t since = pipe_->episode_step() - decision_step_;
+    std::string predicted = "not among the last decision's predictions";
+    for (const auto& pr : decision_predictions_) {
+      if (!pr.valid || pr.id != other->id || pr.x.empty()) continue;
+      ++predicted_;
+      const double t = static_cast<double>(since) * cfg_.env.step_s;
+      const std::size_t k = std::min<std::size_t>(
+          pr.x.size() - 1, static_cast<std::size_t>(std::lround(t / cfg_.predictor.dt_s)));
+      char b[128];
+      std::snprintf(b, sizeof b, "predicted %.1f m away from where it was %.1f s later",
+                    std::hypot(pr.x[k] - other->box.cx, pr.y[k] - other->box.cy),
+                    static_cast<double>(k) * cfg_.predictor.dt_s);
+      predicted = b;
+      break;
+    }
+    std::printf(
+        "  collision in episode %llu at step %llu (%llu after the decision), %s: ego %.1f m/s; "
+        "the other %.1f m/s at (%.1f, %.1f) m in the ego frame, heading %+.0f deg; %s\n",
+        static_cast<unsigned long long>(index),
+        static_cast<unsigned long long>(pipe_->episode_step()),
+        static_cast<unsigned long long>(since), out.overlap ? "overlap" : "gap < safe distance",
+        ego.kin.speed, other->speed, lx, ly, heading, predicted.c_str());
   }
 
   bool needs_observation() const { return record_.is_open() || agent_ != nullptr; }
@@ -467,6 +556,9 @@ class Runner {
   core::ObservationLayout layout_;
   std::unique_ptr<core::DiscreteSac> agent_;
   std::ofstream record_;
+  std::vector<iahrl::perception::Prediction> decision_predictions_;
+  uint64_t decision_step_ = 0;
+  int collisions_ = 0, standstill_ = 0, gap_only_ = 0, ahead_ = 0, behind_ = 0, predicted_ = 0;
   uint64_t decisions_ = 0;
   std::array<uint64_t, 4> chosen_{};
 };
@@ -493,6 +585,7 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(runner.decisions()));
     if (o.policy == "oracle")
       std::fprintf(stderr, "oracle committed%s\n", runner.choices().c_str());
+    if (o.explain) std::printf("%s", runner.explanation().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "iahrl_rollout: %s\n", e.what());
     return 1;
