@@ -9,7 +9,16 @@
 //       [--hidden 64] [--epochs 60] [--batch 128] [--lr 0.001] [--seed 0] [--valid 0.2]
 //       [--critical-weight 0]
 //
-// Target of a decision: uniform over the behaviours the oracle ranked best (ties share it).
+// --fit choice (default): the target of a decision is uniform over the behaviours the oracle
+// ranked best (ties share it), cross-entropy. --fit value: the network's n outputs regress, for
+// every behaviour k, what its branch achieved: 1 - step_cost x the episode's steps for a success,
+// 0 otherwise (squared error; each record holds every behaviour's branch from the same state, so
+// the outputs estimate Q(s, k) of "k for H steps, then the continuation"), and the policy file's
+// greedy choice is the highest estimate: one step of policy improvement over always-continuing.
+// --utility key takes the key's value itself instead (with records of `--objective discounted`:
+// each branch's discounted return from the decision, the training objective).
+// A clone of the oracle's choices picks the likelier best behaviour; the value fit picks the
+// better one in expectation, which is what matters when the future is uncertain.
 // A decision is critical when some behaviour ranks below the best in the key's class (it would
 // collide, or fail, where another would not); --critical-weight W weighs those 1 + W. Decisions
 // are split into training and validation by their episode seed; the parameters of the epoch with
@@ -38,7 +47,8 @@ struct Options {
   std::vector<std::string> data;
   std::string out, kind = "iahrl";
   int hidden = 64, epochs = 60, batch = 128;
-  double lr = 1e-3, valid = 0.2, critical_weight = 0;
+  double lr = 1e-3, valid = 0.2, critical_weight = 0, step_cost = 0.0005;
+  std::string fit = "choice", utility = "success";
   uint64_t seed = 0;
 };
 
@@ -48,7 +58,8 @@ struct Options {
                "usage: iahrl_clone_policy --data FILE [--data FILE]... --out P.policy\n"
                "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--epochs N (60)]\n"
                "         [--batch N (128)] [--lr X (0.001)] [--seed S (0)] [--valid F (0.2)]\n"
-               "         [--critical-weight W (0)]\n",
+               "         [--critical-weight W (0)] [--fit choice|value (choice)]\n"
+               "         [--step-cost C (0.0005)] [--utility success|key (success)]\n",
                problem.c_str());
   std::exit(2);
 }
@@ -88,6 +99,12 @@ Options parse(int argc, char** argv) {
       o.valid = number();
     else if (a == "--critical-weight")
       o.critical_weight = number();
+    else if (a == "--fit")
+      o.fit = value();
+    else if (a == "--utility")
+      o.utility = value();
+    else if (a == "--step-cost")
+      o.step_cost = number();
     else if (a == "-h" || a == "--help")
       usage("the policy network fitted to the oracle's recorded choices");
     else
@@ -101,14 +118,19 @@ Options parse(int argc, char** argv) {
   if (!(o.lr > 0)) usage("--lr must be > 0");
   if (!(o.valid > 0 && o.valid < 1)) usage("--valid must be in (0, 1)");
   if (o.critical_weight < 0) usage("--critical-weight must be >= 0");
+  if (o.fit != "choice" && o.fit != "value" && o.fit != "advantage")
+    usage("--fit must be choice, value or advantage");
+  if (!(o.step_cost >= 0)) usage("--step-cost must be >= 0");
+  if (o.utility != "success" && o.utility != "key") usage("--utility must be success or key");
   return o;
 }
 
 struct Decision {
   uint64_t seed = 0;
   Transition obs;
-  std::vector<double> target;  // over the behaviours
-  std::vector<int> cls;        // the key's class per behaviour
+  std::vector<double> target;   // over the behaviours
+  std::vector<int> cls;         // the key's class per behaviour
+  std::vector<double> utility;  // --fit value: per behaviour, success (1 - step cost x steps) or 0
   int best = 0;
   bool critical = false;
   double weight = 1;
@@ -123,7 +145,7 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 // Reads a --record file; the layout (actions, vehicles, points) comes from its header.
-void read(const std::string& path, ObservationLayout& layout, bool& have_layout,
+void read(const std::string& path, const Options& o, ObservationLayout& layout, bool& have_layout,
           std::vector<Decision>& out) {
   std::ifstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot be read");
@@ -184,9 +206,51 @@ void read(const std::string& path, ObservationLayout& layout, bool& have_layout,
       if (key.first < best.first) d.critical = true;
     }
     for (double& t : d.target) t /= ties;
+    for (const auto& key : keys)  // a success's value is minus its episode's steps
+      d.utility.push_back(o.utility == "key" ? key.second
+                          : key.first == 2   ? 1.0 + o.step_cost * key.second
+                                             : 0.0);
     d.best = std::stoi(v[4]);
     out.push_back(std::move(d));
   }
+}
+
+// --fit value: the squared error of every output; --fit advantage: of every output's difference
+// from the outputs' mean against the utilities' (the paired differences, where the outcome both
+// branches share cancels), plus 0.1 x the error of the mean.
+bool advantage_only = false;
+
+double value_loss(const Eigen::RowVectorXd& r, const std::vector<double>& u) {
+  const auto n = static_cast<double>(r.size());
+  if (!advantage_only) {
+    double l = 0;
+    for (Eigen::Index k = 0; k < r.size(); ++k)
+      l += std::pow(r[k] - u[static_cast<std::size_t>(k)], 2);
+    return l / n;
+  }
+  double mr = r.mean(), mu = 0;
+  for (double x : u) mu += x / n;
+  double l = 0.1 * std::pow(mr - mu, 2);
+  for (Eigen::Index k = 0; k < r.size(); ++k)
+    l += std::pow((r[k] - mr) - (u[static_cast<std::size_t>(k)] - mu), 2) / n;
+  return l;
+}
+
+Eigen::RowVectorXd value_gradient(const Eigen::RowVectorXd& r, const std::vector<double>& u) {
+  const Eigen::Index n = r.size();
+  Eigen::RowVectorXd g(n);
+  if (!advantage_only) {
+    for (Eigen::Index k = 0; k < n; ++k) g[k] = 2 * (r[k] - u[static_cast<std::size_t>(k)]) / n;
+    return g;
+  }
+  const double mr = r.mean();
+  double mu = 0;
+  for (double x : u) mu += x / static_cast<double>(n);
+  // d/dr_j of sum_k (e_k)^2 / n with e_k = (r_k - mr) - (u_k - mu): sum_k e_k = 0, so 2 e_j / n
+  for (Eigen::Index k = 0; k < n; ++k)
+    g[k] = 2 * ((r[k] - mr) - (u[static_cast<std::size_t>(k)] - mu)) / static_cast<double>(n) +
+           0.2 * (mr - mu) / static_cast<double>(n);
+  return g;
 }
 
 struct Eval {
@@ -197,7 +261,7 @@ struct Eval {
   int critical = 0;
 };
 
-Eval evaluate(DiscreteSac& agent, const std::vector<const Decision*>& ds, int n) {
+Eval evaluate(DiscreteSac& agent, const std::vector<const Decision*>& ds, int n, bool value) {
   Eval e;
   if (ds.empty()) return e;
   std::vector<const Transition*> ts;
@@ -215,8 +279,12 @@ Eval evaluate(DiscreteSac& agent, const std::vector<const Decision*>& ds, int n)
     const double lse = mx + std::log((r.array() - mx).exp().sum());
     Eigen::Index arg;
     r.maxCoeff(&arg);
-    for (int k = 0; k < n; ++k)
-      e.loss -= d.weight * d.target[static_cast<std::size_t>(k)] * (r[k] - lse);
+    if (value) {
+      e.loss += d.weight * value_loss(r, d.utility);
+    } else {
+      for (int k = 0; k < n; ++k)
+        e.loss -= d.weight * d.target[static_cast<std::size_t>(k)] * (r[k] - lse);
+    }
     wsum += d.weight;
     e.in_best += d.target[static_cast<std::size_t>(arg)] > 0 ? 1 : 0;
     if (d.critical) {
@@ -243,7 +311,7 @@ int main(int argc, char** argv) {
     ObservationLayout layout;
     bool have_layout = false;
     std::vector<Decision> all;
-    for (const std::string& f : o.data) read(f, layout, have_layout, all);
+    for (const std::string& f : o.data) read(f, o, layout, have_layout, all);
     if (all.empty()) throw std::runtime_error("no decisions in the --data files");
     const int n = layout.actions;
     std::vector<const Decision*> train, valid;
@@ -263,6 +331,8 @@ int main(int argc, char** argv) {
         "%d behaviours, %d vehicles, %d points\n",
         train.size(), static_cast<long>(critical(train)), valid.size(),
         static_cast<long>(critical(valid)), n, layout.vehicles, layout.points);
+    const bool value = o.fit != "choice";
+    advantage_only = o.fit == "advantage";
     SacConfig cfg;
     cfg.seed = o.seed;
     std::unique_ptr<DiscreteSac> agent = make_agent(o.kind, layout, o.hidden, cfg);
@@ -272,7 +342,7 @@ int main(int argc, char** argv) {
     std::vector<std::size_t> order(train.size());
     std::iota(order.begin(), order.end(), 0);
     Vector best_params = net.params();
-    double best_loss = evaluate(*agent, valid, n).loss;
+    double best_loss = evaluate(*agent, valid, n, value).loss;
     int best_epoch = 0;
     for (int epoch = 1; epoch <= o.epochs; ++epoch) {
       std::shuffle(order.begin(), order.end(), rng);
@@ -295,14 +365,18 @@ int main(int argc, char** argv) {
           const Eigen::RowVectorXd r = logits.row(b);
           const Eigen::RowVectorXd p = (r.array() - r.maxCoeff()).exp().matrix();
           const double z = p.sum();
-          for (int k = 0; k < n; ++k)
-            dl(b, k) = d.weight * (p[k] / z - d.target[static_cast<std::size_t>(k)]) / wsum;
+          const Eigen::RowVectorXd vg = value ? value_gradient(r, d.utility) : Eigen::RowVectorXd();
+          for (int k = 0; k < n; ++k) {
+            const auto kk = static_cast<std::size_t>(k);
+            dl(b, k) =
+                value ? d.weight * vg[k] / wsum : d.weight * (p[k] / z - d.target[kk]) / wsum;
+          }
         }
         Vector g = Vector::Zero(net.params().size());
         net.backward(dl, g);
         adam.step(net.params(), g);
       }
-      const Eval tr = evaluate(*agent, train, n), va = evaluate(*agent, valid, n);
+      const Eval tr = evaluate(*agent, train, n, value), va = evaluate(*agent, valid, n, value);
       if (va.loss < best_loss) {
         best_loss = va.loss;
         best_params = net.params();
@@ -316,7 +390,7 @@ int main(int argc, char** argv) {
             va.default_mistakes, va.critical);
     }
     net.params() = best_params;
-    const Eval va = evaluate(*agent, valid, n);
+    const Eval va = evaluate(*agent, valid, n, value);
     agent->save_policy(o.out);
     std::printf(
         "kept epoch %d (validation loss %.4f, best choice %.3f, critical mistakes %.3f vs "
