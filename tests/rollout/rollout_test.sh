@@ -10,7 +10,8 @@
 #     compares at the first decision, and each later decision only keeps or improves it);
 #  3. --record: labelling always-go's decisions with the oracle leaves always-go's episodes as
 #     they were; the oracle's record has one row per decision it made; iahrl_clone_policy fits a
-#     policy to the records, and the policy file drives an episode;
+#     policy to the records (the oracle's choices, and the paired advantage of each behaviour),
+#     each policy file drives an episode, and a file that is not a record is refused;
 #  4. --explain accounts for every collision of always-go (one line each, the shares) and does not
 #     change the episodes.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
@@ -78,6 +79,15 @@ awk -F, 'NR > 1 && $4 != $5 { bad = 1 } END { exit bad }' "$work/oracle.csv" ||
 "$build/bin/iahrl_rollout" --task four_way --policy "file:$work/clone.policy" --episodes 1 \
   --seed 1000000 >"$work/clone_run" 2>&1 || { cat "$work/clone_run"; exit 1; }
 [[ $(lines "$work/clone_run" | wc -l) -eq 1 ]] || { echo "FAIL: the cloned policy drove no episode"; exit 1; }
+"$build/bin/iahrl_clone_policy" --fit advantage --data "$work/go.csv" --epochs 3 --valid 0.5 \
+  --out "$work/fit.policy" >"$work/fit" 2>&1 || { cat "$work/fit"; exit 1; }
+"$build/bin/iahrl_rollout" --task four_way --policy "file:$work/fit.policy" --episodes 1 \
+  --seed 1000000 >"$work/fit_run" 2>&1 || { cat "$work/fit_run"; exit 1; }
+[[ $(lines "$work/fit_run" | wc -l) -eq 1 ]] || { echo "FAIL: the fitted policy drove no episode"; exit 1; }
+if "$build/bin/iahrl_clone_policy" --data "$work/go" --out "$work/x.policy" >"$work/bad" 2>&1 ||
+  ! grep -q "not an iahrl_rollout --record file" "$work/bad"; then
+  echo "FAIL: a file that is not a record was accepted or not named"; cat "$work/bad"; exit 1
+fi
 echo "ok: $rows oracle decisions recorded, a policy cloned from them drives an episode"
 
 # 4. --explain
