@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# What a high level could learn from its observation on one task: records always-go's decisions
+# labelled by the oracle and the oracle's own (iahrl_rollout --record, seeds 5000000...), fits the
+# attention network to them (iahrl_clone_policy: the oracle's choices, and the paired advantage
+# of each behaviour, network seeds 0 1 2) and evaluates each fit, always-go and the oracle with
+# 4 s and 6 s of foresight on the calibration seeds (7000000..., never the evaluation seeds).
+#
+#   tools/headroom_probe.sh TASK [RECORD_EPISODES (300)] [EVAL_EPISODES (100)]
+#
+# Work files in build/headroom/TASK/ (records are reused when present). ~20-40 min per task on
+# two cores. README's "Where the headroom is" comes from it.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+task=${1:?usage: tools/headroom_probe.sh TASK [RECORD_EPISODES] [EVAL_EPISODES]}
+records=${2:-300}
+episodes=${3:-100}
+bin=${IAHRL_BUILD_DIR:-build}/bin
+dir=${IAHRL_BUILD_DIR:-build}/headroom/$task
+mkdir -p "$dir"
+export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
+[[ -x $bin/iahrl_rollout && -x $bin/iahrl_clone_policy ]] || { echo "build first: tools/quickstart.sh test" >&2; exit 1; }
+
+record() {  # name, policy
+  [[ -s $dir/$1.csv ]] && return
+  "$bin/iahrl_rollout" --task "$task" --policy "$2" --episodes "$records" --seed 5000000 \
+    --record "$dir/$1.tmp" >"$dir/$1.log" 2>&1
+  mv "$dir/$1.tmp" "$dir/$1.csv"
+}
+record go fixed:0 &
+record oracle oracle &
+wait
+
+evaluate() {  # label, rollout args...
+  local label=$1
+  shift
+  local row
+  row=$("$bin/iahrl_rollout" --task "$task" --episodes "$episodes" --seed 7000000 "$@" 2>/dev/null | tail -1)
+  printf '| %s | %s\n' "$label" "$(cut -d'|' -f3- <<<"$row")"
+}
+echo "| $task | AR | AS | SR | CR |"
+echo "|---|---:|---:|---:|---:|"
+evaluate "always-go" --policy fixed:0
+evaluate "oracle, 4 s foresight" --policy oracle --lookahead 10
+evaluate "oracle, 6 s foresight" --policy oracle --lookahead 30
+for fit in choice advantage; do
+  for seed in 0 1 2; do
+    "$bin/iahrl_clone_policy" --fit "$fit" --seed "$seed" --data "$dir/go.csv" --data "$dir/oracle.csv" \
+      --epochs 60 --out "$dir/${fit}_s$seed.policy" >"$dir/${fit}_s$seed.log"
+    evaluate "fit $fit, seed $seed" --policy "file:$dir/${fit}_s$seed.policy"
+  done
+done
