@@ -72,6 +72,10 @@ class AttentionSac {
     c.gamma = ctx.param<double>("sac.gamma", c.gamma);
     c.horizon_steps = ctx.param<int64_t>("sac.horizon_steps", c.horizon_steps);
     c.smdp_bootstrap = ctx.param<std::string>("sac.bootstrap", "gamma_h") == "gamma_h";
+    const std::string targets = ctx.param<std::string>("sac.targets", "bootstrap");
+    if (targets != "bootstrap" && targets != "monte_carlo")
+      throw GraphError("sac.targets must be bootstrap or monte_carlo (got '" + targets + "')");
+    monte_carlo_ = targets == "monte_carlo";
     c.lr = ctx.param<double>("sac.lr", 3e-5);
     c.lr_alpha = ctx.param<double>("sac.lr_alpha", c.lr);
     c.batch = ctx.param<int64_t>("sac.batch", c.batch);
@@ -158,7 +162,10 @@ class AttentionSac {
     const core::Transition obs = observe();
     const bool train = mode_ == "train";
     const auto& cfg = sac_->config();
-    if (step_->episode_steps() == 0) pending_.reset();  // a new episode
+    if (step_->episode_steps() == 0) {  // a new episode
+      pending_.reset();
+      episode_.clear();
+    }
     if (pending_) {
       const uint64_t j = k - pending_->t - 1;  // reward of step k is for the transition k-1 -> k
       pending_->reward += std::pow(cfg.gamma, static_cast<double>(j)) * step_->reward();
@@ -174,16 +181,16 @@ class AttentionSac {
         t.steps = static_cast<double>(ran);
         t.done = step_->done() && step_->reason() != msg::StepResult_Constants::REASON_TIMEOUT;
         pending_.reset();
-        if (train) {
-          sac_->add(std::move(t));
-          if (sac_->ready()) {
-            core::UpdateStats st;
-            for (int64_t u = 0; u < updates_per_transition_; ++u) {
-              auto timer = update_stage_.time();
-              st = sac_->update();
-            }
-            publish_stats(st);
-            if (checkpoint_every_ > 0 && sac_->updates() - saved_at_ >= checkpoint_every_) save();
+        if (train && !monte_carlo_) {
+          learn(std::move(t));
+        } else if (train) {
+          // Monte Carlo targets: the episode's transitions wait for its end, then each carries
+          // its discounted return to the end (G_t = r_t + gamma^k_t G_t+1) and no bootstrap.
+          episode_.push_back(std::move(t));
+          if (step_->done()) {
+            core::to_monte_carlo(episode_, cfg.gamma);
+            for (core::Transition& e : episode_) learn(std::move(e));
+            episode_.clear();
           }
         }
       }
@@ -225,6 +232,19 @@ class AttentionSac {
                       " updates): ", checkpoint_);
       ctx_.request_shutdown(0);
     }
+  }
+
+  // One transition into the replay buffer, then the updates that follow it.
+  void learn(core::Transition t) {
+    sac_->add(std::move(t));
+    if (!sac_->ready()) return;
+    core::UpdateStats st;
+    for (int64_t u = 0; u < updates_per_transition_; ++u) {
+      auto timer = update_stage_.time();
+      st = sac_->update();
+    }
+    publish_stats(st);
+    if (checkpoint_every_ > 0 && sac_->updates() - saved_at_ >= checkpoint_every_) save();
   }
 
   void publish_stats(const core::UpdateStats& st) {
@@ -284,6 +304,8 @@ class AttentionSac {
   iahrl::graph::Publisher<msg::Decision> pub_;
   iahrl::graph::Publisher<msg::DecisionStats> stats_pub_;
   std::unique_ptr<core::DiscreteSac> sac_;
+  bool monte_carlo_ = false;
+  std::vector<core::Transition> episode_;  // sac.targets monte_carlo: this episode's transitions
   // Profiled stages (IAHRL_PROFILE_DIR): one SAC update, the per-step forward pass for the
   // published probabilities and attention.
   iahrl::graph::ProfileStage update_stage_ = ctx_.profile_stage("sac.update");

@@ -17,6 +17,7 @@ decision:
       gamma: 0.99
       horizon_steps: 30      # H: a decision every H steps
       bootstrap: gamma_h     # gamma_h: gamma^k for an option of k steps (SMDP); gamma: the paper's gamma
+      targets: bootstrap     # bootstrap: r + gamma^k V(s'); monte_carlo: each option's discounted return to the episode's end
       lr: 0.0003             # Adam (the paper: 3e-5; see README: 5,000 updates in 150K steps)
       lr_alpha: 0.0003
       batch: 128

@@ -294,5 +294,20 @@ TEST(Sac, CheckpointsRoundTripAndBadOnesAreNamed) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Sac, MonteCarloTargetsAreTheDiscountedReturnsToTheEpisodesEnd) {
+  std::vector<Transition> ep(3);
+  const double r[3] = {1.0, -2.0, 0.5}, k[3] = {30, 30, 7};
+  for (int i = 0; i < 3; ++i) {
+    ep[static_cast<std::size_t>(i)].reward = r[i];
+    ep[static_cast<std::size_t>(i)].steps = k[i];
+  }
+  to_monte_carlo(ep, 0.99);
+  const double g2 = 0.5, g1 = -2.0 + std::pow(0.99, 30) * g2, g0 = 1.0 + std::pow(0.99, 30) * g1;
+  EXPECT_NEAR(ep[2].reward, g2, 1e-12);
+  EXPECT_NEAR(ep[1].reward, g1, 1e-12);
+  EXPECT_NEAR(ep[0].reward, g0, 1e-12);
+  for (const Transition& t : ep) EXPECT_TRUE(t.done);
+}
+
 }  // namespace
 }  // namespace iahrl::decision

@@ -80,6 +80,15 @@ ObsBatch make_batch(const std::vector<const Transition*>& ts, bool next, int n, 
   return x;
 }
 
+void to_monte_carlo(std::vector<Transition>& episode, double gamma) {
+  double g = 0;
+  for (auto it = episode.rbegin(); it != episode.rend(); ++it) {
+    g = it->reward + std::pow(gamma, it->steps) * g;
+    it->reward = g;
+    it->done = true;
+  }
+}
+
 DiscreteSac::DiscreteSac(const SacConfig& config, std::unique_ptr<Net> policy,
                          std::unique_ptr<Net> critic, int actions)
     : cfg_(config),

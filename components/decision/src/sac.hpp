@@ -111,6 +111,11 @@ class DiscreteSac {
   int64_t updates_ = 0;
 };
 
+// Monte Carlo targets for one finished episode's transitions, in order: each reward becomes the
+// discounted return from its option to the episode's end (G_t = r_t + gamma^steps_t G_t+1) and
+// each transition terminal, so the critic's target is that return with no bootstrap.
+void to_monte_carlo(std::vector<Transition>& episode, double gamma);
+
 // Helpers for tests and tools: stack rows of observations into a batch.
 ObsBatch make_batch(const std::vector<const Transition*>& ts, bool next, int n, int m, int D,
                     int F);
