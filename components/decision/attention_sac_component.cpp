@@ -166,6 +166,7 @@ class AttentionSac {
       pending_.reset();
       episode_.clear();
     }
+    std::vector<core::Transition> after_publish;  // learnt once this step's decision is out
     if (pending_) {
       const uint64_t j = k - pending_->t - 1;  // reward of step k is for the transition k-1 -> k
       pending_->reward += std::pow(cfg.gamma, static_cast<double>(j)) * step_->reward();
@@ -181,15 +182,21 @@ class AttentionSac {
         t.steps = static_cast<double>(ran);
         t.done = step_->done() && step_->reason() != msg::StepResult_Constants::REASON_TIMEOUT;
         pending_.reset();
+        // An episode's last step: the bridge starts the next episode without waiting for this
+        // step's command, so the decision is published first and the updates follow it (else
+        // the controller sees the step superseded while an update runs).
         if (train && !monte_carlo_) {
-          learn(std::move(t));
+          if (step_->done())
+            after_publish.push_back(std::move(t));
+          else
+            learn(std::move(t));
         } else if (train) {
           // Monte Carlo targets: the episode's transitions wait for its end, then each carries
           // its discounted return to the end (G_t = r_t + gamma^k_t G_t+1) and no bootstrap.
           episode_.push_back(std::move(t));
           if (step_->done()) {
             core::to_monte_carlo(episode_, cfg.gamma);
-            for (core::Transition& e : episode_) learn(std::move(e));
+            after_publish = std::move(episode_);
             episode_.clear();
           }
         }
@@ -224,6 +231,7 @@ class AttentionSac {
         d->attention()[static_cast<std::size_t>(i * 16 + j)] = sac_->policy().attention(0, i, j);
     d->behavior(behaviors_->items()[static_cast<std::size_t>(z)]);
     pub_.publish(std::move(d));
+    for (core::Transition& t : after_publish) learn(std::move(t));
     if (train && train_steps_ > 0 && sac_->env_steps >= train_steps_ && !finished_) {
       finished_ = true;
       if (snapshot_every_ > 0 && sac_->env_steps % snapshot_every_ == 0) snapshot();
