@@ -382,7 +382,8 @@ class Runner {
       std::vector<Branch> branches;
       std::optional<core::Transition> obs;  // captured by the first branch re-simulated
       for (uint32_t k = 0; k < n; ++k) {
-        const bool reuse = k == c && cached;
+        // (the last behaviour is re-simulated when no branch has captured the observation yet)
+        const bool reuse = k == c && cached && !(needs_observation() && !obs && k + 1 == n);
         branches.push_back(reuse ? cached->shifted(std::pow(o_.gamma, o_.horizon))
                                  : run_branch(seed, first_step, committed, k,
                                               obs || !needs_observation() ? nullptr : &obs));
