@@ -6,6 +6,7 @@ route:
     range_m: 8.0             # the planner's extension step
     max_iterations: 20000    # samples per attempt: the deterministic budget
     time_limit_s: 2.0        # wall-time guard per attempt (reported when it fires)
+    prefetch_next_seed: true # plan the next seed's route (seed + 1, as sim::SumoBridge resets) ahead, on a thread of its own
     attempts: 4              # re-plans with the next sub-seed when a path is unusable
     heading_sigma_rad: 0.1   # sampled headings: lane direction + N(0, sigma)
     lane_margin_m: 0.3       # the footprint may exceed a lane edge by this much

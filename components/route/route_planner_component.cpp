@@ -2,9 +2,12 @@
 // ego's reference path with OMPL and publishes it on /route/reference (iahrl_msgs/ReferencePath,
 // a loaned plain sample, transient local) and as nav_msgs/Path on /route/path for ROS tools; on
 // the lane change also the target lane's centreline on /route/target_lane. A failure is an
-// explicit status on the topic and a logged error, never a silent straight line.
+// explicit status on the topic and a logged error, never a silent straight line. After each plan
+// it plans the next seed's route on a thread of its own (prefetch_next_seed), so an episode reset
+// waits only for what that thread has not finished.
 
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -60,6 +63,8 @@ class OmplRoutePlanner {
         ctx.param<double>("vehicle.rear_overhang_m", c.vehicle.rear_overhang_m);
     c.vehicle.wheelbase_m = ctx.param<double>("vehicle.wheelbase_m", c.vehicle.wheelbase_m);
     if (const std::string p = c.validate(); !p.empty() && !ctx.describing()) throw GraphError(p);
+    prefetch_next_seed_ = ctx.param<bool>("prefetch_next_seed", true);
+    planner_ = std::make_unique<core::RoutePlanner>(cfg_);
     ctx.subscribe<msg::TaskInfo>("/sim/task",
                                  [this](const msg::TaskInfo& t) {
                                    task_ = t;
@@ -87,10 +92,15 @@ class OmplRoutePlanner {
         {t.start().position().x(), t.start().position().y(), yaw_of(t.start().orientation())},
         {t.goal().position().x(), t.goal().position().y(), yaw_of(t.goal().orientation())},
         t.seed());
-    const core::RouteResult r = core::plan_route(req, cfg_);
+    const core::RouteResult r = planner_->plan(req);
     if (r.status == core::RouteStatus::kOk) {
-      ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
-                      r.message, " in ", r.plan_seconds, " s");
+      if (r.planned_ahead)
+        ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
+                        r.message, " in ", r.plan_seconds, " s, planned ahead (waited ",
+                        r.waited_seconds, " s)");
+      else
+        ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
+                        r.message, " in ", r.plan_seconds, " s");
     } else {
       ctx_.log().error("episode ", t.stamp().episode(), " (", t.task(),
                        "): no reference: ", core::to_string(r.status), ": ", r.message);
@@ -103,6 +113,14 @@ class OmplRoutePlanner {
           {t.goal().position().x(), t.goal().position().y(), 0.0}, cfg_.spacing_m);
       publish(target_pub_, t.stamp(),
               target.s.empty() ? core::RouteStatus::kEmptyMap : core::RouteStatus::kOk, target);
+    }
+    // The next episode's route while this one runs: sim::SumoBridge resets with the next seed
+    // on the same map and poses, so the request is this one with seed + 1. Any other next
+    // request (another bridge, a changed map) is planned as before; the prefetch is dropped.
+    if (prefetch_next_seed_) {
+      core::RouteRequest next = req;
+      next.seed = req.seed + 1;
+      planner_->prefetch(next);
     }
   }
 
@@ -148,6 +166,8 @@ class OmplRoutePlanner {
 
   Context& ctx_;
   core::RoutePlannerConfig cfg_;
+  bool prefetch_next_seed_ = true;
+  std::unique_ptr<core::RoutePlanner> planner_;  // a prefetch plans on copies of the lanes
   iahrl::graph::Publisher<msg::ReferencePath> reference_pub_, target_pub_;
   iahrl::graph::Publisher<nav_msgs::msg::Path> path_pub_;
   std::optional<msg::TaskInfo> task_;

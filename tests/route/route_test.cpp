@@ -2,7 +2,10 @@
 // vehicle's limit, lateral deviation reported, deterministic; bad requests get a clear status.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "route_planner.hpp"
 #include "iahrl/driving/lane_map.hpp"
@@ -96,6 +99,76 @@ TEST(RoutePlanner, BadRequestsGetAStatus) {
   EXPECT_TRUE(t.line.s.empty()) << "never a silent straight line";
 }
 
+// Planning ahead changes when a route is planned, never which: a prefetched request gets the
+// route plan_route gives it, anything else is planned then, and a prefetch can be abandoned.
+TEST(RoutePlanner, APrefetchHandsOverExactlyThePlanOfItsRequest) {
+  TaskMap s = setup_for("three_way");
+  s.request.lanes = &s.lanes;
+  RoutePlannerConfig cfg;
+  RouteRequest next = s.request;
+  next.seed = 2;
+  const RouteResult direct = plan_route(next, cfg);
+  ASSERT_EQ(direct.status, RouteStatus::kOk) << direct.message;
+
+  RoutePlanner planner(cfg);
+  planner.prefetch(next);
+  const RouteResult ahead = planner.plan(next);
+  EXPECT_TRUE(ahead.planned_ahead);
+  EXPECT_EQ(ahead.status, RouteStatus::kOk);
+  EXPECT_EQ(ahead.line.x, direct.line.x) << "the same route the seed gets without a prefetch";
+  EXPECT_EQ(ahead.line.y, direct.line.y);
+  EXPECT_EQ(ahead.attempts_used, direct.attempts_used);
+  EXPECT_EQ(planner.stats().hits, 1);
+
+  // Another seed, another map: planned then, and still the route of that request.
+  planner.prefetch(next);
+  RouteRequest other = next;
+  other.seed = 3;
+  const RouteResult missed = planner.plan(other);
+  EXPECT_FALSE(missed.planned_ahead);
+  EXPECT_EQ(missed.line.x, plan_route(other, cfg).line.x);
+  std::vector<driving::LaneInfo> moved = s.lanes;
+  moved[static_cast<std::size_t>(next.corridor.front())].width += 0.5;
+  planner.prefetch(next);
+  RouteRequest on_moved = next;
+  on_moved.lanes = &moved;
+  EXPECT_FALSE(planner.plan(on_moved).planned_ahead) << "a changed map is not the prefetched one";
+  EXPECT_EQ(planner.stats().misses, 2);
+  EXPECT_EQ(planner.stats().prefetches, 3);
+  EXPECT_FALSE(planner.plan(next).planned_ahead) << "a prefetch is handed over once";
+}
+
+TEST(RoutePlanner, APlanInProgressCanBeCancelled) {
+  TaskMap s = setup_for("roundabout");
+  s.request.lanes = &s.lanes;
+  RoutePlannerConfig cfg;
+  const std::atomic<bool> cancelled{true};
+  const RouteResult r = plan_route(s.request, cfg, &cancelled);
+  EXPECT_EQ(r.status, RouteStatus::kNoSolution);
+  EXPECT_EQ(r.message, "cancelled");
+  EXPECT_TRUE(r.line.s.empty());
+  // An unsolvable request with a huge budget: destroying the planner stops it (the test would
+  // otherwise run into ctest's timeout, 8 x 10^8 samples later).
+  cfg.max_iterations = 200000000;
+  cfg.time_limit_s = 1e6;
+  RouteRequest unreachable = s.request;  // the first and last lanes without those between
+  ASSERT_GE(unreachable.corridor.size(), 3u);
+  unreachable.corridor = {unreachable.corridor.front(), unreachable.corridor.back()};
+  RoutePlannerConfig small = cfg;
+  small.max_iterations = 300;
+  small.attempts = 1;
+  const RouteResult searched = plan_route(unreachable, small);
+  ASSERT_EQ(searched.status, RouteStatus::kNoSolution) << searched.message;
+  ASSERT_NE(searched.message.find("no path within 300 samples"), std::string::npos)
+      << "a search that runs out of samples, not a rejected request: " << searched.message;
+  {
+    RoutePlanner planner(cfg);
+    planner.prefetch(unreachable);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  SUCCEED();
+}
+
 TEST(Spline, ReproducesACircleAndItsCurvature) {
   std::vector<double> x, y;
   for (int i = 0; i <= 60; ++i) {
@@ -175,6 +248,45 @@ TEST_F(RoutePlannerComponent, PublishesTheReferenceAndAPathForRosTools) {
   EXPECT_EQ(t.status(), msg::ReferencePath_Constants::STATUS_OK);
   EXPECT_NEAR(t.y_m()[10] - r.y_m()[10], 3.2, 0.05)
       << "the target lane is the next one to the left";
+}
+
+TEST_F(RoutePlannerComponent, TheNextEpisodeGetsItsSeedsRouteWhetherPlannedAheadOrNot) {
+  auto& refs = inbox<msg::ReferencePath>("/route/reference", {graph::Qos::latched(), {}, true});
+  auto map_pub = publisher<msg::LaneMap>("/sim/map", graph::Qos::latched());
+  auto task_pub = publisher<msg::TaskInfo>("/sim/task", graph::Qos::latched());
+  msg::LaneMap map;
+  msg::TaskInfo info;
+  to_msgs("four_way", map, info);
+  map_pub.publish(map);
+  task_pub.publish(info);
+  load("route::OmplRoutePlanner", "route");
+  ASSERT_TRUE(refs.wait(1));
+  // Episode 1 with the next seed (planned ahead), episode 2 with a seed out of sequence.
+  const std::vector<driving::LaneInfo> lanes = driving::lanes_from_msg(map);
+  auto yaw = [](const geometry_msgs::msg::Quaternion& q) {  // as the component reads it
+    return std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
+  };
+  for (const auto& [episode, seed] : {std::pair<uint64_t, uint64_t>{1, 10}, {2, 40}}) {
+    map.stamp().episode(episode);
+    info.stamp().episode(episode);
+    info.seed(seed);
+    map_pub.publish(map);
+    task_pub.publish(info);
+    ASSERT_TRUE(refs.wait(episode + 1)) << "episode " << episode;
+    const RouteRequest req = task_request(
+        lanes, info.route_lanes(), info.target_lane(),
+        {info.start().position().x(), info.start().position().y(), yaw(info.start().orientation())},
+        {info.goal().position().x(), info.goal().position().y(), yaw(info.goal().orientation())},
+        seed);
+    const RouteResult direct = plan_route(req, RoutePlannerConfig{});
+    const msg::ReferencePath r = refs.samples()[episode];
+    ASSERT_EQ(r.stamp().episode(), episode);
+    ASSERT_EQ(r.point_count(), direct.line.s.size()) << "seed " << seed;
+    for (std::size_t i = 0; i < direct.line.s.size(); ++i) {
+      ASSERT_EQ(r.x_m()[i], direct.line.x[i]) << "seed " << seed << ", point " << i;
+      ASSERT_EQ(r.y_m()[i], direct.line.y[i]) << "seed " << seed << ", point " << i;
+    }
+  }
 }
 
 TEST_F(RoutePlannerComponent, AGoalOffTheRoadIsAnExplicitStatus) {

@@ -13,8 +13,13 @@ run during the measurement; every other parameter is the training bringup's. Run
 temporary directory (checkpoints included) and are removed; loopback only, a DDS domain of its
 own.
 
+With --against KEY=VALUE (repeatable) every task also runs with those settings, right after
+its first run, and a last table puts the two side by side (steps/s and the ratio), so a change
+that has a switch is measured before and after in one call; --set KEY=VALUE applies to both.
+
 usage: tools/bench/step_profile.py [--tasks four_way,...] [--method iahrl|hctrl]
                                    [--steps N] [--warmup N] [--build DIR]
+                                   [--set KEY=VALUE ...] [--against KEY=VALUE ...]
 """
 
 import argparse
@@ -30,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[2]
 TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
 
 
-def run(task, method, steps, warmup, build):
+def run(task, method, steps, warmup, build, sets=()):
     bringup = ROOT / "bringup" / "train" / f"{task}_{method}.yaml"
     with tempfile.TemporaryDirectory(prefix="iahrl_profile_") as tmp:
         env = dict(os.environ, IAHRL_PROFILE_DIR=tmp, ROS_LOCALHOST_ONLY="1",
@@ -42,6 +47,8 @@ def run(task, method, steps, warmup, build):
                "--set", f"decision.checkpoint={tmp}/run.ckpt",
                "--set", f"decision.policy_file={tmp}/run.policy",
                "--set", "decision.resume=false"]
+        for kv in sets:
+            cmd += ["--set", kv]
         t0 = time.monotonic()
         p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
         wall = time.monotonic() - t0
@@ -55,6 +62,13 @@ def run(task, method, steps, warmup, build):
         if not rows:
             sys.exit(f"step_profile: {task}: no profile written")
         return rows, wall
+
+
+def steps_per_s(rows):
+    span = next(int(r["total_ns"]) for r in rows if r["what"] == "span")
+    steps = next(int(r["count"]) for r in rows
+                 if r["component"] == "/sim" and r["what"] == "callback /control/command")
+    return steps / (span / 1e9)
 
 
 def summary_row(task, rows):
@@ -132,24 +146,44 @@ def main():
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--warmup", type=int, default=128)
     ap.add_argument("--build", default=str(ROOT / "build"))
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a bringup setting for every run (iahrl launch --set)")
+    ap.add_argument("--against", action="append", default=[], metavar="KEY=VALUE",
+                    help="also run each task with this setting and compare")
     a = ap.parse_args()
+    for kv in a.set + a.against:
+        if "=" not in kv:
+            sys.exit(f"step_profile: '{kv}' is not KEY=VALUE")
     tasks = a.tasks.split(",")
     for t in tasks:
         if t not in TASKS:
             sys.exit(f"step_profile: unknown task '{t}' (one of {', '.join(TASKS)})")
     print(f"Per-step profile of training {a.method} ({a.steps} environment steps per task, "
           f"SAC warm-up {a.warmup} transitions)\n")
-    summary = []
+    summary, pairs = [], []
+    other = " ".join(a.against)
     for t in tasks:
-        rows, wall = run(t, a.method, a.steps, a.warmup, Path(a.build))
+        rows, wall = run(t, a.method, a.steps, a.warmup, Path(a.build), a.set)
         print(table(t, rows, wall))
         print()
         sys.stdout.flush()
         summary.append(summary_row(t, rows))
+        if a.against:
+            alt, alt_wall = run(t, a.method, a.steps, a.warmup, Path(a.build), a.set + a.against)
+            print(table(f"{t} ({other})", alt, alt_wall))
+            print()
+            sys.stdout.flush()
+            summary.append(summary_row(f"{t} ({other})", alt))
+            pairs.append((t, steps_per_s(rows), steps_per_s(alt)))
     print("Summary: µs per environment step (callbacks overlap on the two executor threads, so "
           "the stages can add up to more than the wall time)\n")
     print(SUMMARY_HEAD)
     print("\n".join(summary))
+    if pairs:
+        print(f"\nAs set vs with {other}, steps/s measured in this call\n")
+        print(f"| task | steps/s | steps/s with {other} | ratio |\n|---|---:|---:|---:|")
+        for t, base, alt in pairs:
+            print(f"| {t} | {base:.0f} | {alt:.0f} | {base / alt:.2f} |")
 
 
 if __name__ == "__main__":

@@ -275,7 +275,8 @@ Dense densify(const og::PathGeometric& path, double step) {
 
 }  // namespace
 
-RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
+RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg,
+                       const std::atomic<bool>* cancel) {
   RouteResult r;
   const auto t0 = std::chrono::steady_clock::now();
   auto finish = [&](RouteStatus st, std::string msg) {
@@ -356,13 +357,15 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
         std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.time_limit_s);
     bool timed_out = false;
     // The validity checker runs on every sample: count samples through the termination check.
+    const auto cancelled = [cancel] { return cancel && cancel->load(std::memory_order_relaxed); };
     ob::PlannerTerminationCondition ptc([&] {
       ++iterations;
       if (std::chrono::steady_clock::now() > deadline) timed_out = true;
-      return iterations > cfg.max_iterations || timed_out;
+      return iterations > cfg.max_iterations || timed_out || cancelled();
     });
     const ob::PlannerStatus status = ss.solve(ptc);
     r.iterations += iterations;
+    if (cancelled()) return finish(RouteStatus::kNoSolution, "cancelled");
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
       last_problem = timed_out
                          ? "no path within the " + std::to_string(cfg.time_limit_s) + " s guard"
@@ -464,6 +467,58 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg) {
   }
   return finish(RouteStatus::kNoSolution,
                 last_problem + " (" + std::to_string(cfg.attempts) + " attempts)");
+}
+
+RoutePlanner::RoutePlanner(RoutePlannerConfig config) : cfg_(std::move(config)) {}
+
+RoutePlanner::~RoutePlanner() { drop(); }
+
+void RoutePlanner::drop() {
+  if (!job_) return;
+  job_->cancel = true;
+  job_->thread.join();
+  job_.reset();
+}
+
+void RoutePlanner::prefetch(const RouteRequest& request) {
+  drop();
+  ++stats_.prefetches;
+  job_ = std::make_unique<Job>();
+  Job& j = *job_;
+  if (request.lanes) j.lanes = *request.lanes;
+  j.request = request;
+  j.request.lanes = &j.lanes;
+  j.thread = std::thread([&j, cfg = cfg_] {
+    try {
+      j.result = plan_route(j.request, cfg, &j.cancel);
+    } catch (...) {
+      j.error = std::current_exception();
+    }
+  });
+}
+
+RouteResult RoutePlanner::plan(const RouteRequest& request) {
+  if (job_) {
+    const RouteRequest& ahead = job_->request;
+    const bool same = request.lanes && *request.lanes == job_->lanes &&
+                      request.corridor == ahead.corridor && request.start == ahead.start &&
+                      request.goal == ahead.goal && request.seed == ahead.seed;
+    if (same) {
+      const auto t0 = std::chrono::steady_clock::now();
+      job_->thread.join();
+      const std::unique_ptr<Job> j = std::move(job_);
+      if (j->error) std::rethrow_exception(j->error);
+      ++stats_.hits;
+      RouteResult r = std::move(j->result);
+      r.planned_ahead = true;
+      r.waited_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return r;
+    }
+    ++stats_.misses;
+    drop();
+  }
+  return plan_route(request, cfg_);
 }
 
 RouteRequest task_request(const std::vector<driving::LaneInfo>& lanes,

@@ -9,11 +9,14 @@
 // are searched linearly, and the termination is an iteration budget, so a request and a seed
 // give one path (a wall-time cap only guards against runaway cases and is reported).
 
+#include <atomic>
 #include <cstdint>
+#include <exception>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include "iahrl/driving/core.hpp"
 #include "iahrl/driving/core.hpp"
 
 namespace iahrl::route {
@@ -67,10 +70,54 @@ struct RouteResult {
   int64_t attempts_used = 0;
   bool cusps_removed = false;  // the planned path backed up somewhere; those points were dropped
   int64_t iterations = 0;
-  double plan_seconds = 0;
+  double plan_seconds = 0;     // the planning itself (on the prefetch thread when planned ahead)
+  bool planned_ahead = false;  // handed over by RoutePlanner::plan from a prefetch
+  double waited_seconds = 0;   // how long plan() waited for it (the part not hidden)
 };
 
-RouteResult plan_route(const RouteRequest& request, const RoutePlannerConfig& config);
+// `cancel` (another thread sets it) stops a plan in progress: kNoSolution, "cancelled".
+RouteResult plan_route(const RouteRequest& request, const RoutePlannerConfig& config,
+                       const std::atomic<bool>* cancel = nullptr);
+
+// Plans with one configuration, and can plan one request ahead on a thread of its own (the next
+// episode's route while this one runs). plan() hands the prefetched result over only when its
+// request is exactly the prefetched one (equal lanes, corridor, poses and seed) and otherwise
+// plans as plan_route does, so prefetching changes when the work is done, never the route a
+// request gets (the wall-time guard, time_limit_s, applies to a prefetch as to any plan).
+class RoutePlanner {
+ public:
+  struct Stats {
+    int64_t prefetches = 0;  // prefetch() calls
+    int64_t hits = 0;        // plan() calls served by a prefetch
+    int64_t misses = 0;      // plan() calls that found a prefetch for another request
+  };
+
+  explicit RoutePlanner(RoutePlannerConfig config);
+  ~RoutePlanner();  // cancels a prefetch in progress and joins it
+  RoutePlanner(const RoutePlanner&) = delete;
+  RoutePlanner& operator=(const RoutePlanner&) = delete;
+
+  const RoutePlannerConfig& config() const { return cfg_; }
+  RouteResult plan(const RouteRequest& request);
+  // Starts planning `request` (its lanes are copied) and drops an earlier prefetch.
+  void prefetch(const RouteRequest& request);
+  const Stats& stats() const { return stats_; }
+
+ private:
+  struct Job {
+    std::vector<driving::LaneInfo> lanes;
+    RouteRequest request;  // .lanes points at `lanes`
+    std::atomic<bool> cancel{false};
+    RouteResult result;
+    std::exception_ptr error;
+    std::thread thread;
+  };
+  void drop();
+
+  RoutePlannerConfig cfg_;
+  std::unique_ptr<Job> job_;
+  Stats stats_;
+};
 
 // The request of a task: the corridor is the route's lanes; for a lane change (target_lane >= 0)
 // it is the start lane alone and the goal moves to the goal's station on it (the keep-lane

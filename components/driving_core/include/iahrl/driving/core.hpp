@@ -81,6 +81,7 @@ struct Polyline {
   static Polyline from_points(const std::vector<double>& x, const std::vector<double>& y);
   double length() const { return s.empty() ? 0.0 : s.back(); }
   bool empty() const { return x.size() < 2; }
+  bool operator==(const Polyline&) const = default;
 };
 
 struct Projection {
@@ -102,10 +103,12 @@ struct LaneInfo {
   double speed_limit = 0;
   Polyline centre;
   std::vector<int64_t> successors;
+  bool operator==(const LaneInfo&) const = default;
 };
 
 struct Pose2 {
   double x = 0, y = 0, yaw = 0;
+  bool operator==(const Pose2&) const = default;
 };
 
 }  // namespace iahrl::driving
