@@ -11,7 +11,9 @@ from training). Baselines are evaluated only: random and h_random once per seed 
 decision.seed = s + 1, so seed 0 reproduces the evaluation bringup's seed 1), sumo
 once (deterministic). A finished run is kept (build/experiments/runs/<task>_<method>_s<seed>/run.json)
 and reused by later calls with the same settings, so seeds and methods can be added one call at a
-time; --force redoes them, --report only rewrites the tables. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
+time; --force redoes them, --report only rewrites the tables. Every finished run's record is also
+kept under <results>/runs/ (<task>_<method>_s<seed>[_<steps>].json, committed with the tables),
+so a later checkout reports it, and skips it, without the build directory. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
 their standard deviation over seeds, the seed count), results/<task>_runs.csv (one row per run)
 and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
@@ -103,6 +105,9 @@ def run(iahrl, task, method, seed, a):
             # the random policies' draws: seed s + 1, so seed 0 is the evaluation bringup's own seed 1
             "decision_seed": seed + 1 if method in ("random", "h_random") else seed}
     record = load_json(os.path.join(out, "run.json"))
+    kept = load_json(kept_path(a, name, want["steps"]))
+    if kept and not (record and all(record.get(k) == v for k, v in want.items())):
+        record = kept  # finished in an earlier checkout: results/.../runs keeps every record
     if record and method in LEARNING:
         record.setdefault("decision_seed", record.get("seed"))  # runs kept before the key existed
     if not a.force and record and all(record.get(k) == v for k, v in want.items()):
@@ -118,7 +123,7 @@ def run(iahrl, task, method, seed, a):
                     "eval  " + name, episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
-        return finish(out, want, t0)
+        return finish(out, want, t0, a)
     if method in LEARNING and not shipped:
         ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
         rc = launch([iahrl, "launch", "bringup/train/%s_%s.yaml" % (task, method),
@@ -139,11 +144,10 @@ def run(iahrl, task, method, seed, a):
                 "eval  " + name, a.episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
     if rc != 0:
         sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
-    record = finish(out, want, t0)
+    record = finish(out, want, t0, a)
     if method in LEARNING and not shipped:
         record["curve"] = curve
-        with open(os.path.join(out, "run.json"), "w") as f:
-            json.dump(record, f, indent=1)
+        save(out, record, a)
     return record
 
 
@@ -172,7 +176,7 @@ def greedy_curve(iahrl, task, method, name, policy, out, a):
     return curve
 
 
-def finish(out, want, t0):
+def finish(out, want, t0, a):
     """The run's record from its result.json: the metrics, every episode, the wall time."""
     result = load_json(os.path.join(out, "result.json"))
     if result is None:
@@ -182,18 +186,52 @@ def finish(out, want, t0):
                              for e in result.get("per_episode", [])]
     record["wall_s"] = round(time.time() - t0, 1)
     sys.stderr.write("%-32s %.0f s\n" % (os.path.basename(out), record["wall_s"]))
-    with open(os.path.join(out, "run.json"), "w") as f:
-        json.dump(record, f, indent=1)
+    save(out, record, a)
     return record
 
 
+def kept_path(a, name, steps):
+    """The committed copy of a run's record: <results>/runs/<name>[_<steps>].json (a learning
+    run's training budget in the name, so runs of two budgets are both kept)."""
+    return os.path.join(a.results, "runs", "%s%s.json" % (name, "_%d" % steps if steps else ""))
+
+
+def save(out, record, a):
+    """Writes the run's record to its run directory and keeps a copy under <results>/runs."""
+    with open(os.path.join(out, "run.json"), "w") as f:
+        json.dump(record, f, indent=1)
+    keep(record, a)
+
+
+def keep(record, a):
+    """The copy under <results>/runs (committed with the tables): a later checkout reports and
+    reuses the run without its build directory."""
+    kept = kept_path(a, record_name(record), record["steps"])
+    if load_json(kept) == record:
+        return
+    os.makedirs(os.path.dirname(kept), exist_ok=True)
+    with open(kept, "w") as f:
+        json.dump(record, f, indent=0, separators=(",", ":"))
+        f.write("\n")
+
+
+def record_name(record):
+    return "%s_%s_s%d" % (record["task"], record["method"], record["seed"])
+
+
 def finished_runs(a, task):
-    """Every finished run of the task under build/experiments/runs with the current settings, by method."""
+    """Every finished run of the task with the current settings, by method: under
+    build/experiments/runs, else the copy kept under <results>/runs."""
     rows = {}
     root = os.path.join(a.build, "experiments", "runs")
     for method in methods_of(task):
         for seed in range(1000):
-            record = load_json(os.path.join(root, "%s_%s_s%d" % (task, method, seed), "run.json"))
+            name = "%s_%s_s%d" % (task, method, seed)
+            record = load_json(os.path.join(root, name, "run.json"))
+            if record is None or (method in LEARNING and record.get("steps") not in (0, a.steps)):
+                record = load_json(kept_path(a, name, a.steps if method in LEARNING else 0))
+            if record is None and method in LEARNING:
+                record = load_json(kept_path(a, name, 0))  # the shipped policy's run
             if record is None:
                 continue
             if record.get("episodes") != (a.oracle_episodes if method == "oracle" else a.episodes) or (method in LEARNING and record["steps"] not in (0, a.steps)):
@@ -454,6 +492,9 @@ def main():
         rows = finished_runs(a, task)
         if not rows:
             continue
+        for records in rows.values():
+            for record in records:
+                keep(record, a)
         write_task(a.results, task, rows, learning_curves(a, task, rows))
         print(open(os.path.join(a.results, task + ".md")).read())
     write_summary(a.results)

@@ -43,4 +43,28 @@ check("2 of 100 won: p = 0.5 (exactly: 2 flips of 4 reach it)", abs(p - 0.5) < 0
 partial = {i: 1.0 for i in range(50)}
 diff, p, n = ex.paired_test(partial, worse)
 check("only common episodes are paired", n == 50 and diff == 0.0)
+
+# Kept runs: a record written by one checkout is reported by the next without its build directory,
+# and runs of two training budgets are kept side by side.
+import argparse
+import tempfile
+with tempfile.TemporaryDirectory() as tmp:
+    a = argparse.Namespace(build=os.path.join(tmp, "build"), results=os.path.join(tmp, "results"),
+                           steps=600000, episodes=200, oracle_episodes=100)
+    base = {"task": "three_way", "seed": 0, "episodes": 200, "SR": 0.8}
+    ex.keep(dict(base, method="iahrl", steps=600000, SR=0.83), a)
+    ex.keep(dict(base, method="iahrl", steps=150000, SR=0.75), a)
+    ex.keep(dict(base, method="always_0", steps=0), a)
+    ex.keep(dict(base, method="oracle", steps=0, episodes=100), a)
+    rows = ex.finished_runs(a, "three_way")
+    check("kept runs are found without a build directory",
+          sorted(rows) == ["always_0", "iahrl", "oracle"])
+    check("the run of the budget asked for", [r["SR"] for r in rows["iahrl"]] == [0.83])
+    a.steps = 150000
+    check("and the other budget's run beside it",
+          [r["SR"] for r in ex.finished_runs(a, "three_way")["iahrl"]] == [0.75])
+    check("file names carry a learning run's budget",
+          sorted(os.listdir(os.path.join(a.results, "runs"))) ==
+          ["three_way_always_0_s0.json", "three_way_iahrl_s0_150000.json",
+           "three_way_iahrl_s0_600000.json", "three_way_oracle_s0.json"])
 sys.exit(1 if failed else 0)
