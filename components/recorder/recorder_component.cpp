@@ -55,8 +55,10 @@ class McapRecorder {
     if (!filter_.accepts(t.topic) || channels_.count(t.topic)) return;
     const iahrl::idl::TypeInfo* info = iahrl::idl::find_type(t.type);
     if (!info) ctx_.log().warn(t.topic, ": type ", t.type, " is unknown here; schema left empty");
+    // The writers' hash as announced (rosbag2 takes the endpoints'), else our type table's.
+    const std::string hash = !t.type_hash.empty() ? t.type_hash : info ? info->type_hash : "";
     const uint16_t channel = recording_->add_topic(t.topic, t.type, info ? info->definition : "",
-                                                   t.reliable, t.transient_local);
+                                                   t.reliable, t.transient_local, hash);
     channels_[t.topic] = channel;
     // Keep everything a reliable writer sends; match the writer's durability (latched maps).
     Qos qos = t.reliable ? Qos::ros_default() : Qos::sensor_data();

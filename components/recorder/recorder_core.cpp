@@ -52,7 +52,8 @@ Recording::~Recording() {
 }
 
 uint16_t Recording::add_topic(const std::string& topic, const std::string& type,
-                              const std::string& definition, bool reliable, bool transient_local) {
+                              const std::string& definition, bool reliable, bool transient_local,
+                              const std::string& type_hash) {
   uint16_t schema = 0;
   for (const auto& [t, id] : schemas_) {
     if (t == type) schema = id;
@@ -63,7 +64,8 @@ uint16_t Recording::add_topic(const std::string& topic, const std::string& type,
   }
   const uint16_t channel = writer_.add_channel(
       schema, topic, "cdr",
-      {{"offered_qos_profiles", iahrl::graph::bag::offered_qos_yaml(reliable, transient_local)}});
+      {{"offered_qos_profiles", iahrl::graph::bag::offered_qos_yaml(reliable, transient_local)},
+       {"topic_type_hash", type_hash}});
   if (sequence_.size() <= channel) sequence_.resize(channel + 1, 0);
   return channel;
 }
@@ -77,6 +79,9 @@ void Recording::write(uint16_t channel, uint64_t log_time_ns, uint64_t publish_t
 void Recording::close() {
   if (closed_) return;
   closed_ = true;
+  // rosbag2's own record: without serialized_metadata a reader takes the version as 8 and the
+  // distro from ROS_DISTRO (`ros2 bag info file.mcap` reads this, not metadata.yaml).
+  writer_.add_metadata("rosbag2", {{"ROS_DISTRO", iahrl::graph::bag::ros_distro()}});
   writer_.close();
   iahrl::graph::bag::write_metadata(dir_, writer_.path());
 }

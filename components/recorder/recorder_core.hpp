@@ -32,9 +32,11 @@ class Recording {
   ~Recording();
 
   // A channel for `topic` of ROS type `type`; `definition` is the ros2msg schema text (empty
-  // when the type is unknown here). One schema per type.
+  // when the type is unknown here), `type_hash` its RIHS01 hash (channel metadata
+  // topic_type_hash, as rosbag2 writes it; "" when unknown). One schema per type.
   uint16_t add_topic(const std::string& topic, const std::string& type,
-                     const std::string& definition, bool reliable, bool transient_local);
+                     const std::string& definition, bool reliable, bool transient_local,
+                     const std::string& type_hash = "");
   // Throws McapError on an I/O error; everything up to the last completed chunk stays readable.
   void write(uint16_t channel, uint64_t log_time_ns, uint64_t publish_time_ns,
              const std::vector<uint8_t>& payload);

@@ -1,5 +1,6 @@
 #include "iahrl/graph/bag.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -71,6 +72,11 @@ void parse_offered_qos(const std::string& yaml, bool& reliable, bool& transient_
   }
 }
 
+std::string ros_distro() {
+  const char* d = std::getenv("ROS_DISTRO");
+  return d && *d ? d : "jazzy";
+}
+
 void write_metadata(const std::string& bag_dir, const std::string& mcap_path) {
   mcap::Reader reader(mcap_path);
   const mcap::Summary s = reader.summary();
@@ -83,7 +89,7 @@ void write_metadata(const std::string& bag_dir, const std::string& mcap_path) {
   YAML::Emitter e;
   e << YAML::BeginMap << YAML::Key << "rosbag2_bagfile_information" << YAML::Value
     << YAML::BeginMap;
-  e << YAML::Key << "version" << YAML::Value << 5;
+  e << YAML::Key << "version" << YAML::Value << 8;
   e << YAML::Key << "storage_identifier" << YAML::Value << "mcap";
   e << YAML::Key << "duration" << YAML::Value << YAML::BeginMap << YAML::Key << "nanoseconds"
     << YAML::Value << duration << YAML::EndMap;
@@ -101,6 +107,9 @@ void write_metadata(const std::string& bag_dir, const std::string& mcap_path) {
     e << YAML::Key << "serialization_format" << YAML::Value << ch.message_encoding;
     e << YAML::Key << "offered_qos_profiles" << YAML::Value
       << (qos == ch.metadata.end() ? std::string() : qos->second);
+    auto hash = ch.metadata.find("topic_type_hash");
+    e << YAML::Key << "type_description_hash" << YAML::Value
+      << (hash == ch.metadata.end() ? std::string() : hash->second);
     e << YAML::EndMap;
     e << YAML::Key << "message_count" << YAML::Value
       << (count == st.channel_message_counts.end() ? 0 : count->second);
@@ -118,6 +127,8 @@ void write_metadata(const std::string& bag_dir, const std::string& mcap_path) {
     << YAML::Value << duration << YAML::EndMap;
   e << YAML::Key << "message_count" << YAML::Value << st.message_count;
   e << YAML::EndMap << YAML::EndSeq;
+  e << YAML::Key << "custom_data" << YAML::Value << YAML::BeginMap << YAML::EndMap;
+  e << YAML::Key << "ros_distro" << YAML::Value << ros_distro();
   e << YAML::EndMap << YAML::EndMap;
 
   const fs::path out = fs::path(bag_dir) / "metadata.yaml";

@@ -277,6 +277,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     dds::Topic* t = topic_for(ros, *r.type);
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     apply(r.qos, sharing(ros), r.type->plain, q);
+    q.user_data().data_vec(type_hash_user_data(r.type->type_hash));
     dds::DataWriter* w = publisher->create_datawriter(t, q);
     if (!w) throw GraphError("cannot create a writer on " + ros + " (" + r.type->ros_name + ")");
     Writer* port = nullptr;
@@ -289,7 +290,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     }
     // Writers of this participant are not reported by discovery; watchers hear of them here.
     topic_seen({ros, r.type->ros_name, r.qos.reliability == Qos::Reliability::kReliable,
-                r.qos.durability == Qos::Durability::kTransientLocal});
+                r.qos.durability == Qos::Durability::kTransientLocal, r.type->type_hash});
     return port;
   }
 
@@ -310,6 +311,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     }
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, sharing(ros), q);
+    q.user_data().data_vec(type_hash_user_data(r.type->type_hash));
     // The listener is attached only once `reader` is set: a transient-local sample can arrive
     // during create_datareader(), and a drain scheduled then would take from a null reader. What
     // arrived before the listener is drained by the on_data_available() call below.
@@ -323,6 +325,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     rec.readers.push_back(entry->reader->guid());
     readers.push_back(std::move(entry));
     graph_dirty = true;
+  }
+
+  // The RIHS01 hash of a type this build knows by its ROS or DDS name, else "".
+  static std::string known_type_hash(const std::string& type) {
+    const idl::TypeInfo* info = idl::find_type(dds_type(type));
+    return info ? info->type_hash : "";
   }
 
   // The topic of a serialized endpoint and, when the type is registered typed here, a type
@@ -363,6 +371,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     if (entry->typed) entry->typed_sample = entry->typed->createData();
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, q);
+    q.user_data().data_vec(type_hash_user_data(known_type_hash(r.type)));
     entry->reader = subscriber->create_datareader(topic, q, nullptr);  // listener after: see above
     if (!entry->reader) throw GraphError("cannot create a serialized reader on " + ros);
     entry->reader->set_listener(entry.get());
@@ -380,6 +389,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     auto [topic, typed] = serialized_topic(ros, r.type);
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, false, q);
+    q.user_data().data_vec(type_hash_user_data(known_type_hash(r.type)));
     dds::DataWriter* w = publisher->create_datawriter(topic, q);
     if (!w) throw GraphError("cannot create a serialized writer on " + ros);
     std::lock_guard lock(mutex);
@@ -418,7 +428,8 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     if (ros.empty()) return;
     topic_seen({ros, ros_type(info.info.typeName().to_string()),
                 info.info.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS,
-                info.info.m_qos.m_durability.kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS});
+                info.info.m_qos.m_durability.kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS,
+                type_hash_from_user_data(info.info.m_qos.m_userData.data_vec())});
   }
 
   void create_timer(Context& ctx, std::chrono::nanoseconds period, ClockKind clock,

@@ -38,6 +38,30 @@ void set_ros_participant_identity(dds::DomainParticipantQos& qos) {
   qos.name("/");
 }
 
+std::vector<uint8_t> type_hash_user_data(const std::string& type_hash) {
+  if (type_hash.empty()) return {};
+  const std::string s = "typehash=" + type_hash + ";";
+  return {s.begin(), s.end()};
+}
+
+std::string type_hash_from_user_data(const std::vector<uint8_t>& user_data) {
+  const std::string s(user_data.begin(), user_data.end());
+  std::size_t pos = 0;
+  while (pos < s.size()) {
+    std::size_t end = s.find(';', pos);
+    if (end == std::string::npos) end = s.size();
+    const std::string entry = s.substr(pos, end - pos);
+    const std::size_t eq = entry.find('=');
+    if (eq != std::string::npos && entry.compare(0, eq, "typehash") == 0) {
+      std::string value = entry.substr(eq + 1);
+      while (!value.empty() && value.back() == '\0') value.pop_back();
+      return value;
+    }
+    pos = end + 1;
+  }
+  return "";
+}
+
 namespace {
 
 constexpr const char* kTopic = "ros_discovery_info";
@@ -95,7 +119,12 @@ dds::Topic* discovery_topic(dds::DomainParticipant* p, RosDistro distro) {
 }
 
 template <class Q>
-void discovery_qos(Q& q) {
+void discovery_qos(Q& q, RosDistro distro) {
+  // Jazzy's rmw announces the type hash on every endpoint, ros_discovery_info's included;
+  // Humble's writes no USER_DATA on endpoints.
+  if (distro == RosDistro::kJazzy)
+    q.user_data().data_vec(type_hash_user_data(
+        Layout<rmw_dds_common::msg::ParticipantEntitiesInfo>::info().type_hash));
   q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.data_sharing().off();
@@ -137,7 +166,7 @@ DiscoveryInfoWriter::DiscoveryInfoWriter(dds::DomainParticipant* participant, Ro
   dds::Topic* topic = discovery_topic(participant, distro);
   impl_->publisher = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
-  discovery_qos(q);
+  discovery_qos(q, distro);
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
   impl_->writer = impl_->publisher->create_datawriter(topic, q);
@@ -190,7 +219,7 @@ DiscoveryInfoReader::DiscoveryInfoReader(dds::DomainParticipant* participant, Ro
   dds::Topic* topic = discovery_topic(participant, distro);
   impl_->subscriber = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-  discovery_qos(q);
+  discovery_qos(q, distro);
   q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
   impl_->reader = impl_->subscriber->create_datareader(topic, q);
   if (!impl_->reader) throw GraphError("cannot create the ros_discovery_info reader");

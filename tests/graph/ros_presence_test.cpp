@@ -16,6 +16,7 @@
 #include "iahrl/graph/naming.hpp"
 #include "iahrl/graph/probe.hpp"
 #include "iahrl/graph/ros_graph.hpp"
+#include "iahrl/idl/type_info.hpp"
 #include "iahrl/testing/harness.hpp"
 #include "iahrl/testing/isolation.hpp"
 
@@ -102,6 +103,39 @@ TEST_F(RosPresence, ParticipantUserDataCarriesTheEnclave) {
   p->set_listener(nullptr);
   dds::DomainParticipantFactory::get_instance()->delete_participant(p);
   EXPECT_EQ(data, std::string("enclave=/;\0", 11));
+}
+
+// Every endpoint announces its type's RIHS01 hash as Jazzy's rmw_fastrtps does, read by an
+// independent Cyclone DDS participant from discovery: std_msgs/msg/String's is Jazzy's value.
+TEST_F(RosPresence, EveryEndpointAnnouncesItsTypeHash) {
+  load("demo::Talker", "talker", "{rate_hz: 5.0}");
+  load("demo::Listener", "listener", "{}");
+  iahrl::testing::CyclonePeer cyclone(iahrl::testing::test_domain());
+  const std::string want =
+      "typehash=RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18;";
+  const auto writers = cyclone.endpoint_user_data("rt/chatter", true, 1, 20s);
+  ASSERT_EQ(writers.size(), 1u);
+  EXPECT_EQ(writers[0], want) << "no NUL, as rmw_dds_common encodes it";
+  const auto readers = cyclone.endpoint_user_data("rt/chatter", false, 1, 20s);
+  ASSERT_EQ(readers.size(), 1u);
+  EXPECT_EQ(readers[0], want);
+  const auto discovery = cyclone.endpoint_user_data("ros_discovery_info", true, 1, 20s);
+  ASSERT_GE(discovery.size(), 1u);
+  EXPECT_EQ(iahrl::graph::type_hash_from_user_data(
+                std::vector<uint8_t>(discovery[0].begin(), discovery[0].end())),
+            iahrl::idl::find_type("rmw_dds_common/msg/ParticipantEntitiesInfo")->type_hash);
+}
+
+TEST(RosGraphUserData, TypeHashEntriesParse) {
+  using iahrl::graph::type_hash_from_user_data;
+  auto bytes_of = [](const std::string& s) { return std::vector<uint8_t>(s.begin(), s.end()); };
+  EXPECT_EQ(type_hash_from_user_data(bytes_of("typehash=RIHS01_ab;")), "RIHS01_ab");
+  EXPECT_EQ(type_hash_from_user_data(bytes_of("enclave=/;typehash=RIHS01_cd;")), "RIHS01_cd");
+  EXPECT_EQ(type_hash_from_user_data(bytes_of(std::string("typehash=RIHS01_ef\0", 19))),
+            "RIHS01_ef");
+  EXPECT_EQ(type_hash_from_user_data(bytes_of("enclave=/;")), "");
+  EXPECT_EQ(type_hash_from_user_data({}), "");
+  EXPECT_TRUE(iahrl::graph::type_hash_user_data("").empty()) << "no hash, no USER_DATA";
 }
 
 TEST(RosPresenceForeign, NodesOfOtherRos2ParticipantsAreListed) {

@@ -97,6 +97,46 @@ TEST(TypeTable, StandardPackagesArePresent) {
   EXPECT_EQ(q.w(), 1.0) << "the .msg default of w";
 }
 
+// RIHS01 hashes (REP 2011) of the standard types, as ROS 2 Jazzy's
+// rosidl_generator_type_description computes them; the values as committed in the public
+// RosLibRust/roslibrust repository (roslibrust_test/src/ros2.rs and
+// roslibrust_codegen/assets/String.json, Jazzy interfaces).
+TEST(TypeTable, TypeHashesAreJazzysByteForByte) {
+  const std::pair<const char*, const char*> jazzy[] = {
+      {"std_msgs/msg/String",
+       "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"},
+      {"std_msgs/msg/Header",
+       "RIHS01_f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01"},
+      {"builtin_interfaces/msg/Time",
+       "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197"},
+      {"builtin_interfaces/msg/Duration",
+       "RIHS01_e8d009f659816f758b75334ee1a9ca5b5c0b859843261f14c7f937349599d93b"},
+      {"geometry_msgs/msg/Twist",
+       "RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a"},
+      {"geometry_msgs/msg/Vector3",
+       "RIHS01_cc12fe83e4c02719f1ce8070bfd14aecd40f75a96696a67a2a1f37f7dbb0765d"},
+      {"geometry_msgs/msg/Pose",
+       "RIHS01_d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa"},
+      {"geometry_msgs/msg/PoseStamped",
+       "RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8"},
+      {"geometry_msgs/msg/Point",
+       "RIHS01_6963084842a9b04494d6b2941d11444708d892da2f4b09843b9c43f42a7f6881"},
+      {"geometry_msgs/msg/Quaternion",
+       "RIHS01_8a765f66778c8ff7c8ab94afcc590a2ed5325a1d9a076ffff38fbce36f458684"},
+      {"nav_msgs/msg/Path",
+       "RIHS01_1957a5bb3cee5da65c4e52e52b65a93df227efce4c20f8458b36e73066ca334b"},
+      {"rosgraph_msgs/msg/Clock",
+       "RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564"},
+  };
+  for (const auto& [name, hash] : jazzy) EXPECT_STREQ(get(name).type_hash, hash) << name;
+  for (const TypeInfo* t : iahrl::idl::all_types()) {
+    const std::string h = t->type_hash;
+    EXPECT_EQ(h.size(), 71u) << t->ros_name << ": " << h;
+    EXPECT_EQ(h.rfind("RIHS01_", 0), 0u) << t->ros_name;
+    EXPECT_EQ(h.find_first_not_of("0123456789abcdef", 7), std::string::npos) << t->ros_name;
+  }
+}
+
 TEST(TypeTable, GidLayoutsOfJazzyAndHumble) {
   EXPECT_EQ(get("rmw_dds_common/msg/Gid").cdr_size, 16u);
   const auto humble = iahrl::idl::types_of_rmw_dds_common_humble();

@@ -274,4 +274,40 @@ std::vector<CycloneParticipantInfo> CyclonePeer::read_discovery_info(
   return out;
 }
 
+std::vector<std::string> CyclonePeer::endpoint_user_data(const std::string& topic, bool writers,
+                                                         std::size_t want,
+                                                         std::chrono::milliseconds timeout) {
+  const dds_entity_t reader = dds_create_reader(
+      impl_->participant,
+      writers ? DDS_BUILTIN_TOPIC_DCPSPUBLICATION : DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr,
+      nullptr);
+  if (reader < 0) throw std::runtime_error("cyclone peer: cannot read the builtin endpoint topic");
+  std::map<std::string, std::string> seen;  // key: endpoint GUID
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (seen.size() < want && std::chrono::steady_clock::now() < deadline) {
+    void* samples[8] = {};
+    dds_sample_info_t infos[8];
+    const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      if (!e->topic_name || topic != e->topic_name) continue;
+      void* value = nullptr;
+      size_t size = 0;
+      std::string data;
+      if (e->qos && dds_qget_userdata(e->qos, &value, &size) && value) {
+        data.assign(static_cast<const char*>(value), size);
+        dds_free(value);
+      }
+      seen[std::string(reinterpret_cast<const char*>(e->key.v), sizeof(e->key.v))] = data;
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  dds_delete(reader);
+  std::vector<std::string> out;
+  for (auto& [guid, data] : seen) out.push_back(std::move(data));
+  return out;
+}
+
 }  // namespace iahrl::testing

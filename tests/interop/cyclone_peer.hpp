@@ -83,6 +83,12 @@ class CyclonePeer {
       std::chrono::milliseconds timeout, bool humble = false,
       const std::vector<uint8_t>& until_gid = {});
 
+  // The USER_DATA of every writer (or reader) Cyclone discovered on DDS topic `topic` within
+  // `timeout` (its DCPSPublication / DCPSSubscription builtin topic), one entry per endpoint;
+  // returns once `want` endpoints were seen.
+  std::vector<std::string> endpoint_user_data(const std::string& topic, bool writers,
+                                              std::size_t want, std::chrono::milliseconds timeout);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

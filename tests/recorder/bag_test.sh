@@ -28,10 +28,17 @@ if "$iahrl" launch "$src/tests/recorder/record_graph.yaml" --set "recorder.outpu
 if reader "$bag/graph_bag_0.mcap" indexed 20; then ok "independent indexed reader"; else
   bad "independent indexed reader"; fi
 count=$("$iahrl" bag info "$bag" | sed -n 's/^Messages: *//p')
-/usr/bin/python3 - "$bag/metadata.yaml" "$count" <<'PY' && ok "metadata.yaml is rosbag2 v5 and agrees" || bad "metadata.yaml"
+/usr/bin/python3 - "$bag/metadata.yaml" "$count" <<'PY' && ok "metadata.yaml is rosbag2 v8 (hashes, distro) and agrees" || bad "metadata.yaml"
 import sys, yaml
 info = yaml.safe_load(open(sys.argv[1]))["rosbag2_bagfile_information"]
-assert info["version"] == 5 and info["storage_identifier"] == "mcap", info
+assert info["version"] == 8 and info["storage_identifier"] == "mcap", info
+assert info["ros_distro"] == "jazzy" and info["custom_data"] in ({}, None), info
+hashes = {t["topic_metadata"]["type"]: t["topic_metadata"]["type_description_hash"]
+          for t in info["topics_with_message_count"]}
+# std_msgs/msg/String's RIHS01 hash as Jazzy's rosidl computes it (tests/interfaces)
+assert hashes.get("std_msgs/msg/String") == \
+    "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18", hashes
+assert all(h.startswith("RIHS01_") and len(h) == 71 for h in hashes.values()), hashes
 assert info["message_count"] == int(sys.argv[2]), (info["message_count"], sys.argv[2])
 assert sum(t["message_count"] for t in info["topics_with_message_count"]) == info["message_count"]
 names = {t["topic_metadata"]["name"] for t in info["topics_with_message_count"]}

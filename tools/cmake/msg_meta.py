@@ -5,8 +5,9 @@ Reads the package's .msg files (and its dependencies') with rosidl_adapter's par
 into OUT_DIR/<package>/:
   type_table.cpp     the package's entries of iahrl::idl::TypeInfo: ROS and DDS names, whether
                      the type is plain, its C++ and XCDR1 sizes, the full ros2msg definition
-                     (as rosbag2 writes it into MCAP schemas) and, for plain types, every
-                     primitive leaf with its C++ and CDR offsets.
+                     (as rosbag2 writes it into MCAP schemas), the RIHS01 type hash (as Jazzy's
+                     rosidl computes it) and, for plain types, every primitive leaf with its C++
+                     and CDR offsets.
   layout_model.cpp   static_asserts that sizeof() of every plain generated class equals the size
                      computed here from natural alignment (keeps the offsets above honest).
   layout_check.cpp   static_asserts that sizeof() equals the XCDR1 size: a type whose C++ layout
@@ -19,6 +20,8 @@ Usage: msg_meta.py --package P --out-dir D --cpp-dir C --msg-dir P=DIR [--msg-di
 """
 
 import argparse
+import hashlib
+import json
 import os
 import re
 import sys
@@ -162,6 +165,70 @@ def definition(u, pkg, name, rename):
     return ''.join(out)
 
 
+# type_description_interfaces/msg/FieldType ids of the .msg primitives (rosidl_adapter maps `char`
+# to IDL uint8 and `byte` to octet); a fixed array adds 48, a bounded sequence 96, a sequence 144.
+FIELD_TYPE_IDS = {
+    'int8': 2, 'uint8': 3, 'char': 3, 'int16': 4, 'uint16': 5, 'int32': 6, 'uint32': 7,
+    'int64': 8, 'uint64': 9, 'float32': 10, 'float64': 11, 'bool': 15, 'byte': 16,
+    'string': 17, 'wstring': 18,
+}
+NESTED_TYPE_ID, BOUNDED_STRING_ID, BOUNDED_WSTRING_ID = 1, 21, 22
+
+
+def type_description(u, pkg, name, rename):
+    """The type's entry of a type_description_interfaces/TypeDescription, without default values
+    (what REP 2011's RIHS01 hashes): its name and, per field, the FieldType."""
+    spec = u.get(pkg, name)
+    fields = []
+    for f in spec.fields:
+        t = f.type
+        if t.is_primitive_type():
+            base = FIELD_TYPE_IDS[t.type]
+            if t.type in UNBOUNDED_PRIMITIVES and t.string_upper_bound:
+                base = BOUNDED_STRING_ID if t.type == 'string' else BOUNDED_WSTRING_ID
+            nested = ''
+        else:
+            base = NESTED_TYPE_ID
+            dp = t.pkg_name or pkg
+            nested = f'{rename.get(dp, dp)}/msg/{t.type}'
+        capacity = 0
+        if t.is_array:
+            if t.is_upper_bound:
+                base, capacity = base + 96, t.array_size
+            elif t.array_size:
+                base, capacity = base + 48, t.array_size
+            else:
+                base += 144
+        string_capacity = (t.string_upper_bound or 0) if t.is_primitive_type() else 0
+        fields.append({'name': f.name,
+                       'type': {'type_id': base, 'capacity': capacity,
+                                'string_capacity': string_capacity, 'nested_type_name': nested}})
+    if not fields:  # rosidl gives an empty message this one member
+        fields.append({'name': 'structure_needs_at_least_one_member',
+                       'type': {'type_id': FIELD_TYPE_IDS['uint8'], 'capacity': 0,
+                                'string_capacity': 0, 'nested_type_name': ''}})
+    return {'type_name': f'{rename.get(pkg, pkg)}/msg/{name}', 'fields': fields}
+
+
+def type_hash(u, pkg, name, rename):
+    """RIHS01_<sha256>: the SHA-256 of the canonical JSON of the type's description and of every
+    type it refers to (transitively, sorted by name), with Python's default separators."""
+    referenced, todo = {}, [(pkg, name)]
+    while todo:
+        p, n = todo.pop()
+        for dep in dependencies(u, u.get(p, n)):
+            dp, dn = dep.split('/')
+            if (dp, dn) not in referenced and (dp, dn) != (pkg, name):
+                referenced[(dp, dn)] = type_description(u, dp, dn, rename)
+                todo.append((dp, dn))
+    doc = {'type_description': type_description(u, pkg, name, rename),
+           'referenced_type_descriptions': sorted(referenced.values(),
+                                                  key=lambda d: d['type_name'])}
+    text = json.dumps(doc, ensure_ascii=True, allow_nan=False, separators=(', ', ': '),
+                      sort_keys=False)
+    return 'RIHS01_' + hashlib.sha256(text.encode('utf-8')).hexdigest()
+
+
 def snake_case(name):
     """EgoState -> ego_state, PoseStamped -> pose_stamped (rosidl's rule)."""
     return re.sub(r'(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])', '_', name).lower()
@@ -216,6 +283,7 @@ def main():
         else:
             table.append(f'const std::span<const Field> k{name}Fields{{}};')
         defn = c_string(definition(u, pkg, name, {pkg: dds_pkg}))
+        rihs = type_hash(u, pkg, name, {pkg: dds_pkg})
         table.append(
             f'eprosima::fastdds::dds::TopicDataType* make_{name}() {{\n'
             f'  auto* t = new {cls}PubSubType();\n'
@@ -224,7 +292,7 @@ def main():
         entries.append(
             f'  {{"{dds_pkg}/msg/{name}", "{dds_pkg}::msg::dds_::{name}_", "{pkg}", '
             f'{str(plain).lower()}, {cpp_size}, {cdr_size},\n      {defn},\n'
-            f'      k{name}Fields, &make_{name}}}')
+            f'      "{rihs}", k{name}Fields, &make_{name}}}')
 
     header = ('// generated by tools/cmake/msg_meta.py from idl/' + pkg + '; do not edit\n')
     traits_dir = os.path.join(args.cpp_dir, pkg, 'msg')

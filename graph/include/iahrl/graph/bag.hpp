@@ -17,7 +17,14 @@ std::string offered_qos_yaml(bool reliable, bool transient_local);
 // Reliability and durability back from such a string (defaults: reliable, volatile).
 void parse_offered_qos(const std::string& yaml, bool& reliable, bool& transient_local);
 
-// Writes <bag_dir>/metadata.yaml from the MCAP file's summary. Throws on I/O errors.
+// The distro a bag says it was recorded with: $ROS_DISTRO as rosbag2 takes it, else "jazzy"
+// (the conventions this build follows).
+std::string ros_distro();
+
+// Writes <bag_dir>/metadata.yaml from the MCAP file's summary: rosbag2's version 8 (the last
+// with offered_qos_profiles as a string, read by Humble-era tools and Jazzy alike), with each
+// topic's type_description_hash (the channel's topic_type_hash), custom_data and ros_distro.
+// Throws on I/O errors.
 void write_metadata(const std::string& bag_dir, const std::string& mcap_path);
 
 }  // namespace iahrl::graph::bag

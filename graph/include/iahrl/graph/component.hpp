@@ -112,6 +112,7 @@ struct TopicInfo {
   std::string type;   // ROS type "std_msgs/msg/String" (or the DDS name if not ROS-mangled)
   bool reliable = true;
   bool transient_local = false;
+  std::string type_hash;  // RIHS01 hash from the writer's USER_DATA (or our type table), or ""
 };
 
 class Backend;  // implemented by the container and by the bringup describer

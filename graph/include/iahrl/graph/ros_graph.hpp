@@ -28,6 +28,12 @@ std::vector<uint8_t> gid_bytes(const Guid& guid, RosDistro distro);
 // Sets USER_DATA to "enclave=/;\0" and the participant name to the enclave, as rmw_fastrtps.
 void set_ros_participant_identity(eprosima::fastdds::dds::DomainParticipantQos& qos);
 
+// An endpoint's USER_DATA as rmw_fastrtps writes it (rmw_dds_common, Jazzy): "typehash=" + the
+// type's RIHS01 hash + ";", no NUL; empty for an empty hash.
+std::vector<uint8_t> type_hash_user_data(const std::string& type_hash);
+// The "typehash" entry of an endpoint's USER_DATA (";"-separated key=value pairs), "" if none.
+std::string type_hash_from_user_data(const std::vector<uint8_t>& user_data);
+
 struct NodeEntities {
   std::string ns;    // "/"
   std::string name;  // "talker"

@@ -70,6 +70,7 @@ struct TypeInfo {
   std::size_t cpp_size;    // sizeof of the generated class (plain types, else 0)
   std::size_t cdr_size;    // XCDR1 serialized size (plain types, else 0)
   const char* definition;  // ros2msg text: the .msg, then each dependency after a ===/MSG: line
+  const char* type_hash;   // "RIHS01_<sha256 hex>" (REP 2011), as Jazzy's rosidl computes it
   std::span<const Field> fields;
   // A new Fast DDS type support registered under dds_name; the caller owns it (TypeSupport).
   eprosima::fastdds::dds::TopicDataType* (*make_type)();
