@@ -11,6 +11,7 @@ iahrl_add_interfaces(std_msgs DEPENDS builtin_interfaces)
 iahrl_add_interfaces(geometry_msgs DEPENDS std_msgs)
 iahrl_add_interfaces(nav_msgs DEPENDS geometry_msgs)
 iahrl_add_interfaces(rosgraph_msgs DEPENDS builtin_interfaces)
+iahrl_add_interfaces(rcl_interfaces DEPENDS builtin_interfaces)
 iahrl_add_interfaces(rmw_dds_common)
 # Humble's 24-byte Gid layout, registered under the same DDS type names as rmw_dds_common.
 iahrl_add_interfaces(rmw_dds_common_humble DDS_PACKAGE rmw_dds_common)

@@ -243,15 +243,20 @@ std::mutex& log_mutex() {
 }
 }  // namespace
 
-Logger::Logger(std::string tag) : tag_(std::move(tag)), threshold_(level_from_env()) {}
+Logger::Logger(std::string tag, std::shared_ptr<const LogSink> sink)
+    : tag_(std::move(tag)), threshold_(level_from_env()), sink_(std::move(sink)) {}
 
 bool Logger::enabled(LogLevel level) const noexcept { return level >= threshold_; }
 
-void Logger::write(LogLevel level, const std::string& message) const {
+void Logger::write(LogLevel level, const std::string& message,
+                   const std::source_location& where) const {
   static const char* const kNames[] = {"DEBUG", "INFO", "WARN", "ERROR"};
-  std::lock_guard lock(log_mutex());
-  std::fprintf(stderr, "[%s] [%s]: %s\n", kNames[static_cast<int>(level)], tag_.c_str(),
-               message.c_str());
+  {
+    std::lock_guard lock(log_mutex());
+    std::fprintf(stderr, "[%s] [%s]: %s\n", kNames[static_cast<int>(level)], tag_.c_str(),
+                 message.c_str());
+  }
+  if (sink_ && *sink_) (*sink_)(tag_, level, message, where);
 }
 
 // --- environment ---------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "iahrl/graph/container.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
@@ -33,6 +34,7 @@
 #include "iahrl/graph/naming.hpp"
 #include "iahrl/graph/raw_type.hpp"
 #include "iahrl/graph/transport.hpp"
+#include "rcl_interfaces/msg/log.hpp"
 #include "rosgraph_msgs/msg/clock.hpp"
 
 namespace iahrl::graph {
@@ -459,6 +461,60 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
 
   bool profiling() const noexcept { return !profile_dir.empty(); }
 
+  std::shared_ptr<const LogSink> log_sink() override { return rosout_sink; }
+
+  // One line on /rosout as rcl_interfaces/msg/Log; a line logged while publishing one is dropped.
+  void publish_rosout(const std::string& tag, LogLevel level, const std::string& text,
+                      const std::source_location& where) {
+    thread_local bool busy = false;
+    if (busy) return;
+    busy = true;
+    rcl_interfaces::msg::Log line;
+    const int64_t t = wall_ns();
+    line.stamp().sec(static_cast<int32_t>(t / 1000000000LL));
+    line.stamp().nanosec(static_cast<uint32_t>(t % 1000000000LL));
+    static const uint8_t kLevels[] = {10, 20, 30, 40};  // DEBUG, INFO, WARN, ERROR
+    line.level(kLevels[static_cast<int>(level)]);
+    std::string name = tag.size() > 1 && tag.front() == '/' ? tag.substr(1) : tag;
+    std::replace(name.begin(), name.end(), '/', '.');
+    line.name(name);
+    line.msg(text);
+    line.file(where.file_name());
+    line.function(where.function_name());
+    line.line(where.line());
+    {
+      std::lock_guard lock(rosout_mutex);
+      if (rosout) rosout->write(&line);
+    }
+    busy = false;
+  }
+
+  void start_rosout() {
+    const idl::TypeInfo& type = idl::MsgTraits<rcl_interfaces::msg::Log>::info();
+    dds::Topic* t = topic_for("/rosout", type);
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 1000;
+    q.lifespan().duration = eprosima::fastrtps::Duration_t(10, 0);
+    q.data_sharing().off();
+    q.endpoint().history_memory_policy =
+        eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    q.user_data().data_vec(type_hash_user_data(type.type_hash));
+    rosout = publisher->create_datawriter(t, q);
+    if (!rosout) throw GraphError("cannot create the /rosout writer");
+    rosout_sink = std::make_shared<const LogSink>(
+        [this](const std::string& tag, LogLevel level, const std::string& text,
+               const std::source_location& where) { publish_rosout(tag, level, text, where); });
+  }
+
+  void stop_rosout() {
+    std::lock_guard lock(rosout_mutex);
+    if (rosout) publisher->delete_datawriter(rosout);
+    rosout = nullptr;
+  }
+
   ProfileStat* profile_stat(Context& ctx, const std::string& name) override {
     if (!profiling()) return nullptr;
     Record& rec = record_of(ctx);
@@ -662,6 +718,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   bool stop_requested = false;
   int exit_code = 0;
 
+  // /rosout: one writer per container (reliable, transient local, keep last 1000, lifespan 10 s,
+  // as rclcpp's), fed by every component's logger through rosout_sink.
+  std::mutex rosout_mutex;
+  dds::DataWriter* rosout = nullptr;
+  std::shared_ptr<const LogSink> rosout_sink;
+
   std::string profile_dir;   // IAHRL_PROFILE_DIR; empty: no profiling
   std::mutex profile_mutex;  // guards every Record::profile map and the five below
   int64_t first_callback_ns = 0, last_callback_ns = 0, busy_since_ns = 0, busy_ns = 0;
@@ -687,6 +749,7 @@ Container::Container(ContainerOptions options, PluginIndex index)
   m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   m.discovery = std::make_unique<DiscoveryInfoWriter>(m.participant, m.options.distro);
+  m.start_rosout();
   m.executor.start();
 
   // The container is a node of its own; it holds the /clock subscription.
@@ -723,6 +786,7 @@ Container::~Container() {
     if (r->typed_sample) r->typed->deleteData(r->typed_sample);
   }
   m.serial_writers.clear();
+  m.stop_rosout();
   m.discovery.reset();
   m.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);

@@ -15,7 +15,7 @@ Context::Context(Backend& backend, std::string name, std::string ns, std::string
       plugin_(std::move(plugin)),
       params_(params),
       location_(std::move(location)),
-      logger_(node_fqn(ns_, name_)) {}
+      logger_(node_fqn(ns_, name_), backend.log_sink()) {}
 
 std::string Context::fully_qualified_name() const { return node_fqn(ns_, name_); }
 

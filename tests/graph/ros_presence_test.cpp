@@ -17,6 +17,7 @@
 #include "iahrl/graph/probe.hpp"
 #include "iahrl/graph/ros_graph.hpp"
 #include "iahrl/idl/type_info.hpp"
+#include "rcl_interfaces/msg/log.hpp"
 #include "iahrl/testing/harness.hpp"
 #include "iahrl/testing/isolation.hpp"
 
@@ -124,6 +125,31 @@ TEST_F(RosPresence, EveryEndpointAnnouncesItsTypeHash) {
   EXPECT_EQ(iahrl::graph::type_hash_from_user_data(
                 std::vector<uint8_t>(discovery[0].begin(), discovery[0].end())),
             iahrl::idl::find_type("rmw_dds_common/msg/ParticipantEntitiesInfo")->type_hash);
+}
+
+// Log lines on /rosout as rclcpp publishes them: rcl_interfaces/msg/Log with the node's logger
+// name, the level, and the call site; transient local, so a late reader gets earlier lines.
+TEST_F(RosPresence, LogLinesArePublishedOnRosout) {
+  load("demo::Talker", "talker", "{rate_hz: 20.0}", "/robot");
+  std::this_thread::sleep_for(300ms);  // some lines before the reader exists
+  iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> opts;
+  opts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
+  opts.qos.durability = iahrl::graph::Qos::Durability::kTransientLocal;
+  opts.copy = true;
+  auto& lines = inbox<rcl_interfaces::msg::Log>("/rosout", opts);
+  ASSERT_TRUE(lines.wait(3)) << "no log line on /rosout";
+  const rcl_interfaces::msg::Log l = lines.samples()[0];
+  EXPECT_EQ(l.name(), "robot.talker");
+  EXPECT_EQ(l.level(), 20) << "INFO";
+  EXPECT_EQ(l.msg().rfind("published ", 0), 0u) << l.msg();
+  EXPECT_NE(l.file().find("components/demo/"), std::string::npos) << l.file();
+  EXPECT_NE(l.function().find("Talker"), std::string::npos) << l.function();
+  EXPECT_GT(l.line(), 0u);
+  const int64_t now_s = std::chrono::duration_cast<std::chrono::seconds>(
+                            std::chrono::system_clock::now().time_since_epoch())
+                            .count();
+  EXPECT_NEAR(static_cast<double>(l.stamp().sec()), static_cast<double>(now_s), 10.0)
+      << "stamped with the wall clock";
 }
 
 TEST(RosGraphUserData, TypeHashEntriesParse) {

@@ -61,17 +61,19 @@ TEST_F(Recorder, RecordsEveryTopicWithDefinitionsAndQos) {
   iahrl::graph::mcap::Reader r(file);
   const auto s = r.summary();
   ASSERT_TRUE(s.has_summary);
-  EXPECT_EQ(s.statistics.message_count, 51u);
   std::map<std::string, std::string> types;
+  uint64_t ours = 0;  // /ping and /text; /rosout (every container's log lines) is recorded too
   for (const auto& ch : s.channels) {
+    if (ch.topic != "/rosout") ours += s.statistics.channel_message_counts.at(ch.id);
     for (const auto& sc : s.schemas) {
       if (sc.id == ch.schema_id) types[ch.topic] = sc.name;
     }
     bool reliable = false, latched = false;
     iahrl::graph::bag::parse_offered_qos(ch.metadata.at("offered_qos_profiles"), reliable, latched);
     EXPECT_TRUE(reliable);
-    EXPECT_EQ(latched, ch.topic == "/text") << ch.topic;
+    EXPECT_EQ(latched, ch.topic == "/text" || ch.topic == "/rosout") << ch.topic;
   }
+  EXPECT_EQ(ours, 51u);
   EXPECT_EQ(types["/ping"], "iahrl_msgs/msg/Ping");
   EXPECT_EQ(types["/text"], "std_msgs/msg/String");
   const auto ping_schema = std::find_if(s.schemas.begin(), s.schemas.end(),

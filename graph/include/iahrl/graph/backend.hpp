@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <functional>
+#include <memory>
 
 #include "iahrl/graph/component.hpp"
 
@@ -30,6 +31,8 @@ class Backend {
   virtual void parameter_problem(Context& ctx, const std::string& message) = 0;
   // The accumulator of stage `name` of the component, or null when nothing is profiled.
   virtual ProfileStat* profile_stat(Context&, const std::string&) { return nullptr; }
+  // Where a component's log lines go besides stderr (the container: /rosout), or null.
+  virtual std::shared_ptr<const LogSink> log_sink() { return nullptr; }
 };
 
 }  // namespace iahrl::graph
