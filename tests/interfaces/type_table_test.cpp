@@ -127,6 +127,9 @@ TEST(TypeTable, TypeHashesAreJazzysByteForByte) {
        "RIHS01_1957a5bb3cee5da65c4e52e52b65a93df227efce4c20f8458b36e73066ca334b"},
       {"rosgraph_msgs/msg/Clock",
        "RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564"},
+      // as recorded in ros2/rosbag2's test bag rosbag2_cpp/test/rosbag2_cpp/bags/only_topics.mcap
+      {"rcl_interfaces/msg/Log",
+       "RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac"},
   };
   for (const auto& [name, hash] : jazzy) EXPECT_STREQ(get(name).type_hash, hash) << name;
   for (const TypeInfo* t : iahrl::idl::all_types()) {
