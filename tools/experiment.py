@@ -227,16 +227,20 @@ def finished_runs(a, task):
     for method in methods_of(task):
         for seed in range(1000):
             name = "%s_%s_s%d" % (task, method, seed)
-            record = load_json(os.path.join(root, name, "run.json"))
-            if record is None or (method in LEARNING and record.get("steps") not in (0, a.steps)):
-                record = load_json(kept_path(a, name, a.steps if method in LEARNING else 0))
-            if record is None and method in LEARNING:
-                record = load_json(kept_path(a, name, 0))  # the shipped policy's run
-            if record is None:
-                continue
-            if record.get("episodes") != (a.oracle_episodes if method == "oracle" else a.episodes) or (method in LEARNING and record["steps"] not in (0, a.steps)):
-                continue
-            rows.setdefault(method, []).append(record)
+            episodes = a.oracle_episodes if method == "oracle" else a.episodes
+
+            def fits(record, steps):
+                return record is not None and record.get("episodes") == episodes and \
+                    (method not in LEARNING or record.get("steps") == steps)
+            # this build's run, else the kept copy; a trained run of the budget before the
+            # shipped policy's (steps 0)
+            candidates = [(load_json(os.path.join(root, name, "run.json")), a.steps if method in LEARNING else 0),
+                          (load_json(kept_path(a, name, a.steps if method in LEARNING else 0)), a.steps if method in LEARNING else 0)]
+            if method in LEARNING:
+                candidates += [(load_json(os.path.join(root, name, "run.json")), 0), (load_json(kept_path(a, name, 0)), 0)]
+            record = next((r for r, steps in candidates if fits(r, steps)), None)
+            if record is not None:
+                rows.setdefault(method, []).append(record)
     return rows
 
 
@@ -479,7 +483,7 @@ def main():
     if a.seeds < 1:
         p.error("--seeds must be >= 1")
     iahrl = os.path.join(a.build, "bin", "iahrl")
-    if not os.access(iahrl, os.X_OK):
+    if not a.report and not os.access(iahrl, os.X_OK):
         sys.exit("%s not found: build first (tools/quickstart.sh test, or cmake --build build)" % iahrl)
     tasks = TASKS if a.all else [a.task]
     for task in tasks:

@@ -79,9 +79,6 @@ void Recording::write(uint16_t channel, uint64_t log_time_ns, uint64_t publish_t
 void Recording::close() {
   if (closed_) return;
   closed_ = true;
-  // rosbag2's own record: without serialized_metadata a reader takes the version as 8 and the
-  // distro from ROS_DISTRO (`ros2 bag info file.mcap` reads this, not metadata.yaml).
-  writer_.add_metadata("rosbag2", {{"ROS_DISTRO", iahrl::graph::bag::ros_distro()}});
   writer_.close();
   iahrl::graph::bag::write_metadata(dir_, writer_.path());
 }

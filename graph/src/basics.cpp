@@ -256,7 +256,12 @@ void Logger::write(LogLevel level, const std::string& message,
     std::fprintf(stderr, "[%s] [%s]: %s\n", kNames[static_cast<int>(level)], tag_.c_str(),
                  message.c_str());
   }
-  if (sink_ && *sink_) (*sink_)(tag_, level, message, where);
+  if (sink_ && *sink_) {
+    try {
+      (*sink_)(tag_, level, message, where);
+    } catch (...) {  // a log call never throws; the stderr line above is the record
+    }
+  }
 }
 
 // --- environment ---------------------------------------------------------------------------

@@ -279,7 +279,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     dds::Topic* t = topic_for(ros, *r.type);
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     apply(r.qos, sharing(ros), r.type->plain, q);
-    q.user_data().data_vec(type_hash_user_data(r.type->type_hash));
+    q.user_data().data_vec(endpoint_user_data(r.type->type_hash));
     dds::DataWriter* w = publisher->create_datawriter(t, q);
     if (!w) throw GraphError("cannot create a writer on " + ros + " (" + r.type->ros_name + ")");
     Writer* port = nullptr;
@@ -313,7 +313,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     }
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, sharing(ros), q);
-    q.user_data().data_vec(type_hash_user_data(r.type->type_hash));
+    q.user_data().data_vec(endpoint_user_data(r.type->type_hash));
     // The listener is attached only once `reader` is set: a transient-local sample can arrive
     // during create_datareader(), and a drain scheduled then would take from a null reader. What
     // arrived before the listener is drained by the on_data_available() call below.
@@ -327,6 +327,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     rec.readers.push_back(entry->reader->guid());
     readers.push_back(std::move(entry));
     graph_dirty = true;
+  }
+
+  // An endpoint's USER_DATA: the type hash as Jazzy's rmw writes it; Humble's writes none.
+  std::vector<eprosima::fastrtps::rtps::octet> endpoint_user_data(const std::string& hash) const {
+    if (options.distro != RosDistro::kJazzy) return {};
+    return type_hash_user_data(hash);
   }
 
   // The RIHS01 hash of a type this build knows by its ROS or DDS name, else "".
@@ -373,7 +379,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     if (entry->typed) entry->typed_sample = entry->typed->createData();
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, q);
-    q.user_data().data_vec(type_hash_user_data(known_type_hash(r.type)));
+    q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type)));
     entry->reader = subscriber->create_datareader(topic, q, nullptr);  // listener after: see above
     if (!entry->reader) throw GraphError("cannot create a serialized reader on " + ros);
     entry->reader->set_listener(entry.get());
@@ -391,7 +397,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     auto [topic, typed] = serialized_topic(ros, r.type);
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, false, q);
-    q.user_data().data_vec(type_hash_user_data(known_type_hash(r.type)));
+    q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type)));
     dds::DataWriter* w = publisher->create_datawriter(topic, q);
     if (!w) throw GraphError("cannot create a serialized writer on " + ros);
     std::lock_guard lock(mutex);
@@ -469,6 +475,10 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     thread_local bool busy = false;
     if (busy) return;
     busy = true;
+    struct Reset {
+      bool& flag;
+      ~Reset() { flag = false; }
+    } reset{busy};
     rcl_interfaces::msg::Log line;
     const int64_t t = wall_ns();
     line.stamp().sec(static_cast<int32_t>(t / 1000000000LL));
@@ -482,11 +492,8 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     line.file(where.file_name());
     line.function(where.function_name());
     line.line(where.line());
-    {
-      std::lock_guard lock(rosout_mutex);
-      if (rosout) rosout->write(&line);
-    }
-    busy = false;
+    std::lock_guard lock(rosout_mutex);
+    if (rosout) rosout->write(&line);
   }
 
   void start_rosout() {
@@ -501,9 +508,10 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     q.data_sharing().off();
     q.endpoint().history_memory_policy =
         eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-    q.user_data().data_vec(type_hash_user_data(type.type_hash));
+    q.user_data().data_vec(endpoint_user_data(type.type_hash));
     rosout = publisher->create_datawriter(t, q);
     if (!rosout) throw GraphError("cannot create the /rosout writer");
+    topic_seen({"/rosout", type.ros_name, true, true, type.type_hash});
     rosout_sink = std::make_shared<const LogSink>(
         [this](const std::string& tag, LogLevel level, const std::string& text,
                const std::source_location& where) { publish_rosout(tag, level, text, where); });
@@ -628,7 +636,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   void fail(Record& rec, const std::string& why) {
     rec.failed.store(true);
     const std::string line = "component '" + rec.name + "' (" + rec.plugin + "): " + why;
-    Logger(options.name).error(line);
+    Logger(options.name, rosout_sink).error(line);
     {
       std::lock_guard lock(mutex);
       failures.push_back(line);

@@ -32,7 +32,9 @@ count=$("$iahrl" bag info "$bag" | sed -n 's/^Messages: *//p')
 import sys, yaml
 info = yaml.safe_load(open(sys.argv[1]))["rosbag2_bagfile_information"]
 assert info["version"] == 8 and info["storage_identifier"] == "mcap", info
-assert info["ros_distro"] == "jazzy" and info["custom_data"] in ({}, None), info
+import os
+assert info["ros_distro"] == (os.environ.get("ROS_DISTRO") or "jazzy"), info
+assert info["custom_data"] in ({}, None), info
 hashes = {t["topic_metadata"]["type"]: t["topic_metadata"]["type_description_hash"]
           for t in info["topics_with_message_count"]}
 # std_msgs/msg/String's RIHS01 hash as Jazzy's rosidl computes it (tests/interfaces)

@@ -476,7 +476,7 @@ RoutePlanner::~RoutePlanner() { drop(); }
 void RoutePlanner::drop() {
   if (!job_) return;
   job_->cancel = true;
-  job_->thread.join();
+  if (job_->thread.joinable()) job_->thread.join();
   job_.reset();
 }
 
@@ -505,7 +505,7 @@ RouteResult RoutePlanner::plan(const RouteRequest& request) {
                       request.goal == ahead.goal && request.seed == ahead.seed;
     if (same) {
       const auto t0 = std::chrono::steady_clock::now();
-      job_->thread.join();
+      if (job_->thread.joinable()) job_->thread.join();
       const std::unique_ptr<Job> j = std::move(job_);
       if (j->error) std::rethrow_exception(j->error);
       ++stats_.hits;
