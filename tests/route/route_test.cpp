@@ -136,6 +136,20 @@ TEST(RoutePlanner, APrefetchHandsOverExactlyThePlanOfItsRequest) {
   EXPECT_EQ(planner.stats().misses, 2);
   EXPECT_EQ(planner.stats().prefetches, 3);
   EXPECT_FALSE(planner.plan(next).planned_ahead) << "a prefetch is handed over once";
+
+  // A prefetch cut short by the wall-time guard depends on timing: it is planned again.
+  RoutePlannerConfig hasty = cfg;
+  hasty.time_limit_s = 1e-9;
+  hasty.attempts = 1;
+  EXPECT_TRUE(plan_route(next, hasty).guard_fired);
+  RoutePlanner rushed(hasty);
+  rushed.prefetch(next);
+  const RouteResult again = rushed.plan(next);
+  EXPECT_FALSE(again.planned_ahead);
+  EXPECT_TRUE(again.guard_fired);
+  EXPECT_EQ(rushed.stats().hits, 0);
+  EXPECT_EQ(rushed.stats().misses, 1);
+  EXPECT_FALSE(direct.guard_fired);
 }
 
 TEST(RoutePlanner, APlanInProgressCanBeCancelled) {

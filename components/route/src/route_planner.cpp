@@ -366,6 +366,7 @@ RouteResult plan_route(const RouteRequest& req, const RoutePlannerConfig& cfg,
     const ob::PlannerStatus status = ss.solve(ptc);
     r.iterations += iterations;
     if (cancelled()) return finish(RouteStatus::kNoSolution, "cancelled");
+    if (timed_out) r.guard_fired = true;
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
       last_problem = timed_out
                          ? "no path within the " + std::to_string(cfg.time_limit_s) + " s guard"
@@ -508,6 +509,10 @@ RouteResult RoutePlanner::plan(const RouteRequest& request) {
       if (job_->thread.joinable()) job_->thread.join();
       const std::unique_ptr<Job> j = std::move(job_);
       if (j->error) std::rethrow_exception(j->error);
+      if (j->result.guard_fired) {  // timing-dependent: plan it here, as without a prefetch
+        ++stats_.misses;
+        return plan_route(request, cfg_);
+      }
       ++stats_.hits;
       RouteResult r = std::move(j->result);
       r.planned_ahead = true;

@@ -70,6 +70,7 @@ struct RouteResult {
   int64_t attempts_used = 0;
   bool cusps_removed = false;  // the planned path backed up somewhere; those points were dropped
   int64_t iterations = 0;
+  bool guard_fired = false;    // an attempt was stopped by the wall-time guard (time_limit_s)
   double plan_seconds = 0;     // the planning itself (on the prefetch thread when planned ahead)
   bool planned_ahead = false;  // handed over by RoutePlanner::plan from a prefetch
   double waited_seconds = 0;   // how long plan() waited for it (the part not hidden)
@@ -83,7 +84,8 @@ RouteResult plan_route(const RouteRequest& request, const RoutePlannerConfig& co
 // episode's route while this one runs). plan() hands the prefetched result over only when its
 // request is exactly the prefetched one (equal lanes, corridor, poses and seed) and otherwise
 // plans as plan_route does, so prefetching changes when the work is done, never the route a
-// request gets (the wall-time guard, time_limit_s, applies to a prefetch as to any plan).
+// request gets. A prefetch that the wall-time guard (time_limit_s) cut short is planned again
+// then: a thread competing for the cores must not change a route the guard would have spared.
 class RoutePlanner {
  public:
   struct Stats {
