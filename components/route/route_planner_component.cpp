@@ -94,13 +94,11 @@ class OmplRoutePlanner {
         t.seed());
     const core::RouteResult r = planner_->plan(req);
     if (r.status == core::RouteStatus::kOk) {
-      if (r.planned_ahead)
-        ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
-                        r.message, " in ", r.plan_seconds, " s, planned ahead (waited ",
-                        r.waited_seconds, " s)");
-      else
-        ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
-                        r.message, " in ", r.plan_seconds, " s");
+      const std::string ahead =
+          r.planned_ahead ? ", planned ahead (waited " + std::to_string(r.waited_seconds) + " s)"
+                          : "";
+      ctx_.log().info("episode ", t.stamp().episode(), " (", t.task(), "): reference of ",
+                      r.message, " in ", r.plan_seconds, " s", ahead);
     } else {
       ctx_.log().error("episode ", t.stamp().episode(), " (", t.task(),
                        "): no reference: ", core::to_string(r.status), ": ", r.message);

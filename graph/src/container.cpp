@@ -279,7 +279,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     dds::Topic* t = topic_for(ros, *r.type);
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     apply(r.qos, sharing(ros), r.type->plain, q);
-    q.user_data().data_vec(endpoint_user_data(r.type->type_hash));
+    q.user_data().data_vec(endpoint_user_data(r.type->type_hash, options.distro));
     dds::DataWriter* w = publisher->create_datawriter(t, q);
     if (!w) throw GraphError("cannot create a writer on " + ros + " (" + r.type->ros_name + ")");
     Writer* port = nullptr;
@@ -313,7 +313,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     }
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, sharing(ros), q);
-    q.user_data().data_vec(endpoint_user_data(r.type->type_hash));
+    q.user_data().data_vec(endpoint_user_data(r.type->type_hash, options.distro));
     // The listener is attached only once `reader` is set: a transient-local sample can arrive
     // during create_datareader(), and a drain scheduled then would take from a null reader. What
     // arrived before the listener is drained by the on_data_available() call below.
@@ -327,12 +327,6 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     rec.readers.push_back(entry->reader->guid());
     readers.push_back(std::move(entry));
     graph_dirty = true;
-  }
-
-  // An endpoint's USER_DATA: the type hash as Jazzy's rmw writes it; Humble's writes none.
-  std::vector<eprosima::fastrtps::rtps::octet> endpoint_user_data(const std::string& hash) const {
-    if (options.distro != RosDistro::kJazzy) return {};
-    return type_hash_user_data(hash);
   }
 
   // The RIHS01 hash of a type this build knows by its ROS or DDS name, else "".
@@ -379,7 +373,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     if (entry->typed) entry->typed_sample = entry->typed->createData();
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, q);
-    q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type)));
+    q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type), options.distro));
     entry->reader = subscriber->create_datareader(topic, q, nullptr);  // listener after: see above
     if (!entry->reader) throw GraphError("cannot create a serialized reader on " + ros);
     entry->reader->set_listener(entry.get());
@@ -397,7 +391,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     auto [topic, typed] = serialized_topic(ros, r.type);
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, false, q);
-    q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type)));
+    q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type), options.distro));
     dds::DataWriter* w = publisher->create_datawriter(topic, q);
     if (!w) throw GraphError("cannot create a serialized writer on " + ros);
     std::lock_guard lock(mutex);
@@ -500,15 +494,9 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     const idl::TypeInfo& type = idl::MsgTraits<rcl_interfaces::msg::Log>::info();
     dds::Topic* t = topic_for("/rosout", type);
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
-    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-    q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    q.history().depth = 1000;
+    apply(Qos::latched().keep_last(1000), DataSharing::kOff, false, q);
     q.lifespan().duration = eprosima::fastrtps::Duration_t(10, 0);
-    q.data_sharing().off();
-    q.endpoint().history_memory_policy =
-        eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-    q.user_data().data_vec(endpoint_user_data(type.type_hash));
+    q.user_data().data_vec(endpoint_user_data(type.type_hash, options.distro));
     rosout = publisher->create_datawriter(t, q);
     if (!rosout) throw GraphError("cannot create the /rosout writer");
     topic_seen({"/rosout", type.ros_name, true, true, type.type_hash});

@@ -44,6 +44,10 @@ std::vector<uint8_t> type_hash_user_data(const std::string& type_hash) {
   return {s.begin(), s.end()};
 }
 
+std::vector<uint8_t> endpoint_user_data(const std::string& type_hash, RosDistro distro) {
+  return distro == RosDistro::kJazzy ? type_hash_user_data(type_hash) : std::vector<uint8_t>{};
+}
+
 std::string type_hash_from_user_data(const std::vector<uint8_t>& user_data) {
   const std::string s(user_data.begin(), user_data.end());
   std::size_t pos = 0;
@@ -120,11 +124,9 @@ dds::Topic* discovery_topic(dds::DomainParticipant* p, RosDistro distro) {
 
 template <class Q>
 void discovery_qos(Q& q, RosDistro distro) {
-  // Jazzy's rmw announces the type hash on every endpoint, ros_discovery_info's included;
-  // Humble's writes no USER_DATA on endpoints.
-  if (distro == RosDistro::kJazzy)
-    q.user_data().data_vec(type_hash_user_data(
-        Layout<rmw_dds_common::msg::ParticipantEntitiesInfo>::info().type_hash));
+  // Jazzy's rmw announces the type hash on every endpoint, ros_discovery_info's included.
+  q.user_data().data_vec(endpoint_user_data(
+      Layout<rmw_dds_common::msg::ParticipantEntitiesInfo>::info().type_hash, distro));
   q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.data_sharing().off();

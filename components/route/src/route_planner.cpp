@@ -504,24 +504,24 @@ RouteResult RoutePlanner::plan(const RouteRequest& request) {
     const bool same = request.lanes && *request.lanes == job_->lanes &&
                       request.corridor == ahead.corridor && request.start == ahead.start &&
                       request.goal == ahead.goal && request.seed == ahead.seed;
-    if (same) {
+    if (!same) {
+      drop();
+    } else {
       const auto t0 = std::chrono::steady_clock::now();
       if (job_->thread.joinable()) job_->thread.join();
       const std::unique_ptr<Job> j = std::move(job_);
       if (j->error) std::rethrow_exception(j->error);
-      if (j->result.guard_fired) {  // timing-dependent: plan it here, as without a prefetch
-        ++stats_.misses;
-        return plan_route(request, cfg_);
+      // A plan the wall-time guard cut short depends on timing: planned here, as without one.
+      if (!j->result.guard_fired) {
+        ++stats_.hits;
+        RouteResult r = std::move(j->result);
+        r.planned_ahead = true;
+        r.waited_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return r;
       }
-      ++stats_.hits;
-      RouteResult r = std::move(j->result);
-      r.planned_ahead = true;
-      r.waited_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return r;
     }
     ++stats_.misses;
-    drop();
   }
   return plan_route(request, cfg_);
 }

@@ -31,6 +31,8 @@ void set_ros_participant_identity(eprosima::fastdds::dds::DomainParticipantQos& 
 // An endpoint's USER_DATA as rmw_fastrtps writes it (rmw_dds_common, Jazzy): "typehash=" + the
 // type's RIHS01 hash + ";", no NUL; empty for an empty hash.
 std::vector<uint8_t> type_hash_user_data(const std::string& type_hash);
+// An endpoint's USER_DATA in the distro's convention: Jazzy's as above, Humble's none.
+std::vector<uint8_t> endpoint_user_data(const std::string& type_hash, RosDistro distro);
 // The "typehash" entry of an endpoint's USER_DATA (";"-separated key=value pairs), "" if none.
 std::string type_hash_from_user_data(const std::vector<uint8_t>& user_data);
 
