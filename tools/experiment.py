@@ -13,7 +13,10 @@ once (deterministic). A finished run is kept (build/experiments/runs/<task>_<met
 and reused by later calls with the same settings, so seeds and methods can be added one call at a
 time; --force redoes them, --report only rewrites the tables. Every finished run's record is also
 kept under <results>/runs/ (<task>_<method>_s<seed>[_<steps>].json, committed with the tables),
-so a later checkout reports it, and skips it, without the build directory. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
+so a later checkout reports it, and skips it, without the build directory. A study (tools/study.py)
+changes the graph with --set COMPONENT.PARAM=VALUE (every training and evaluation graph of the
+call) under a --variant name of its own, which every run name and file of the call carries
+(<task>_<method>_<variant>_s<seed>), so the variants of a sweep never share a checkpoint. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
 their standard deviation over seeds, the seed count), results/<task>_runs.csv (one row per run)
 and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
@@ -88,10 +91,19 @@ def load_json(path):
         return None
 
 
+def run_name(task, method, seed, variant=""):
+    return "%s_%s%s_s%d" % (task, method, "_" + variant if variant else "", seed)
+
+
+def graph_sets(a):
+    """The call's --set overrides as `iahrl launch` arguments."""
+    return [x for kv in a.set for x in ("--set", kv)]
+
+
 def run(iahrl, task, method, seed, a):
     """Trains (learning methods) and evaluates one (task, method, seed); reuses a finished run whose
     settings match. Returns the run's record (settings and metrics)."""
-    name = "%s_%s_s%d" % (task, method, seed)
+    name = run_name(task, method, seed, a.variant)
     exp = os.path.join(a.build, "experiments")
     out = os.path.join(exp, "runs", name)
     os.makedirs(out, exist_ok=True)
@@ -104,6 +116,8 @@ def run(iahrl, task, method, seed, a):
                        os.path.join(exp, name + ".policy") if method in LEARNING else ""),
             # the random policies' draws: seed s + 1, so seed 0 is the evaluation bringup's own seed 1
             "decision_seed": seed + 1 if method in ("random", "h_random") else seed}
+    if a.variant:  # only then, so records kept before the keys existed still match
+        want.update(variant=a.variant, sets=list(a.set))
     record = load_json(os.path.join(out, "run.json"))
     kept = load_json(kept_path(a, name, want["steps"]))
     if kept and not (record and all(record.get(k) == v for k, v in want.items())):
@@ -119,7 +133,7 @@ def run(iahrl, task, method, seed, a):
         policy = "oracle" if method == "oracle" else "fixed:" + method[7:]
         rollout = os.path.join(a.build, "bin", "iahrl_rollout")
         rc = launch([rollout, "--task", task, "--policy", policy, "--episodes", str(episodes), "--seed", "1000000",
-                     "--method", method, "--out", out, "--stem", "result"],
+                     "--method", method, "--out", out, "--stem", "result"] + rollout_sets(a),
                     "eval  " + name, episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
@@ -130,7 +144,7 @@ def run(iahrl, task, method, seed, a):
                      "--set", "decision.seed=%d" % seed, "--set", "sim.seed=%d" % (seed * 100000),
                      "--set", "decision.train_steps=%d" % a.steps, "--set", "decision.checkpoint=" + ckpt,
                      "--set", "decision.policy_file=" + policy,
-                     "--set", "decision.snapshot_every=%d" % a.curve_every],
+                     "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a),
                     "train " + name, a.steps, "steps", os.path.join(out, "train.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("training %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "train.log")))
@@ -140,7 +154,7 @@ def run(iahrl, task, method, seed, a):
     elif method in ("random", "h_random"):
         sets = ["--set", "decision.seed=%d" % want["decision_seed"]]
     rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "metrics.episodes=%d" % a.episodes,
-                 "--set", "metrics.output_dir=" + out, "--set", "metrics.file_stem=result"] + sets,
+                 "--set", "metrics.output_dir=" + out, "--set", "metrics.file_stem=result"] + sets + graph_sets(a),
                 "eval  " + name, a.episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
     if rc != 0:
         sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
@@ -166,7 +180,8 @@ def greedy_curve(iahrl, task, method, name, policy, out, a):
         cdir = os.path.join(out, "curve")
         rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "decision.checkpoint=" + snap,
                      "--set", "sim.seed=7000000", "--set", "metrics.episodes=%d" % a.curve_episodes,
-                     "--set", "metrics.output_dir=" + cdir, "--set", "metrics.file_stem=step%d" % steps],
+                     "--set", "metrics.output_dir=" + cdir, "--set", "metrics.file_stem=step%d" % steps] +
+                    graph_sets(a),
                     "curve %s@%d" % (name, steps), a.curve_episodes, "episodes",
                     os.path.join(cdir + ".log"), lambda s, r: None)
         r = load_json(os.path.join(cdir, "step%d.json" % steps))
@@ -216,7 +231,20 @@ def keep(record, a):
 
 
 def record_name(record):
-    return "%s_%s_s%d" % (record["task"], record["method"], record["seed"])
+    return run_name(record["task"], record["method"], record["seed"], record.get("variant", ""))
+
+
+def rollout_sets(a):
+    """The --set overrides iahrl_rollout takes (the task's sim parameters, without the component
+    prefix); any other component's parameter has no in-process counterpart there."""
+    out = []
+    for kv in a.set:
+        key, _, value = kv.partition("=")
+        if not key.startswith("sim."):
+            sys.exit("--set %s: the scripted and oracle methods run in process (iahrl_rollout), which "
+                     "takes only sim.* task parameters" % kv)
+        out += ["--set", key[len("sim."):] + "=" + value]
+    return out
 
 
 def finished_runs(a, task):
@@ -226,7 +254,7 @@ def finished_runs(a, task):
     root = os.path.join(a.build, "experiments", "runs")
     for method in methods_of(task):
         for seed in range(1000):
-            name = "%s_%s_s%d" % (task, method, seed)
+            name = run_name(task, method, seed, a.variant)
             episodes = a.oracle_episodes if method == "oracle" else a.episodes
 
             def fits(record, steps):
@@ -253,7 +281,7 @@ def learning_curves(a, task, rows):
     curves = {}
     for method, records in rows.items():
         for r in records:
-            log = os.path.join(a.build, "experiments", "runs", "%s_%s_s%d" % (task, method, r["seed"]), "train.log")
+            log = os.path.join(a.build, "experiments", "runs", run_name(task, method, r["seed"], a.variant), "train.log")
             if method not in LEARNING or not os.path.exists(log):
                 continue
             total, curve = 0, []
@@ -475,6 +503,11 @@ def main():
     p.add_argument("--force", action="store_true", help="redo runs that are already finished")
     p.add_argument("--report", action="store_true",
                    help="run nothing: rewrite the tables and plots from the finished runs")
+    p.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAM=VALUE",
+                   help="a parameter of every training and evaluation graph of the call (repeatable; "
+                        "needs --variant)")
+    p.add_argument("--variant", default="",
+                   help="the name of the call's --set settings, in every run name of the call")
     p.add_argument("--results", default="results")
     p.add_argument("--build", default="build")
     a = p.parse_args()
@@ -482,6 +515,13 @@ def main():
         p.error("--task (with --method, or all methods) or --all")
     if a.seeds < 1:
         p.error("--seeds must be >= 1")
+    if a.set and not a.variant:
+        p.error("--set changes the graph: name the variant with --variant, so its runs are kept apart")
+    if a.variant and not re.fullmatch(r"[A-Za-z0-9.]+", a.variant):
+        p.error("--variant: letters, digits and dots only (it is part of file names)")
+    for kv in a.set:
+        if not re.fullmatch(r"[A-Za-z_][\w]*\.[\w.]+=.+", kv):
+            p.error("--set %s: expected COMPONENT.PARAM=VALUE" % kv)
     iahrl = os.path.join(a.build, "bin", "iahrl")
     if not a.report and not os.access(iahrl, os.X_OK):
         sys.exit("%s not found: build first (tools/quickstart.sh test, or cmake --build build)" % iahrl)

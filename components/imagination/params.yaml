@@ -34,6 +34,7 @@ imagination:
     dt_s: 0.1
     imagined_points: 6       # zeta for the decision: K + 1 points
     imagined_dt_s: 0.5
+    obstacle_points: 0       # points of each prediction the collision checks read (0: all)
     vehicle:
       length_m: 4.5
       width_m: 1.8

@@ -251,6 +251,46 @@ TEST(Behaviours, NoValidCandidateIsAFlaggedEmergencyStop) {
   ASSERT_EQ(b.zeta_x.size(), 6u);
 }
 
+// obstacle_points: the checks read only the first points of a prediction, exactly as if the
+// prediction had only those (the high level's imagination horizon can grow without moving the
+// low level's view).
+TEST(Behaviours, ObstaclePointsLimitWhatTheChecksRead) {
+  FrenetFrame frame(straight());
+  PlanInput in;
+  in.frame = &frame;
+  in.ego = {0, 0, 0, 8, 0, 0};
+  in.target_speed_mps = 8;
+  // standing well off the road for 2.5 s (6 points), then on the ego's path 30 m ahead
+  Obstacle o = Mover{30, 40, 0, 0}.predict(6, 0.5);
+  for (int i = 0; i < 7; ++i) {
+    o.x.push_back(30);
+    o.y.push_back(0);
+    o.yaw.push_back(0);
+  }
+  Obstacle first6 = o;
+  first6.x.resize(6);
+  first6.y.resize(6);
+  first6.yaw.resize(6);
+
+  PlannerConfig all, six;
+  six.obstacle_points = 6;
+  in.obstacles = {o};
+  const Behaviour b_all = BehaviourPlanner(all).plan(Action::kGo, in);
+  const Behaviour b_six = BehaviourPlanner(six).plan(Action::kGo, in);
+  in.obstacles = {first6};
+  const Behaviour b_first6 = BehaviourPlanner(all).plan(Action::kGo, in);
+
+  EXPECT_EQ(b_six.x, b_first6.x) << "the limit is the truncated prediction";
+  EXPECT_EQ(b_six.speed, b_first6.speed);
+  EXPECT_EQ(b_six.cost, b_first6.cost);
+  EXPECT_NE(b_all.speed, b_six.speed) << "the later points matter when read: a vehicle on the path";
+  EXPECT_LT(b_all.speed.back(), b_six.speed.back());
+
+  PlannerConfig bad;
+  bad.obstacle_points = -1;
+  EXPECT_NE(bad.validate().find("obstacle_points"), std::string::npos);
+}
+
 TEST(Behaviours, LazyEvaluationChecksFewCandidatesOnAFreeRoad) {
   FrenetFrame frame(straight());
   BehaviourPlanner planner(PlannerConfig{});

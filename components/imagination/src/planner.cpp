@@ -53,6 +53,7 @@ std::string PlannerConfig::validate() const {
     o << "the full-rate trajectory needs horizon_s >= 5 and at most 80 points; ";
   if (imagined_points < 1 || imagined_points > 32 || !(imagined_dt_s > 0))
     o << "imagined_points in [1, 32]; ";
+  if (obstacle_points < 0 || obstacle_points > 32) o << "obstacle_points in [0, 32] (0: all); ";
   o << vehicle.validate();
   std::string s = o.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
@@ -93,14 +94,20 @@ struct ObstacleTrack {
   double radius = 0;
 };
 
+// The points of a prediction the checks read: all, or the first `limit` (> 0).
+std::size_t points_used(const Obstacle& o, int64_t limit) {
+  const std::size_t n = std::min({o.x.size(), o.y.size(), o.yaw.size()});
+  return limit > 0 ? std::min(n, static_cast<std::size_t>(limit)) : n;
+}
+
 std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t samples,
-                                  double dt) {
+                                  double dt, int64_t limit) {
   std::vector<ObstacleTrack> out;
   for (const Obstacle& o : obs) {
-    if (o.x.empty()) continue;
+    const std::size_t n = points_used(o, limit);
+    if (n == 0) continue;
     ObstacleTrack tr;
     tr.radius = 0.5 * std::hypot(o.length, o.width);
-    const std::size_t n = o.x.size();
     for (std::size_t k = 0; k < samples; ++k) {
       const double t = dt * static_cast<double>(k);
       const double u = o.dt_s > 0 ? t / o.dt_s : 0.0;
@@ -141,7 +148,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     }
   }
   const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
-  const std::vector<ObstacleTrack> obstacles = tracks(in.obstacles, samples, c.dt_s);
+  const std::vector<ObstacleTrack> obstacles = tracks(in.obstacles, samples, c.dt_s, c.obstacle_points);
 
   // Lateral target: the target lane for a lane change; otherwise the lane the ego is in (the
   // route's, or on the lane change task the target lane once the ego is nearer its centre, so
@@ -152,7 +159,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   // The lead vehicle: the nearest predicted vehicle ahead within the lane (|d| < 2 m) now.
   std::optional<double> lead_s, lead_v;
   for (const Obstacle& o : in.obstacles) {
-    if (o.x.size() < 2) continue;
+    if (points_used(o, c.obstacle_points) < 2) continue;
     const double s = frame.project(o.x[0], o.y[0]);
     const RefPoint r = frame.at(s);
     const double d = -(o.x[0] - r.x) * std::sin(r.yaw) + (o.y[0] - r.y) * std::cos(r.yaw);

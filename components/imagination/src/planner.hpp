@@ -46,6 +46,10 @@ struct PlannerConfig {
   double horizon_s = 6.0, dt_s = 0.1;  // the full-rate trajectory
   int64_t imagined_points = 6;         // zeta: K + 1 points
   double imagined_dt_s = 0.5;
+  // The points of each prediction the collision checks use (0: all of them; past the last one
+  // a vehicle is extrapolated): fixes the low level's view while the high level's imagination
+  // horizon is swept (the predictor then carries more points than the checks read).
+  int64_t obstacle_points = 0;
   driving::VehicleLimits vehicle;  // the footprint
   std::string validate() const;
 };
