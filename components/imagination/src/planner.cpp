@@ -100,8 +100,8 @@ std::size_t points_used(const Obstacle& o, int64_t limit) {
   return limit > 0 ? std::min(n, static_cast<std::size_t>(limit)) : n;
 }
 
-std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t samples,
-                                  double dt, int64_t limit) {
+std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t samples, double dt,
+                                  int64_t limit) {
   std::vector<ObstacleTrack> out;
   for (const Obstacle& o : obs) {
     const std::size_t n = points_used(o, limit);
@@ -148,7 +148,8 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     }
   }
   const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
-  const std::vector<ObstacleTrack> obstacles = tracks(in.obstacles, samples, c.dt_s, c.obstacle_points);
+  const std::vector<ObstacleTrack> obstacles =
+      tracks(in.obstacles, samples, c.dt_s, c.obstacle_points);
 
   // Lateral target: the target lane for a lane change; otherwise the lane the ego is in (the
   // route's, or on the lane change task the target lane once the ego is nearer its centre, so
