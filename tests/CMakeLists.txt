@@ -47,3 +47,9 @@ iahrl_add_isolated_test(rollout_matches_graph
 # tools/experiment.py's intervals and paired test against values worked out by hand.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME experiment_stats COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/experiment_stats_test.py)
+# tools/render_episode.py on a recorded episode of the five-way graph: pictures not blank, the
+# vehicle boxes counted by colour, the attended ones magenta, the GIF.
+iahrl_add_isolated_test(render_episode
+  COMMAND ${IAHRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/render_episode_test.py ${CMAKE_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR}
+  TIMEOUT 400)

@@ -20,7 +20,7 @@ call) under a --variant name of its own, which every run name and file of the ca
 their standard deviation over seeds, the seed count), results/<task>_runs.csv (one row per run)
 and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
-and collision rates per task) when matplotlib is installed (tools/quickstart.sh extras). Run from
+and collision rates per task) (matplotlib, installed by tools/quickstart.sh). Run from
 the repository root; a killed training resumes from its checkpoint. Each call runs its graphs on one DDS domain of
 its own (100 + pid % 100, or IAHRL_EXPERIMENT_DOMAIN), discovery on this host only.
 """

@@ -4,7 +4,7 @@
 #   tools/quickstart.sh test   install missing Debian packages and the npm test readers, build,
 #                              run the whole ctest suite (which then needs no registry)
 #   tools/quickstart.sh extras   also install the @extra packages: PyTorch (golden values, the
-#                                training benchmark) and matplotlib (experiment plots)
+#                                training benchmark)
 # Both are idempotent: installed packages are skipped and the build is incremental.
 # Environment: IAHRL_BUILD_DIR (default: build), CI=true turns warnings into errors.
 set -euo pipefail

@@ -1,5 +1,7 @@
 #include "iahrl/graph/raw_type.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -148,27 +150,48 @@ class CdrReader {
   std::size_t pos_ = 0;
 };
 
-std::string primitive(CdrReader& r, const std::string& type) {
+std::string json_string(const std::string& str) {
+  std::string out = "\"";
+  for (const unsigned char ch : str) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += static_cast<char>(ch);
+    } else if (ch < 0x20) {
+      char esc[8];
+      std::snprintf(esc, sizeof(esc), "\\u%04x", ch);
+      out += esc;
+    } else {
+      out += static_cast<char>(ch);
+    }
+  }
+  return out + "\"";
+}
+
+// One primitive value as YAML or (json) as JSON: strings quoted and escaped, NaN and infinities
+// as null (JSON has no such numbers).
+std::string primitive(CdrReader& r, const std::string& type, bool json = false) {
   std::ostringstream s;
   s.precision(17);
   if (type == "string" || type == "wstring") {
     const uint32_t n = r.u32();
     const uint8_t* b = r.take(n, 1);
     std::string str(reinterpret_cast<const char*>(b), n > 0 ? n - 1 : 0);
-    return "'" + str + "'";
+    return json ? json_string(str) : "'" + str + "'";
   }
   const std::size_t size = primitive_sizes().at(type);
   const uint8_t* b = r.take(size, size);
   if (type == "bool") return *b ? "true" : "false";
-  if (type == "float32") {
-    float v;
-    std::memcpy(&v, b, 4);
-    s << v;
-    return s.str();
-  }
-  if (type == "float64") {
+  if (type == "float32" || type == "float64") {
     double v;
-    std::memcpy(&v, b, 8);
+    if (type == "float32") {
+      float f;
+      std::memcpy(&f, b, 4);
+      v = f;
+      s.precision(9);
+    } else {
+      std::memcpy(&v, b, 8);
+    }
+    if (json && !std::isfinite(v)) return "null";
     s << v;
     return s.str();
   }
@@ -231,7 +254,46 @@ void print_struct(const Schema& schema, const std::string& type, CdrReader& r,
   for (const FieldDef& f : it->second) print_field(schema, f, r, indent, max_array, out);
 }
 
+void json_struct(const Schema& schema, const std::string& type, CdrReader& r, std::string& out) {
+  auto it = schema.find(type);
+  if (it == schema.end()) throw GraphError("the definition lacks " + type);
+  out += '{';
+  bool first = true;
+  for (const FieldDef& f : it->second) {
+    out += (first ? "" : ",") + json_string(f.name) + ':';
+    first = false;
+    const bool prim = primitive_sizes().count(f.type) > 0;
+    if (f.kind == FieldDef::Kind::kScalar) {
+      if (prim)
+        out += primitive(r, f.type, true);
+      else
+        json_struct(schema, f.type, r, out);
+      continue;
+    }
+    const std::size_t n = f.kind == FieldDef::Kind::kFixed ? f.size : r.u32();
+    out += '[';
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i) out += ',';
+      if (prim)
+        out += primitive(r, f.type, true);
+      else
+        json_struct(schema, f.type, r, out);
+    }
+    out += ']';
+  }
+  out += '}';
+}
+
 }  // namespace
+
+std::string cdr_to_json(const std::string& definition, const std::string& root_type,
+                        const std::vector<uint8_t>& payload) {
+  const Schema schema = parse_definition(definition, root_type);
+  CdrReader r(payload);
+  std::string out;
+  json_struct(schema, short_type(root_type), r, out);
+  return out;
+}
 
 std::string cdr_to_yaml(const std::string& definition, const std::string& root_type,
                         const std::vector<uint8_t>& payload, std::size_t max_array) {

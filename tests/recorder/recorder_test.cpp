@@ -1,7 +1,9 @@
 // recorder::McapRecorder in the component harness, and its topic filter.
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -94,6 +96,32 @@ TEST_F(Recorder, RecordsEveryTopicWithDefinitionsAndQos) {
   EXPECT_EQ(expected, 50u);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "metadata.yaml"));
   fs::remove_all(dir);
+}
+
+// The JSON printer of `iahrl bag echo --json`: strings escaped, NaN and infinities as null,
+// nested types and arrays in full, the same walk as the YAML printer.
+TEST(CdrPrinters, JsonOfHandMadePayloads) {
+  std::vector<uint8_t> text = {0x00, 0x01, 0x00, 0x00};
+  const std::string s = "say \"hi\"\n\\";
+  const uint32_t n = static_cast<uint32_t>(s.size() + 1);
+  text.insert(text.end(), reinterpret_cast<const uint8_t*>(&n),
+              reinterpret_cast<const uint8_t*>(&n) + 4);
+  text.insert(text.end(), s.begin(), s.end());
+  text.push_back(0);
+  EXPECT_EQ(iahrl::graph::cdr_to_json("string data\n", "std_msgs/msg/String", text),
+            "{\"data\":\"say \\\"hi\\\"\\u000a\\\\\"}");
+
+  std::vector<uint8_t> pose = {0x00, 0x01, 0x00, 0x00};
+  for (const double v : {1.5, std::nan(""), -std::numeric_limits<double>::infinity(), 0.25, 2.0})
+    pose.insert(pose.end(), reinterpret_cast<const uint8_t*>(&v),
+                reinterpret_cast<const uint8_t*>(&v) + 8);
+  const std::string def = "Point p\nfloat64[2] w\n" + std::string(80, '=') +
+                          "\nMSG: pkg/Point\nfloat64 x\nfloat64 y\nfloat64 z\n";
+  EXPECT_EQ(iahrl::graph::cdr_to_json(def, "pkg/msg/T", pose),
+            "{\"p\":{\"x\":1.5,\"y\":null,\"z\":null},\"w\":[0.25,2]}");
+  EXPECT_NE(iahrl::graph::cdr_to_yaml(def, "pkg/msg/T", pose).find("y: nan"), std::string::npos);
+  pose.resize(pose.size() - 4);
+  EXPECT_THROW(iahrl::graph::cdr_to_json(def, "pkg/msg/T", pose), iahrl::graph::GraphError);
 }
 
 TEST_F(Recorder, RefusesToOverwriteABag) {

@@ -16,7 +16,9 @@
 #include "iahrl/graph/container.hpp"
 #include "iahrl/graph/mcap.hpp"
 #include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/raw_type.hpp"
 #include "iahrl/graph/transport.hpp"
+#include "iahrl/idl/type_info.hpp"
 #include "rosgraph_msgs/msg/clock.hpp"
 
 namespace iahrl::cli {
@@ -108,6 +110,58 @@ int bag_info(const std::string& bag) {
   }
   if (first) std::printf("\n");
   return 0;
+}
+
+int bag_echo(const std::string& bag, const std::vector<std::string>& only, bool json, bool full) {
+  const std::string file = graph::bag::mcap_file(bag);
+  mcap::Reader reader(file);
+  const mcap::Summary s = reader.summary();
+  // Each channel's type and definition: the bag's own schema (so a bag of types this build does
+  // not know still prints), else this build's definition of the type.
+  struct Type {
+    std::string name, definition;
+  };
+  std::map<uint16_t, Type> schemas;
+  for (const auto& sc : s.schemas) {
+    Type t{sc.name, sc.encoding == "ros2msg" ? sc.data : std::string()};
+    if (t.definition.empty())
+      if (const idl::TypeInfo* info = idl::find_type(sc.name)) t.definition = info->definition;
+    schemas[sc.id] = t;
+  }
+  std::map<std::string, bool> seen;
+  for (const auto& t : only) seen[t] = false;
+  uint64_t printed = 0;
+  reader.for_each_message([&](const mcap::Channel& ch, const mcap::Message& m) {
+    if (!only.empty()) {
+      auto it = seen.find(ch.topic);
+      if (it == seen.end()) return;
+      it->second = true;
+    }
+    const Type& type = schemas[ch.schema_id];
+    const std::vector<uint8_t> payload(m.data, m.data + m.size);
+    const bool decodable = ch.message_encoding == "cdr" && !type.definition.empty();
+    if (json) {
+      std::string line = "{\"topic\":\"" + ch.topic + "\",\"type\":\"" + type.name +
+                         "\",\"log_time_ns\":" + std::to_string(m.log_time) +
+                         ",\"publish_time_ns\":" + std::to_string(m.publish_time) + ",\"msg\":";
+      line += decodable ? graph::cdr_to_json(type.definition, type.name, payload)
+                        : std::string("null,\"bytes\":") + std::to_string(m.size);
+      std::printf("%s}\n", line.c_str());
+    } else {
+      std::printf("# %s [%s] log_time %llu\n", ch.topic.c_str(), type.name.c_str(),
+                  static_cast<unsigned long long>(m.log_time));
+      if (decodable)
+        std::printf("%s---\n",
+                    graph::cdr_to_yaml(type.definition, type.name, payload, full ? 0 : 16).c_str());
+      else
+        std::printf("<%zu bytes; no ros2msg definition of %s>\n---\n", m.size, type.name.c_str());
+    }
+    ++printed;
+  });
+  for (const auto& [topic, found] : seen)
+    if (!found)
+      std::fprintf(stderr, "iahrl bag echo: no message on %s in %s\n", topic.c_str(), file.c_str());
+  return printed > 0 || (only.empty() && s.statistics.message_count == 0) ? 0 : 1;
 }
 
 int bag_reindex(const std::string& bag) {

@@ -5,9 +5,15 @@
 #include <string>
 #include <vector>
 
+#include "iahrl/graph/bringup.hpp"
+
 namespace iahrl::cli {
 
-int launch(const std::string& file, const std::vector<std::string>& sets);
+int launch(const std::string& file, const std::vector<std::string>& sets,
+           const std::string& record = "");
+// Adds a recorder::McapRecorder of every topic, writing the bag `out`, to the bringup's first
+// container: in process, it keeps up with a lockstep graph at full speed.
+void add_recorder(graph::Bringup& bringup, const std::string& out);
 int node_list(double wait_s);
 int topic_list(double wait_s, bool types);
 int topic_echo(const std::string& topic, int count, double timeout_s, bool full);
@@ -17,6 +23,7 @@ int bag_record(const std::string& out, const std::vector<std::string>& topics,
                int64_t chunk_size);
 int bag_info(const std::string& bag);
 int bag_reindex(const std::string& bag);
+int bag_echo(const std::string& bag, const std::vector<std::string>& only, bool json, bool full);
 int bag_play(const std::string& bag, double rate, bool loop, const std::vector<std::string>& only,
              double delay_s, bool clock);
 

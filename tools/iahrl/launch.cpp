@@ -9,11 +9,15 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "iahrl/graph/bringup.hpp"
+#include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/loader.hpp"
 
 namespace iahrl::cli {
@@ -92,7 +96,18 @@ pid_t spawn(const std::string& self, const std::vector<std::string>& args, int& 
 
 }  // namespace
 
-int launch(const std::string& file, const std::vector<std::string>& sets) {
+void add_recorder(graph::Bringup& bringup, const std::string& out) {
+  if (bringup.containers.empty()) throw graph::GraphError("--record: the bringup has no container");
+  graph::ComponentSpec spec;
+  spec.plugin = "recorder::McapRecorder";
+  spec.name = "iahrl_launch_recorder";
+  spec.location = "iahrl launch --record";
+  spec.params.set("output", YAML::Node(out), "--record");
+  bringup.containers.front().components.push_back(std::move(spec));
+}
+
+int launch(const std::string& file, const std::vector<std::string>& sets,
+           const std::string& record) {
   // 1. Validate everything before anything starts.
   std::vector<graph::Override> overrides;
   for (const auto& s : sets) overrides.push_back(graph::parse_override(s));
@@ -112,9 +127,17 @@ int launch(const std::string& file, const std::vector<std::string>& sets) {
   if (len <= 0) throw std::runtime_error("cannot find my own executable");
   self[len] = '\0';
   std::vector<Child> children;
+  if (!record.empty()) {
+    if (bringup.containers.empty())
+      throw graph::GraphError("--record: the bringup has no container");
+    if (std::filesystem::exists(record))
+      throw graph::GraphError("--record: " + record + " exists; the recorder writes a new bag");
+  }
   for (const auto& c : bringup.containers) {
     std::vector<std::string> args = {"container", file, c.name};
     for (const auto& s : sets) args.insert(args.end(), {"--set", s});
+    if (!record.empty() && &c == &bringup.containers.front())
+      args.insert(args.end(), {"--record", record});
     Child child;
     child.name = c.name;
     child.pid = spawn(self, args, child.out);

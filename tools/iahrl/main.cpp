@@ -18,7 +18,10 @@ namespace {
 
 constexpr const char* kUsage = R"(usage: iahrl <command> ...
 
-  launch FILE [--set component.param=value]...   start the bringup's containers
+  launch FILE [--set component.param=value]... [--record BAG]
+                                                 start the bringup's containers (--record: every
+                                                 topic into the bag BAG, recorded in process by
+                                                 the first container)
   graph FILE --check [--set ...]                 validate a bringup, start nothing
   graph FILE --dot [OUT] [--set ...]             write the graph for Graphviz (stdout or OUT)
   container FILE NAME [--set ...]                run one container of a bringup in this process
@@ -32,6 +35,8 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   bag info BAG                                      topics, types, counts, duration, size
   bag play BAG [--rate R] [--loop] [--topics T...] [--delay S] [--no-clock]
   bag reindex BAG                                   rebuild the summary of a killed recording
+  bag echo BAG [TOPIC...] [--json] [--full]         print the recorded messages (YAML, or one
+                                                    JSON object per line: topic, type, times, msg)
 
 The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 or
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep discovery on this host.
@@ -54,7 +59,7 @@ struct Args {
 bool takes_value(const std::string& f) {
   return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" || f == "--duration" ||
          f == "--regex" || f == "--compression" || f == "--rate" || f == "--delay" ||
-         f == "--chunk-size";
+         f == "--chunk-size" || f == "--record";
 }
 
 Args parse(int argc, char** argv, int from) {
@@ -99,7 +104,12 @@ int run(int argc, char** argv) {
     return 0;
   }
   const Args a = parse(argc, argv, 2);
-  if (cmd == "launch" && a.positional.size() == 1) return cli::launch(a.positional[0], a.sets);
+  auto text_of = [&](const char* k) {
+    auto it = a.values.find(k);
+    return it == a.values.end() ? std::string() : it->second;
+  };
+  if (cmd == "launch" && a.positional.size() == 1)
+    return cli::launch(a.positional[0], a.sets, text_of("--record"));
   if (cmd == "graph" && a.positional.size() >= 1 && (has(a, "--check") || has(a, "--dot"))) {
     const auto index = graph::PluginIndex::load_default();
     const graph::Bringup b = graph::load_bringup(a.positional[0], overrides(a), index);
@@ -120,7 +130,8 @@ int run(int argc, char** argv) {
   }
   if (cmd == "container" && a.positional.size() == 2) {
     const auto index = graph::PluginIndex::load_default();
-    const graph::Bringup b = graph::load_bringup(a.positional[0], overrides(a), index);
+    graph::Bringup b = graph::load_bringup(a.positional[0], overrides(a), index);
+    if (const std::string rec = text_of("--record"); !rec.empty()) cli::add_recorder(b, rec);
     return graph::run_container(b, a.positional[1], index);
   }
   if (cmd == "plugins") {
@@ -160,6 +171,7 @@ int run(int argc, char** argv) {
     }
     if (verb == "info" && rest.empty()) return cli::bag_info(bag);
     if (verb == "reindex" && rest.empty()) return cli::bag_reindex(bag);
+    if (verb == "echo") return cli::bag_echo(bag, rest, has(a, "--json"), has(a, "--full"));
     if (verb == "play") {
       std::vector<std::string> topics;
       if (has(a, "--topics")) topics = rest;

@@ -35,4 +35,9 @@ class RawType : public eprosima::fastdds::dds::TopicDataType {
 std::string cdr_to_yaml(const std::string& definition, const std::string& root_type,
                         const std::vector<uint8_t>& payload, std::size_t max_array = 16);
 
+// The same payload as one line of JSON: an object per message, every array in full, NaN and
+// infinities as null. Throws GraphError as cdr_to_yaml does.
+std::string cdr_to_json(const std::string& definition, const std::string& root_type,
+                        const std::vector<uint8_t>& payload);
+
 }  // namespace iahrl::graph
