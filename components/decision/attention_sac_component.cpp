@@ -84,6 +84,11 @@ class AttentionSac {
     c.tau = ctx.param<double>("sac.tau", c.tau);
     c.alpha0 = ctx.param<double>("sac.alpha0", c.alpha0);
     c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
+    try {
+      c.precision = core::parse_precision(ctx.param<std::string>("sac.precision", "float64"));
+    } catch (const std::invalid_argument& e) {
+      throw GraphError(std::string("sac.") + e.what());
+    }
     c.seed = static_cast<uint64_t>(ctx.param<int64_t>("seed", 0));
     const int hidden = static_cast<int>(ctx.param<int64_t>("hidden", 64));
     if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);

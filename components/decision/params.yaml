@@ -27,3 +27,4 @@ decision:
       tau: 0.005             # Polyak
       alpha0: 0.4            # initial temperature
       target_entropy_ratio: 0.6   # of log n
+      precision: float64     # the networks' arithmetic: float64 | float32 (parameters, Adam and checkpoints stay float64)

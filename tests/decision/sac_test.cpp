@@ -85,6 +85,39 @@ TEST(Nets, MlpGradientsMatchFiniteDifferencesForEveryParameter) {
   gradient_check(*net, random_batch(4, 3, 1, 1, 24, 13));
 }
 
+// float32: the same parameters give the float64 outputs, attention and gradients (which the
+// finite differences above check) to float32's precision; a checkpoint of one loads into the
+// other (the parameters are float64 in both).
+void float32_matches_float64(Net& f64, Net& f32, const ObsBatch& x) {
+  ASSERT_EQ(f32.precision(), Precision::kFloat32);
+  ASSERT_EQ(f64.signature(), f32.signature());
+  ASSERT_EQ(f64.params(), f32.params()) << "same seed, same float64 parameters";
+  const Matrix o64 = f64.forward(x), o32 = f32.forward(x);
+  EXPECT_LT((o64 - o32).cwiseAbs().maxCoeff(), 1e-4 * std::max(1.0, o64.cwiseAbs().maxCoeff()));
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> g(0, 1);
+  Matrix w(o64.rows(), o64.cols());
+  for (int i = 0; i < w.size(); ++i) w.data()[i] = g(rng);
+  Vector g64 = Vector::Zero(f64.params().size()), g32 = Vector::Ones(f32.params().size());
+  f64.backward(w, g64);
+  f32.backward(w, g32);
+  g32.array() -= 1.0;  // backward adds to what the gradient holds
+  const double scale = g64.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT((g64 - g32).cwiseAbs().maxCoeff(), 1e-3 * scale) << f32.signature();
+  for (int b = 0; b < x.B; ++b) EXPECT_NEAR(f64.attention(b, 0, 0), f32.attention(b, 0, 0), 1e-5);
+}
+
+TEST(Nets, Float32MatchesFloat64) {
+  AttentionShape s;
+  auto a64 = make_attention_net(s, 3), a32 = make_attention_net(s, 3, Precision::kFloat32);
+  float32_matches_float64(*a64, *a32, random_batch(16, s.n, s.m, s.D, 1, 21));
+  auto m64 = make_mlp_net(24, 32, 3, 7), m32 = make_mlp_net(24, 32, 3, 7, Precision::kFloat32);
+  float32_matches_float64(*m64, *m32, random_batch(16, 3, 1, 1, 24, 22));
+  EXPECT_EQ(parse_precision("float32"), Precision::kFloat32);
+  EXPECT_THROW(parse_precision("half"), std::invalid_argument);
+}
+
 TEST(Nets, AttentionIsPermutationInvariantInTheVehiclesNotInTheEgo) {
   AttentionShape s;
   auto net = make_attention_net(s, 1);
@@ -168,7 +201,9 @@ TEST(Sac, LossesOnAHandComputedBatch) {
 
 // A chain of 6 states; "right" moves on, "left" back to the start; reaching the end pays 1 and
 // ends the episode, every other step costs 0.01. Discrete SAC learns to go right from anywhere.
-TEST(Sac, SolvesAChainMdp) {
+class SacPrecision : public ::testing::TestWithParam<Precision> {};
+
+TEST_P(SacPrecision, SolvesAChainMdp) {
   const int N = 6;
   SacConfig c;
   c.gamma = 0.95;
@@ -180,7 +215,8 @@ TEST(Sac, SolvesAChainMdp) {
   c.target_entropy_ratio = 0.3;
   c.tau = 0.02;
   c.seed = 9;
-  DiscreteSac sac(c, make_mlp_net(N, 32, 2, 1), make_mlp_net(N, 32, 2, 2), 2);
+  DiscreteSac sac(c, make_mlp_net(N, 32, 2, 1, GetParam()), make_mlp_net(N, 32, 2, 2, GetParam()),
+                  2);
   auto onehot = [&](int st) {
     std::vector<double> v(N, 0.0);
     v[static_cast<std::size_t>(st)] = 1;
@@ -206,6 +242,12 @@ TEST(Sac, SolvesAChainMdp) {
     EXPECT_GT(sac.probabilities(obs(s))[1], 0.75) << "state " << s;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Both, SacPrecision,
+                         ::testing::Values(Precision::kFloat64, Precision::kFloat32),
+                         [](const auto& info) {
+                           return info.param == Precision::kFloat64 ? "float64" : "float32";
+                         });
 
 TEST(Sac, SamplingGivenProbabilitiesIsActing) {
   // Two agents with the same seed: one acts from the state, the other samples from the

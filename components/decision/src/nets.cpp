@@ -4,6 +4,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace iahrl::decision {
 
@@ -13,11 +14,6 @@ std::size_t MlpLayout::size() const {
 }
 
 namespace {
-
-using Map = Eigen::Map<Matrix>;
-using CMap = Eigen::Map<const Matrix>;
-using VMap = Eigen::Map<Vector>;
-using CVMap = Eigen::Map<const Vector>;
 
 // Uniform(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases (PyTorch's Linear default).
 void init_uniform(Vector& p, std::size_t offset, std::size_t count, int fan_in,
@@ -38,54 +34,105 @@ void init_mlp(Vector& p, const MlpLayout& l, std::mt19937_64& rng) {
   init_uniform(p, o, static_cast<std::size_t>(l.out * l.hidden + l.out), l.hidden, rng);
 }
 
-// Forward/backward of one MLP over rows of X, with the activations kept.
-struct MlpPass {
-  Matrix z1, h1, z2, h2;  // pre-activations and ReLU outputs
-  Matrix x;               // the input
+// The arithmetic of a network in scalar type S (double or float). The parameters (and the
+// gradients handed back) stay double everywhere else (Adam, Polyak, checkpoints); a float net
+// computes on a float copy of them, made at each forward().
+template <typename S>
+struct Types {
+  using M = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  using RM = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using V = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  using Map = Eigen::Map<M>;
+  using CMap = Eigen::Map<const M>;
+  using VMap = Eigen::Map<V>;
+  using CVMap = Eigen::Map<const V>;
+};
 
-  Matrix forward(const Vector& p, const MlpLayout& l, const Matrix& X) {
+// The working parameters and gradient of a net in S: for double the net's own vector, for float
+// a copy (params) and a buffer added into the caller's gradient (grad).
+template <typename S>
+struct Working {
+  typename Types<S>::V pf, gf;
+  const typename Types<S>::V& params(const Vector& p) {
+    if constexpr (std::is_same_v<S, double>) {
+      return p;
+    } else {
+      pf = p.cast<S>();
+      return pf;
+    }
+  }
+  typename Types<S>::V& grad(Vector& g) {
+    if constexpr (std::is_same_v<S, double>) {
+      return g;
+    } else {
+      gf.setZero(g.size());
+      return gf;
+    }
+  }
+  void done(Vector& g) {
+    if constexpr (!std::is_same_v<S, double>) g += gf.template cast<double>();
+  }
+  template <typename From>
+  static typename Types<S>::M input(const From& x) {
+    return x.template cast<S>();
+  }
+};
+
+// Forward/backward of one MLP over rows of X, with the activations kept.
+template <typename S>
+struct MlpPass {
+  using T = Types<S>;
+  typename T::M z1, h1, z2, h2;  // pre-activations and ReLU outputs
+  typename T::M x;               // the input
+
+  typename T::M forward(const typename T::V& p, const MlpLayout& l, const typename T::M& X) {
     x = X;
     std::size_t o = l.offset;
-    CMap W1(p.data() + o, l.hidden, l.in);
+    typename T::CMap W1(p.data() + o, l.hidden, l.in);
     o += static_cast<std::size_t>(l.hidden * l.in);
-    CVMap b1(p.data() + o, l.hidden);
+    typename T::CVMap b1(p.data() + o, l.hidden);
     o += static_cast<std::size_t>(l.hidden);
-    CMap W2(p.data() + o, l.hidden, l.hidden);
+    typename T::CMap W2(p.data() + o, l.hidden, l.hidden);
     o += static_cast<std::size_t>(l.hidden * l.hidden);
-    CVMap b2(p.data() + o, l.hidden);
+    typename T::CVMap b2(p.data() + o, l.hidden);
     o += static_cast<std::size_t>(l.hidden);
-    CMap W3(p.data() + o, l.out, l.hidden);
+    typename T::CMap W3(p.data() + o, l.out, l.hidden);
     o += static_cast<std::size_t>(l.out * l.hidden);
-    CVMap b3(p.data() + o, l.out);
-    z1 = (X * W1.transpose()).rowwise() + b1.transpose();
-    h1 = z1.cwiseMax(0.0);
-    z2 = (h1 * W2.transpose()).rowwise() + b2.transpose();
-    h2 = z2.cwiseMax(0.0);
-    return (h2 * W3.transpose()).rowwise() + b3.transpose();
+    typename T::CVMap b3(p.data() + o, l.out);
+    z1.noalias() = X * W1.transpose();
+    z1.rowwise() += b1.transpose();
+    h1 = z1.cwiseMax(S(0));
+    z2.noalias() = h1 * W2.transpose();
+    z2.rowwise() += b2.transpose();
+    h2 = z2.cwiseMax(S(0));
+    typename T::M y = h2 * W3.transpose();
+    y.rowwise() += b3.transpose();
+    return y;
   }
 
   // Adds the parameter gradients to g; returns dX when asked.
-  Matrix backward(const Vector& p, const MlpLayout& l, const Matrix& dY, Vector& g, bool want_dx) {
-    std::size_t o = l.offset;
-    const std::size_t oW1 = o, ob1 = oW1 + static_cast<std::size_t>(l.hidden * l.in);
+  typename T::M backward(const typename T::V& p, const MlpLayout& l, const typename T::M& dY,
+                         typename T::V& g, bool want_dx) {
+    const std::size_t oW1 = l.offset, ob1 = oW1 + static_cast<std::size_t>(l.hidden * l.in);
     const std::size_t oW2 = ob1 + static_cast<std::size_t>(l.hidden);
     const std::size_t ob2 = oW2 + static_cast<std::size_t>(l.hidden * l.hidden);
     const std::size_t oW3 = ob2 + static_cast<std::size_t>(l.hidden);
     const std::size_t ob3 = oW3 + static_cast<std::size_t>(l.out * l.hidden);
-    CMap W1(p.data() + oW1, l.hidden, l.in), W2(p.data() + oW2, l.hidden, l.hidden),
+    typename T::CMap W1(p.data() + oW1, l.hidden, l.in), W2(p.data() + oW2, l.hidden, l.hidden),
         W3(p.data() + oW3, l.out, l.hidden);
-    Map(g.data() + oW3, l.out, l.hidden) += dY.transpose() * h2;
-    VMap(g.data() + ob3, l.out) += dY.colwise().sum().transpose();
-    Matrix dz2 = (dY * W3).cwiseProduct((z2.array() > 0).cast<double>().matrix());
-    Map(g.data() + oW2, l.hidden, l.hidden) += dz2.transpose() * h1;
-    VMap(g.data() + ob2, l.hidden) += dz2.colwise().sum().transpose();
-    Matrix dz1 = (dz2 * W2).cwiseProduct((z1.array() > 0).cast<double>().matrix());
-    Map(g.data() + oW1, l.hidden, l.in) += dz1.transpose() * x;
-    VMap(g.data() + ob1, l.hidden) += dz1.colwise().sum().transpose();
-    return want_dx ? Matrix(dz1 * W1) : Matrix();
+    typename T::Map(g.data() + oW3, l.out, l.hidden).noalias() += dY.transpose() * h2;
+    typename T::VMap(g.data() + ob3, l.out) += dY.colwise().sum().transpose();
+    typename T::M dz2 = (dY * W3).cwiseProduct((z2.array() > S(0)).template cast<S>().matrix());
+    typename T::Map(g.data() + oW2, l.hidden, l.hidden).noalias() += dz2.transpose() * h1;
+    typename T::VMap(g.data() + ob2, l.hidden) += dz2.colwise().sum().transpose();
+    typename T::M dz1 = (dz2 * W2).cwiseProduct((z1.array() > S(0)).template cast<S>().matrix());
+    typename T::Map(g.data() + oW1, l.hidden, l.in).noalias() += dz1.transpose() * x;
+    typename T::VMap(g.data() + ob1, l.hidden) += dz1.colwise().sum().transpose();
+    return want_dx ? typename T::M(dz1 * W1) : typename T::M();
   }
 };
 
+template <typename S>
 class MlpNet final : public Net {
  public:
   MlpNet(int in, int hidden, int out, uint64_t seed) : l_{in, hidden, out, 0} {
@@ -99,15 +146,21 @@ class MlpNet final : public Net {
     if (x.flat.cols() != l_.in)
       throw std::invalid_argument("MlpNet: " + std::to_string(x.flat.cols()) +
                                   " inputs, expected " + std::to_string(l_.in));
-    return pass_.forward(p_, l_, x.flat);
+    const auto& p = w_.params(p_);
+    return pass_.forward(p, l_, Working<S>::input(x.flat)).template cast<double>();
   }
   void backward(const Matrix& dout, Vector& grad) override {
-    pass_.backward(p_, l_, dout, grad, false);
+    const auto& p = std::is_same_v<S, double> ? w_.params(p_) : w_.pf;
+    pass_.backward(p, l_, Working<S>::input(dout), w_.grad(grad), false);
+    w_.done(grad);
   }
   std::unique_ptr<Net> clone() const override { return std::make_unique<MlpNet>(*this); }
   std::string signature() const override {
     return "mlp in=" + std::to_string(l_.in) + " hidden=" + std::to_string(l_.hidden) +
            " out=" + std::to_string(l_.out);
+  }
+  Precision precision() const override {
+    return std::is_same_v<S, double> ? Precision::kFloat64 : Precision::kFloat32;
   }
   double attention(int, int, int) const override { return 0.0; }
   MlpNet(const MlpNet& o) : l_(o.l_), p_(o.p_) {}
@@ -115,10 +168,14 @@ class MlpNet final : public Net {
  private:
   MlpLayout l_;
   Vector p_;
-  MlpPass pass_;
+  MlpPass<S> pass_;
+  Working<S> w_;
 };
 
+template <typename S>
 class AttentionNet final : public Net {
+  using T = Types<S>;
+
  public:
   AttentionNet(const AttentionShape& s, uint64_t seed) : s_(s) {
     std::size_t o = 0;
@@ -155,79 +212,102 @@ class AttentionNet final : public Net {
       << " dq=" << s_.dq << " dv=" << s_.dv << " hidden=" << s_.hidden;
     return o.str();
   }
+  Precision precision() const override {
+    return std::is_same_v<S, double> ? Precision::kFloat64 : Precision::kFloat32;
+  }
   double attention(int b, int i, int j) const override {
-    return A_[static_cast<std::size_t>(b * s_.n + i)](0, j + 1);
+    return static_cast<double>(A_(static_cast<Eigen::Index>((b * s_.n + i) * s_.nq), j + 1));
   }
 
   Matrix forward(const ObsBatch& x) override {
-    const int B = x.B, n = s_.n, m = s_.m, nq = s_.nq;
+    const int B = x.B, n = s_.n, m = s_.m, nq = s_.nq, dv = s_.dv;
     if (x.ego.rows() != B * n || x.ego.cols() != s_.D || x.veh.rows() != B * m ||
         x.veh.cols() != s_.D || x.mask.rows() != B || x.mask.cols() != m)
       throw std::invalid_argument("AttentionNet: the batch does not match " + signature());
+    const typename T::V& p = w_.params(p_);
     B_ = B;
     mask_ = x.mask;
-    CMap eta(p_.data() + eta_, nq - 1, s_.D);
-    eta_in_ = eta;
-    Qe_ = pq_e_.forward(p_, q_, x.ego);
-    Qeta_ = pq_eta_.forward(p_, q_, eta_in_);
-    Ke_ = pk_e_.forward(p_, k_, x.ego);
-    Kx_ = pk_x_.forward(p_, k_, x.veh);
-    Ve_ = pv_e_.forward(p_, v_, x.ego);
-    Vx_ = pv_x_.forward(p_, v_, x.veh);
-    A_.assign(static_cast<std::size_t>(B * n), Matrix());
-    z_ = Matrix::Zero(B, n * nq * s_.dv);
+    eta_in_ = typename T::CMap(p.data() + eta_, nq - 1, s_.D);
+    // every token of the batch through each MLP in one pass (single large products)
+    const typename T::M ego = Working<S>::input(x.ego), veh = Working<S>::input(x.veh);
+    Qe_ = pq_e_.forward(p, q_, ego);
+    Qeta_ = pq_eta_.forward(p, q_, eta_in_);
+    Ke_ = pk_e_.forward(p, k_, ego);
+    Kx_ = pk_x_.forward(p, k_, veh);
+    Ve_ = pv_e_.forward(p, v_, ego);
+    Vx_ = pv_x_.forward(p, v_, veh);
+    // A_: row (b n + i) nq + r is query r of behaviour i in sample b over [ego_i; vehicles]
+    A_.resize(B * n * nq, m + 1);
+    z_.resize(B, n * nq * dv);  // row-major: row b is the (b n + i) nq + r rows of O, dv each
+    Eigen::Map<typename T::RM> O(z_.data(), B * n * nq, dv);
+    Qb_.resize(nq, s_.dq);
+    Kb_.resize(m + 1, s_.dq);
+    Vb_.resize(m + 1, dv);
+    Sb_.resize(nq, m + 1);
+    Qb_.bottomRows(nq - 1) = Qeta_;
     for (int b = 0; b < B; ++b) {
+      Kb_.bottomRows(m) = Kx_.middleRows(b * m, m);
+      Vb_.bottomRows(m) = Vx_.middleRows(b * m, m);
       for (int i = 0; i < n; ++i) {
-        const Matrix Q = query(b, i), K = keys(b, i), V = values(b, i);
-        Matrix S = Q * K.transpose();  // nq x (m + 1)
-        Matrix A(nq, m + 1);
+        Qb_.row(0) = Qe_.row(b * n + i);
+        Kb_.row(0) = Ke_.row(b * n + i);
+        Vb_.row(0) = Ve_.row(b * n + i);
+        Sb_.noalias() = Qb_ * Kb_.transpose();  // nq x (m + 1)
+        auto A = A_.middleRows((b * n + i) * nq, nq);
         for (int r = 0; r < nq; ++r) {
-          double mx = S(r, 0);
+          S mx = Sb_(r, 0);
           for (int j = 1; j <= m; ++j)
-            if (mask_(b, j - 1) > 0.5) mx = std::max(mx, S(r, j));
-          double sum = 0;
+            if (mask_(b, j - 1) > 0.5) mx = std::max(mx, Sb_(r, j));
+          S sum = 0;
           for (int j = 0; j <= m; ++j) {
             const bool on = j == 0 || mask_(b, j - 1) > 0.5;
-            A(r, j) = on ? std::exp(S(r, j) - mx) : 0.0;
+            A(r, j) = on ? std::exp(Sb_(r, j) - mx) : S(0);
             sum += A(r, j);
           }
           A.row(r) /= sum;
         }
-        const Matrix O = A * V;  // nq x dv
-        for (int r = 0; r < nq; ++r) z_.block(b, (i * nq + r) * s_.dv, 1, s_.dv) = O.row(r);
-        A_[static_cast<std::size_t>(b * n + i)] = std::move(A);
+        O.middleRows((b * n + i) * nq, nq).noalias() = A * Vb_;  // nq x dv
       }
     }
-    CMap WA(p_.data() + wa_, n, n * nq * s_.dv);
-    CVMap bA(p_.data() + ba_, n);
-    return (z_ * WA.transpose()).rowwise() + bA.transpose();
+    typename T::CMap WA(p.data() + wa_, n, n * nq * dv);
+    typename T::CVMap bA(p.data() + ba_, n);
+    typename T::M out = z_ * WA.transpose();
+    out.rowwise() += bA.transpose();
+    return out.template cast<double>();
   }
 
-  void backward(const Matrix& dout, Vector& g) override {
+  void backward(const Matrix& dout_d, Vector& grad) override {
     const int B = B_, n = s_.n, m = s_.m, nq = s_.nq, dv = s_.dv, dq = s_.dq;
-    CMap WA(p_.data() + wa_, n, n * nq * dv);
-    Map(g.data() + wa_, n, n * nq * dv) += dout.transpose() * z_;
-    VMap(g.data() + ba_, n) += dout.colwise().sum().transpose();
-    const Matrix dz = dout * WA;  // B x (n nq dv)
-    Matrix dQe = Matrix::Zero(B * n, dq), dQeta = Matrix::Zero(nq - 1, dq);
-    Matrix dKe = Matrix::Zero(B * n, dq), dKx = Matrix::Zero(B * m, dq);
-    Matrix dVe = Matrix::Zero(B * n, dv), dVx = Matrix::Zero(B * m, dv);
+    const typename T::V& p = std::is_same_v<S, double> ? w_.params(p_) : w_.pf;
+    typename T::V& g = w_.grad(grad);
+    const typename T::M dout = Working<S>::input(dout_d);
+    typename T::CMap WA(p.data() + wa_, n, n * nq * dv);
+    typename T::Map(g.data() + wa_, n, n * nq * dv).noalias() += dout.transpose() * z_;
+    typename T::VMap(g.data() + ba_, n) += dout.colwise().sum().transpose();
+    typename T::RM dz = dout * WA;  // B x (n nq dv), row-major like z_
+    Eigen::Map<const typename T::RM> dO(dz.data(), B * n * nq, dv);
+    typename T::M dQe = T::M::Zero(B * n, dq), dQeta = T::M::Zero(nq - 1, dq);
+    typename T::M dKe = T::M::Zero(B * n, dq), dKx = T::M::Zero(B * m, dq);
+    typename T::M dVe = T::M::Zero(B * n, dv), dVx = T::M::Zero(B * m, dv);
+    typename T::M dA(nq, m + 1), dV(m + 1, dv), dS(nq, m + 1), dQ(nq, dq), dK(m + 1, dq);
+    Qb_.bottomRows(nq - 1) = Qeta_;
     for (int b = 0; b < B; ++b) {
+      Kb_.bottomRows(m) = Kx_.middleRows(b * m, m);
+      Vb_.bottomRows(m) = Vx_.middleRows(b * m, m);
       for (int i = 0; i < n; ++i) {
-        const Matrix Q = query(b, i), K = keys(b, i), V = values(b, i);
-        const Matrix& A = A_[static_cast<std::size_t>(b * n + i)];
-        Matrix dO(nq, dv);
-        for (int r = 0; r < nq; ++r) dO.row(r) = dz.block(b, (i * nq + r) * dv, 1, dv);
-        const Matrix dA = dO * V.transpose();  // nq x (m + 1)
-        const Matrix dV = A.transpose() * dO;  // (m + 1) x dv
-        Matrix dS(nq, m + 1);
+        Qb_.row(0) = Qe_.row(b * n + i);
+        Kb_.row(0) = Ke_.row(b * n + i);
+        Vb_.row(0) = Ve_.row(b * n + i);
+        const auto A = A_.middleRows((b * n + i) * nq, nq);
+        const auto dOb = dO.middleRows((b * n + i) * nq, nq);
+        dA.noalias() = dOb * Vb_.transpose();  // nq x (m + 1)
+        dV.noalias() = A.transpose() * dOb;    // (m + 1) x dv
         for (int r = 0; r < nq; ++r) {
-          const double dot = dA.row(r).dot(A.row(r));
-          for (int j = 0; j <= m; ++j)
-            dS(r, j) = A(r, j) * (dA(r, j) - dot);  // 0 where masked (A = 0)
+          const S dot = dA.row(r).dot(A.row(r));
+          for (int j = 0; j <= m; ++j) dS(r, j) = A(r, j) * (dA(r, j) - dot);  // 0 where masked
         }
-        const Matrix dQ = dS * K;              // nq x dq
-        const Matrix dK = dS.transpose() * Q;  // (m + 1) x dq
+        dQ.noalias() = dS * Kb_;              // nq x dq
+        dK.noalias() = dS.transpose() * Qb_;  // (m + 1) x dq
         dQe.row(b * n + i) += dQ.row(0);
         dQeta += dQ.bottomRows(nq - 1);
         dKe.row(b * n + i) += dK.row(0);
@@ -236,53 +316,49 @@ class AttentionNet final : public Net {
         dVx.middleRows(b * m, m) += dV.bottomRows(m);
       }
     }
-    pq_e_.backward(p_, q_, dQe, g, false);
-    const Matrix deta = pq_eta_.backward(p_, q_, dQeta, g, true);
-    Map(g.data() + eta_, nq - 1, s_.D) += deta;
-    pk_e_.backward(p_, k_, dKe, g, false);
-    pk_x_.backward(p_, k_, dKx, g, false);
-    pv_e_.backward(p_, v_, dVe, g, false);
-    pv_x_.backward(p_, v_, dVx, g, false);
+    pq_e_.backward(p, q_, dQe, g, false);
+    const typename T::M deta = pq_eta_.backward(p, q_, dQeta, g, true);
+    typename T::Map(g.data() + eta_, nq - 1, s_.D) += deta;
+    pk_e_.backward(p, k_, dKe, g, false);
+    pk_x_.backward(p, k_, dKx, g, false);
+    pv_e_.backward(p, v_, dVe, g, false);
+    pv_x_.backward(p, v_, dVx, g, false);
+    w_.done(grad);
   }
 
  private:
-  Matrix query(int b, int i) const {
-    Matrix Q(s_.nq, s_.dq);
-    Q.row(0) = Qe_.row(b * s_.n + i);
-    Q.bottomRows(s_.nq - 1) = Qeta_;
-    return Q;
-  }
-  Matrix keys(int b, int i) const {
-    Matrix K(s_.m + 1, s_.dq);
-    K.row(0) = Ke_.row(b * s_.n + i);
-    K.bottomRows(s_.m) = Kx_.middleRows(b * s_.m, s_.m);
-    return K;
-  }
-  Matrix values(int b, int i) const {
-    Matrix V(s_.m + 1, s_.dv);
-    V.row(0) = Ve_.row(b * s_.n + i);
-    V.bottomRows(s_.m) = Vx_.middleRows(b * s_.m, s_.m);
-    return V;
-  }
-
   AttentionShape s_;
   MlpLayout q_, k_, v_;
   std::size_t eta_ = 0, wa_ = 0, ba_ = 0;
   Vector p_;
+  Working<S> w_;
   // the last forward
   int B_ = 0;
-  Matrix mask_, eta_in_, Qe_, Qeta_, Ke_, Kx_, Ve_, Vx_, z_;
-  std::vector<Matrix> A_;
-  MlpPass pq_e_, pq_eta_, pk_e_, pk_x_, pv_e_, pv_x_;
+  Matrix mask_;
+  typename T::M eta_in_, Qe_, Qeta_, Ke_, Kx_, Ve_, Vx_, A_;
+  typename T::RM z_;
+  typename T::M Qb_, Kb_, Vb_, Sb_;  // one (b, i): [ego; seeds] queries, [ego; vehicles] keys
+  MlpPass<S> pq_e_, pq_eta_, pk_e_, pk_x_, pv_e_, pv_x_;
 };
 
 }  // namespace
 
-std::unique_ptr<Net> make_attention_net(const AttentionShape& shape, uint64_t seed) {
-  return std::make_unique<AttentionNet>(shape, seed);
+std::unique_ptr<Net> make_attention_net(const AttentionShape& shape, uint64_t seed,
+                                        Precision precision) {
+  if (precision == Precision::kFloat32) return std::make_unique<AttentionNet<float>>(shape, seed);
+  return std::make_unique<AttentionNet<double>>(shape, seed);
 }
-std::unique_ptr<Net> make_mlp_net(int inputs, int hidden, int outputs, uint64_t seed) {
-  return std::make_unique<MlpNet>(inputs, hidden, outputs, seed);
+std::unique_ptr<Net> make_mlp_net(int inputs, int hidden, int outputs, uint64_t seed,
+                                  Precision precision) {
+  if (precision == Precision::kFloat32)
+    return std::make_unique<MlpNet<float>>(inputs, hidden, outputs, seed);
+  return std::make_unique<MlpNet<double>>(inputs, hidden, outputs, seed);
+}
+
+Precision parse_precision(const std::string& name) {
+  if (name == "float64") return Precision::kFloat64;
+  if (name == "float32") return Precision::kFloat32;
+  throw std::invalid_argument("precision must be float64 or float32 (got '" + name + "')");
 }
 
 }  // namespace iahrl::decision

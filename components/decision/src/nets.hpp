@@ -31,6 +31,11 @@ struct ObsBatch {
   Matrix flat;  // B x F
 };
 
+// The arithmetic of a network's forward and backward passes. Parameters, gradients, Adam and
+// checkpoints are float64 either way (a checkpoint loads into a net of either precision).
+enum class Precision { kFloat64, kFloat32 };
+Precision parse_precision(const std::string& name);  // "float64" | "float32"; throws otherwise
+
 class Net {
  public:
   virtual ~Net() = default;
@@ -43,6 +48,7 @@ class Net {
   virtual std::unique_ptr<Net> clone() const = 0;
   // What the parameters mean, for checkpoint compatibility ("attention n=2 m=5 D=12 ...").
   virtual std::string signature() const = 0;
+  virtual Precision precision() const = 0;
   // Attention of behaviour i's ego query on vehicle j in sample b of the last forward (0 for
   // an MLP).
   virtual double attention(int b, int i, int j) const = 0;
@@ -64,7 +70,9 @@ struct AttentionShape {
   int hidden = 64;
 };
 
-std::unique_ptr<Net> make_attention_net(const AttentionShape& shape, uint64_t seed);
-std::unique_ptr<Net> make_mlp_net(int inputs, int hidden, int outputs, uint64_t seed);
+std::unique_ptr<Net> make_attention_net(const AttentionShape& shape, uint64_t seed,
+                                        Precision precision = Precision::kFloat64);
+std::unique_ptr<Net> make_mlp_net(int inputs, int hidden, int outputs, uint64_t seed,
+                                  Precision precision = Precision::kFloat64);
 
 }  // namespace iahrl::decision

@@ -72,11 +72,13 @@ std::unique_ptr<DiscreteSac> make_agent(const std::string& kind, const Observati
     s.m = layout.vehicles;
     s.D = 2 * layout.points;
     s.hidden = hidden;
-    pi = make_attention_net(s, config.seed * 2 + 1);
-    q = make_attention_net(s, config.seed * 2 + 2);
+    pi = make_attention_net(s, config.seed * 2 + 1, config.precision);
+    q = make_attention_net(s, config.seed * 2 + 2, config.precision);
   } else if (kind == "hctrl") {
-    pi = make_mlp_net(layout.flat_size(), hidden, layout.actions, config.seed * 2 + 1);
-    q = make_mlp_net(layout.flat_size(), hidden, layout.actions, config.seed * 2 + 2);
+    pi = make_mlp_net(layout.flat_size(), hidden, layout.actions, config.seed * 2 + 1,
+                      config.precision);
+    q = make_mlp_net(layout.flat_size(), hidden, layout.actions, config.seed * 2 + 2,
+                     config.precision);
   } else {
     throw std::invalid_argument("policy must be iahrl or hctrl (got '" + kind + "')");
   }

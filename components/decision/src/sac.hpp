@@ -28,6 +28,7 @@ struct SacConfig {
   double alpha0 = 0.4;
   double target_entropy_ratio = 0.6;  // of log n
   uint64_t seed = 0;
+  Precision precision = Precision::kFloat64;  // the networks' arithmetic (make_agent)
   std::string validate() const;
 };
 

@@ -26,14 +26,16 @@ using namespace iahrl::decision;
 
 namespace {
 
-double median_update_ms(bool attention, int updates) {
+double median_update_ms(bool attention, int updates, Precision precision) {
   SacConfig c;
   c.batch = 128;
   c.replay = 4096;
   c.warmup = 0;
   AttentionShape s;
-  std::unique_ptr<Net> pi = attention ? make_attention_net(s, 1) : make_mlp_net(26, 64, 2, 1);
-  std::unique_ptr<Net> q = attention ? make_attention_net(s, 2) : make_mlp_net(26, 64, 2, 2);
+  std::unique_ptr<Net> pi =
+      attention ? make_attention_net(s, 1, precision) : make_mlp_net(26, 64, 2, 1, precision);
+  std::unique_ptr<Net> q =
+      attention ? make_attention_net(s, 2, precision) : make_mlp_net(26, 64, 2, 2, precision);
   DiscreteSac sac(c, std::move(pi), std::move(q), 2);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0, 1);
@@ -93,24 +95,27 @@ int main(int argc, char** argv) {
     }
   }
   std::printf(
-      "| network | ours, float64 (ms / update) | PyTorch float64 | PyTorch float32 | PyTorch "
-      "float64 / ours | PyTorch float32 / ours |\n"
-      "|---|---:|---:|---:|---:|---:|\n");
+      "| network | ours, float64 (ms / update) | ours, float32 | PyTorch float64 | PyTorch "
+      "float32 | ours float64 / float32 | PyTorch float64 / ours float64 | PyTorch float32 / "
+      "ours float32 |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const bool attention : {true, false}) {
     const char* name = attention ? "IAHRL attention" : "H-CtRL MLP";
     // the best of three runs of each (DESIGN.md: the run-to-run noise of this machine)
-    double ours = 1e18, r64 = 1e18, r32 = 1e18;
+    double o64 = 1e18, o32 = 1e18, r64 = 1e18, r32 = 1e18;
     for (int run = 0; run < 3; ++run) {
-      ours = std::min(ours, median_update_ms(attention, updates));
+      o64 = std::min(o64, median_update_ms(attention, updates, Precision::kFloat64));
+      o32 = std::min(o32, median_update_ms(attention, updates, Precision::kFloat32));
       r64 = std::min(r64, torch_ms(attention ? "attention" : "mlp", updates, "float64"));
       r32 = std::min(r32, torch_ms(attention ? "attention" : "mlp", updates, "float32"));
     }
     if (r64 > 0 && r32 > 0) {
-      std::printf("| %s | %.2f | %.2f | %.2f | %.1fx | %.1fx |\n", name, ours, r64, r32, r64 / ours,
-                  r32 / ours);
+      std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2fx | %.1fx | %.1fx |\n", name, o64, o32,
+                  r64, r32, o64 / o32, r64 / o64, r32 / o32);
     } else {
-      std::printf("| %s | %.2f | (python3-torch missing: tools/quickstart.sh extras) | | | |\n",
-                  name, ours);
+      std::printf(
+          "| %s | %.2f | %.2f | (python3-torch missing: tools/quickstart.sh extras) | | %.2fx | | "
+          "|\n",
+          name, o64, o32, o64 / o32);
     }
     std::fflush(stdout);
   }
