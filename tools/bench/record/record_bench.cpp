@@ -1,9 +1,12 @@
 // Sustained recording throughput: a flood container publishes N samples as fast as a reliable
-// keep-all writer takes them and a recorder container (recorder::McapRecorder) writes them to a
-// bag. Every run is a real bringup through `iahrl launch`, loopback only. The bag is then read
-// back: "lost" counts samples published but not recorded; the rate is over the recorded span.
+// keep-all writer takes them and recorder::McapRecorder writes them to a bag, either in a
+// container of its own (placement "separate": the path of `iahrl bag record` and of a recorder
+// container) or in the flood's container (placement "same": the path of `iahrl launch --record`).
+// Every run is a real bringup through `iahrl launch`, loopback only. The bag is then read back:
+// "lost" counts samples published but not recorded; the rate is over the recorded span.
 //
 // usage: iahrl_bench_record [--small N] [--large N] [--compression zstd|lz4|none]...
+//                           [--placement separate|same|both]
 
 #include <unistd.h>
 
@@ -34,15 +37,19 @@ struct Run {
   bool ok = false;
 };
 
-Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std::string& comp) {
+Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std::string& comp,
+        bool same) {
   const fs::path bag = dir / ("bag_" + plugin.substr(plugin.find("::") + 2) + "_" + comp);
   fs::remove_all(bag);
   std::ostringstream y;
   y << "localhost_only: true\ncontainers:\n"
-    << "  - name: flood\n    components:\n"
+    // in one container the recorder reads on the executor's second thread while the flood's
+    // callback publishes on the first
+    << "  - name: flood\n"
+    << (same ? "    threads: 2\n" : "") << "    components:\n"
     << "      - {plugin: " << plugin << ", name: flood, params: {count: " << count
     << ", drain_s: 120.0}, remap: {~/out: /flood}}\n"
-    << "  - name: rec\n    components:\n"
+    << (same ? "" : "  - name: rec\n    components:\n")
     << "      - {plugin: recorder::McapRecorder, name: recorder, params: {output: " << bag.string()
     << ", compression: " << comp << ", topics: [/flood]}}\n";
   const fs::path file = dir / "record.yaml";
@@ -74,16 +81,26 @@ Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std
 int main(int argc, char** argv) {
   int64_t small = 200000, large = 1500;
   std::vector<std::string> compressions;
+  std::string placement = "both";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--small") {
+    if (a == "--placement") {
+      placement = argv[i + 1];
+      if (placement != "separate" && placement != "same" && placement != "both") {
+        std::fprintf(stderr, "--placement: separate, same or both\n");
+        return 2;
+      }
+    } else if (a == "--small") {
       small = std::atoll(argv[i + 1]);
     } else if (a == "--large") {
       large = std::atoll(argv[i + 1]);
     } else if (a == "--compression") {
       compressions.push_back(argv[i + 1]);
     } else {
-      std::fprintf(stderr, "usage: %s [--small N] [--large N] [--compression C]...\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--small N] [--large N] [--compression C]... [--placement "
+                   "separate|same|both]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -93,25 +110,30 @@ int main(int argc, char** argv) {
   fs::create_directories(dir);
 
   std::printf(
-      "recording throughput (flood container -> recorder container, loopback only)\n\n"
-      "| sample | compression | published | recorded | lost | seconds | msgs/s | MB/s |\n"
-      "|---|---|---:|---:|---:|---:|---:|---:|\n");
+      "recording throughput (flood -> recorder::McapRecorder, loopback only)\n\n"
+      "| sample | recorder | compression | published | recorded | lost | seconds | msgs/s | MB/s "
+      "|\n|---|---|---|---:|---:|---:|---:|---:|---:|\n");
+  std::vector<bool> placements;
+  if (placement != "same") placements.push_back(false);
+  if (placement != "separate") placements.push_back(true);
   int failures = 0;
   const std::pair<const char*, int64_t> cases[] = {{"bench::FloodPing", small},
                                                    {"bench::Flood1M", large}};
   for (const auto& [plugin, count] : cases) {
-    for (const auto& comp : compressions) {
-      const Run r = run(dir, plugin, count, comp);
-      failures += !r.ok;
-      const char* name =
-          std::string(plugin) == "bench::FloodPing" ? "Ping (40 B)" : "Payload1M (1 MiB)";
-      std::printf("| %s | %s | %lld | %llu | %lld | %.2f | %.0f | %.1f |\n", name, comp.c_str(),
-                  static_cast<long long>(count), static_cast<unsigned long long>(r.recorded),
-                  static_cast<long long>(count) - static_cast<long long>(r.recorded), r.seconds,
-                  r.seconds > 0 ? static_cast<double>(r.recorded) / r.seconds : 0.0,
-                  r.seconds > 0 ? static_cast<double>(r.bytes) / r.seconds / 1e6 : 0.0);
-      std::fflush(stdout);
-    }
+    for (const bool same : placements)
+      for (const auto& comp : compressions) {
+        const Run r = run(dir, plugin, count, comp, same);
+        failures += !r.ok;
+        const char* name =
+            std::string(plugin) == "bench::FloodPing" ? "Ping (40 B)" : "Payload1M (1 MiB)";
+        std::printf("| %s | %s | %s | %lld | %llu | %lld | %.2f | %.0f | %.1f |\n", name,
+                    same ? "in the flood's container" : "a container of its own", comp.c_str(),
+                    static_cast<long long>(count), static_cast<unsigned long long>(r.recorded),
+                    static_cast<long long>(count) - static_cast<long long>(r.recorded), r.seconds,
+                    r.seconds > 0 ? static_cast<double>(r.recorded) / r.seconds : 0.0,
+                    r.seconds > 0 ? static_cast<double>(r.bytes) / r.seconds / 1e6 : 0.0);
+        std::fflush(stdout);
+      }
   }
   fs::remove_all(dir);
   return failures == 0 ? 0 : 1;
