@@ -53,3 +53,5 @@ iahrl_add_isolated_test(render_episode
   COMMAND ${IAHRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/render_episode_test.py ${CMAKE_BINARY_DIR}
           ${PROJECT_SOURCE_DIR}
   TIMEOUT 400)
+# tools/attention.py's comparison and tools/study.py's tables on hand-made inputs.
+add_test(NAME studies COMMAND ${IAHRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/studies_test.py)

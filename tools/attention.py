@@ -64,6 +64,31 @@ def record(task, a):
     return bag
 
 
+def compare(decision, predictions, ego):
+    """The most attended, the space-time closest and the nearest valid vehicle slot of one
+    decision, and how many valid vehicles it had; None with fewer than two."""
+    zeta = decision["behavior"]
+    n = zeta["imagined_count"]
+    ego_pts = list(zip(zeta["imagined_x_m"][:n], zeta["imagined_y_m"][:n]))
+    z, width = decision["chosen"], decision["vehicle_count"]
+    row = decision["attention"][z * 16:z * 16 + width]
+    valid = [j for j in range(min(predictions["count"], width)) if predictions["objects"][j]["valid"]]
+    if len(valid) < 2 or not ego_pts:
+        return None
+
+    def closest_approach(j):
+        o = predictions["objects"][j]
+        pts = list(zip(o["x_m"][:o["point_count"]], o["y_m"][:o["point_count"]]))
+        # the same times: both are sampled every 0.5 s from the current step
+        return min(math.hypot(ex - vx, ey - vy) for (ex, ey), (vx, vy) in zip(ego_pts, pts))
+
+    st_j = min(valid, key=closest_approach)
+    near_j = min(valid, key=lambda j: math.hypot(predictions["objects"][j]["x_m"][0] - ego["x_m"],
+                                                  predictions["objects"][j]["y_m"][0] - ego["y_m"]))
+    att_j = max(valid, key=lambda j: row[j] if row[j] is not None else -1)
+    return att_j, st_j, near_j, len(valid)
+
+
 def analyse(task, bag, a):
     """Counts over the decisions of the recording, and one example decision's frame."""
     proc = subprocess.Popen([os.path.join(a.build, "bin", "iahrl"), "bag", "echo", bag, "--json"] + READ,
@@ -73,15 +98,22 @@ def analyse(task, bag, a):
     cur = {}           # (episode, step) -> {topic: parsed msg}
     raw = {}           # (episode, step) -> {topic: raw line}, the current episode only
     last_hl = {}       # episode -> the last high-level step seen
-    lane_map, tasks, example = None, {}, None
+    lane_map, tasks, example, example_open = None, {}, None, False
     for line in proc.stdout:
         head = line[:80]
         topic = head[len('{"topic":"'):head.index('"', len('{"topic":"'))]
         if topic not in PARSED:
-            if example is None:
+            # the bag's order is the recorder's arrival order, not the steps': the example's
+            # other topics may come after its decision
+            if example is None or example_open:
                 m = json.loads(line)["msg"]
                 key = (m["stamp"]["episode"], m["stamp"]["step"])
-                raw.setdefault(key, {})[topic] = m
+                if example is None:
+                    raw.setdefault(key, {})[topic] = m
+                elif key == example[0]:
+                    example[1].setdefault(topic, m)
+                elif key[0] != example[0][0] or key[1] > example[0][1] + 2:
+                    example_open = False
             continue
         m = json.loads(line)["msg"]
         if topic == "/sim/map":
@@ -106,39 +138,25 @@ def analyse(task, bag, a):
         if last_hl.get(ep) == d["high_level_step"]:
             continue  # not a new decision
         last_hl[ep] = d["high_level_step"]
-        zeta = d["behavior"]
-        n = zeta["imagined_count"]
-        ego_pts = list(zip(zeta["imagined_x_m"][:n], zeta["imagined_y_m"][:n]))
-        z, width = d["chosen"], d["vehicle_count"]
-        row = d["attention"][z * 16:z * 16 + width]
-        valid = [j for j in range(min(p["count"], width)) if p["objects"][j]["valid"]]
-        if len(valid) < 2 or not ego_pts:
+        cmp = compare(d, p, e)
+        if cmp is None:
             continue
-
-        def closest_approach(j):
-            o = p["objects"][j]
-            pts = list(zip(o["x_m"][:o["point_count"]], o["y_m"][:o["point_count"]]))
-            # the same times: both are sampled every 0.5 s from the current step
-            return min(math.hypot(ex - vx, ey - vy) for (ex, ey), (vx, vy) in zip(ego_pts, pts))
-
-        st_j = min(valid, key=closest_approach)
-        near_j = min(valid, key=lambda j: math.hypot(p["objects"][j]["x_m"][0] - e["x_m"],
-                                                      p["objects"][j]["y_m"][0] - e["y_m"]))
-        att_j = max(valid, key=lambda j: row[j] if row[j] is not None else -1)
+        att_j, st_j, near_j, n_valid = cmp
         st["decisions"] += 1
         st["episodes"].add(ep)
         st["att_is_st"] += att_j == st_j
         st["near_is_st"] += near_j == st_j
         st["att_is_near"] += att_j == near_j
-        st["chance"] += 1.0 / len(valid)
+        st["chance"] += 1.0 / n_valid
         if near_j != st_j:
             st["disagree"] += 1
             st["att_is_st_disagree"] += att_j == st_j
-            if example is None and att_j == st_j and len(valid) >= 3 and key in raw:
+            if example is None and att_j == st_j and n_valid >= 3 and key in raw:
                 frame_all = dict(raw[key], **frame)
                 example = (key, frame_all, {"attended": p["objects"][att_j]["object_id"],
                                             "closest": p["objects"][st_j]["object_id"],
                                             "nearest": p["objects"][near_j]["object_id"]})
+                example_open = True
                 raw.clear()
     proc.wait()
     st["episodes"] = len(st["episodes"])
