@@ -11,9 +11,10 @@ namespace iahrl::cli {
 
 int launch(const std::string& file, const std::vector<std::string>& sets,
            const std::string& record = "");
-// Adds a recorder::McapRecorder of every topic, writing the bag `out`, to the bringup's first
-// container: in process, it keeps up with a lockstep graph at full speed.
-void add_recorder(graph::Bringup& bringup, const std::string& out);
+// Adds a recorder::McapRecorder of every topic, writing the bag `out`, to the bringup's
+// container `container` (`launch --record` names the first): in process, it keeps up with a
+// lockstep graph at full speed.
+void add_recorder(graph::Bringup& bringup, const std::string& out, const std::string& container);
 int node_list(double wait_s);
 int topic_list(double wait_s, bool types);
 int topic_echo(const std::string& topic, int count, double timeout_s, bool full);

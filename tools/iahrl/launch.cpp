@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -96,14 +97,17 @@ pid_t spawn(const std::string& self, const std::vector<std::string>& args, int& 
 
 }  // namespace
 
-void add_recorder(graph::Bringup& bringup, const std::string& out) {
-  if (bringup.containers.empty()) throw graph::GraphError("--record: the bringup has no container");
+void add_recorder(graph::Bringup& bringup, const std::string& out, const std::string& container) {
+  auto it = std::find_if(bringup.containers.begin(), bringup.containers.end(),
+                         [&](const graph::ContainerSpec& c) { return c.name == container; });
+  if (it == bringup.containers.end())
+    throw graph::GraphError("--record: the bringup has no container '" + container + "'");
   graph::ComponentSpec spec;
   spec.plugin = "recorder::McapRecorder";
   spec.name = "iahrl_launch_recorder";
   spec.location = "iahrl launch --record";
   spec.params.set("output", YAML::Node(out), "--record");
-  bringup.containers.front().components.push_back(std::move(spec));
+  it->components.push_back(std::move(spec));
 }
 
 int launch(const std::string& file, const std::vector<std::string>& sets,

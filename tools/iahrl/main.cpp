@@ -131,7 +131,8 @@ int run(int argc, char** argv) {
   if (cmd == "container" && a.positional.size() == 2) {
     const auto index = graph::PluginIndex::load_default();
     graph::Bringup b = graph::load_bringup(a.positional[0], overrides(a), index);
-    if (const std::string rec = text_of("--record"); !rec.empty()) cli::add_recorder(b, rec);
+    if (const std::string rec = text_of("--record"); !rec.empty())
+      cli::add_recorder(b, rec, a.positional[1]);
     return graph::run_container(b, a.positional[1], index);
   }
   if (cmd == "plugins") {
