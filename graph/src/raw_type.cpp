@@ -260,8 +260,10 @@ void json_struct(const Schema& schema, const std::string& type, CdrReader& r, st
   out += '{';
   bool first = true;
   for (const FieldDef& f : it->second) {
-    out += (first ? "" : ",") + json_string(f.name) + ':';
+    if (!first) out += ',';
     first = false;
+    out += json_string(f.name);
+    out += ':';
     const bool prim = primitive_sizes().count(f.type) > 0;
     if (f.kind == FieldDef::Kind::kScalar) {
       if (prim)

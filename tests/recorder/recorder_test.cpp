@@ -1,6 +1,7 @@
 // recorder::McapRecorder in the component harness, and its topic filter.
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -100,21 +101,24 @@ TEST_F(Recorder, RecordsEveryTopicWithDefinitionsAndQos) {
 
 // The JSON printer of `iahrl bag echo --json`: strings escaped, NaN and infinities as null,
 // nested types and arrays in full, the same walk as the YAML printer.
+void append(std::vector<uint8_t>& v, const void* bytes, std::size_t n) {
+  const std::size_t at = v.size();
+  v.resize(at + n);
+  std::memcpy(v.data() + at, bytes, n);
+}
+
 TEST(CdrPrinters, JsonOfHandMadePayloads) {
   std::vector<uint8_t> text = {0x00, 0x01, 0x00, 0x00};
   const std::string s = "say \"hi\"\n\\";
   const uint32_t n = static_cast<uint32_t>(s.size() + 1);
-  text.insert(text.end(), reinterpret_cast<const uint8_t*>(&n),
-              reinterpret_cast<const uint8_t*>(&n) + 4);
-  text.insert(text.end(), s.begin(), s.end());
-  text.push_back(0);
+  append(text, &n, 4);
+  append(text, s.c_str(), s.size() + 1);
   EXPECT_EQ(iahrl::graph::cdr_to_json("string data\n", "std_msgs/msg/String", text),
             "{\"data\":\"say \\\"hi\\\"\\u000a\\\\\"}");
 
   std::vector<uint8_t> pose = {0x00, 0x01, 0x00, 0x00};
   for (const double v : {1.5, std::nan(""), -std::numeric_limits<double>::infinity(), 0.25, 2.0})
-    pose.insert(pose.end(), reinterpret_cast<const uint8_t*>(&v),
-                reinterpret_cast<const uint8_t*>(&v) + 8);
+    append(pose, &v, 8);
   const std::string def = "Point p\nfloat64[2] w\n" + std::string(80, '=') +
                           "\nMSG: pkg/Point\nfloat64 x\nfloat64 y\nfloat64 z\n";
   EXPECT_EQ(iahrl::graph::cdr_to_json(def, "pkg/msg/T", pose),
