@@ -166,7 +166,9 @@ class Flood {
     if (done_ || pub_.matched_readers() == 0) return;
     if (++settle_ < 50) return;  // let the reader's side finish matching
     const auto t0 = std::chrono::steady_clock::now();
+    const auto patience = std::chrono::duration<double>(drain_s_);
     for (int64_t i = 0; i < count_; ++i) {
+      const auto since = std::chrono::steady_clock::now();
       while (true) {
         try {
           auto s = pub_.loan();
@@ -175,7 +177,15 @@ class Flood {
           pub_.publish(std::move(s));
           break;
         } catch (const iahrl::graph::GraphError&) {
-          std::this_thread::sleep_for(std::chrono::microseconds(100));  // history full
+          // history full: the readers are behind; give up (and stop) when they stay stuck
+          if (std::chrono::steady_clock::now() - since > patience) {
+            ctx_.log().error("sample ", i, " found the history full for ", drain_s_,
+                             " s: the readers stopped taking samples");
+            done_ = true;
+            ctx_.request_shutdown(1);
+            return;
+          }
+          std::this_thread::sleep_for(std::chrono::microseconds(100));
         }
       }
     }

@@ -6,7 +6,10 @@
 // "lost" counts samples published but not recorded; the rate is over the recorded span.
 //
 // usage: iahrl_bench_record [--small N] [--large N] [--compression zstd|lz4|none]...
-//                           [--placement separate|same|both]
+//                           [--placement separate|same|both]   (default separate)
+// "same" stalls at high counts: the flood's callback waits on a full history while the recorder's
+// reads do not run (seen at 100,000 Pings; 20,000 complete); the flood then gives up after
+// drain_s and the run is reported as failed.
 
 #include <unistd.h>
 
@@ -81,7 +84,7 @@ Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std
 int main(int argc, char** argv) {
   int64_t small = 200000, large = 1500;
   std::vector<std::string> compressions;
-  std::string placement = "both";
+  std::string placement = "separate";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--placement") {
