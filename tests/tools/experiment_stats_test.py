@@ -50,7 +50,7 @@ import argparse
 import tempfile
 with tempfile.TemporaryDirectory() as tmp:
     a = argparse.Namespace(build=os.path.join(tmp, "build"), results=os.path.join(tmp, "results"),
-                           steps=600000, episodes=200, oracle_episodes=100)
+                           steps=600000, episodes=200, oracle_episodes=100, variant="", set=[])
     base = {"task": "three_way", "seed": 0, "episodes": 200, "SR": 0.8}
     ex.keep(dict(base, method="iahrl", steps=600000, SR=0.83), a)
     ex.keep(dict(base, method="iahrl", steps=150000, SR=0.75), a)
