@@ -35,6 +35,7 @@ imagination:
     imagined_points: 6       # zeta for the decision: K + 1 points
     imagined_dt_s: 0.5
     obstacle_points: 0       # points of each prediction the collision checks read (0: all)
+    fast_rejection: true     # witness samples first (the same behaviours; false: the full scan)
     vehicle:
       length_m: 4.5
       width_m: 1.8

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "frenet.hpp"
 #include "planner.hpp"
@@ -244,11 +245,77 @@ TEST(Behaviours, NoValidCandidateIsAFlaggedEmergencyStop) {
       Mover{9, 0, 0, 0}.predict(6, 0.5));  // standing 9 m ahead: cannot stop in time
   const Behaviour b = planner.plan(Action::kGo, in);
   EXPECT_FALSE(b.feasible);
-  EXPECT_EQ(b.candidates_checked, b.candidates_total) << "all were checked";
+  EXPECT_EQ(b.candidates_checked, b.candidates_total) << "all were visited";
+  PlannerConfig full;
+  full.fast_rejection = false;
+  const Behaviour r = BehaviourPlanner(full).plan(Action::kGo, in);
+  EXPECT_EQ(r.x, b.x);
+  EXPECT_LE(b.samples_tested, r.samples_tested)
+      << "here every candidate already fails at the first sample the scan tests";
   ASSERT_EQ(b.x.size(), 61u) << "never empty";
   EXPECT_NEAR(b.speed.back(), 0.0, 1e-9);
   EXPECT_NEAR(b.accel.front(), -PlannerConfig{}.max_decel_mps2, 1e-9);
   ASSERT_EQ(b.zeta_x.size(), 6u);
+}
+
+// Fast rejection (witness samples, per-sample lazy tables, precomputed obstacle corners) is an
+// optimisation only: on random scenes, straight and curved, with stop lines and stitching from
+// the previous cycle, every behaviour equals the reference scan's bit for bit, and in the blocked
+// ones the checks test far fewer samples.
+TEST(Behaviours, FastRejectionChoosesWhatTheFullScanChooses) {
+  PlannerConfig ref_cfg;
+  ref_cfg.fast_rejection = false;
+  const BehaviourPlanner fast(PlannerConfig{}), reference(ref_cfg);
+  const FrenetFrame line(straight()), bend(arc(40, 200));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  int infeasible = 0, compared = 0;
+  uint64_t fast_tests = 0, ref_tests = 0;
+  for (int scene = 0; scene < 300; ++scene) {
+    const FrenetFrame& frame = scene % 3 == 2 ? bend : line;
+    PlanInput in;
+    in.frame = &frame;
+    const CartesianState start = frame.to_cartesian(FrenetState{20, 0, 0, 0, 0, 0});
+    in.ego = {start.x, start.y, start.yaw, 9 * u(rng), 0, 0};
+    in.target_speed_mps = 8.33;
+    in.s_stop = u(rng) < 0.5 ? 45 : -1;
+    in.target_d_m = 3.2;
+    for (int v = 0; v < 6; ++v) {
+      const double x = in.ego.x + 70 * u(rng) - 30, y = in.ego.y + 16 * u(rng) - 8;
+      if (std::hypot(x - in.ego.x, y - in.ego.y) < 6.5) continue;
+      in.obstacles.push_back(Mover{x, y, 2 * driving::kPi * u(rng), 10 * u(rng)}.predict(6, 0.5));
+    }
+    for (uint32_t n : {2u, 3u}) {
+      for (uint32_t a = 0; a < n; ++a) {
+        PlanInput cycle = in;
+        const Behaviour first = reference.plan(action_of(a, n), cycle);
+        cycle.previous = &first;  // the next cycle stitches onto this one
+        const Behaviour r = reference.plan(action_of(a, n), cycle);
+        const Behaviour f = fast.plan(action_of(a, n), cycle);
+        ++compared;
+        infeasible += r.feasible ? 0 : 1;
+        ASSERT_EQ(f.feasible, r.feasible) << "scene " << scene << " action " << a << "/" << n;
+        ASSERT_EQ(f.cost, r.cost) << "scene " << scene;
+        ASSERT_EQ(f.x, r.x) << "scene " << scene;
+        ASSERT_EQ(f.y, r.y);
+        ASSERT_EQ(f.yaw, r.yaw);
+        ASSERT_EQ(f.speed, r.speed);
+        ASSERT_EQ(f.accel, r.accel);
+        ASSERT_EQ(f.curvature, r.curvature);
+        ASSERT_EQ(f.zeta_x, r.zeta_x);
+        ASSERT_EQ(f.zeta_speed, r.zeta_speed);
+        ASSERT_EQ(f.stitched, r.stitched);
+        ASSERT_EQ(f.candidates_checked, r.candidates_checked) << "both visit in cost order";
+        if (!r.feasible) {
+          fast_tests += f.samples_tested;
+          ref_tests += r.samples_tested;
+        }
+      }
+    }
+  }
+  EXPECT_GT(infeasible, compared / 10) << "the scenes include blocked behaviours";
+  EXPECT_LT(infeasible, compared * 9 / 10) << "and free ones";
+  EXPECT_LT(2 * fast_tests, ref_tests) << "blocked behaviours: witnesses cut the samples tested";
 }
 
 // obstacle_points: the checks read only the first points of a prediction, exactly as if the

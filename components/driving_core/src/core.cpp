@@ -96,20 +96,35 @@ double point_segment(double px, double py, double ax, double ay, double bx, doub
 
 }  // namespace
 
-bool boxes_overlap(const Box& a, const Box& b) {
-  double ax[4], ay[4], bx[4], by[4];
-  a.corners(ax, ay);
-  b.corners(bx, by);
-  for (const Box* box : {&a, &b}) {
-    const double c = std::cos(box->yaw), s = std::sin(box->yaw);
-    for (const auto& [u, v] : {std::pair{c, s}, std::pair{-s, c}}) {
+BoxCorners corners_of(const Box& b, double c, double s) {
+  BoxCorners out;
+  const double hl = b.length / 2, hw = b.width / 2;
+  const double lx[4] = {hl, -hl, -hl, hl}, ly[4] = {hw, hw, -hw, -hw};
+  for (int i = 0; i < 4; ++i) {
+    out.x[i] = b.cx + c * lx[i] - s * ly[i];
+    out.y[i] = b.cy + s * lx[i] + c * ly[i];
+  }
+  out.c = c;
+  out.s = s;
+  return out;
+}
+
+BoxCorners corners_of(const Box& b) { return corners_of(b, std::cos(b.yaw), std::sin(b.yaw)); }
+
+bool boxes_overlap(const BoxCorners& a, const BoxCorners& b) {
+  for (const BoxCorners* box : {&a, &b}) {
+    for (const auto& [u, v] : {std::pair{box->c, box->s}, std::pair{-box->s, box->c}}) {
       double lo1, hi1, lo2, hi2;
-      extent(ax, ay, u, v, lo1, hi1);
-      extent(bx, by, u, v, lo2, hi2);
+      extent(a.x, a.y, u, v, lo1, hi1);
+      extent(b.x, b.y, u, v, lo2, hi2);
       if (hi1 < lo2 || hi2 < lo1) return false;
     }
   }
   return true;
+}
+
+bool boxes_overlap(const Box& a, const Box& b) {
+  return boxes_overlap(corners_of(a), corners_of(b));
 }
 
 double box_gap(const Box& a, const Box& b) {

@@ -1,8 +1,10 @@
 #include "planner.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <sstream>
@@ -91,6 +93,7 @@ struct Candidate {
 // constant velocity past the prediction).
 struct ObstacleTrack {
   std::vector<driving::Box> boxes;
+  std::vector<driving::BoxCorners> corners;  // of each box, for the overlap tests
   double radius = 0;
 };
 
@@ -108,6 +111,8 @@ std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t 
     if (n == 0) continue;
     ObstacleTrack tr;
     tr.radius = 0.5 * std::hypot(o.length, o.width);
+    tr.boxes.reserve(samples);
+    tr.corners.reserve(samples);
     for (std::size_t k = 0; k < samples; ++k) {
       const double t = dt * static_cast<double>(k);
       const double u = o.dt_s > 0 ? t / o.dt_s : 0.0;
@@ -126,11 +131,53 @@ std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t 
                      : o.yaw[i + 1];
       }
       tr.boxes.push_back({x, y, yaw, o.length, o.width});
+      tr.corners.push_back(driving::corners_of(tr.boxes.back()));
     }
     out.push_back(std::move(tr));
   }
   return out;
 }
+
+// Per-polynomial samples of one cycle: [polynomial * samples + sample], computed on first use.
+enum : uint8_t { kUnknown, kValid, kInvalid };
+struct Table {
+  std::vector<double> x, v, a;
+  std::vector<uint8_t> have;
+  void reset(std::size_t n) {
+    if (x.size() < n) {
+      x.resize(n);
+      v.resize(n);
+      a.resize(n);
+    }
+    have.assign(n, 0);
+  }
+};
+struct Scratch {
+  Table lat_tab, lon_tab;
+  std::vector<RefPoint> lon_ref;
+  std::vector<uint8_t> have_ref, lon_state;
+};
+// One scratch per thread and nesting depth (a blocked lane change plans the hold inside plan).
+class ScratchLease {
+ public:
+  ScratchLease() : scratch(acquire()) {}
+  ~ScratchLease() { --depth(); }
+  ScratchLease(const ScratchLease&) = delete;
+  ScratchLease& operator=(const ScratchLease&) = delete;
+  Scratch& scratch;
+
+ private:
+  static std::size_t& depth() {
+    thread_local std::size_t d = 0;
+    return d;
+  }
+  static Scratch& acquire() {
+    thread_local std::vector<std::unique_ptr<Scratch>> pool;
+    std::size_t& d = depth();
+    if (pool.size() <= d) pool.push_back(std::make_unique<Scratch>());
+    return *pool[d++];
+  }
+};
 
 }  // namespace
 
@@ -233,18 +280,30 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       }
     }
   }
+  std::vector<double> lon_cost(lons.size());
+  for (std::size_t j = 0; j < lons.size(); ++j)
+    lon_cost[j] = c.k_j * lons[j].jerk2() + c.k_t * durations[lon_T[j]] + lons[j].cost_term;
   std::vector<Candidate> cands;
-  for (std::size_t i = 0; i < lats.size(); ++i) {
-    for (std::size_t j = 0; j < lons.size(); ++j) {
-      if (lat_T[i] != lon_T[j]) continue;
-      const double T = durations[lat_T[i]];
-      const double lon_cost = c.k_j * lons[j].jerk2() + c.k_t * T + lons[j].cost_term;
-      cands.push_back({i, j, c.k_lat * lat_cost[i] + c.k_lon * lon_cost});
-    }
+  cands.reserve(lats.size() * lons.size() / std::max<std::size_t>(1, durations.size()));
+  // The profiles of one duration are contiguous: pair them group by group.
+  for (std::size_t i0 = 0, j0 = 0; i0 < lats.size();) {
+    std::size_t i1 = i0, j1 = j0;
+    while (i1 < lats.size() && lat_T[i1] == lat_T[i0]) ++i1;
+    while (j0 < lons.size() && lon_T[j0] < lat_T[i0]) ++j0;
+    j1 = j0;
+    while (j1 < lons.size() && lon_T[j1] == lat_T[i0]) ++j1;
+    for (std::size_t i = i0; i < i1; ++i)
+      for (std::size_t j = j0; j < j1; ++j)
+        cands.push_back({i, j, c.k_lat * lat_cost[i] + c.k_lon * lon_cost[j]});
+    i0 = i1;
+    j0 = j1;
   }
-  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
-    return a.cost != b.cost ? a.cost < b.cost : (a.lat != b.lat ? a.lat < b.lat : a.lon < b.lon);
-  });
+  // Cost order (a strict total order, so the order is unique), drawn lazily from a heap: a free
+  // road takes the first one or two, and only a blocked behaviour pays for the full order.
+  const auto later = [](const Candidate& a, const Candidate& b) {
+    return a.cost != b.cost ? a.cost > b.cost : (a.lat != b.lat ? a.lat > b.lat : a.lon > b.lon);
+  };
+  std::make_heap(cands.begin(), cands.end(), later);
 
   Behaviour b;
   b.action = action;
@@ -257,78 +316,156 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   std::vector<double> x(samples), y(samples), yaw(samples), v(samples), a(samples), kap(samples);
   std::vector<FrenetState> fr(samples);
 
-  // Per-polynomial samples, computed on first use: a pair only combines them.
-  struct LatSamples {
-    std::vector<double> d, d_d, d_dd;
-  };
-  struct LonSamples {
-    std::vector<double> s, s_d, s_dd;
-    std::vector<RefPoint> ref;
-    bool valid = true;  // the longitudinal limits alone (no reversing, acceleration)
-  };
-  std::vector<std::optional<LatSamples>> lat_cache(lats.size());
-  std::vector<std::optional<LonSamples>> lon_cache(lons.size());
-  auto lat_at = [&](std::size_t i) -> const LatSamples& {
-    if (!lat_cache[i]) {
-      LatSamples l;
+  // Per-polynomial samples, computed per sample on first use (a pair only combines them; a
+  // candidate rejected at its witness sample needs one), with the reference point of each
+  // longitudinal sample. A longitudinal profile's limits (no reversing, acceleration) need all
+  // its samples and are evaluated once, when a candidate first passes its witnesses.
+  // The tables live in this thread's scratch (reused across cycles: no allocation, no page
+  // faults per cycle); the have-flags are cleared, the values are written before they are read.
+  ScratchLease lease;
+  Scratch& w = lease.scratch;
+  w.lat_tab.reset(lats.size() * samples);
+  w.lon_tab.reset(lons.size() * samples);
+  w.lon_ref.resize(lons.size() * samples);
+  w.have_ref.assign(lons.size() * samples, 0);
+  w.lon_state.assign(lons.size(), kUnknown);
+  Table& lat_tab = w.lat_tab;
+  Table& lon_tab = w.lon_tab;
+  std::vector<RefPoint>& lon_ref = w.lon_ref;
+  std::vector<uint8_t>& have_ref = w.have_ref;
+  std::vector<uint8_t>& lon_state = w.lon_state;
+  auto lat_at = [&](std::size_t i, std::size_t k) -> std::size_t {
+    const std::size_t at = i * samples + k;
+    if (!lat_tab.have[at]) {
       const QuinticPolynomial& q = lats[i];
       const double T = q.T();
-      for (std::size_t k = 0; k < samples; ++k) {
-        const double t = std::min(c.dt_s * static_cast<double>(k), T);
-        const bool held = c.dt_s * static_cast<double>(k) > T;
-        l.d.push_back(q.x(t));
-        l.d_d.push_back(held ? 0.0 : q.v(t));
-        l.d_dd.push_back(held ? 0.0 : q.a(t));
-      }
-      lat_cache[i] = std::move(l);
+      const double t = std::min(c.dt_s * static_cast<double>(k), T);
+      const bool held = c.dt_s * static_cast<double>(k) > T;
+      lat_tab.x[at] = q.x(t);
+      lat_tab.v[at] = held ? 0.0 : q.v(t);
+      lat_tab.a[at] = held ? 0.0 : q.a(t);
+      lat_tab.have[at] = 1;
     }
-    return *lat_cache[i];
+    return at;
   };
-  auto lon_at = [&](std::size_t j) -> const LonSamples& {
-    if (!lon_cache[j]) {
-      LonSamples l;
+  auto lon_at = [&](std::size_t j, std::size_t k) -> std::size_t {
+    const std::size_t at = j * samples + k;
+    if (!lon_tab.have[at]) {
       const Lon& q = lons[j];
       const double T = durations[lon_T[j]];
-      const double sT = q.s(T), vT = std::max(0.0, q.v(T));
-      for (std::size_t k = 0; k < samples; ++k) {
-        const double t = c.dt_s * static_cast<double>(k);
-        const double s = t <= T ? q.s(t) : sT + vT * (t - T);
-        const double sd = t <= T ? q.v(t) : vT;
-        const double sdd = t <= T ? q.a(t) : 0.0;
-        l.valid = l.valid && sd >= -0.05 && sdd <= c.max_accel_mps2 && sdd >= -c.max_decel_mps2;
-        l.s.push_back(s);
-        l.s_d.push_back(sd);
-        l.s_dd.push_back(sdd);
+      const double t = c.dt_s * static_cast<double>(k);
+      if (t <= T) {
+        lon_tab.x[at] = q.s(t);
+        lon_tab.v[at] = q.v(t);
+        lon_tab.a[at] = q.a(t);
+      } else {
+        const double sT = q.s(T), vT = std::max(0.0, q.v(T));
+        lon_tab.x[at] = sT + vT * (t - T);
+        lon_tab.v[at] = vT;
+        lon_tab.a[at] = 0.0;
       }
-      if (l.valid)
-        for (double s : l.s) l.ref.push_back(frame.at(s));
-      lon_cache[j] = std::move(l);
+      lon_tab.have[at] = 1;
     }
-    return *lon_cache[j];
+    return at;
+  };
+  // A profile's longitudinal limits at its samples. Past its duration T a sample holds
+  // max(0, v(T)) with no acceleration, within every limit, so only the samples up to T can fail.
+  auto lon_valid = [&](std::size_t j) {
+    if (lon_state[j] == kUnknown) {
+      const Lon& q = lons[j];
+      const double T = durations[lon_T[j]];
+      bool ok = true;
+      for (std::size_t k = 0; k < samples && ok; ++k) {
+        const double t = c.dt_s * static_cast<double>(k);
+        if (t > T) break;
+        const double sd = q.v(t), sdd = q.a(t);
+        ok = sd >= -0.05 && sdd <= c.max_accel_mps2 && sdd >= -c.max_decel_mps2;
+      }
+      lon_state[j] = ok ? kValid : kInvalid;
+    }
+    return lon_state[j] == kValid;
+  };
+  // The collision broad phase: an obstacle box can touch the inflated ego box only when their
+  // centres are closer than the sum of their circumradii (compared squared: the slack of one
+  // margin keeps the rounding of the comparison from ever mattering).
+  std::vector<double> reach2(obstacles.size());
+  for (std::size_t o = 0; o < obstacles.size(); ++o) {
+    const double r = ego_radius + obstacles[o].radius + c.collision_margin_m;
+    reach2[o] = r * r;
+  }
+  auto ref_of = [&](std::size_t lo) -> const RefPoint& {
+    if (!have_ref[lo]) {
+      lon_ref[lo] = frame.at(lon_tab.x[lo]);
+      have_ref[lo] = 1;
+    }
+    return lon_ref[lo];
+  };
+  // One sample of a pair: its state, and whether it keeps the limits and touches no prediction.
+  auto sample_ok = [&](const Candidate& cand, std::size_t k, FrenetState& f, CartesianState& cs) {
+    ++b.samples_tested;
+    const std::size_t la = lat_at(cand.lat, k), lo = lon_at(cand.lon, k);
+    f = {lon_tab.x[lo], lon_tab.v[lo], lon_tab.a[lo], lat_tab.x[la], lat_tab.v[la], lat_tab.a[la]};
+    cs = FrenetFrame::to_cartesian(f, ref_of(lo));
+    if (cs.speed > c.max_speed_mps || (cs.speed > 0.5 && std::abs(cs.kappa) > c.max_curvature_1pm))
+      return false;
+    const double cy = std::cos(cs.yaw), sy = std::sin(cs.yaw);
+    // the ego's footprint inflated by the margin on every side (conservative at the corners)
+    const driving::Box ego{cs.x + centre_off * cy, cs.y + centre_off * sy, cs.yaw,
+                           c.vehicle.length_m + 2 * c.collision_margin_m,
+                           c.vehicle.width_m + 2 * c.collision_margin_m};
+    bool have_corners = false;
+    driving::BoxCorners ego_corners;
+    for (std::size_t o = 0; o < obstacles.size(); ++o) {
+      const driving::Box& ob = obstacles[o].boxes[k];
+      const double dx = ob.cx - ego.cx, dy = ob.cy - ego.cy;
+      if (dx * dx + dy * dy > reach2[o]) continue;
+      if (!have_corners) {
+        ego_corners = driving::corners_of(ego, cy, sy);
+        have_corners = true;
+      }
+      if (driving::boxes_overlap(ego_corners, obstacles[o].corners[k])) return false;
+    }
+    return true;
+  };
+  // Witnesses: the samples at which the last rejected candidates failed. Candidates close in
+  // cost are close in shape, so a blocked behaviour's candidates mostly fail where the previous
+  // ones did; testing those samples first rejects them at one sample each. A failure there is a
+  // real violation of this candidate, so the candidate chosen is the one the full scan chooses.
+  // Most recent first; a sample that rejects again moves to the front.
+  constexpr std::size_t kWitnesses = 2;
+  std::array<std::size_t, kWitnesses> witness{};
+  std::size_t witnesses = 0;
+  auto remember = [&](std::size_t k) {
+    std::size_t p = 0;
+    while (p < witnesses && witness[p] != k) ++p;
+    if (p == witnesses) {
+      if (witnesses < kWitnesses) ++witnesses;
+      p = witnesses - 1;
+    }
+    for (; p > 0; --p) witness[p] = witness[p - 1];
+    witness[0] = k;
   };
   // Samples one pair into the output arrays, checking limits and collisions sample by sample;
-  // false at the first violation.
-  auto check = [&](const LatSamples& lat, const LonSamples& lon) {
+  // false at the first violation. The longitudinal limits first (cached per profile), then with
+  // fast rejection the witness samples, then every sample coarse to fine.
+  auto check = [&](const Candidate& cand) {
+    FrenetState f;
+    CartesianState cs;
+    if (!lon_valid(cand.lon)) return false;
+    if (c.fast_rejection) {
+      for (std::size_t w = 0; w < witnesses; ++w) {
+        if (sample_ok(cand, witness[w], f, cs)) continue;
+        remember(witness[w]);
+        return false;
+      }
+    }
     // Coarse to fine: every fourth sample first (most rejected candidates fail there), then all.
     for (int pass = 0; pass < 2; ++pass) {
       const std::size_t stride = pass == 0 ? 4 : 1;
       for (std::size_t k = pass == 0 ? 3 : 0; k < samples; k += stride) {
-        const FrenetState f{lon.s[k], lon.s_d[k], lon.s_dd[k], lat.d[k], lat.d_d[k], lat.d_dd[k]};
-        const CartesianState cs = FrenetFrame::to_cartesian(f, lon.ref[k]);
-        if (cs.speed > c.max_speed_mps ||
-            (cs.speed > 0.5 && std::abs(cs.kappa) > c.max_curvature_1pm))
+        if (!sample_ok(cand, k, f, cs)) {
+          if (c.fast_rejection) remember(k);
           return false;
-        const double cy = std::cos(cs.yaw), sy = std::sin(cs.yaw);
-        // the ego's footprint inflated by the margin on every side (conservative at the corners)
-        const driving::Box ego{cs.x + centre_off * cy, cs.y + centre_off * sy, cs.yaw,
-                               c.vehicle.length_m + 2 * c.collision_margin_m,
-                               c.vehicle.width_m + 2 * c.collision_margin_m};
-        for (const ObstacleTrack& o : obstacles) {
-          const driving::Box& ob = o.boxes[k];
-          if (std::hypot(ob.cx - ego.cx, ob.cy - ego.cy) >
-              ego_radius + o.radius + c.collision_margin_m)
-            continue;
-          if (driving::boxes_overlap(ego, ob)) return false;
         }
         fr[k] = f;
         x[k] = cs.x;
@@ -342,14 +479,29 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     return true;
   };
 
-  for (const Candidate& cand : cands) {
+  // The first few from the heap; a behaviour still without a valid candidate then sorts the
+  // rest (cheaper than popping them one by one) and goes on in the same order.
+  constexpr std::size_t kPopped = 8;
+  auto end = cands.end();
+  for (std::size_t popped = 0; end != cands.begin() && popped < kPopped; ++popped, --end) {
+    std::pop_heap(cands.begin(), end, later);
     ++b.candidates_checked;
-    const LonSamples& lon = lon_at(cand.lon);
-    if (!lon.valid) continue;
-    if (!check(lat_at(cand.lat), lon)) continue;
-    b.feasible = true;
-    b.cost = cand.cost;
-    break;
+    if (check(*(end - 1))) {
+      b.feasible = true;
+      b.cost = (end - 1)->cost;
+      break;
+    }
+  }
+  if (!b.feasible && end != cands.begin()) {
+    std::sort(cands.begin(), end,
+              [&](const Candidate& p, const Candidate& q) { return later(q, p); });
+    for (auto it = cands.begin(); it != end; ++it) {
+      ++b.candidates_checked;
+      if (!check(*it)) continue;
+      b.feasible = true;
+      b.cost = it->cost;
+      break;
+    }
   }
   if (!b.feasible && action == Action::kChangeLane) {
     // No safe way into the target lane now: hold the current lane in the fast band instead of
@@ -363,6 +515,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     hold.cost = std::numeric_limits<double>::infinity();
     hold.candidates_total += b.candidates_total;
     hold.candidates_checked += b.candidates_checked;
+    hold.samples_tested += b.samples_tested;
     return hold;
   }
   if (!b.feasible) {  // emergency stop: full braking, holding the lateral offset
@@ -387,23 +540,23 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       kap[k] = 0.0;
     }
   }
-  b.frenet = fr;
+  b.frenet = std::move(fr);
   b.stitched = stitched;
-  b.x = x;
-  b.y = y;
-  b.yaw = yaw;
-  b.speed = v;
-  b.accel = a;
-  b.curvature = kap;
+  b.x = std::move(x);
+  b.y = std::move(y);
+  b.yaw = std::move(yaw);
+  b.speed = std::move(v);
+  b.accel = std::move(a);
+  b.curvature = std::move(kap);
   for (int64_t k = 0; k < c.imagined_points; ++k) {
     const double t = c.imagined_dt_s * static_cast<double>(k);
     const double u = t / c.dt_s;
     const std::size_t i = std::min(static_cast<std::size_t>(u), samples - 2);
     const double f = std::clamp(u - static_cast<double>(i), 0.0, 1.0);
-    b.zeta_x.push_back(x[i] + f * (x[i + 1] - x[i]));
-    b.zeta_y.push_back(y[i] + f * (y[i + 1] - y[i]));
-    b.zeta_yaw.push_back(yaw[i] + f * driving::wrap_angle(yaw[i + 1] - yaw[i]));
-    b.zeta_speed.push_back(v[i] + f * (v[i + 1] - v[i]));
+    b.zeta_x.push_back(b.x[i] + f * (b.x[i + 1] - b.x[i]));
+    b.zeta_y.push_back(b.y[i] + f * (b.y[i + 1] - b.y[i]));
+    b.zeta_yaw.push_back(b.yaw[i] + f * driving::wrap_angle(b.yaw[i + 1] - b.yaw[i]));
+    b.zeta_speed.push_back(b.speed[i] + f * (b.speed[i + 1] - b.speed[i]));
   }
   return b;
 }

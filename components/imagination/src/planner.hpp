@@ -50,6 +50,12 @@ struct PlannerConfig {
   // a vehicle is extrapolated): fixes the low level's view while the high level's imagination
   // horizon is swept (the predictor then carries more points than the checks read).
   int64_t obstacle_points = 0;
+  // Fast rejection (the same chosen behaviour either way): a candidate is first tested at the
+  // samples where the last rejected ones failed (a cached witness), and per sample only the
+  // predictions that can reach any candidate are tested (a space-time broad phase). false: every
+  // candidate is checked sample by sample against every prediction (the reference that the tests
+  // and the benchmark compare against).
+  bool fast_rejection = true;
   driving::VehicleLimits vehicle;  // the footprint
   std::string validate() const;
 };
@@ -79,7 +85,8 @@ struct Behaviour {
                           // holding the current lane (an emergency stop if that fails too)
   double cost = 0;
   uint64_t candidates_total = 0;
-  uint64_t candidates_checked = 0;
+  uint64_t candidates_checked = 0;  // visited in cost order (all of them when none is valid)
+  uint64_t samples_tested = 0;      // (candidate, sample) states tested: the checks' work
   std::vector<double> x, y, yaw, speed, accel, curvature;    // every dt_s over horizon_s
   std::vector<double> zeta_x, zeta_y, zeta_yaw, zeta_speed;  // imagined_points every imagined_dt_s
   double dt_s = 0.1, imagined_dt_s = 0.5;

@@ -1,8 +1,11 @@
 // Planning-cycle time of the Frenet imagination: all n behaviours (n = 2: go, yield; n = 3:
 // change lane, keep fast, keep slow) against 5 predicted vehicles, over random scenes, and the
-// candidates available and checked per cycle. One core, no DDS.
+// candidates available and checked per cycle. The planner with fast rejection (witness samples)
+// against the reference scan (every candidate checked sample by sample) on the same scenes in
+// the same run; their chosen behaviours must be identical (exit status 1 otherwise). One core,
+// no DDS.
 //
-//   iahrl_bench_frenet [--scenes N] [--seed S]
+//   iahrl_bench_frenet [--scenes N] [--seed S] [--only fast|reference]
 
 #include <algorithm>
 #include <chrono>
@@ -11,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "planner.hpp"
@@ -31,7 +35,21 @@ Reference straight() {
   return r;
 }
 
+// FNV-1a over the bits of a chosen behaviour: equal digests, equal trajectories.
+void digest(uint64_t& h, const void* data, std::size_t bytes) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+}
+void digest(uint64_t& h, const Behaviour& b) {
+  digest(h, &b.feasible, sizeof b.feasible);
+  digest(h, &b.cost, sizeof b.cost);
+  for (const std::vector<double>* v : {&b.x, &b.y, &b.yaw, &b.speed, &b.accel, &b.curvature,
+                                       &b.zeta_x, &b.zeta_y, &b.zeta_yaw, &b.zeta_speed})
+    digest(h, v->data(), v->size() * sizeof(double));
+}
+
 double pct(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
 }
@@ -41,27 +59,36 @@ double pct(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   int scenes = 2000;
   uint64_t seed = 1;
+  std::string only;  // "fast" or "reference": run one side only (for a profiler)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--scenes") && i + 1 < argc) {
       scenes = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc &&
+               (!std::strcmp(argv[i + 1], "fast") || !std::strcmp(argv[i + 1], "reference"))) {
+      only = argv[++i];
     } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else {
-      std::fprintf(stderr, "usage: %s [--scenes N] [--seed S]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--scenes N] [--seed S] [--only fast|reference]\n", argv[0]);
       return 2;
     }
   }
   const FrenetFrame frame(straight());
-  const BehaviourPlanner planner(PlannerConfig{});
+  PlannerConfig reference_config;
+  reference_config.fast_rejection = false;
+  const BehaviourPlanner fast(PlannerConfig{}), reference(reference_config);
   std::printf(
-      "| n | scenes | cycle median (ms) | cycle p99 (ms) | candidates per action (min) | checked "
-      "per cycle (median) | checked per cycle (p99) | infeasible behaviours |\n");
-  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "| n | scenes | cycle median (ms) | cycle p99 (ms) | reference median (ms) | reference p99 "
+      "(ms) | p99 ratio | candidates per action (min) | checked per cycle (median) | checked "
+      "per cycle (p99) | samples tested per cycle (p99), reference | infeasible behaviours |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  bool same = true;
   for (uint32_t n : {2u, 3u}) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0, 1);
-    std::vector<double> ms, checked;
-    uint64_t min_total = ~0ULL, infeasible = 0;
+    std::vector<double> ms, ref_ms, checked, tested, ref_tested;
+    uint64_t min_total = ~0ULL, infeasible = 0, h = 14695981039346656037ULL;
+    uint64_t h_ref = h;
     for (int k = 0; k < scenes; ++k) {
       PlanInput in;
       in.frame = &frame;
@@ -84,22 +111,47 @@ int main(int argc, char** argv) {
         }
         in.obstacles.push_back(o);
       }
-      uint64_t c = 0;
-      const auto t0 = std::chrono::steady_clock::now();
-      for (uint32_t a = 0; a < n; ++a) {
-        const Behaviour b = planner.plan(action_of(a, n), in);
-        c += b.candidates_checked;
-        min_total = std::min<uint64_t>(min_total, b.candidates_total);
-        infeasible += b.feasible ? 0 : 1;
+      // Both planners on the scene, alternating which goes first (the same load on both).
+      for (int pass = 0; pass < 2; ++pass) {
+        const bool is_ref = (pass == 0) == (k % 2 == 0);
+        if (!only.empty() && (only == "reference") != is_ref) continue;
+        const BehaviourPlanner& planner = is_ref ? reference : fast;
+        uint64_t c = 0, t = 0;
+        std::vector<Behaviour> out;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (uint32_t a = 0; a < n; ++a) out.push_back(planner.plan(action_of(a, n), in));
+        const double dt =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        for (const Behaviour& b : out) {
+          c += b.candidates_checked;
+          t += b.samples_tested;
+          digest(is_ref ? h_ref : h, b);
+          if (is_ref) continue;
+          min_total = std::min<uint64_t>(min_total, b.candidates_total);
+          infeasible += b.feasible ? 0 : 1;
+        }
+        (is_ref ? ref_ms : ms).push_back(dt);
+        (is_ref ? ref_tested : tested).push_back(static_cast<double>(t));
+        if (!is_ref) checked.push_back(static_cast<double>(c));
       }
-      ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      checked.push_back(static_cast<double>(c));
     }
-    std::printf("| %u | %d | %.3f | %.3f | %llu | %.0f | %.0f | %.1f%% |\n", n, scenes,
-                pct(ms, 0.5), pct(ms, 0.99), static_cast<unsigned long long>(min_total),
-                pct(checked, 0.5), pct(checked, 0.99),
-                100.0 * static_cast<double>(infeasible) / (static_cast<double>(scenes) * n));
+    std::fprintf(stderr, "n = %u: digest of the chosen behaviours %016llx (reference %016llx)\n", n,
+                 static_cast<unsigned long long>(h), static_cast<unsigned long long>(h_ref));
+    same = same && h == h_ref;
+    std::printf(
+        "| %u | %d | %.3f | %.3f | %.3f | %.3f | %.1f | %llu | %.0f | %.0f | %.0f, %.0f | %.1f%% "
+        "|\n",
+        n, scenes, pct(ms, 0.5), pct(ms, 0.99), pct(ref_ms, 0.5), pct(ref_ms, 0.99),
+        pct(ref_ms, 0.99) / pct(ms, 0.99), static_cast<unsigned long long>(min_total),
+        pct(checked, 0.5), pct(checked, 0.99), pct(tested, 0.99), pct(ref_tested, 0.99),
+        100.0 * static_cast<double>(infeasible) / (static_cast<double>(scenes) * n));
   }
+  if (!same && only.empty()) {
+    std::fprintf(stderr, "error: fast rejection chose other behaviours than the reference scan\n");
+    return 1;
+  }
+  if (only.empty())
+    std::printf("\nThe same behaviours chosen with and without fast rejection in every scene.\n");
   return 0;
 }

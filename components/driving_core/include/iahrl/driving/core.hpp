@@ -74,7 +74,17 @@ struct Box {
 };
 
 bool boxes_overlap(const Box& a, const Box& b);  // separating axis test
-double box_gap(const Box& a, const Box& b);      // 0 when overlapping, else the shortest distance
+// A box's corners and heading axis, computed once for many tests (the same arithmetic as
+// Box::corners and boxes_overlap, so the results are identical).
+struct BoxCorners {
+  double x[4], y[4];
+  double c, s;  // cos and sin of the heading
+};
+BoxCorners corners_of(const Box& b);
+// Same as corners_of with the heading's cos and sin already known (c = cos(b.yaw), s = sin(b.yaw)).
+BoxCorners corners_of(const Box& b, double c, double s);
+bool boxes_overlap(const BoxCorners& a, const BoxCorners& b);
+double box_gap(const Box& a, const Box& b);  // 0 when overlapping, else the shortest distance
 
 struct Polyline {
   std::vector<double> x, y, s;  // s: cumulative arc length
