@@ -278,6 +278,7 @@ class SumoBridge {
       s->length_m(config_.vehicle.length_m);
       s->width_m(config_.vehicle.width_m);
       s->wheelbase_m(config_.vehicle.wheelbase_m);
+      auto t = publish_ego_stage_.time();
       ego_pub_.publish(std::move(s));
     }
     {
@@ -300,6 +301,7 @@ class SumoBridge {
         o.length_m(objs[i].box.length);
         o.width_m(objs[i].box.width);
       }
+      auto t = publish_objects_stage_.time();
       objects_pub_.publish(std::move(s));
     }
     {
@@ -312,11 +314,13 @@ class SumoBridge {
       s->reason(static_cast<uint8_t>(out.reason));
       s->collision(out.collision);
       s->safe_distance_violation(out.safe_distance_violation);
+      auto t = publish_step_stage_.time();
       step_pub_.publish(std::move(s));
     }
     {
       rosgraph_msgs::msg::Clock c;
       set_time(c.clock(), sim_ns());
+      auto t = publish_clock_stage_.time();
       clock_pub_.publish(c);
     }
     published_at_ = std::chrono::steady_clock::now();
@@ -338,6 +342,11 @@ class SumoBridge {
   // Profiled stages (IAHRL_PROFILE_DIR): SUMO's step and an episode's reset.
   iahrl::graph::ProfileStage sumo_step_stage_ = ctx_.profile_stage("sumo.step");
   iahrl::graph::ProfileStage sumo_reset_stage_ = ctx_.profile_stage("sumo.reset");
+  // each publish of a step (delivery to in-process readers happens inside it)
+  iahrl::graph::ProfileStage publish_ego_stage_ = ctx_.profile_stage("publish /sim/ego");
+  iahrl::graph::ProfileStage publish_objects_stage_ = ctx_.profile_stage("publish /sim/objects");
+  iahrl::graph::ProfileStage publish_step_stage_ = ctx_.profile_stage("publish /sim/step");
+  iahrl::graph::ProfileStage publish_clock_stage_ = ctx_.profile_stage("publish /clock");
   Publisher<rosgraph_msgs::msg::Clock> clock_pub_;
   std::unique_ptr<SumoEnv> env_;
   bool started_ = false;
