@@ -4,6 +4,7 @@
 // loan: the imagined trajectory zeta (K+1 points) for the decision, the full-rate trajectory for
 // the controller, its cost and validity.
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -186,19 +187,27 @@ class FrenetImagination {
     auto out = pub_.loan();
     out->stamp(ego.stamp());
     out->count(n);
-    for (uint32_t i = 0; i < n; ++i) {
+    // Keep fast before the lane change (index 1 before 0): a blocked change reuses its plan as
+    // the hold when both start from the same state.
+    const std::array<uint32_t, 3> order =
+        n == 3 ? std::array<uint32_t, 3>{1, 0, 2} : std::array<uint32_t, 3>{0, 1, 2};
+    const core::Behaviour* keep_fast = nullptr;  // this cycle's, once planned
+    for (uint32_t o = 0; o < n; ++o) {
+      const uint32_t i = order[o];
       const core::Action action = core::action_of(i, n);
       core::Behaviour b;
       if (frame_) {
         in.frame = &*frame_;
         in.target_d_m = lane_change ? core::target_offset(*frame_, target_, in.ego) : 0.0;
         in.previous = previous_[i] ? &*previous_[i] : nullptr;
+        in.keep_fast = keep_fast;
         b = planner_.plan(action, in);
       } else {
         b = core::standstill(planner_.config(), action, in.ego);
       }
       write(out->items()[i], i, b);
       previous_[i] = std::move(b);
+      if (frame_ && action == core::Action::kKeepFast) keep_fast = &*previous_[i];
     }
     for (uint32_t i = n; i < msg::Behaviors_Constants::CAPACITY; ++i) {
       out->items()[i].point_count(0);

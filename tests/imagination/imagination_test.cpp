@@ -286,12 +286,16 @@ TEST(Behaviours, FastRejectionChoosesWhatTheFullScanChooses) {
       in.obstacles.push_back(Mover{x, y, 2 * driving::kPi * u(rng), 10 * u(rng)}.predict(6, 0.5));
     }
     for (uint32_t n : {2u, 3u}) {
-      for (uint32_t a = 0; a < n; ++a) {
+      // as the component plans: keep fast first, offered to the lane change's hold (fast only)
+      std::vector<Behaviour> fast_out(n);
+      for (uint32_t a : n == 3 ? std::vector<uint32_t>{1, 0, 2} : std::vector<uint32_t>{0, 1}) {
         PlanInput cycle = in;
         const Behaviour first = reference.plan(action_of(a, n), cycle);
         cycle.previous = &first;  // the next cycle stitches onto this one
         const Behaviour r = reference.plan(action_of(a, n), cycle);
+        cycle.keep_fast = n == 3 && a == 0 ? &fast_out[1] : nullptr;
         const Behaviour f = fast.plan(action_of(a, n), cycle);
+        fast_out[a] = f;
         ++compared;
         infeasible += r.feasible ? 0 : 1;
         ASSERT_EQ(f.feasible, r.feasible) << "scene " << scene << " action " << a << "/" << n;
@@ -316,6 +320,36 @@ TEST(Behaviours, FastRejectionChoosesWhatTheFullScanChooses) {
   EXPECT_GT(infeasible, compared / 10) << "the scenes include blocked behaviours";
   EXPECT_LT(infeasible, compared * 9 / 10) << "and free ones";
   EXPECT_LT(2 * fast_tests, ref_tests) << "blocked behaviours: witnesses cut the samples tested";
+}
+
+// A blocked lane change holds the lane with the keep-fast plan; offered this cycle's keep-fast
+// plan from the same start, it reuses it instead of planning it again, with the same result.
+TEST(Behaviours, ABlockedChangeReusesThisCyclesKeepFastPlan) {
+  FrenetFrame frame(straight());
+  BehaviourPlanner planner(PlannerConfig{});
+  PlanInput in;
+  in.frame = &frame;
+  in.ego = {0, 0, 0, 7, 0, 0};
+  in.target_speed_mps = 7;
+  in.target_d_m = 3.2;
+  for (int i = -4; i <= 4; ++i) in.obstacles.push_back(Mover{7.0 * i, 3.2, 0, 7.0}.predict(6, 0.5));
+  const Behaviour keep = planner.plan(Action::kKeepFast, in);
+  const Behaviour alone = planner.plan(Action::kChangeLane, in);
+  in.keep_fast = &keep;
+  const Behaviour reused = planner.plan(Action::kChangeLane, in);
+  ASSERT_FALSE(alone.feasible) << "the target lane is blocked";
+  EXPECT_EQ(reused.x, alone.x);
+  EXPECT_EQ(reused.speed, alone.speed);
+  EXPECT_EQ(reused.zeta_y, alone.zeta_y);
+  EXPECT_EQ(reused.feasible, alone.feasible);
+  EXPECT_EQ(reused.action, Action::kChangeLane);
+  EXPECT_EQ(reused.candidates_checked, alone.candidates_checked);
+  EXPECT_LT(reused.samples_tested, alone.samples_tested) << "the hold was not planned again";
+  // from another start (stitched onto a plan the ego is on) the hold is planned afresh
+  Behaviour moved = keep;
+  moved.start.s += 1.0;
+  in.keep_fast = &moved;
+  EXPECT_EQ(planner.plan(Action::kChangeLane, in).samples_tested, alone.samples_tested);
 }
 
 // obstacle_points: the checks read only the first points of a prediction, exactly as if the

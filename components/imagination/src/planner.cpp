@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -138,6 +139,54 @@ std::vector<ObstacleTrack> tracks(const std::vector<Obstacle>& obs, std::size_t 
   return out;
 }
 
+// The tracks of the last predictions this thread planned against: the n behaviours of a cycle
+// share them (same predictions, bit for bit, and the same sampling: the same tracks).
+bool same_obstacles(const std::vector<Obstacle>& a, const std::vector<Obstacle>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Obstacle &p = a[i], &q = b[i];
+    const auto same = [](const std::vector<double>& u, const std::vector<double>& v) {
+      return u.size() == v.size() &&
+             (u.empty() || std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0);
+    };
+    if (std::memcmp(&p.dt_s, &q.dt_s, sizeof(double)) != 0 ||
+        std::memcmp(&p.length, &q.length, sizeof(double)) != 0 ||
+        std::memcmp(&p.width, &q.width, sizeof(double)) != 0 || !same(p.x, q.x) ||
+        !same(p.y, q.y) || !same(p.yaw, q.yaw))
+      return false;
+  }
+  return true;
+}
+
+const std::vector<ObstacleTrack>& cached_tracks(const std::vector<Obstacle>& obs,
+                                                std::size_t samples, double dt, int64_t limit) {
+  struct Cache {
+    bool valid = false;
+    std::vector<Obstacle> obstacles;
+    std::size_t samples = 0;
+    double dt = 0;
+    int64_t limit = 0;
+    std::vector<ObstacleTrack> tracks;
+  };
+  thread_local Cache cache;
+  if (!cache.valid || cache.samples != samples ||
+      std::memcmp(&cache.dt, &dt, sizeof(double)) != 0 || cache.limit != limit ||
+      !same_obstacles(cache.obstacles, obs)) {
+    cache.tracks = tracks(obs, samples, dt, limit);
+    cache.obstacles = obs;
+    cache.samples = samples;
+    cache.dt = dt;
+    cache.limit = limit;
+    cache.valid = true;
+  }
+  return cache.tracks;
+}
+
+// Bit for bit: the same start gives the same plan.
+bool same_state(const FrenetState& a, const FrenetState& b) {
+  return std::memcmp(&a, &b, sizeof(FrenetState)) == 0;
+}
+
 // Per-polynomial samples of one cycle: [polynomial * samples + sample], computed on first use.
 enum : uint8_t { kUnknown, kValid, kInvalid };
 struct Table {
@@ -195,8 +244,8 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     }
   }
   const auto samples = static_cast<std::size_t>(std::llround(c.horizon_s / c.dt_s)) + 1;
-  const std::vector<ObstacleTrack> obstacles =
-      tracks(in.obstacles, samples, c.dt_s, c.obstacle_points);
+  const std::vector<ObstacleTrack>& obstacles =
+      cached_tracks(in.obstacles, samples, c.dt_s, c.obstacle_points);
 
   // Lateral target: the target lane for a lane change; otherwise the lane the ego is in (the
   // route's, or on the lane change task the target lane once the ego is nearer its centre, so
@@ -448,12 +497,18 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   // Samples one pair into the output arrays, checking limits and collisions sample by sample;
   // false at the first violation. The longitudinal limits first (cached per profile), then with
   // fast rejection the witness samples, then every sample coarse to fine.
+  // Witness samples every remaining candidate passed in the pre-pass below (not tested again).
+  std::array<std::size_t, kWitnesses> passed{};
+  std::size_t passed_count = 0;
   auto check = [&](const Candidate& cand) {
     FrenetState f;
     CartesianState cs;
     if (!lon_valid(cand.lon)) return false;
     if (c.fast_rejection) {
       for (std::size_t w = 0; w < witnesses; ++w) {
+        if (std::find(passed.begin(), passed.begin() + passed_count, witness[w]) !=
+            passed.begin() + passed_count)
+          continue;
         if (sample_ok(cand, witness[w], f, cs)) continue;
         remember(witness[w]);
         return false;
@@ -479,8 +534,11 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     return true;
   };
 
-  // The first few from the heap; a behaviour still without a valid candidate then sorts the
-  // rest (cheaper than popping them one by one) and goes on in the same order.
+  // The first few from the heap. A behaviour still without a valid candidate then (with fast
+  // rejection) drops, in any order, every remaining candidate that fails its profile's limits or
+  // a witness sample (each a real violation), sorts only the rest (cheaper than popping them one
+  // by one) and checks those in cost order: the first valid one is the first valid one of the
+  // full order.
   constexpr std::size_t kPopped = 8;
   auto end = cands.end();
   for (std::size_t popped = 0; end != cands.begin() && popped < kPopped; ++popped, --end) {
@@ -493,14 +551,43 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     }
   }
   if (!b.feasible && end != cands.begin()) {
-    std::sort(cands.begin(), end,
+    auto live = end;
+    if (c.fast_rejection) {
+      live = std::partition(cands.begin(), end, [&](const Candidate& cand) {
+        if (!lon_valid(cand.lon)) return false;
+        FrenetState f;
+        CartesianState cs;
+        for (std::size_t w = 0; w < witnesses; ++w) {
+          if (sample_ok(cand, witness[w], f, cs)) continue;
+          remember(witness[w]);
+          return false;
+        }
+        return true;
+      });
+    }
+    if (c.fast_rejection) {
+      // the witnesses as they stood at the end of the pre-pass: every survivor passed them all
+      // (a witness that moved to the front during the pre-pass was in the set from its start
+      // for the candidates after it, and was tested on them)
+      passed = witness;
+      passed_count = witnesses;
+    }
+    std::sort(cands.begin(), live,
               [&](const Candidate& p, const Candidate& q) { return later(q, p); });
-    for (auto it = cands.begin(); it != end; ++it) {
-      ++b.candidates_checked;
+    const Candidate* chosen = nullptr;
+    for (auto it = cands.begin(); it != live; ++it) {
       if (!check(*it)) continue;
-      b.feasible = true;
-      b.cost = it->cost;
+      chosen = &*it;
       break;
+    }
+    if (chosen) {
+      b.feasible = true;
+      b.cost = chosen->cost;
+      // visited in cost order: every remaining candidate up to the chosen one
+      for (auto it = cands.begin(); it != end; ++it)
+        if (!later(*it, *chosen)) ++b.candidates_checked;
+    } else {
+      b.candidates_checked += static_cast<uint64_t>(end - cands.begin());
     }
   }
   if (!b.feasible && action == Action::kChangeLane) {
@@ -509,7 +596,11 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     // change infeasible from the first step, full braking to a stop in the lane, rear-ended after
     // 115 steps). Flagged infeasible with an infinite cost, so the high level and the logs can
     // tell.
-    Behaviour hold = plan(Action::kKeepFast, in);
+    const Behaviour* kf = in.keep_fast;
+    const bool reuse = c.fast_rejection && kf && kf->action == Action::kKeepFast &&
+                       kf->stitched == stitched && same_state(kf->start, f0);
+    Behaviour hold = reuse ? *kf : plan(Action::kKeepFast, in);
+    if (reuse) hold.samples_tested = 0;  // no work done here for it
     hold.action = action;
     hold.feasible = false;
     hold.cost = std::numeric_limits<double>::infinity();
@@ -542,6 +633,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   }
   b.frenet = std::move(fr);
   b.stitched = stitched;
+  b.start = f0;
   b.x = std::move(x);
   b.y = std::move(y);
   b.yaw = std::move(yaw);

@@ -77,6 +77,11 @@ struct PlanInput {
   // planning starts from its state at dt_s instead of the measured one (Werling's stitching: the
   // plan does not chase the tracking error, and a deceleration already begun is kept).
   const struct Behaviour* previous = nullptr;
+  // For a lane change: the keep-fast behaviour already planned this cycle from this same input
+  // (all but `previous`). A blocked change holds the lane with the keep-fast plan from its own
+  // start state; when that state is the keep-fast plan's (bit for bit, stitched alike) the plan
+  // is reused instead of planned again (with fast_rejection; the result is the same).
+  const struct Behaviour* keep_fast = nullptr;
 };
 
 struct Behaviour {
@@ -92,6 +97,7 @@ struct Behaviour {
   double dt_s = 0.1, imagined_dt_s = 0.5;
   std::vector<FrenetState> frenet;  // the full-rate samples in the Frenet frame (for stitching)
   bool stitched = false;            // planned from the previous cycle's state
+  FrenetState start;                // the state planned from (measured or stitched)
 };
 
 // The stop line's station on the reference: where the route enters its first junction (the first

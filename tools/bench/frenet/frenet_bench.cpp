@@ -117,9 +117,14 @@ int main(int argc, char** argv) {
         if (!only.empty() && (only == "reference") != is_ref) continue;
         const BehaviourPlanner& planner = is_ref ? reference : fast;
         uint64_t c = 0, t = 0;
-        std::vector<Behaviour> out;
+        std::vector<Behaviour> out(n);
+        PlanInput cycle = in;
         const auto t0 = std::chrono::steady_clock::now();
-        for (uint32_t a = 0; a < n; ++a) out.push_back(planner.plan(action_of(a, n), in));
+        // as the component plans: keep fast first, its plan offered to the lane change's hold
+        for (uint32_t a : n == 3 ? std::vector<uint32_t>{1, 0, 2} : std::vector<uint32_t>{0, 1}) {
+          out[a] = planner.plan(action_of(a, n), cycle);
+          if (n == 3 && a == 1) cycle.keep_fast = &out[1];
+        }
         const double dt =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count();
