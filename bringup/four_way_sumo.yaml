@@ -5,6 +5,7 @@ ros_distro: jazzy
 containers:
   - name: four_way_sumo
     threads: 2
+    wake: lazy      # a sequential chain stays on one thread (graph/include/iahrl/graph/executor.hpp)
     components:
       - plugin: sim::SumoBridge
         name: sim

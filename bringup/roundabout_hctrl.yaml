@@ -6,6 +6,7 @@ ros_distro: jazzy
 containers:
   - name: roundabout_hctrl
     threads: 2
+    wake: lazy      # a sequential chain stays on one thread (graph/include/iahrl/graph/executor.hpp)
     components:
       - plugin: sim::SumoBridge
         name: sim

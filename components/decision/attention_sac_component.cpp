@@ -236,6 +236,8 @@ class AttentionSac {
         d->attention()[static_cast<std::size_t>(i * 16 + j)] = sac_->policy().attention(0, i, j);
     d->behavior(behaviors_->items()[static_cast<std::size_t>(z)]);
     pub_.publish(std::move(d));
+    // the updates take milliseconds: the step goes on on another thread meanwhile
+    if (!after_publish.empty() && sac_->ready()) ctx_.wake_idle_threads();
     for (core::Transition& t : after_publish) learn(std::move(t));
     if (train && train_steps_ > 0 && sac_->env_steps >= train_steps_ && !finished_) {
       finished_ = true;

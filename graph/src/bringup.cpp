@@ -402,7 +402,8 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       ContainerSpec cs;
       cs.location = where(file, cn.Mark());
       if (!check.is_map(cn, "a container")) continue;
-      check.keys(cn, {"name", "threads", "on_error", "use_sim_time", "components"}, "a container");
+      check.keys(cn, {"name", "threads", "wake", "on_error", "use_sim_time", "components"},
+                 "a container");
       cs.name = check.string(cn, "name", true, "container").value_or("");
       if (!cs.name.empty()) {
         if (std::string p = node_name_problem(cs.name); !p.empty()) {
@@ -411,6 +412,13 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       }
       const std::string what = "container '" + cs.name + "'";
       cs.threads = static_cast<int>(check.integer(cn, "threads", 1, 64, what).value_or(1));
+      if (auto w = check.string(cn, "wake", false, what)) {
+        if (*w == "lazy") {
+          cs.wake = Wake::kLazy;
+        } else if (*w != "eager") {
+          check.add(cn["wake"], "wake must be eager or lazy, got '" + *w + "'");
+        }
+      }
       if (auto e = check.string(cn, "on_error", false, what)) {
         if (*e == "continue") {
           cs.on_error = OnError::kContinue;

@@ -260,7 +260,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   };
 
   Impl(ContainerOptions o, PluginIndex index)
-      : loader(std::move(index)), options(std::move(o)), executor(options.threads) {
+      : loader(std::move(index)), options(std::move(o)), executor(options.threads, options.wake) {
     if (const char* dir = std::getenv("IAHRL_PROFILE_DIR")) profile_dir = dir;
   }
 
@@ -454,6 +454,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   }
 
   void request_shutdown(Context&, int exit_code) override { stop(exit_code); }
+  void wake_idle_threads() override { executor.wake_idle(); }
 
   void parameter_problem(Context&, const std::string& message) override {
     throw ParameterError(message);
@@ -920,6 +921,7 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   o.distro = bringup.distro;
   o.localhost_only = bringup.localhost_only;
   o.threads = spec->threads;
+  o.wake = spec->wake;
   o.on_error = spec->on_error;
   o.use_sim_time = spec->use_sim_time;
   o.shared_topics = spec->shared_topics;

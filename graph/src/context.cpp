@@ -83,6 +83,8 @@ Time Context::now(ClockKind clock) const { return backend_.now(clock); }
 
 void Context::request_shutdown(int exit_code) { backend_.request_shutdown(*this, exit_code); }
 
+void Context::wake_idle_threads() { backend_.wake_idle_threads(); }
+
 ProfileStage Context::profile_stage(const std::string& name) {
   return ProfileStage(backend_.profile_stat(*this, name));
 }

@@ -15,7 +15,8 @@ namespace {
 bool later(const auto& a, const auto& b) { return a.due > b.due; }
 }  // namespace
 
-Executor::Executor(int threads) : threads_(std::max(1, threads)) {}
+Executor::Executor(int threads, Wake wake, std::chrono::microseconds lazy_after)
+    : threads_(std::max(1, threads)), wake_(wake), lazy_after_(lazy_after) {}
 
 Executor::~Executor() {
   stop();
@@ -28,6 +29,13 @@ Executor::Group* Executor::create_group() {
   return groups_.back().get();
 }
 
+namespace {
+// The executor whose worker this thread is (null on other threads), and when its current task
+// began.
+thread_local const Executor* tl_worker_of = nullptr;
+thread_local std::chrono::steady_clock::time_point tl_task_began;
+}  // namespace
+
 void Executor::post(Group* group, std::function<void()> task) {
   {
     std::lock_guard lock(mutex_);
@@ -36,6 +44,17 @@ void Executor::post(Group* group, std::function<void()> task) {
     if (group->queued || group->active) return;
     group->queued = true;
     ready_.push_back(group);
+  }
+  if (wake_ == Wake::kLazy && threads_ > 1 && tl_worker_of == this &&
+      std::chrono::steady_clock::now() - tl_task_began < lazy_after_)
+    return;  // this thread takes it when its task returns
+  cv_.notify_one();
+}
+
+void Executor::wake_idle() {
+  {
+    std::lock_guard lock(mutex_);
+    if (ready_.empty()) return;
   }
   cv_.notify_one();
 }
@@ -84,6 +103,7 @@ bool Executor::stopping() const {
 }
 
 void Executor::work() {
+  tl_worker_of = this;
   std::unique_lock lock(mutex_);
   while (!stop_) {
     // 1. Due timers become tasks of their group.
@@ -113,21 +133,28 @@ void Executor::work() {
       std::function<void()> task = std::move(g->tasks.front());
       g->tasks.pop_front();
       lock.unlock();
+      tl_task_began = std::chrono::steady_clock::now();
       task();
       lock.lock();
       g->active = false;
       if (!g->tasks.empty() && !g->queued && !stop_) {
         g->queued = true;
         ready_.push_back(g);
-        cv_.notify_one();
+        if (wake_ == Wake::kEager) cv_.notify_one();  // lazy: this thread goes on with it
       }
       continue;
     }
-    // 3. Sleep until a task arrives or the next timer is due.
-    if (timers_.empty()) {
+    // 3. Sleep until a task arrives or the next timer is due; lazily woken threads also look
+    // again every lazy_after, so work a busy thread deferred waits no longer than that (a
+    // callback that blocks after publishing cannot starve what it queued).
+    auto until = std::chrono::steady_clock::time_point::max();
+    if (!timers_.empty()) until = timers_.front().due;
+    if (wake_ == Wake::kLazy && threads_ > 1)
+      until = std::min(until, std::chrono::steady_clock::now() + lazy_after_);
+    if (until == std::chrono::steady_clock::time_point::max()) {
       cv_.wait(lock);
     } else {
-      cv_.wait_until(lock, timers_.front().due);
+      cv_.wait_until(lock, until);
     }
   }
 }

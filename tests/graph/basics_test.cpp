@@ -125,6 +125,62 @@ TEST(Executor, SerialisesTasksOfOneGroupAndRunsGroupsInParallel) {
   EXPECT_TRUE(b_ran_while_a_busy);
 }
 
+// wake: lazy. A short task's posts wake no other thread: the posting thread runs them after it.
+TEST(Executor, LazyWakeKeepsAChainOnThePostingThread) {
+  Executor ex(2, Wake::kLazy, 10s);  // no periodic look within the test
+  auto* a = ex.create_group();
+  auto* b = ex.create_group();
+  ex.start();
+  std::this_thread::sleep_for(20ms);  // both threads asleep
+  std::atomic<int> done{0};
+  std::atomic<bool> same_thread{true};
+  for (int i = 0; i < 50; ++i) {
+    std::thread::id poster;
+    std::atomic<bool> step_done{false};
+    ex.post(a, [&] {
+      poster = std::this_thread::get_id();
+      ex.post(b, [&] {
+        if (std::this_thread::get_id() != poster) same_thread = false;
+        step_done = true;
+      });
+    });
+    const auto until = std::chrono::steady_clock::now() + 2s;
+    while (!step_done && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(50us);
+    done += step_done ? 1 : 0;
+  }
+  EXPECT_EQ(done, 50);
+  EXPECT_TRUE(same_thread) << "the follow-up ran on the thread that posted it";
+}
+
+// A lazily posting task that then blocks on what it posted cannot starve it: the idle thread
+// looks again every lazy_after; wake_idle() hands it over at once.
+TEST(Executor, LazyWakeNeverStarvesWorkABusyTaskQueued) {
+  for (bool call_wake_idle : {false, true}) {
+    Executor ex(2, Wake::kLazy, call_wake_idle ? 10s : 5ms);
+    auto* a = ex.create_group();
+    auto* b = ex.create_group();
+    ex.start();
+    std::this_thread::sleep_for(20ms);
+    std::atomic<bool> b_ran{false}, a_saw_b{false};
+    std::atomic<bool> finished{false};
+    const auto t0 = std::chrono::steady_clock::now();
+    ex.post(a, [&] {
+      ex.post(b, [&] { b_ran = true; });
+      if (call_wake_idle) ex.wake_idle();
+      const auto until = std::chrono::steady_clock::now() + 3s;
+      while (!b_ran && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(100us);
+      a_saw_b = b_ran.load();
+      finished = true;
+    });
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    while (!finished && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(1ms);
+    EXPECT_TRUE(a_saw_b) << (call_wake_idle ? "wake_idle" : "lazy_after 5 ms")
+                         << ": the other thread ran b while a was busy";
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  }
+}
+
 TEST(Executor, FiresWallTimersPeriodically) {
   Executor ex(1);
   auto* g = ex.create_group();

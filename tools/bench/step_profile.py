@@ -16,6 +16,8 @@ own.
 With --against KEY=VALUE (repeatable) every task also runs with those settings, right after
 its first run, and a last table puts the two side by side (steps/s and the ratio), so a change
 that has a switch is measured before and after in one call; --set KEY=VALUE applies to both.
+A key container.KEY sets a container key of the bringup (e.g. container.wake=eager) in every
+container instead of a component parameter.
 
 usage: tools/bench/step_profile.py [--tasks four_way,...] [--method iahrl|hctrl]
                                    [--steps N] [--warmup N] [--build DIR]
@@ -35,9 +37,29 @@ ROOT = Path(__file__).resolve().parents[2]
 TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
 
 
+def with_container_keys(bringup, keys, tmp):
+    """A copy of `bringup` in `tmp` with container keys (e.g. wake) overridden in every container;
+    params_file paths made absolute so the copy loads from anywhere."""
+    import yaml
+    doc = yaml.safe_load(bringup.read_text())
+    for c in doc.get("containers", []):
+        c.update(keys)
+        for comp in c.get("components", []):
+            if "params_file" in comp:
+                comp["params_file"] = str((bringup.parent / comp["params_file"]).resolve())
+    out = Path(tmp) / bringup.name
+    out.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return out
+
+
 def run(task, method, steps, warmup, build, sets=()):
     bringup = ROOT / "bringup" / "train" / f"{task}_{method}.yaml"
+    container_keys = {kv.split("=", 1)[0][len("container."):]: kv.split("=", 1)[1]
+                      for kv in sets if kv.startswith("container.")}
+    sets = [kv for kv in sets if not kv.startswith("container.")]
     with tempfile.TemporaryDirectory(prefix="iahrl_profile_") as tmp:
+        if container_keys:
+            bringup = with_container_keys(bringup, container_keys, tmp)
         env = dict(os.environ, IAHRL_PROFILE_DIR=tmp, ROS_LOCALHOST_ONLY="1",
                    ROS_DOMAIN_ID=str(120 + os.getpid() % 80), SUMO_HOME="/usr/share/sumo")
         cmd = [str(build / "bin" / "iahrl"), "launch", str(bringup),

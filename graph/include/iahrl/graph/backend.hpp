@@ -26,6 +26,8 @@ class Backend {
                             std::function<void()> callback) = 0;
   virtual Time now(ClockKind clock) const = 0;
   virtual void request_shutdown(Context& ctx, int exit_code) = 0;
+  // Lets idle executor threads take queued work now (see Context::wake_idle_threads).
+  virtual void wake_idle_threads() {}
   // A parameter that is missing or malformed ("file:line:col: component 'x' (P): ..."): the
   // container throws ParameterError, the describer records it and construction goes on.
   virtual void parameter_problem(Context& ctx, const std::string& message) = 0;

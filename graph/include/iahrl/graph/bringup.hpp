@@ -10,6 +10,7 @@
 //   containers:
 //     - name: driving
 //       threads: 1          # optional
+//       wake: eager         # optional: eager | lazy (threads > 1; see executor.hpp)
 //       on_error: shutdown  # optional: shutdown (non-zero exit) | continue
 //       use_sim_time: false # optional
 //       components:
@@ -26,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "iahrl/graph/executor.hpp"
 #include "iahrl/graph/naming.hpp"
 #include "iahrl/graph/params.hpp"
 #include "iahrl/graph/ros_graph.hpp"
@@ -48,6 +50,7 @@ struct ComponentSpec {
 struct ContainerSpec {
   std::string name;
   int threads = 1;
+  Wake wake = Wake::kEager;
   OnError on_error = OnError::kShutdown;
   bool use_sim_time = false;
   std::vector<ComponentSpec> components;

@@ -325,6 +325,11 @@ class Context {
   // Asks the container to stop after the current callback with this exit code (0: done).
   void request_shutdown(int exit_code = 0);
 
+  // Before long work in a callback after publishing (a SAC update): lets idle executor threads
+  // take what this callback queued instead of waiting for it to return. Only matters for
+  // containers with `wake: lazy` (see Executor); elsewhere a no-op.
+  void wake_idle_threads();
+
   // A stage of this component's callbacks to profile (see ProfileStage); call in the constructor.
   ProfileStage profile_stage(const std::string& name);
 

@@ -25,6 +25,7 @@ struct ContainerOptions {
   RosDistro distro = RosDistro::kJazzy;
   bool localhost_only = false;
   int threads = 1;
+  Wake wake = Wake::kEager;  // how a post wakes the executor's threads (see Executor)
   OnError on_error = OnError::kShutdown;
   bool use_sim_time = false;
   // Topics that cross containers: their endpoints use data sharing (zero-copy between

@@ -1,7 +1,15 @@
 #pragma once
 // A small executor: a ready queue of per-component task groups and a timer heap, served by N
 // threads. Tasks of one group never run concurrently, in the order they were posted; groups run
-// in parallel when N > 1. Wall timers fire on the threads; one wake-up per delivered sample.
+// in parallel when N > 1. Wall timers fire on the threads.
+//
+// Waking (N > 1): with Wake::kEager every post that makes a group ready wakes a sleeping thread.
+// With Wake::kLazy a post from one of the executor's own threads wakes none while the posting
+// task is short: that thread takes the work itself when its task returns (a sequential chain of
+// callbacks stays on one thread, cache-hot, without a futex wake and a migration per hand-off).
+// A posting task that has run for `lazy_after` or longer wakes a thread as kEager does, and a
+// task about to do long work after publishing calls wake_idle() so that what it queued runs in
+// parallel. Posts from other threads (DDS listener threads, foreign samples) always wake.
 
 #include <chrono>
 #include <condition_variable>
@@ -15,11 +23,14 @@
 
 namespace iahrl::graph {
 
+enum class Wake : uint8_t { kEager, kLazy };
+
 class Executor {
  public:
   class Group;  // one per component
 
-  explicit Executor(int threads);
+  explicit Executor(int threads, Wake wake = Wake::kEager,
+                    std::chrono::microseconds lazy_after = std::chrono::microseconds(1000));
   ~Executor();
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
@@ -27,6 +38,8 @@ class Executor {
   Group* create_group();
   // Queues `task` on `group` (any thread).
   void post(Group* group, std::function<void()> task);
+  // Wakes a sleeping thread when tasks are waiting (for a task about to do long work).
+  void wake_idle();
   // Fires `callback` on `group` every `period` of steady time from now.
   void add_timer(Group* group, std::chrono::nanoseconds period, std::function<void()> callback);
 
@@ -37,6 +50,7 @@ class Executor {
   void join();
   bool stopping() const;
   int threads() const noexcept { return threads_; }
+  Wake wake() const noexcept { return wake_; }
 
  private:
   struct Timer {
@@ -48,6 +62,8 @@ class Executor {
   void work();
 
   const int threads_;
+  const Wake wake_;
+  const std::chrono::microseconds lazy_after_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::vector<std::unique_ptr<Group>> groups_;
