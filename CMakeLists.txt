@@ -29,6 +29,28 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
 include(IahrlInterfaces)
 include(IahrlComponents)
 
+# A fuzzing build (tests/fuzz/README.md): clang's libFuzzer with ASan and UBSan, the interfaces
+# and the graph library instrumented, only the fuzz targets built (a build directory of its own).
+option(IAHRL_FUZZ "Build only the libFuzzer targets (needs clang; a separate build directory)" OFF)
+if(IAHRL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "IAHRL_FUZZ needs clang (16): configure with -DCMAKE_CXX_COMPILER=clang++-16 "
+                        "-DCMAKE_C_COMPILER=clang-16 in a build directory of its own")
+  endif()
+  # The generated interfaces are built plain (they parse nothing); the graph library, where every
+  # parser lives, and the targets are instrumented.
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(idl)
+  add_subdirectory(graph)
+  set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                 -fno-omit-frame-pointer -g)
+  target_compile_options(iahrl_graph PRIVATE ${fuzz_flags})
+  target_compile_options(iahrl_files PRIVATE ${fuzz_flags})
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 add_subdirectory(idl)
 add_subdirectory(graph)
 add_subdirectory(components)

@@ -2,7 +2,8 @@
 # iahrl quick start.
 #   tools/quickstart.sh demo   install missing Debian packages, build, run the main job
 #   tools/quickstart.sh test   install missing Debian packages and the npm test readers, build,
-#                              run the whole ctest suite (which then needs no registry)
+#                              run the whole ctest suite (which then needs no registry), then
+#                              build and run the fuzz targets (clang, a build directory of their own)
 #   tools/quickstart.sh extras   also install the @extra packages: PyTorch (golden values, the
 #                                training benchmark)
 # Both are idempotent: installed packages are skipped and the build is incremental.
@@ -107,10 +108,27 @@ run_tests() {
   ctest --test-dir "$build_dir" --output-on-failure --timeout 600
 }
 
+# 3c. The fuzz targets (tests/fuzz): a clang build of their own (libFuzzer, ASan, UBSan) in
+#     $fuzz_dir; each replays its corpus and its regressions, then runs a bounded number of new
+#     inputs (IAHRL_FUZZ_RUNS, default 20000).
+fuzz_dir=${IAHRL_FUZZ_BUILD_DIR:-build-fuzz}
+run_fuzz() {
+  if [[ ! -f "$fuzz_dir/CMakeCache.txt" ]]; then
+    log "configuring $fuzz_dir (clang, libFuzzer, ASan + UBSan)"
+    cmake -S . -B "$fuzz_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIAHRL_FUZZ=ON \
+      -DCMAKE_C_COMPILER=clang-16 -DCMAKE_CXX_COMPILER=clang++-16 \
+      -DIAHRL_FUZZ_RUNS="${IAHRL_FUZZ_RUNS:-20000}" >/dev/null
+  fi
+  log "building the fuzz targets"
+  cmake --build "$fuzz_dir" -j "$(nproc)"
+  log "running the fuzz targets"
+  ctest --test-dir "$fuzz_dir" --output-on-failure --timeout 900
+}
+
 [[ $# -eq 1 ]] || usage
 case "$1" in
   demo) install_packages; build; run_demo ;;
-  test) install_packages; build; install_test_tools; run_tests ;;
+  test) install_packages; build; install_test_tools; run_tests; run_fuzz ;;
   extras) install_packages; install_packages extras ;;
   -h|--help) usage ;;
   *) usage ;;

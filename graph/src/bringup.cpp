@@ -148,7 +148,8 @@ void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& pat
       const std::string key = kv.first.Scalar();
       if (std::find(keys->begin(), keys->end(), key) == keys->end()) continue;
       matched = true;
-      const YAML::Node params = kv.second["ros__parameters"];
+      // subscripting a scalar or a sequence throws: the shape first
+      const YAML::Node params = kv.second.IsMap() ? kv.second["ros__parameters"] : YAML::Node();
       if (!kv.second.IsMap() || !params || !params.IsMap()) {
         check.add(where(file, kv.second.Mark()),
                   "entry '" + key + "' must hold a 'ros__parameters' map");

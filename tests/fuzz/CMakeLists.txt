@@ -1,0 +1,32 @@
+# libFuzzer targets (configured only with -DIAHRL_FUZZ=ON and clang; see README.md). Each is also
+# a ctest that replays its committed corpus and then runs a bounded number of new inputs.
+set(IAHRL_FUZZ_RUNS 20000 CACHE STRING "New inputs per target in the ctest run")
+# readable stacks in the reports
+find_program(IAHRL_LLVM_SYMBOLIZER NAMES llvm-symbolizer-16 llvm-symbolizer
+             PATHS /usr/lib/llvm-16/bin)
+set(fuzz_env ASAN_OPTIONS=detect_leaks=1)
+if(IAHRL_LLVM_SYMBOLIZER)
+  list(APPEND fuzz_env ASAN_SYMBOLIZER_PATH=${IAHRL_LLVM_SYMBOLIZER})
+endif()
+foreach(target mcap cdr bringup)
+  add_executable(fuzz_${target} fuzz_${target}.cpp)
+  target_link_libraries(fuzz_${target} PRIVATE iahrl::graph)
+  target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined
+                                                -fno-sanitize-recover=undefined -g)
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+  add_test(NAME fuzz_${target}
+           # new inputs go to the first directory (the build's), the seeds are only read
+           COMMAND ${CMAKE_COMMAND} -E env ${fuzz_env} $<TARGET_FILE:fuzz_${target}>
+                   -runs=${IAHRL_FUZZ_RUNS} -max_len=65536 -timeout=10 -rss_limit_mb=2048
+                   -print_final_stats=1 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/crash_${target}_
+                   ${CMAKE_CURRENT_BINARY_DIR}/work_${target} ${corpus}/seeds)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/work_${target})
+  # every input that once crashed stays a regression test
+  file(GLOB regressions ${corpus}/regressions/*)
+  foreach(r IN LISTS regressions)
+    get_filename_component(rname ${r} NAME)
+    add_test(NAME fuzz_${target}_regression_${rname}
+             COMMAND ${CMAKE_COMMAND} -E env ${fuzz_env} $<TARGET_FILE:fuzz_${target}> ${r})
+  endforeach()
+endforeach()

@@ -1,0 +1,26 @@
+# Evaluates the trained iahrl high level on four_way: 100 episodes with seeds 1000000... (disjoint
+# from training), greedy, results in results/four_way_iahrl.{json,csv,md}. The shipped policy
+# bringup/policies/four_way_iahrl.policy comes from bringup/train/four_way_iahrl.yaml (--set decision.checkpoint=...
+# to evaluate another policy file or checkpoint).
+ros_distro: jazzy
+containers:
+  - name: four_way_iahrl
+    threads: 2
+    wake: lazy      # a sequential chain stays on one thread (graph/include/iahrl/graph/executor.hpp)
+    components:
+      - plugin: sim::SumoBridge
+        name: sim
+        params: {task: four_way, seed: 1000000}
+      - {plugin: route::OmplRoutePlanner, name: route}
+      - {plugin: perception::Predictor, name: predictor}
+      - {plugin: imagination::FrenetImagination, name: imagination}
+      - plugin: decision::AttentionSac
+        name: decision
+        params_file: ../components/decision/params.yaml
+        params: {policy: iahrl, mode: eval, actions: 2, checkpoint: bringup/policies/four_way_iahrl.policy}
+      - plugin: control::PidController
+        name: controller
+        params_file: ../components/control/params.yaml
+      - plugin: eval::Metrics
+        name: metrics
+        params: {episodes: 100, task: four_way, method: iahrl}
