@@ -8,9 +8,24 @@ set(fuzz_env ASAN_OPTIONS=detect_leaks=1)
 if(IAHRL_LLVM_SYMBOLIZER)
   list(APPEND fuzz_env ASAN_SYMBOLIZER_PATH=${IAHRL_LLVM_SYMBOLIZER})
 endif()
-foreach(target mcap cdr bringup)
+# The decision core's checkpoint loader, instrumented (its sources, not the normal build's library).
+find_package(Eigen3 REQUIRED)
+find_package(ZLIB REQUIRED)
+set(decision_src ${PROJECT_SOURCE_DIR}/components/decision/src)
+add_library(iahrl_fuzz_decision STATIC ${decision_src}/nets.cpp ${decision_src}/sac.cpp
+                                       ${decision_src}/observation.cpp)
+target_include_directories(iahrl_fuzz_decision PUBLIC ${decision_src})
+target_link_libraries(iahrl_fuzz_decision PUBLIC Eigen3::Eigen ZLIB::ZLIB iahrl_files)
+target_compile_options(iahrl_fuzz_decision PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                                                   -fno-sanitize-recover=undefined -g)
+
+foreach(target mcap cdr bringup checkpoint)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
-  target_link_libraries(fuzz_${target} PRIVATE iahrl::graph)
+  if(target STREQUAL "checkpoint")
+    target_link_libraries(fuzz_${target} PRIVATE iahrl_fuzz_decision)
+  else()
+    target_link_libraries(fuzz_${target} PRIVATE iahrl::graph)
+  endif()
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined
                                                 -fno-sanitize-recover=undefined -g)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

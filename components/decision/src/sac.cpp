@@ -261,8 +261,14 @@ struct In {
   const std::string& b;
   std::size_t at = 0;
   std::string file;
+  // (at <= b.size() always; comparing against what is left cannot overflow as at + n can)
   void need(std::size_t n) {
-    if (at + n > b.size()) throw std::runtime_error("checkpoint " + file + ": truncated");
+    if (n > b.size() - at) throw std::runtime_error("checkpoint " + file + ": truncated");
+  }
+  // n doubles, without overflowing n * sizeof(double)
+  void need_doubles(uint64_t n) {
+    if (n > (b.size() - at) / sizeof(double))
+      throw std::runtime_error("checkpoint " + file + ": truncated");
   }
   template <class T>
   T pod() {
@@ -284,17 +290,17 @@ struct In {
     if (static_cast<Eigen::Index>(n) != expected)
       throw std::runtime_error("checkpoint " + file + ": " + what + " has " + std::to_string(n) +
                                " values, this network has " + std::to_string(expected));
-    need(n * sizeof(double));
+    need_doubles(n);
     Vector v(static_cast<Eigen::Index>(n));
-    std::memcpy(v.data(), b.data() + at, n * sizeof(double));
+    if (n > 0) std::memcpy(v.data(), b.data() + at, n * sizeof(double));  // data() may be null
     at += n * sizeof(double);
     return v;
   }
   std::vector<double> dvec() {
     const auto n = pod<uint64_t>();
-    need(n * sizeof(double));
+    need_doubles(n);
     std::vector<double> v(n);
-    std::memcpy(v.data(), b.data() + at, n * sizeof(double));
+    if (n > 0) std::memcpy(v.data(), b.data() + at, n * sizeof(double));  // data() may be null
     at += n * sizeof(double);
     return v;
   }
