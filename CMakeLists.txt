@@ -29,6 +29,19 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
 include(IahrlInterfaces)
 include(IahrlComponents)
 
+# Sanitizer builds (a build directory of their own): IAHRL_SANITIZE=address,undefined or thread.
+set(IAHRL_SANITIZE "" CACHE STRING "Sanitizers for the whole build: address,undefined | thread | empty")
+if(IAHRL_SANITIZE)
+  if(NOT IAHRL_SANITIZE MATCHES "^(address|undefined|address,undefined|undefined,address|thread)$")
+    message(FATAL_ERROR "IAHRL_SANITIZE must be address,undefined or thread, got '${IAHRL_SANITIZE}'")
+  endif()
+  add_compile_options(-fsanitize=${IAHRL_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${IAHRL_SANITIZE})
+  if(IAHRL_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+
 # A fuzzing build (tests/fuzz/README.md): clang's libFuzzer with ASan and UBSan, the interfaces
 # and the graph library instrumented, only the fuzz targets built (a build directory of its own).
 option(IAHRL_FUZZ "Build only the libFuzzer targets (needs clang; a separate build directory)" OFF)
