@@ -121,6 +121,21 @@ class Checker {
   std::string file_;
 };
 
+// Parameter maps whose names are all strings (a map or sequence as a key is reported, located);
+// true when `map` can be handed to Parameters::set_map.
+bool param_names_ok(Checker& check, const std::string& file, const YAML::Node& map) {
+  bool ok = true;
+  for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) {
+      check.add(where(file, kv.first.Mark()), "a parameter name must be a string");
+      ok = false;
+    } else if (kv.second.IsMap() && !param_names_ok(check, file, kv.second)) {
+      ok = false;
+    }
+  }
+  return ok;
+}
+
 // Applies a ROS 2 parameter file to one component: "/**" first, then entries naming the node.
 void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& path,
                        ComponentSpec& c) {
@@ -161,7 +176,7 @@ void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& pat
                     "unknown key '" + p.first.Scalar() + "' (expected: ros__parameters)");
         }
       }
-      c.params.set_map(params, file);
+      if (param_names_ok(check, file, params)) c.params.set_map(params, file);
     }
   }
   if (!matched) {
@@ -196,7 +211,8 @@ ComponentSpec parse_component(Checker& check, const YAML::Node& n, const fs::pat
     apply_params_file(check, n["params_file"], path, c);
   }
   if (const YAML::Node params = n["params"]) {
-    if (check.is_map(params, "component '" + c.name + "': params")) {
+    if (check.is_map(params, "component '" + c.name + "': params") &&
+        param_names_ok(check, check.file(), params)) {
       c.params.set_map(params, check.file());
     }
   }

@@ -108,10 +108,23 @@ std::string compress(Compression c, const std::string& in) {
   return out;
 }
 
+// The most a chunk may claim to hold uncompressed: the claim is read from the file and sizes an
+// allocation, so a corrupt one must not ask for exabytes (found by tests/fuzz).
+constexpr std::size_t kMaxChunkBytes = std::size_t{1} << 30;
+
 std::string decompress(const std::string& name, const uint8_t* in, std::size_t size,
                        std::size_t uncompressed) {
-  std::string out(uncompressed, '\0');
   if (name.empty()) return std::string(reinterpret_cast<const char*>(in), size);
+  if (uncompressed > kMaxChunkBytes)
+    throw McapError("a chunk claims " + std::to_string(uncompressed) +
+                    " bytes uncompressed (more than 1 GiB)");
+  if (name == "zstd") {
+    const unsigned long long framed = ZSTD_getFrameContentSize(in, size);
+    if (framed == ZSTD_CONTENTSIZE_ERROR ||
+        (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != uncompressed))
+      throw McapError("a zstd chunk does not decompress");
+  }
+  std::string out(uncompressed, '\0');
   if (name == "zstd") {
     const std::size_t n = ZSTD_decompress(out.data(), out.size(), in, size);
     if (ZSTD_isError(n) || n != uncompressed) throw McapError("a zstd chunk does not decompress");

@@ -56,7 +56,12 @@ void Parameters::set(const std::string& name, const YAML::Node& value,
 void Parameters::set_map(const YAML::Node& map, const std::string& file,
                          const std::string& prefix) {
   for (const auto& kv : map) {
-    const std::string key = prefix + kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) {  // a map or sequence as a key: as<std::string>() would throw
+      const YAML::Mark k = kv.first.Mark();
+      throw ParameterError(file + ":" + std::to_string(k.line + 1) + ":" +
+                           std::to_string(k.column + 1) + ": a parameter name must be a string");
+    }
+    const std::string key = prefix + kv.first.Scalar();
     const YAML::Mark m = kv.second.Mark();
     const std::string loc =
         file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
