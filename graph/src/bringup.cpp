@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <deque>
 #include <filesystem>
+#include <ios>
 #include <map>
 #include <sstream>
 
@@ -141,6 +142,12 @@ void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& pat
                        ComponentSpec& c) {
   YAML::Node root;
   const std::string file = path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {  // a directory makes yaml-cpp's read throw ios_failure
+    check.add(at, "component '" + c.name + "': params_file " + file + " cannot be read" +
+                      (fs::is_directory(path, ec) ? " (a directory)" : ""));
+    return;
+  }
   try {
     root = YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
@@ -148,6 +155,9 @@ void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& pat
     return;
   } catch (const YAML::ParserException& e) {
     check.add(where(file, e.mark), "YAML error: " + e.msg);
+    return;
+  } catch (const std::ios_base::failure&) {
+    check.add(at, "component '" + c.name + "': params_file " + file + " cannot be read");
     return;
   }
   if (!root.IsMap()) {
@@ -378,12 +388,17 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
   b.file = file;
   Checker check(file);
   YAML::Node root;
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw BringupError({file + ": cannot read the bringup file (a directory)"});
   try {
     root = YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
     throw BringupError({file + ": cannot read the bringup file"});
   } catch (const YAML::ParserException& e) {
     throw BringupError({where(file, e.mark) + ": YAML error: " + e.msg});
+  } catch (const std::ios_base::failure&) {
+    throw BringupError({file + ": cannot read the bringup file"});
   }
   if (!root.IsMap()) throw BringupError({file + ":1:1: a bringup must be a map"});
   const fs::path dir = fs::absolute(file).parent_path();
