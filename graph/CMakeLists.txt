@@ -20,6 +20,8 @@ add_library(iahrl_graph SHARED
   src/executor.cpp
   src/loader.cpp
   src/mcap.cpp
+  src/param_client.cpp
+  src/param_server.cpp
   src/params.cpp
   src/probe.cpp
   src/raw_type.cpp

@@ -25,6 +25,13 @@ class PidController {
   explicit PidController(Context& ctx)
       : ctx_(ctx), ctl_(read(ctx)), pub_(ctx.publisher<msg::ControlCommand>("/control/command")) {
     step_s_ = ctx.param<double>("step_s", 0.1);
+    // The gains and the lookahead may change while running (`ros2 param set /controller
+    // speed.kp 0.8`); the rest is read once.
+    live(ctx, "speed.kp", [](auto& c) -> double& { return c.speed.kp; });
+    live(ctx, "speed.ki", [](auto& c) -> double& { return c.speed.ki; });
+    live(ctx, "speed.kd", [](auto& c) -> double& { return c.speed.kd; });
+    live(ctx, "lookahead_min_m", [](auto& c) -> double& { return c.lookahead_min_m; });
+    live(ctx, "lookahead_time_s", [](auto& c) -> double& { return c.lookahead_time_s; });
     if (!(step_s_ > 0)) throw GraphError("step_s must be > 0");
     iahrl::graph::SubscriptionOptions<msg::Decision> dopts;
     dopts.validate = [](const msg::Decision& d) -> std::optional<std::string> {
@@ -67,6 +74,19 @@ class PidController {
     v.max_brake_mps2 = ctx.param<double>("vehicle.max_brake_mps2", v.max_brake_mps2);
     if (const std::string p = c.validate(); !p.empty() && !ctx.describing()) throw GraphError(p);
     return c;
+  }
+
+  // Declares `name` (already read by read()) live: a new value goes into field(config).
+  template <class Field>
+  void live(Context& ctx, const std::string& name, Field field) {
+    iahrl::control::ControllerConfig now = ctl_.config();
+    ctx.param_live<double>(name, field(now), [this, field](double v) -> std::optional<std::string> {
+      iahrl::control::ControllerConfig c = ctl_.config();
+      field(c) = v;
+      std::string problem = ctl_.reconfigure(c);
+      if (problem.empty()) return std::nullopt;
+      return problem;
+    });
   }
 
   void act(const msg::EgoState& e, const msg::Decision& d) {

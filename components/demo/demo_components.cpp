@@ -30,14 +30,22 @@ int64_t steady_ns() {
       .count();
 }
 
-// Publishes "hello world: N" on ~/chatter (std_msgs/String, a copy) and a Ping on ~/ping
-// (plain, loaned) every 1/rate_hz seconds, `count` times (0: forever).
+// Publishes "<text>: N" on ~/chatter (std_msgs/String, a copy; `text` "hello world", a live
+// parameter: `ros2 param set /talker text hi`) and a Ping on ~/ping (plain, loaned) every
+// 1/rate_hz seconds, `count` times (0: forever).
 class Talker {
  public:
   explicit Talker(Context& ctx)
       : ctx_(ctx),
         rate_hz_(ctx.param<double>("rate_hz")),
         count_(ctx.param<int64_t>("count", 0)),
+        text_(
+            ctx.param_live<std::string>("text", "hello world",
+                                        [this](const std::string& t) -> std::optional<std::string> {
+                                          if (t.empty()) return "must not be empty";
+                                          text_ = t;
+                                          return std::nullopt;
+                                        })),
         chatter_(ctx.publisher<std_msgs::msg::String>("chatter")),
         ping_(ctx.publisher<Ping>("ping", ping_qos(ctx))) {
     if (rate_hz_ <= 0.0) throw std::invalid_argument("rate_hz must be positive");
@@ -49,7 +57,7 @@ class Talker {
   void tick() {
     if (count_ > 0 && sent_ >= static_cast<uint64_t>(count_)) return;
     std_msgs::msg::String text;
-    text.data("hello world: " + std::to_string(sent_));
+    text.data(text_ + ": " + std::to_string(sent_));
     chatter_.publish(text);
     auto ping = ping_.loan();
     ping->stamp().step(sent_);
@@ -66,6 +74,7 @@ class Talker {
   Context& ctx_;
   double rate_hz_;
   int64_t count_;
+  std::string text_;
   iahrl::graph::Publisher<std_msgs::msg::String> chatter_;
   iahrl::graph::Publisher<Ping> ping_;
   uint64_t sent_ = 0;

@@ -38,7 +38,7 @@ core::PredictorConfig read(Context& ctx) {
   if (model != "constant_speed" && model != "constant_accel")
     throw GraphError("model must be constant_speed or constant_accel (got '" + model + "')");
   c.constant_accel = model == "constant_accel";
-  c.noise_sigma_m = ctx.param<double>("noise_sigma_m", c.noise_sigma_m);
+  c.noise_sigma_m = ctx.param<double>("noise_sigma_m", c.noise_sigma_m);  // live: see below
   c.noise_seed = static_cast<uint64_t>(ctx.param<int64_t>("noise_seed", 0));
   c.range_m = ctx.param<double>("range_m", c.range_m);
   if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
@@ -53,6 +53,13 @@ class Predictor {
       : predictor_(read(ctx)),
         pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")),
         predict_stage_(ctx.profile_stage("predict")) {
+    // σ_xy may change while running (`ros2 param set /predictor noise_sigma_m 0.3`).
+    ctx.param_live<double>("noise_sigma_m", predictor_.config().noise_sigma_m,
+                           [this](double s) -> std::optional<std::string> {
+                             std::string problem = predictor_.set_noise_sigma(s);
+                             if (problem.empty()) return std::nullopt;
+                             return problem;
+                           });
     iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
     oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
       if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";

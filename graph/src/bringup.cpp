@@ -434,7 +434,9 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       ContainerSpec cs;
       cs.location = where(file, cn.Mark());
       if (!check.is_map(cn, "a container")) continue;
-      check.keys(cn, {"name", "threads", "wake", "on_error", "use_sim_time", "components"},
+      check.keys(cn,
+                 {"name", "threads", "wake", "on_error", "use_sim_time", "parameter_services",
+                  "components"},
                  "a container");
       cs.name = check.string(cn, "name", true, "container").value_or("");
       if (!cs.name.empty()) {
@@ -459,6 +461,7 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
         }
       }
       cs.use_sim_time = check.boolean(cn, "use_sim_time", what).value_or(sim_time);
+      cs.parameter_services = check.boolean(cn, "parameter_services", what).value_or(true);
       const YAML::Node comps = cn["components"];
       if (!comps || !comps.IsSequence() || comps.size() == 0) {
         check.add(comps ? comps : cn, what + ": 'components' must be a non-empty list");

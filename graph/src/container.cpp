@@ -32,9 +32,11 @@
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/executor.hpp"
 #include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/param_server.hpp"
 #include "iahrl/graph/raw_type.hpp"
 #include "iahrl/graph/transport.hpp"
 #include "rcl_interfaces/msg/log.hpp"
+#include "rcl_interfaces/msg/parameter_event.hpp"
 #include "rosgraph_msgs/msg/clock.hpp"
 
 namespace iahrl::graph {
@@ -69,6 +71,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     std::vector<Guid> readers;
     std::vector<Guid> writers;
     std::atomic<bool> failed{false};
+    std::unique_ptr<ParameterServer> param_server;  // when options.parameter_services
     // IAHRL_PROFILE_DIR: time per callback ("topic", "timer", …) and per named stage
     // (Context::profile_stage); written by the container at exit.
     std::map<std::string, ProfileStat> profile;
@@ -438,7 +441,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
                     std::function<void()> callback) override {
     Record& rec = record_of(ctx);
     auto guarded_cb = [this, &rec, cb = std::move(callback)] {
-      if (!rec.failed.load()) guarded(rec, "timer", cb);
+      if (!rec.failed.load() && !timers_held.load()) guarded(rec, "timer", cb);
     };
     if (clock == ClockKind::kWall) {
       executor.add_timer(rec.group, period, std::move(guarded_cb));
@@ -554,22 +557,32 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
 
   // The topic `ros` with DDS type `type_name`, created on first use; a topic has one type.
   dds::Topic* topic_named(const std::string& ros, const std::string& type_name) {
+    return dds_topic_named(dds_topic(ros), type_name);
+  }
+
+  // The same by DDS topic name ("rt/x", or a service's "rq/...Request").
+  dds::Topic* dds_topic_named(const std::string& name, const std::string& type_name) {
     std::lock_guard lock(mutex);
-    const std::string name = dds_topic(ros);
     if (auto it = topics.find(name); it != topics.end()) {
       if (it->second.second != type_name) {
-        throw GraphError("topic " + ros + " has type " + ros_type(it->second.second) +
+        throw GraphError("topic " + name + " has type " + ros_type(it->second.second) +
                          " in this container, not " + ros_type(type_name));
       }
       return it->second.first;
     }
     dds::Topic* t = participant->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
-    if (!t) throw GraphError("cannot create topic " + ros);
+    if (!t) throw GraphError("cannot create topic " + name);
     topics[name] = {t, type_name};
     return t;
   }
 
   dds::Topic* topic_for(const std::string& ros, const idl::TypeInfo& type) {
+    register_typed(type);
+    return topic_named(ros, type.dds_name);
+  }
+
+  // Registers `type` with its generated type support (once per participant).
+  void register_typed(const idl::TypeInfo& type) {
     {
       std::lock_guard lock(mutex);
       auto reg = registered_types.find(type.dds_name);
@@ -586,7 +599,48 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
                          " run that component in a container of its own");
       }
     }
-    return topic_named(ros, type.dds_name);
+  }
+
+  // /parameter_events (rmw_qos_profile_parameter_events: reliable, volatile, keep last 1000).
+  void start_parameter_events() {
+    const idl::TypeInfo& type = idl::MsgTraits<rcl_interfaces::msg::ParameterEvent>::info();
+    dds::Topic* t = topic_for("/parameter_events", type);
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    apply(Qos::ros_default().keep_last(1000), DataSharing::kOff, false, q);
+    q.user_data().data_vec(endpoint_user_data(type.type_hash, options.distro));
+    parameter_events = publisher->create_datawriter(t, q);
+    if (!parameter_events) throw GraphError("cannot create the /parameter_events writer");
+    topic_seen({"/parameter_events", type.ros_name, true, false, type.type_hash});
+  }
+
+  // The parameter services of a constructed component.
+  void start_parameter_server(Record& rec) {
+    ParameterServer::Hooks hooks;
+    hooks.topic = [this](const std::string& name, const idl::TypeInfo& type) {
+      register_typed(type);
+      return dds_topic_named(name, type.dds_name);
+    };
+    hooks.post = [this, &rec](std::function<void()> task) {
+      executor.post(rec.group, [this, &rec, task = std::move(task)] {
+        if (!rec.failed.load()) guarded(rec, "parameter service", task);
+      });
+    };
+    hooks.publish_event = [this](const rcl_interfaces::msg::ParameterEvent& e) {
+      std::lock_guard lock(parameter_events_mutex);
+      if (parameter_events)
+        parameter_events->write(const_cast<rcl_interfaces::msg::ParameterEvent*>(&e));
+    };
+    auto server =
+        std::make_unique<ParameterServer>(publisher, subscriber, node_fqn(rec.ns, rec.name),
+                                          rec.params, options.distro, std::move(hooks));
+    {
+      std::lock_guard lock(mutex);
+      for (const Guid& g : server->readers()) rec.readers.push_back(g);
+      for (const Guid& g : server->writers()) rec.writers.push_back(g);
+      graph_dirty = true;
+    }
+    server->announce();
+    rec.param_server = std::move(server);
   }
 
   // Runs `fn` for component `rec`, turning an exception into a reported failure (and timing it
@@ -706,6 +760,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   std::map<std::string, TopicInfo> discovered;  // "topic|type" -> info
   bool graph_dirty = true;
 
+  std::atomic<bool> timers_held{false};  // Container::hold_timers
   std::atomic<int64_t> sim_now_ns{0};
   std::mutex sim_mutex;
   std::vector<SimTimer> sim_timers;
@@ -720,6 +775,9 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   std::mutex rosout_mutex;
   dds::DataWriter* rosout = nullptr;
   std::shared_ptr<const LogSink> rosout_sink;
+
+  std::mutex parameter_events_mutex;
+  dds::DataWriter* parameter_events = nullptr;
 
   std::string profile_dir;   // IAHRL_PROFILE_DIR; empty: no profiling
   std::mutex profile_mutex;  // guards every Record::profile map and the five below
@@ -747,6 +805,7 @@ Container::Container(ContainerOptions options, PluginIndex index)
   m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   m.discovery = std::make_unique<DiscoveryInfoWriter>(m.participant, m.options.distro);
   m.start_rosout();
+  if (m.options.parameter_services) m.start_parameter_events();
   m.executor.start();
 
   // The container is a node of its own; it holds the /clock subscription.
@@ -773,6 +832,11 @@ Container::~Container() {
   // Components go first (their handles point at entities), then every entity, then the
   // participant; Fast DDS removes its /dev/shm files with it.
   for (auto it = m.records.rbegin(); it != m.records.rend(); ++it) (*it)->object.reset();
+  for (auto& rec : m.records) rec->param_server.reset();
+  {
+    std::lock_guard lock(m.parameter_events_mutex);
+    m.parameter_events = nullptr;  // deleted with the participant's entities below
+  }
   m.participant->set_listener(nullptr);
   for (auto& r : m.readers) {
     if (r->reader) r->reader->set_listener(nullptr);
@@ -834,8 +898,11 @@ void Container::add(const ComponentSpec& spec) {
     throw GraphError("component '" + spec.name + "' (" + spec.plugin +
                      "): constructor threw: " + e.what());
   }
+  if (m.options.parameter_services) m.start_parameter_server(rec);
   m.publish_graph();
 }
+
+void Container::hold_timers(bool held) { impl_->timers_held.store(held); }
 
 int Container::spin() {
   Impl& m = *impl_;
@@ -924,6 +991,7 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   o.wake = spec->wake;
   o.on_error = spec->on_error;
   o.use_sim_time = spec->use_sim_time;
+  o.parameter_services = spec->parameter_services;
   o.shared_topics = spec->shared_topics;
   return run_components(o, spec->components, index);
 }
@@ -934,6 +1002,7 @@ int run_components(const ContainerOptions& o, const std::vector<ComponentSpec>& 
   Container container(o, index);
   signals.watch(container);
   Logger log(o.name);
+  container.hold_timers(true);
   for (const ComponentSpec& c : components) {
     try {
       container.add(c);
@@ -943,6 +1012,7 @@ int run_components(const ContainerOptions& o, const std::vector<ComponentSpec>& 
       if (o.on_error == OnError::kShutdown) return 1;
     }
   }
+  container.hold_timers(false);
   const int code = container.spin();
   for (const std::string& f : container.failures()) {
     std::fprintf(stderr, "iahrl-container-failed: %s\n", f.c_str());

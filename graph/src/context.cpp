@@ -44,9 +44,39 @@ T Context::param(const std::string& name, const T& default_value) {
   }
 }
 
-#define IAHRL_CONTEXT_PARAM(T)                      \
-  template T Context::param<T>(const std::string&); \
-  template T Context::param<T>(const std::string&, const T&);
+template <class T>
+void Context::make_live(const std::string& name, OnChange<T> on_change) {
+  if (!on_change)
+    throw GraphError("component '" + name_ + "': param_live('" + name + "') needs a callback");
+  params_.make_live(name,
+                    [cb = std::move(on_change)](const ParamValue& v) -> std::optional<std::string> {
+                      if constexpr (std::is_same_v<T, int>) {
+                        return cb(static_cast<int>(std::get<int64_t>(v)));
+                      } else {
+                        return cb(std::get<T>(v));
+                      }
+                    });
+}
+
+template <class T>
+T Context::param_live(const std::string& name, OnChange<T> on_change) {
+  T value = param<T>(name);
+  make_live<T>(name, std::move(on_change));
+  return value;
+}
+
+template <class T>
+T Context::param_live(const std::string& name, const T& default_value, OnChange<T> on_change) {
+  T value = param<T>(name, default_value);
+  make_live<T>(name, std::move(on_change));
+  return value;
+}
+
+#define IAHRL_CONTEXT_PARAM(T)                                        \
+  template T Context::param<T>(const std::string&);                   \
+  template T Context::param<T>(const std::string&, const T&);         \
+  template T Context::param_live<T>(const std::string&, OnChange<T>); \
+  template T Context::param_live<T>(const std::string&, const T&, OnChange<T>);
 IAHRL_CONTEXT_PARAM(bool)
 IAHRL_CONTEXT_PARAM(int64_t)
 IAHRL_CONTEXT_PARAM(int)

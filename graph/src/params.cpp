@@ -29,6 +29,8 @@ const char* to_string(ParamType t) noexcept {
   return "?";
 }
 
+ParamType type_of(const ParamValue& v) noexcept { return static_cast<ParamType>(v.index()); }
+
 struct Parameters::Impl {
   struct Value {
     YAML::Node node;
@@ -88,6 +90,66 @@ std::vector<std::string> Parameters::names() const {
 
 const std::vector<ParamDeclaration>& Parameters::declarations() const {
   return impl_->declarations;
+}
+
+const ParamDeclaration* Parameters::declaration(const std::string& name) const {
+  const auto& d = impl_->declarations;
+  auto it = std::find_if(d.rbegin(), d.rend(), [&](const auto& x) { return x.name == name; });
+  return it == d.rend() ? nullptr : &*it;
+}
+
+void Parameters::make_live(const std::string& name, ParamApplier apply) {
+  auto& d = impl_->declarations;
+  auto it = std::find_if(d.rbegin(), d.rend(), [&](const auto& x) { return x.name == name; });
+  if (it == d.rend()) throw ParameterError("parameter '" + name + "' is not declared");
+  it->apply = std::move(apply);
+}
+
+namespace {
+
+// An integer where a double is declared becomes that double (as in a parameter file).
+ParamValue widened(const ParamDeclaration& d, const ParamValue& v) {
+  if (d.type == ParamType::kDouble && std::holds_alternative<int64_t>(v)) {
+    return static_cast<double>(std::get<int64_t>(v));
+  }
+  if (d.type == ParamType::kDoubleArray && std::holds_alternative<std::vector<int64_t>>(v)) {
+    const auto& ints = std::get<std::vector<int64_t>>(v);
+    return std::vector<double>(ints.begin(), ints.end());
+  }
+  return v;
+}
+
+}  // namespace
+
+std::optional<std::string> Parameters::check_settable(const std::string& name,
+                                                      const ParamValue& value) const {
+  const ParamDeclaration* d = declaration(name);
+  if (!d) return "parameter '" + name + "' is not declared";
+  if (!d->apply) {
+    return "parameter '" + name +
+           "' is read-only: the component reads it once, when it is constructed (change it in "
+           "the bringup or with --set)";
+  }
+  const ParamValue v = widened(*d, value);
+  if (type_of(v) != d->type) {
+    return "parameter '" + name + "' is of type " + to_string(d->type) + ", not " +
+           to_string(type_of(value));
+  }
+  if (d->narrow_int) {
+    const int64_t i = std::get<int64_t>(v);
+    if (i < INT32_MIN || i > INT32_MAX) return "parameter '" + name + "' must fit 32 bits";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> Parameters::set_live(const std::string& name, const ParamValue& value) {
+  if (auto problem = check_settable(name, value)) return problem;
+  auto& d = impl_->declarations;
+  auto it = std::find_if(d.rbegin(), d.rend(), [&](const auto& x) { return x.name == name; });
+  const ParamValue v = widened(*it, value);
+  if (auto refused = it->apply(v)) return "parameter '" + name + "': " + *refused;
+  it->value = v;
+  return std::nullopt;
 }
 
 std::vector<std::string> Parameters::undeclared() const {
@@ -194,11 +256,21 @@ bool convert(const YAML::Node& n, std::vector<T>& out) {
   return true;
 }
 
+template <class T>
+ParamValue as_value(const T& v) {
+  if constexpr (std::is_same_v<T, int>) {
+    return static_cast<int64_t>(v);
+  } else {
+    return v;
+  }
+}
+
 }  // namespace
 
 template <class T>
 T Parameters::require(const std::string& name) {
-  impl_->declarations.push_back({name, type_of<T>(), true});
+  impl_->declarations.push_back(
+      {name, type_of<T>(), true, as_value(T{}), std::is_same_v<T, int>, nullptr});
   auto it = impl_->values.find(name);
   if (it == impl_->values.end()) {
     throw ParameterError("parameter '" + name + "' (" + to_string(type_of<T>()) +
@@ -209,12 +281,14 @@ T Parameters::require(const std::string& name) {
     throw ParameterError("parameter '" + name + "' must be of type " + to_string(type_of<T>()) +
                          ", got '" + YAML::Dump(it->second.node) + "'");
   }
+  impl_->declarations.back().value = as_value(out);
   return out;
 }
 
 template <class T>
 T Parameters::get_or(const std::string& name, const T& fallback) {
-  impl_->declarations.push_back({name, type_of<T>(), false});
+  impl_->declarations.push_back(
+      {name, type_of<T>(), false, as_value(fallback), std::is_same_v<T, int>, nullptr});
   auto it = impl_->values.find(name);
   if (it == impl_->values.end()) return fallback;
   T out{};
@@ -222,6 +296,7 @@ T Parameters::get_or(const std::string& name, const T& fallback) {
     throw ParameterError("parameter '" + name + "' must be of type " + to_string(type_of<T>()) +
                          ", got '" + YAML::Dump(it->second.node) + "'");
   }
+  impl_->declarations.back().value = as_value(out);
   return out;
 }
 

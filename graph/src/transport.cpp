@@ -163,6 +163,11 @@ void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
   using eprosima::fastrtps::rtps::IPLocator;
   auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = {"127.0.0.1"};
+  // The initial peer below stands for the well-known ports of participant ids 0..range-1. Fast
+  // DDS gives each new participant of a process the next id, so a process that has made more than
+  // the default 4 (a test suite, a tool that reconnects) would no longer be found by, nor find,
+  // peers with low ids; 32 keeps the loopback announcements cheap.
+  udp->maxInitialPeersRange = 32;
   set_transports(qos, shared_memory, std::move(udp));
 
   Locator_t local;

@@ -117,6 +117,34 @@ TEST(TrackingController, BadGainsAreNamed) {
   EXPECT_NE(c.validate().find("lookahead_min_m"), std::string::npos);
 }
 
+// The live parameters (speed gains, lookahead) go through reconfigure(): a bad value changes
+// nothing, a good one is used from the next update on, and the PID state is kept.
+TEST(TrackingController, ReconfigureValidatesAndKeepsTheState) {
+  ControllerConfig cfg;
+  TrackingController ctl(cfg);
+  ControllerConfig bad = cfg;
+  bad.speed.kp = -1;
+  EXPECT_NE(ctl.reconfigure(bad).find("gains"), std::string::npos);
+  EXPECT_EQ(ctl.config().speed.kp, cfg.speed.kp);
+  driving::EgoKinematics ego;
+  ego.speed = 2;
+  Trajectory fast;
+  for (int i = 0; i < 80; ++i) {
+    fast.x.push_back(i);
+    fast.y.push_back(0);
+    fast.speed.push_back(8);
+    fast.accel.push_back(0);
+  }
+  TrackingController twin(cfg);
+  const double before = twin.update(ego, fast, 0.1).command.throttle;
+  ControllerConfig soft = cfg;
+  soft.speed.kp = cfg.speed.kp / 4;
+  EXPECT_EQ(ctl.reconfigure(soft), "");
+  EXPECT_EQ(ctl.config().speed.kp, soft.speed.kp);
+  EXPECT_LT(ctl.update(ego, fast, 0.1).command.throttle, before)
+      << "a smaller speed gain asks for less throttle on the same error";
+}
+
 class PidControllerComponent : public testing::ComponentHarness {};
 
 TEST_F(PidControllerComponent, AnswersEachStepOnceWhenEgoAndDecisionMatch) {

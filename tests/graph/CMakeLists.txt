@@ -5,6 +5,8 @@ target_compile_definitions(graph_bringup_test PRIVATE
   IAHRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 iahrl_add_gtest(graph_container_test SOURCES container_test.cpp LIBS iahrl::interfaces TIMEOUT 180)
 iahrl_add_gtest(graph_step_sync_test SOURCES step_sync_test.cpp LIBS iahrl::interfaces TIMEOUT 120)
+iahrl_add_gtest(graph_param_services_test SOURCES param_services_test.cpp LIBS iahrl::interfaces
+                TIMEOUT 120)
 iahrl_add_gtest(graph_ros_presence_test SOURCES ros_presence_test.cpp
                 LIBS iahrl_cyclone_peer_lib iahrl::interfaces TIMEOUT 120)
 

@@ -44,6 +44,18 @@ check "topic echo decodes a plain iahrl message" bash -c \
   "'$iahrl' topic echo /ping --count 1 --timeout 10 | tee /dev/stderr | grep -q '^seq: '"
 check "topic hz measures the talker's 20 Hz" bash -c \
   "'$iahrl' topic hz /chatter --duration 3 | tee /dev/stderr | grep -qE 'average rate: (19|20|21)\.'"
+check "param list shows the talker's parameters" bash -c \
+  "'$iahrl' param list /talker | tee /dev/stderr | grep -qx '  rate_hz'"
+check "param get prints the value in effect" bash -c \
+  "'$iahrl' param get /talker rate_hz | tee /dev/stderr | grep -qx 'Double value is: 20.0'"
+check "param set of a read-only parameter is refused with the reason" bash -c \
+  "! '$iahrl' param set /talker rate_hz 5 2>&1 | tee /dev/stderr | grep -q 'Set parameter successful' && \
+   '$iahrl' param set /talker rate_hz 5 2>&1 | grep -q 'read-only'"
+check "param set of a live parameter changes what the talker publishes" bash -c \
+  "'$iahrl' param set /talker text bonjour | grep -qx 'Set parameter successful' && \
+   '$iahrl' topic echo /chatter --count 2 --timeout 10 | tee /dev/stderr | grep -q \"^data: 'bonjour: \""
+check "param get of an unknown node fails clearly" bash -c \
+  "'$iahrl' param get /nobody x --timeout 1 2>&1 | tee /dev/stderr | grep -q 'is /nobody running'"
 check "graph --dot renders with Graphviz" bash -c \
   "'$iahrl' graph '$src/bringup/talker_listener.yaml' --dot | dot -Tsvg | grep -q '<svg'"
 

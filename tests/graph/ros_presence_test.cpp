@@ -51,29 +51,37 @@ TEST_F(RosPresence, CycloneFindsEveryComponentAsANodeWithItsGids) {
   for (const auto& n : ours->nodes) nodes[n.ns + (n.ns == "/" ? "" : "/") + n.name] = &n;
   ASSERT_TRUE(nodes.count("/talker"));
   ASSERT_TRUE(nodes.count("/robot/listener"));
-  EXPECT_EQ(nodes["/talker"]->writers.size(), 2u);
-  EXPECT_EQ(nodes["/talker"]->readers.size(), 0u);
-  EXPECT_EQ(nodes["/robot/listener"]->readers.size(), 2u);
+  // Two topics each, and the six parameter services' reply writers and request readers.
+  EXPECT_EQ(nodes["/talker"]->writers.size(), 2u + 6u);
+  EXPECT_EQ(nodes["/talker"]->readers.size(), 6u);
+  EXPECT_EQ(nodes["/robot/listener"]->readers.size(), 2u + 6u);
 
   // The GIDs are the DataWriter/DataReader GUIDs that DDS discovery reports for those topics.
   iahrl::graph::GraphProbe probe(iahrl::testing::test_domain(), true,
                                  iahrl::graph::RosDistro::kJazzy);
   std::map<std::string, std::string> topic_of;
   const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (topic_of.size() < 4 && std::chrono::steady_clock::now() < deadline) {
+  while (topic_of.size() < 4 + 24 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(50ms);
     topic_of.clear();
-    for (const auto& e : probe.endpoints()) {
-      if (e.dds_topic.rfind("rt/", 0) == 0) topic_of[bytes(e.guid)] = e.dds_topic;
-    }
+    for (const auto& e : probe.endpoints()) topic_of[bytes(e.guid)] = e.dds_topic;
   }
   std::set<std::string> talker_topics, listener_topics;
   for (const auto& g : nodes["/talker"]->writers) talker_topics.insert(topic_of[key(g)]);
   for (const auto& g : nodes["/robot/listener"]->readers) {
     listener_topics.insert(topic_of[key(g)]);
   }
-  EXPECT_EQ(talker_topics, (std::set<std::string>{"rt/chatter", "rt/ping"}));
-  EXPECT_EQ(listener_topics, (std::set<std::string>{"rt/robot/chatter", "rt/robot/ping"}));
+  const char* services[] = {"list_parameters", "describe_parameters",
+                            "get_parameters",  "get_parameter_types",
+                            "set_parameters",  "set_parameters_atomically"};
+  std::set<std::string> talker_expected{"rt/chatter", "rt/ping"};
+  std::set<std::string> listener_expected{"rt/robot/chatter", "rt/robot/ping"};
+  for (const char* s : services) {
+    talker_expected.insert(std::string("rr/talker/") + s + "Reply");
+    listener_expected.insert(std::string("rq/robot/listener/") + s + "Request");
+  }
+  EXPECT_EQ(talker_topics, talker_expected);
+  EXPECT_EQ(listener_topics, listener_expected);
 }
 
 TEST_F(RosPresence, ParticipantUserDataCarriesTheEnclave) {
@@ -205,7 +213,8 @@ TEST(RosPresenceHumble, AnnouncesTwentyFourByteGids) {
             std::vector<uint8_t>(8, 0));
   bool relay = false;
   for (const auto& n : seen[0].nodes) {
-    relay |= n.name == "relay" && n.readers.size() == 1 && n.readers[0].size() == 24;
+    // one subscription and the six parameter services' request readers
+    relay |= n.name == "relay" && n.readers.size() == 1 + 6 && n.readers[0].size() == 24;
   }
   EXPECT_TRUE(relay);
 }

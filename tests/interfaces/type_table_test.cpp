@@ -130,6 +130,28 @@ TEST(TypeTable, TypeHashesAreJazzysByteForByte) {
       // as recorded in ros2/rosbag2's test bag rosbag2_cpp/test/rosbag2_cpp/bags/only_topics.mcap
       {"rcl_interfaces/msg/Log",
        "RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac"},
+      // Jazzy's rcl_interfaces services: a service's request and response are messages of
+      // namespace srv. As listed in two public sources that agree: a Go ROS 2 client's static
+      // table of Jazzy hashes ("sedpTypeHashStatic", whose ListParameters_Response entry lacks
+      // one hex digit) and a MoonBit ROS 2 workspace's type-hash test (ListParameters). These
+      // cover every parameter message but ParameterEvent. (Newer distros' generated C headers
+      // carry other values for the same definitions.)
+      {"rcl_interfaces/srv/ListParameters_Request",
+       "RIHS01_a1b0b5d6b967a5b8ac5bc8563c3ea678f349e312a6a4967227c5a96bc5ce38df"},
+      {"rcl_interfaces/srv/ListParameters_Response",
+       "RIHS01_31b937b82de3612426be79f231e386259f97e8dc843e3f2845288b4bfa296bdd"},
+      {"rcl_interfaces/srv/GetParameters_Response",
+       "RIHS01_9fa773b46e39cc5d02db6224d8fd520bb9caeeffc2b27c96c1e59431baba9f2a"},
+      {"rcl_interfaces/srv/GetParameterTypes_Response",
+       "RIHS01_ac1335dce67c478e669434f6ac2fbff34fcd529580f272d3006785ba8b54e47f"},
+      {"rcl_interfaces/srv/SetParameters_Request",
+       "RIHS01_130d46386b7e84ea9ecf60608a4d83cbe5e5cb7c6cc5b712b7a4e3a6c254e932"},
+      {"rcl_interfaces/srv/SetParameters_Response",
+       "RIHS01_7a0e8140a0b8d98308fa81a5403a766e610af29a239caf54b7553227906fc266"},
+      {"rcl_interfaces/srv/SetParametersAtomically_Response",
+       "RIHS01_31b1a38c5b0b9d893ee24da45f69638f4561c78461d82d52750f429b534502b8"},
+      {"rcl_interfaces/srv/DescribeParameters_Response",
+       "RIHS01_ad6747319613c6131589e062e095b469a46cc764f7d0f12a001a49e6cd893995"},
   };
   for (const auto& [name, hash] : jazzy) EXPECT_STREQ(get(name).type_hash, hash) << name;
   for (const TypeInfo* t : iahrl::idl::all_types()) {

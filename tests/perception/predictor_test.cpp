@@ -145,6 +145,22 @@ TEST(Predictor, NoiseMeanAndStdForAFixedSeed) {
   EXPECT_NE(p.predict(0, 0, vs, 7)[0].x, p.predict(0, 0, vs, 8)[0].x);
 }
 
+TEST(Predictor, NoiseSigmaChangesLiveAndRefusesNegatives) {
+  PredictorConfig c;
+  c.noise_seed = 3;
+  Predictor p(c);
+  p.set_map({straight_lane(0)});
+  p.set_route({0});
+  const std::vector<Vehicle> vs{{1, 0, 50, 0, 0, 5, 0, 4.5, 1.8}};
+  const auto clean = p.predict(0, 0, vs, 1)[0].x;
+  EXPECT_NE(p.set_noise_sigma(-0.1), "");
+  EXPECT_EQ(p.config().noise_sigma_m, 0.0);
+  EXPECT_EQ(p.set_noise_sigma(0.3), "");
+  EXPECT_NE(p.predict(0, 0, vs, 1)[0].x, clean);
+  EXPECT_EQ(p.set_noise_sigma(0.0), "");
+  EXPECT_EQ(p.predict(0, 0, vs, 1)[0].x, clean);
+}
+
 TEST(Predictor, RelevanceOnTheFourWayJunction) {
   sim::EnvConfig cfg;
   cfg.task = sim::find_task("four_way").value();

@@ -65,9 +65,13 @@ TEST_F(Recorder, RecordsEveryTopicWithDefinitionsAndQos) {
   const auto s = r.summary();
   ASSERT_TRUE(s.has_summary);
   std::map<std::string, std::string> types;
-  uint64_t ours = 0;  // /ping and /text; /rosout (every container's log lines) is recorded too
+  // /ping and /text; /rosout (every container's log lines) and /parameter_events (the
+  // recorder announcing its own parameters) are recorded too
+  uint64_t ours = 0;
   for (const auto& ch : s.channels) {
-    if (ch.topic != "/rosout") ours += s.statistics.channel_message_counts.at(ch.id);
+    if (ch.topic != "/rosout" && ch.topic != "/parameter_events") {
+      ours += s.statistics.channel_message_counts.at(ch.id);
+    }
     for (const auto& sc : s.schemas) {
       if (sc.id == ch.schema_id) types[ch.topic] = sc.name;
     }

@@ -1,7 +1,8 @@
 # ROS 2 interface packages -> C++ type support, at build time, into the build tree.
 #
 #   iahrl_add_interfaces(<package>
-#       [DIRECTORY <dir>]          # holds msg/*.msg; default: ${CMAKE_CURRENT_SOURCE_DIR}/<package>
+#       [DIRECTORY <dir>]          # holds msg/*.msg and srv/*.srv (optional); default:
+#                                  # ${CMAKE_CURRENT_SOURCE_DIR}/<package>
 #       [DEPENDS <package>...]     # interface packages whose messages this one uses
 #       [DDS_PACKAGE <name>]       # register types as <name>::msg::dds_::T_ (distro variants)
 #       [NO_LAYOUT_CHECK])         # build the layout check as a separate target instead
@@ -13,6 +14,9 @@
 #   3. tools/cmake/msg_meta.py writes the type table (names, sizes, ros2msg definitions, leaf
 #      offsets) and static layout checks: a plain type whose sizeof differs from its XCDR1 size
 #      fails the build with the type's name.
+# A service srv/S.srv gives the two messages <pkg>::srv::S_Request and S_Response (DDS names
+# <pkg>::srv::dds_::S_Request_ and ..._Response_, as rmw_fastrtps registers them), each with its
+# own type table entry and RIHS01 hash, and one header <pkg>/srv/<snake_name>.hpp for both.
 # Result: shared library target iahrl_<pkg> (alias iahrl::<pkg>) with the generated headers on its
 # include path: <pkg>/msg/<snake_name>.hpp (class, type support, iahrl::idl::MsgTraits), as in
 # ROS 2. Call iahrl_finalize_interfaces() once after the last package: it builds
@@ -24,6 +28,14 @@ set(IAHRL_MSG_META ${CMAKE_CURRENT_LIST_DIR}/msg_meta.py)
 set(IAHRL_MSG_TO_IDL ${CMAKE_CURRENT_LIST_DIR}/msg_to_idl.py)
 set(IAHRL_RUN_QUIET ${CMAKE_CURRENT_LIST_DIR}/run_quiet.sh)
 
+# rosidl's snake_case rule, as msg_meta.py applies it: PoseStamped -> pose_stamped.
+function(_iahrl_snake_case out name)
+  string(REGEX REPLACE "([a-z0-9])([A-Z])" "\\1_\\2" snake "${name}")
+  string(REGEX REPLACE "([A-Z])([A-Z][a-z])" "\\1_\\2" snake "${snake}")
+  string(TOLOWER "${snake}" snake)
+  set(${out} ${snake} PARENT_SCOPE)
+endfunction()
+
 function(iahrl_add_interfaces pkg)
   cmake_parse_arguments(ARG "NO_LAYOUT_CHECK" "DIRECTORY;DDS_PACKAGE" "DEPENDS" ${ARGN})
   if(ARG_UNPARSED_ARGUMENTS)
@@ -33,6 +45,7 @@ function(iahrl_add_interfaces pkg)
     set(ARG_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${pkg})
   endif()
   file(GLOB msgs CONFIGURE_DEPENDS ${ARG_DIRECTORY}/msg/*.msg)
+  file(GLOB srvs CONFIGURE_DEPENDS ${ARG_DIRECTORY}/srv/*.srv)
   if(NOT msgs)
     message(FATAL_ERROR "iahrl_add_interfaces(${pkg}): no .msg files in ${ARG_DIRECTORY}/msg")
   endif()
@@ -46,6 +59,8 @@ function(iahrl_add_interfaces pkg)
   set(root ${CMAKE_BINARY_DIR}/interfaces)
   set(idl_dir ${root}/idl/${pkg}/msg)
   set(gen_dir ${root}/cpp/${pkg}/msg)
+  set(srv_idl_dir ${root}/idl/${pkg}/srv)
+  set(srv_gen_dir ${root}/cpp/${pkg}/srv)
   set(tmp_dir ${root}/fastddsgen/${pkg})
   set(meta_dir ${root}/meta)
 
@@ -80,11 +95,20 @@ function(iahrl_add_interfaces pkg)
       list(APPEND own_cpp ${tmp_dir}/${name}${suffix})
     endforeach()
     list(APPEND sources ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.cxx)
-    # rosidl's snake_case rule, as msg_meta.py applies it
-    string(REGEX REPLACE "([a-z0-9])([A-Z])" "\\1_\\2" snake "${name}")
-    string(REGEX REPLACE "([A-Z])([A-Z][a-z])" "\\1_\\2" snake "${snake}")
-    string(TOLOWER "${snake}" snake)
+    _iahrl_snake_case(snake ${name})
     list(APPEND traits ${gen_dir}/${snake}.hpp)
+  endforeach()
+  set(srv_own_cpp)
+  foreach(srv IN LISTS srvs)
+    get_filename_component(name ${srv} NAME_WE)
+    list(APPEND rel_msgs ${ARG_DIRECTORY}:srv/${name}.srv)
+    list(APPEND idls ${srv_idl_dir}/${name}.idl)
+    foreach(suffix .h .cxx PubSubTypes.h PubSubTypes.cxx)
+      list(APPEND srv_own_cpp ${tmp_dir}/${name}${suffix})
+    endforeach()
+    list(APPEND sources ${srv_gen_dir}/${name}.cxx ${srv_gen_dir}/${name}PubSubTypes.cxx)
+    _iahrl_snake_case(snake ${name})
+    list(APPEND traits ${srv_gen_dir}/${snake}.hpp)
   endforeach()
   set_property(GLOBAL PROPERTY IAHRL_IFACE_IDLS_${pkg} ${idls})
   set(gen_files)
@@ -92,12 +116,21 @@ function(iahrl_add_interfaces pkg)
     get_filename_component(n ${f} NAME)
     list(APPEND gen_files ${gen_dir}/${n})
   endforeach()
+  set(srv_copy)
+  if(srvs)
+    foreach(f IN LISTS srv_own_cpp)
+      get_filename_component(n ${f} NAME)
+      list(APPEND gen_files ${srv_gen_dir}/${n})
+    endforeach()
+    set(srv_copy COMMAND ${CMAKE_COMMAND} -E make_directory ${srv_gen_dir}
+                 COMMAND ${CMAKE_COMMAND} -E copy_if_different ${srv_own_cpp} ${srv_gen_dir})
+  endif()
 
   # 1. .msg -> .idl
   add_custom_command(
     OUTPUT ${idls}
     COMMAND ${IAHRL_PYTHON} ${IAHRL_MSG_TO_IDL} ${root}/idl/${pkg} ${pkg} ${rel_msgs}
-    DEPENDS ${msgs} ${IAHRL_MSG_TO_IDL}
+    DEPENDS ${msgs} ${srvs} ${IAHRL_MSG_TO_IDL}
     COMMENT "rosidl translate: ${pkg}"
     VERBATIM)
 
@@ -108,6 +141,7 @@ function(iahrl_add_interfaces pkg)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${tmp_dir} ${gen_dir}
     COMMAND ${IAHRL_RUN_QUIET} ${IAHRL_FASTDDSGEN} -typeros2 -cs -replace -d ${tmp_dir} -I ${root}/idl ${idls}
     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${own_cpp} ${gen_dir}
+    ${srv_copy}
     DEPENDS ${idls} ${dep_inputs}
     COMMENT "fastddsgen: ${pkg}"
     VERBATIM)
@@ -122,8 +156,8 @@ function(iahrl_add_interfaces pkg)
   add_custom_command(
     OUTPUT ${meta_out}
     COMMAND ${IAHRL_PYTHON} ${IAHRL_MSG_META} --package ${pkg} ${dds_args} --out-dir ${meta_dir}
-            --cpp-dir ${root}/cpp ${msg_dir_args} ${msgs}
-    DEPENDS ${msgs} ${dep_inputs} ${IAHRL_MSG_META}
+            --cpp-dir ${root}/cpp ${msg_dir_args} ${msgs} ${srvs}
+    DEPENDS ${msgs} ${srvs} ${dep_inputs} ${IAHRL_MSG_META}
     COMMENT "msg_meta: ${pkg}"
     VERBATIM)
 

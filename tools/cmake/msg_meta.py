@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Generates the type table and layout checks of one ROS 2 interface package.
 
-Reads the package's .msg files (and its dependencies') with rosidl_adapter's parser and writes,
+Reads the package's .msg and .srv files (and its dependencies' .msg files) with rosidl_adapter's
+parser; a service S gives the two messages S_Request and S_Response (namespace srv). Writes,
 into OUT_DIR/<package>/:
   type_table.cpp     the package's entries of iahrl::idl::TypeInfo: ROS and DDS names, whether
                      the type is plain, its C++ and XCDR1 sizes, the full ros2msg definition
@@ -13,10 +14,11 @@ into OUT_DIR/<package>/:
   layout_check.cpp   static_asserts that sizeof() equals the XCDR1 size: a type whose C++ layout
                      has padding that CDR does not have fails the build, naming the type.
 and, into CPP_DIR/<package>/msg/, one <snake_name>.hpp per message (as ROS 2 names them): the
-generated class, its type support and iahrl::idl::MsgTraits<T> (plainness, type table entry).
+generated class, its type support and iahrl::idl::MsgTraits<T> (plainness, type table entry);
+into CPP_DIR/<package>/srv/, one <snake_name>.hpp per service with both messages' traits.
 
 Usage: msg_meta.py --package P --out-dir D --cpp-dir C --msg-dir P=DIR [--msg-dir Q=DIR ...]
-                   [--dds-package NAME] MSG_FILE...
+                   [--dds-package NAME] MSG_OR_SRV_FILE...
 """
 
 import argparse
@@ -26,7 +28,7 @@ import os
 import re
 import sys
 
-from rosidl_adapter.parser import parse_message_file
+from rosidl_adapter.parser import Field, Type, parse_message_file, parse_service_file
 
 # primitive -> (C++ type, size in bytes, enum name of iahrl::idl::Prim)
 PRIMITIVES = {
@@ -47,6 +49,13 @@ PRIMITIVES = {
 UNBOUNDED_PRIMITIVES = ('string', 'wstring')
 
 
+def with_dummy_member(spec):
+    """rosidl gives a message without fields (constants only) one uint8 member, in C++ and CDR."""
+    if not spec.fields:
+        spec.fields.append(Field(Type('uint8'), 'structure_needs_at_least_one_member'))
+    return spec
+
+
 class Universe:
     """All message specs reachable from one package, parsed on demand."""
 
@@ -54,6 +63,23 @@ class Universe:
         self.msg_dirs = msg_dirs
         self.specs = {}
         self.texts = {}
+        self.kinds = {}  # (pkg, name) -> 'srv' for a service's request or response
+
+    def add_service(self, pkg, path):
+        """Registers S_Request and S_Response of srv file `path`; returns their names."""
+        srv = parse_service_file(pkg, path)
+        with open(path, encoding='utf-8') as f:
+            request_text, response_text = re.split(r'^---[ \t]*$\n?', f.read(), maxsplit=1,
+                                                   flags=re.M)
+        names = []
+        for spec, text in ((srv.request, request_text), (srv.response, response_text)):
+            key = (pkg, spec.base_type.type)
+            self.specs[key], self.texts[key], self.kinds[key] = spec, text, 'srv'
+            names.append(spec.base_type.type)
+        return names
+
+    def kind(self, pkg, name):
+        return self.kinds.get((pkg, name), 'msg')
 
     def get(self, pkg, name):
         key = (pkg, name)
@@ -64,7 +90,7 @@ class Universe:
             path = os.path.join(self.msg_dirs[pkg], name + '.msg')
             if not os.path.exists(path):
                 sys.exit(f'msg_meta: {path}: no such message')
-            self.specs[key] = parse_message_file(pkg, path)
+            self.specs[key] = with_dummy_member(parse_message_file(pkg, path))
             with open(path, encoding='utf-8') as f:
                 self.texts[key] = f.read()
         return self.specs[key]
@@ -207,7 +233,7 @@ def type_description(u, pkg, name, rename):
         fields.append({'name': 'structure_needs_at_least_one_member',
                        'type': {'type_id': FIELD_TYPE_IDS['uint8'], 'capacity': 0,
                                 'string_capacity': 0, 'nested_type_name': ''}})
-    return {'type_name': f'{rename.get(pkg, pkg)}/msg/{name}', 'fields': fields}
+    return {'type_name': f'{rename.get(pkg, pkg)}/{u.kind(pkg, name)}/{name}', 'fields': fields}
 
 
 def type_hash(u, pkg, name, rename):
@@ -257,24 +283,32 @@ def main():
     u = Universe(msg_dirs)
     pkg = args.package
     dds_pkg = args.dds_package or pkg
-    names = [os.path.splitext(os.path.basename(m))[0] for m in args.msgs]
+    # (kind, type name, file stem): a message is one entry, a service two
+    entries_in = []
+    for path in args.msgs:
+        stem = os.path.splitext(os.path.basename(path))[0]
+        if path.endswith('.srv'):
+            entries_in += [('srv', n, stem) for n in u.add_service(pkg, path)]
+        else:
+            entries_in.append(('msg', stem, stem))
     out_dir = os.path.join(args.out_dir, pkg)
     os.makedirs(out_dir, exist_ok=True)
 
     includes, model, check, table, entries = [], [], [], [], []
-    for name in names:
+    for kind, name, stem in entries_in:
         spec = u.get(pkg, name)
         plain = is_plain(u, spec)
-        cls = f'{pkg}::msg::{name}'
-        includes.append(f'#include "{pkg}/msg/{name}.h"')
-        includes.append(f'#include "{pkg}/msg/{name}PubSubTypes.h"')
+        cls = f'{pkg}::{kind}::{name}'
+        for inc in (f'#include "{pkg}/{kind}/{stem}.h"', f'#include "{pkg}/{kind}/{stem}PubSubTypes.h"'):
+            if inc not in includes:
+                includes.append(inc)
         cpp_size, cdr_size, fields = 0, 0, []
         if plain:
             cpp_size, _ = cpp_layout(u, spec)
             cdr_size = leaves(u, spec, '', 0, 0, fields)
-            model.append(f'static_assert(sizeof({cls}) == {cpp_size}, "{pkg}/msg/{name}: '
+            model.append(f'static_assert(sizeof({cls}) == {cpp_size}, "{pkg}/{kind}/{name}: '
                          f'sizeof differs from the natural-alignment model of msg_meta.py");')
-            check.append(f'static_assert(sizeof({cls}) == {cdr_size}, "{pkg}/msg/{name}: C++ '
+            check.append(f'static_assert(sizeof({cls}) == {cdr_size}, "{pkg}/{kind}/{name}: C++ '
                          f'layout has padding: sizeof is {cpp_size} bytes but the XCDR1 size is '
                          f'{cdr_size}; reorder or widen its fields");')
             rows = ',\n'.join(f'    {{"{p}", Prim::{k}, {co}, {do}, {n}}}'
@@ -287,29 +321,32 @@ def main():
         table.append(
             f'eprosima::fastdds::dds::TopicDataType* make_{name}() {{\n'
             f'  auto* t = new {cls}PubSubType();\n'
-            f'  t->setName("{dds_pkg}::msg::dds_::{name}_");\n'
+            f'  t->setName("{dds_pkg}::{kind}::dds_::{name}_");\n'
             f'  return t;\n}}')
         entries.append(
-            f'  {{"{dds_pkg}/msg/{name}", "{dds_pkg}::msg::dds_::{name}_", "{pkg}", '
+            f'  {{"{dds_pkg}/{kind}/{name}", "{dds_pkg}::{kind}::dds_::{name}_", "{pkg}", '
             f'{str(plain).lower()}, {cpp_size}, {cdr_size},\n      {defn},\n'
             f'      "{rihs}", k{name}Fields, &make_{name}}}')
 
     header = ('// generated by tools/cmake/msg_meta.py from idl/' + pkg + '; do not edit\n')
-    traits_dir = os.path.join(args.cpp_dir, pkg, 'msg')
-    os.makedirs(traits_dir, exist_ok=True)
-    for index, name in enumerate(names):
+    headers = {}  # (kind, stem) -> traits of the file's types
+    for index, (kind, name, stem) in enumerate(entries_in):
         plain = is_plain(u, u.get(pkg, name))
+        headers.setdefault((kind, stem), []).append(
+            f'template <>\nstruct MsgTraits<{pkg}::{kind}::{name}> {{\n'
+            f'  using PubSubType = {pkg}::{kind}::{name}PubSubType;\n'
+            f'  static constexpr bool plain = {str(plain).lower()};\n'
+            f'  static const TypeInfo& info() {{ return types_of_{pkg}()[{index}]; }}\n'
+            '};\n')
+    for (kind, stem), traits in headers.items():
         text = (header + '#pragma once\n\n#include <span>\n\n#include "iahrl/idl/type_info.hpp"\n'
-                f'#include "{pkg}/msg/{name}.h"\n#include "{pkg}/msg/{name}PubSubTypes.h"\n\n'
+                f'#include "{pkg}/{kind}/{stem}.h"\n#include "{pkg}/{kind}/{stem}PubSubTypes.h"\n\n'
                 'namespace iahrl::idl {\n\n'
-                f'std::span<const TypeInfo> types_of_{pkg}();\n\n'
-                f'template <>\nstruct MsgTraits<{pkg}::msg::{name}> {{\n'
-                f'  using PubSubType = {pkg}::msg::{name}PubSubType;\n'
-                f'  static constexpr bool plain = {str(plain).lower()};\n'
-                f'  static const TypeInfo& info() {{ return types_of_{pkg}()[{index}]; }}\n'
-                '};\n\n}  // namespace iahrl::idl\n')
-        path = os.path.join(traits_dir, snake_case(name) + '.hpp')
-        with open(path, 'w', encoding='utf-8') as f:
+                f'std::span<const TypeInfo> types_of_{pkg}();\n\n' + '\n'.join(traits) +
+                '\n}  // namespace iahrl::idl\n')
+        traits_dir = os.path.join(args.cpp_dir, pkg, kind)
+        os.makedirs(traits_dir, exist_ok=True)
+        with open(os.path.join(traits_dir, snake_case(stem) + '.hpp'), 'w', encoding='utf-8') as f:
             f.write(text)
     with open(os.path.join(out_dir, 'layout_model.cpp'), 'w', encoding='utf-8') as f:
         f.write(header + '\n'.join(i for i in includes if 'PubSub' not in i) + '\n\n' +

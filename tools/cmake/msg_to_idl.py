@@ -4,7 +4,8 @@
 rosidl's .idl files have no include guards; fastddsgen's preprocessor then sees a type twice
 when two includes of a file meet (ParticipantEntitiesInfo -> NodeEntitiesInfo -> Gid, and Gid).
 
-Usage: msg_to_idl.py OUTPUT_DIR PACKAGE DIR:msg/A.msg [DIR:msg/B.msg ...]
+Usage: msg_to_idl.py OUTPUT_DIR PACKAGE DIR:msg/A.msg [DIR:srv/B.srv ...]
+(a .srv becomes srv/B.idl with the structs B_Request and B_Response)
 """
 
 import contextlib
@@ -25,11 +26,13 @@ def main():
         sys.stderr.write(log.getvalue())
         return status
     for spec in inputs:
-        name = os.path.splitext(os.path.basename(spec.split(':')[-1]))[0]
-        path = os.path.join(out_dir, 'msg', name + '.idl')
+        rel = spec.split(':')[-1]
+        kind = os.path.basename(os.path.dirname(rel))  # msg or srv
+        name = os.path.splitext(os.path.basename(rel))[0]
+        path = os.path.join(out_dir, kind, name + '.idl')
         with open(path, encoding='utf-8') as f:
             text = f.read()
-        guard = f'{pkg}__MSG__{name}__IDL_'.upper()
+        guard = f'{pkg}__{kind}__{name}__IDL_'.upper()
         with open(path, 'w', encoding='utf-8') as f:
             f.write(f'#ifndef {guard}\n#define {guard}\n{text}\n#endif  // {guard}\n')
     return 0

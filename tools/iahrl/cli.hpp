@@ -19,6 +19,9 @@ int node_list(double wait_s);
 int topic_list(double wait_s, bool types);
 int topic_echo(const std::string& topic, int count, double timeout_s, bool full);
 int topic_hz(const std::string& topic, double duration_s, double timeout_s);
+// list NODE | get NODE NAME | describe NODE NAME | set NODE NAME VALUE (ros2 param's output).
+int param(const std::string& verb, const std::string& node, const std::vector<std::string>& rest,
+          double timeout_s);
 int bag_record(const std::string& out, const std::vector<std::string>& topics,
                const std::string& regex, const std::string& compression, double duration_s,
                int64_t chunk_size);

@@ -30,6 +30,9 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   topic list [-t] [--wait S]                     topics on the domain, with -t their types
   topic echo TOPIC [--count N] [--timeout S] [--full]
   topic hz TOPIC [--duration S] [--timeout S]
+  param list NODE | get NODE NAME | describe NODE NAME | set NODE NAME VALUE [--timeout S]
+                                                 a node's parameters (its ROS 2 parameter
+                                                 services); VALUE as YAML: 1, 0.5, true, [1, 2]
   bag record OUT [TOPIC...] [--regex R] [--compression zstd|lz4|none] [--duration S]
                  [--chunk-size BYTES]               record topics into a bag directory
   bag info BAG                                      topics, types, counts, duration, size
@@ -145,6 +148,11 @@ int run(int argc, char** argv) {
   const double wait = number(a, "--wait", 2.0);
   if (cmd == "node" && a.positional == std::vector<std::string>{"list"}) {
     return cli::node_list(wait);
+  }
+  if (cmd == "param" && a.positional.size() >= 2) {
+    const std::vector<std::string> rest(a.positional.begin() + 2, a.positional.end());
+    const int rc = cli::param(a.positional[0], a.positional[1], rest, number(a, "--timeout", 5));
+    if (rc != 2) return rc;
   }
   if (cmd == "topic" && !a.positional.empty()) {
     const std::string verb = a.positional[0];

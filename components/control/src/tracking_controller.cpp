@@ -22,6 +22,12 @@ std::string ControllerConfig::validate() const {
 
 TrackingController::TrackingController(const ControllerConfig& config) : cfg_(config) {}
 
+std::string TrackingController::reconfigure(const ControllerConfig& config) {
+  std::string problem = config.validate();
+  if (problem.empty()) cfg_ = config;
+  return problem;
+}
+
 void TrackingController::reset() {
   integral_ = 0;
   last_error_ = 0;

@@ -43,6 +43,10 @@ struct Tracking {
 class TrackingController {
  public:
   explicit TrackingController(const ControllerConfig& config);
+  const ControllerConfig& config() const noexcept { return cfg_; }
+  // New gains or limits while running (the state is kept); returns why `config` is invalid
+  // (then nothing changes), or "".
+  std::string reconfigure(const ControllerConfig& config);
   // One control step of length dt (the simulation step).
   Tracking update(const driving::EgoKinematics& ego, const Trajectory& trajectory, double dt);
   void reset();

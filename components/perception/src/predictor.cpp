@@ -22,6 +22,12 @@ std::string PredictorConfig::validate() const {
 
 Predictor::Predictor(const PredictorConfig& config) : cfg_(config) {}
 
+std::string Predictor::set_noise_sigma(double sigma_m) {
+  if (!(sigma_m >= 0)) return "noise_sigma_m must be >= 0";
+  cfg_.noise_sigma_m = sigma_m;
+  return "";
+}
+
 void Predictor::set_map(std::vector<driving::LaneInfo> lanes) {
   lanes_ = std::move(lanes);
   if (!route_.empty()) set_route(route_);

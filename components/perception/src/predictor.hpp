@@ -46,6 +46,8 @@ class Predictor {
  public:
   explicit Predictor(const PredictorConfig& config);
   const PredictorConfig& config() const noexcept { return cfg_; }
+  // The noise while running (σ ≥ 0); returns why not, or "".
+  std::string set_noise_sigma(double sigma_m);
 
   // The road map and the ego's route (its lanes in order, plus the lane change's target lane).
   void set_map(std::vector<driving::LaneInfo> lanes);

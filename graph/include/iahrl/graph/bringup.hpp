@@ -13,6 +13,7 @@
 //       wake: eager         # optional: eager | lazy (threads > 1; see executor.hpp)
 //       on_error: shutdown  # optional: shutdown (non-zero exit) | continue
 //       use_sim_time: false # optional
+//       parameter_services: true  # optional: each component's ROS 2 parameter services
 //       components:
 //         - plugin: sim::SumoBridge
 //           name: sim
@@ -53,6 +54,7 @@ struct ContainerSpec {
   Wake wake = Wake::kEager;
   OnError on_error = OnError::kShutdown;
   bool use_sim_time = false;
+  bool parameter_services = true;
   std::vector<ComponentSpec> components;
   std::set<std::string> shared_topics;  // resolved topics with endpoints in other containers
   std::string location;

@@ -272,6 +272,18 @@ class Context {
   template <class T>
   T param(const std::string& name, const T& default_value);
 
+  // A parameter that may change while the component runs (a gain, a noise level): read like
+  // param() above, and then `on_change(value)` runs on the component's executor (never
+  // concurrently with its callbacks) for every value a ROS 2 client sets through the parameter
+  // services (`ros2 param set`, `iahrl param set`). It returns why it refuses the value, or
+  // nothing to accept it. Every other parameter is read-only once the component is constructed.
+  template <class T>
+  using OnChange = std::function<std::optional<std::string>(const T&)>;
+  template <class T>
+  T param_live(const std::string& name, OnChange<T> on_change);
+  template <class T>
+  T param_live(const std::string& name, const T& default_value, OnChange<T> on_change);
+
   // A publisher on `topic` (resolved against the namespace, node name and the bringup's
   // remaps). The topic's type is Msg's ROS 2 type; a second publisher or subscription on the
   // same topic with another type is a bringup error.
@@ -336,6 +348,8 @@ class Context {
  private:
   WriterPort* create_writer(const EndpointRequest& request);
   void create_reader(const EndpointRequest& request, SampleHandler handler);
+  template <class T>
+  void make_live(const std::string& name, OnChange<T> on_change);
 
   Backend& backend_;
   std::string name_;

@@ -28,6 +28,9 @@ struct ContainerOptions {
   Wake wake = Wake::kEager;  // how a post wakes the executor's threads (see Executor)
   OnError on_error = OnError::kShutdown;
   bool use_sim_time = false;
+  // Each component's ROS 2 parameter services (list, describe, get, get_types, set,
+  // set_atomically; see param_server.hpp) and the container's /parameter_events writer.
+  bool parameter_services = true;
   // Topics that cross containers: their endpoints use data sharing (zero-copy between
   // processes); all others keep it off (zero-copy inside the process on Fast DDS 2.9).
   std::set<std::string> shared_topics;
@@ -44,6 +47,12 @@ class Container {
   // Loads `spec.plugin` and constructs it. Throws PluginError, ParameterError, or GraphError
   // wrapping what the constructor threw, naming the component.
   void add(const ComponentSpec& spec);
+
+  // While held, no timer of any component fires (its ticks are skipped). run_components() holds
+  // them while it loads a bringup's components, so a component's timer never acts on a
+  // half-loaded container (a simulator's first step published before the controller that must
+  // answer it subscribed).
+  void hold_timers(bool held);
 
   // Blocks until stop() is called, a component requests shutdown or fails (on_error: shutdown).
   // Returns the exit code.

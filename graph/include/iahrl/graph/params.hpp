@@ -7,8 +7,11 @@
 // double, std::string. An integer is accepted where a double is declared; nothing else converts.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace YAML {
@@ -28,10 +31,21 @@ enum class ParamType : uint8_t {
 };
 const char* to_string(ParamType t) noexcept;
 
+// A parameter's value; the alternatives in ParamType's order (an `int` parameter holds int64_t).
+using ParamValue = std::variant<bool, int64_t, double, std::string, std::vector<int64_t>,
+                                std::vector<double>, std::vector<std::string>>;
+ParamType type_of(const ParamValue& v) noexcept;
+
+// Applies a new value of a live parameter; returns why it refuses the value, or nothing.
+using ParamApplier = std::function<std::optional<std::string>(const ParamValue&)>;
+
 struct ParamDeclaration {
   std::string name;
   ParamType type;
-  bool required;  // false: a structural option with a default
+  bool required;            // false: a structural option with a default
+  ParamValue value;         // the value in effect (the default when not set)
+  bool narrow_int = false;  // declared as `int`: a new value must fit 32 bits
+  ParamApplier apply;       // set for a live parameter (Context::param_live); null: read-only
 };
 
 class Parameters {
@@ -63,6 +77,16 @@ class Parameters {
   T get_or(const std::string& name, const T& fallback);
 
   const std::vector<ParamDeclaration>& declarations() const;
+  // The declaration of `name` (the last, if declared twice), or null.
+  const ParamDeclaration* declaration(const std::string& name) const;
+  // Makes the declared parameter `name` live: `apply` gets every value set from outside.
+  void make_live(const std::string& name, ParamApplier apply);
+  // Why `value` cannot be set on `name` (undeclared, read-only, wrong type), or nothing. An
+  // integer is accepted for a double, as in a parameter file.
+  std::optional<std::string> check_settable(const std::string& name, const ParamValue& value) const;
+  // Sets a live parameter: check_settable, then its applier; the value in effect changes only
+  // when the applier accepts. Returns why not, or nothing.
+  std::optional<std::string> set_live(const std::string& name, const ParamValue& value);
   // Names that were set but never declared by the component.
   std::vector<std::string> undeclared() const;
 

@@ -1,0 +1,3 @@
+# Parameter names, and the prefixes (dotted namespaces) they fall under.
+string[] names
+string[] prefixes

@@ -1,0 +1,3 @@
+# A named parameter value.
+string name
+ParameterValue value
