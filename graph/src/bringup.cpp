@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <ios>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -137,6 +138,24 @@ bool param_names_ok(Checker& check, const std::string& file, const YAML::Node& m
   return ok;
 }
 
+// Parses the YAML file `file`; nothing when it cannot be read (yaml-cpp's BadFile, or the
+// ios_base::failure its read throws for a directory) and `cannot_read` is called, rethrowing a
+// syntax error as `syntax(location, message)`'s result.
+template <class OnCannotRead, class OnSyntax>
+std::optional<YAML::Node> load_yaml_file(const std::string& file, OnCannotRead cannot_read,
+                                         OnSyntax syntax) {
+  try {
+    return YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    cannot_read();
+  } catch (const YAML::ParserException& e) {
+    syntax(where(file, e.mark), e.msg);
+  } catch (const std::ios_base::failure&) {
+    cannot_read();
+  }
+  return std::nullopt;
+}
+
 // Applies a ROS 2 parameter file to one component: "/**" first, then entries naming the node.
 void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& path,
                        ComponentSpec& c) {
@@ -148,18 +167,14 @@ void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& pat
                       (fs::is_directory(path, ec) ? " (a directory)" : ""));
     return;
   }
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    check.add(at, "component '" + c.name + "': params_file " + file + " cannot be read");
-    return;
-  } catch (const YAML::ParserException& e) {
-    check.add(where(file, e.mark), "YAML error: " + e.msg);
-    return;
-  } catch (const std::ios_base::failure&) {
-    check.add(at, "component '" + c.name + "': params_file " + file + " cannot be read");
-    return;
-  }
+  const std::optional<YAML::Node> loaded = load_yaml_file(
+      file,
+      [&] { check.add(at, "component '" + c.name + "': params_file " + file + " cannot be read"); },
+      [&](const std::string& loc, const std::string& msg) {
+        check.add(loc, "YAML error: " + msg);
+      });
+  if (!loaded) return;
+  root = *loaded;
   if (!root.IsMap()) {
     check.add(where(file, root.Mark()), "a parameter file must be a map of node names");
     return;
@@ -391,15 +406,12 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
   std::error_code ec;
   if (fs::is_directory(file, ec))
     throw BringupError({file + ": cannot read the bringup file (a directory)"});
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw BringupError({file + ": cannot read the bringup file"});
-  } catch (const YAML::ParserException& e) {
-    throw BringupError({where(file, e.mark) + ": YAML error: " + e.msg});
-  } catch (const std::ios_base::failure&) {
-    throw BringupError({file + ": cannot read the bringup file"});
-  }
+  root = load_yaml_file(  // both handlers throw
+             file, [&] { throw BringupError({file + ": cannot read the bringup file"}); },
+             [&](const std::string& loc, const std::string& msg) {
+               throw BringupError({loc + ": YAML error: " + msg});
+             })
+             .value();
   if (!root.IsMap()) throw BringupError({file + ":1:1: a bringup must be a map"});
   const fs::path dir = fs::absolute(file).parent_path();
 

@@ -133,7 +133,7 @@ void Executor::work() {
       std::function<void()> task = std::move(g->tasks.front());
       g->tasks.pop_front();
       lock.unlock();
-      tl_task_began = std::chrono::steady_clock::now();
+      if (wake_ == Wake::kLazy) tl_task_began = std::chrono::steady_clock::now();  // post() reads it
       task();
       lock.lock();
       g->active = false;

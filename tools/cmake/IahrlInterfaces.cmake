@@ -134,12 +134,13 @@ function(iahrl_add_interfaces pkg)
     COMMENT "rosidl translate: ${pkg}"
     VERBATIM)
 
-  # 2. .idl -> C++ (generated in a scratch folder, own files copied out)
+  # 2. .idl -> C++ (generated in a scratch folder, own files copied out; -t keeps fastddsgen's
+  #    preprocessed <Name>.idl.cc there too, not in /tmp where two builds on one machine clash)
   add_custom_command(
     OUTPUT ${gen_files}
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${tmp_dir}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${tmp_dir} ${gen_dir}
-    COMMAND ${IAHRL_RUN_QUIET} ${IAHRL_FASTDDSGEN} -typeros2 -cs -replace -d ${tmp_dir} -I ${root}/idl ${idls}
+    COMMAND ${IAHRL_RUN_QUIET} ${IAHRL_FASTDDSGEN} -typeros2 -cs -replace -t ${tmp_dir} -d ${tmp_dir} -I ${root}/idl ${idls}
     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${own_cpp} ${gen_dir}
     ${srv_copy}
     DEPENDS ${idls} ${dep_inputs}

@@ -497,18 +497,12 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   // Samples one pair into the output arrays, checking limits and collisions sample by sample;
   // false at the first violation. The longitudinal limits first (cached per profile), then with
   // fast rejection the witness samples, then every sample coarse to fine.
-  // Witness samples every remaining candidate passed in the pre-pass below (not tested again).
-  std::array<std::size_t, kWitnesses> passed{};
-  std::size_t passed_count = 0;
   auto check = [&](const Candidate& cand) {
     FrenetState f;
     CartesianState cs;
     if (!lon_valid(cand.lon)) return false;
     if (c.fast_rejection) {
       for (std::size_t w = 0; w < witnesses; ++w) {
-        if (std::find(passed.begin(), passed.begin() + passed_count, witness[w]) !=
-            passed.begin() + passed_count)
-          continue;
         if (sample_ok(cand, witness[w], f, cs)) continue;
         remember(witness[w]);
         return false;
@@ -564,13 +558,6 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
         }
         return true;
       });
-    }
-    if (c.fast_rejection) {
-      // the witnesses as they stood at the end of the pre-pass: every survivor passed them all
-      // (a witness that moved to the front during the pre-pass was in the set from its start
-      // for the candidates after it, and was tested on them)
-      passed = witness;
-      passed_count = witnesses;
     }
     std::sort(cands.begin(), live,
               [&](const Candidate& p, const Candidate& q) { return later(q, p); });
