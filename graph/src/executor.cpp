@@ -133,7 +133,8 @@ void Executor::work() {
       std::function<void()> task = std::move(g->tasks.front());
       g->tasks.pop_front();
       lock.unlock();
-      if (wake_ == Wake::kLazy) tl_task_began = std::chrono::steady_clock::now();  // post() reads it
+      if (wake_ == Wake::kLazy)
+        tl_task_began = std::chrono::steady_clock::now();  // post() reads it
       task();
       lock.lock();
       g->active = false;
