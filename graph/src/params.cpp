@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <utility>
 
 #include <yaml-cpp/yaml.h>
 
@@ -98,11 +99,14 @@ const ParamDeclaration* Parameters::declaration(const std::string& name) const {
   return it == d.rend() ? nullptr : &*it;
 }
 
+ParamDeclaration* Parameters::mutable_declaration(const std::string& name) {
+  return const_cast<ParamDeclaration*>(std::as_const(*this).declaration(name));
+}
+
 void Parameters::make_live(const std::string& name, ParamApplier apply) {
-  auto& d = impl_->declarations;
-  auto it = std::find_if(d.rbegin(), d.rend(), [&](const auto& x) { return x.name == name; });
-  if (it == d.rend()) throw ParameterError("parameter '" + name + "' is not declared");
-  it->apply = std::move(apply);
+  ParamDeclaration* d = mutable_declaration(name);
+  if (!d) throw ParameterError("parameter '" + name + "' is not declared");
+  d->apply = std::move(apply);
 }
 
 namespace {
@@ -144,11 +148,10 @@ std::optional<std::string> Parameters::check_settable(const std::string& name,
 
 std::optional<std::string> Parameters::set_live(const std::string& name, const ParamValue& value) {
   if (auto problem = check_settable(name, value)) return problem;
-  auto& d = impl_->declarations;
-  auto it = std::find_if(d.rbegin(), d.rend(), [&](const auto& x) { return x.name == name; });
-  const ParamValue v = widened(*it, value);
-  if (auto refused = it->apply(v)) return "parameter '" + name + "': " + *refused;
-  it->value = v;
+  ParamDeclaration* d = mutable_declaration(name);
+  const ParamValue v = widened(*d, value);
+  if (auto refused = d->apply(v)) return "parameter '" + name + "': " + *refused;
+  d->value = v;
   return std::nullopt;
 }
 

@@ -91,6 +91,7 @@ class Parameters {
   std::vector<std::string> undeclared() const;
 
  private:
+  ParamDeclaration* mutable_declaration(const std::string& name);  // declaration(), to change
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
