@@ -76,11 +76,10 @@ class PidController {
     return c;
   }
 
-  // Declares `name` (already read by read()) live: a new value goes into field(config).
+  // Makes `name` (read by read()) live: a new value goes into field(config).
   template <class Field>
   void live(Context& ctx, const std::string& name, Field field) {
-    iahrl::control::ControllerConfig now = ctl_.config();
-    ctx.param_live<double>(name, field(now), [this, field](double v) -> std::optional<std::string> {
+    ctx.live<double>(name, [this, field](double v) -> std::optional<std::string> {
       iahrl::control::ControllerConfig c = ctl_.config();
       field(c) = v;
       std::string problem = ctl_.reconfigure(c);

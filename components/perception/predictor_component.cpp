@@ -54,12 +54,11 @@ class Predictor {
         pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")),
         predict_stage_(ctx.profile_stage("predict")) {
     // σ_xy may change while running (`ros2 param set /predictor noise_sigma_m 0.3`).
-    ctx.param_live<double>("noise_sigma_m", predictor_.config().noise_sigma_m,
-                           [this](double s) -> std::optional<std::string> {
-                             std::string problem = predictor_.set_noise_sigma(s);
-                             if (problem.empty()) return std::nullopt;
-                             return problem;
-                           });
+    ctx.live<double>("noise_sigma_m", [this](double s) -> std::optional<std::string> {
+      std::string problem = predictor_.set_noise_sigma(s);
+      if (problem.empty()) return std::nullopt;
+      return problem;
+    });
     iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
     oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
       if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";

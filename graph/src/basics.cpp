@@ -228,15 +228,23 @@ void apply(const Qos& qos, DataSharing ds, dds::DataReaderQos& out) { apply_comm
 // --- logging -------------------------------------------------------------------------------
 
 namespace {
-LogLevel level_from_env() {
-  const char* env = std::getenv("IAHRL_LOG_LEVEL");
-  if (!env) return LogLevel::kInfo;
-  const std::string v = env;
-  if (v == "debug") return LogLevel::kDebug;
-  if (v == "warn") return LogLevel::kWarn;
-  if (v == "error") return LogLevel::kError;
-  return LogLevel::kInfo;
+constexpr const char* kLevelNames[] = {"debug", "info", "warn", "error"};
+}  // namespace
+
+std::optional<LogLevel> parse_log_level(std::string_view name) noexcept {
+  for (int i = 0; i < 4; ++i)
+    if (name == kLevelNames[i]) return static_cast<LogLevel>(i);
+  return std::nullopt;
 }
+
+const char* log_level_name(LogLevel level) noexcept { return kLevelNames[static_cast<int>(level)]; }
+
+LogLevel log_level_from_env() noexcept {
+  const char* env = std::getenv("IAHRL_LOG_LEVEL");
+  return parse_log_level(env ? env : "").value_or(LogLevel::kInfo);
+}
+
+namespace {
 std::mutex& log_mutex() {
   static std::mutex m;
   return m;
@@ -244,9 +252,19 @@ std::mutex& log_mutex() {
 }  // namespace
 
 Logger::Logger(std::string tag, std::shared_ptr<const LogSink> sink)
-    : tag_(std::move(tag)), threshold_(level_from_env()), sink_(std::move(sink)) {}
+    : tag_(std::move(tag)),
+      threshold_(std::make_shared<std::atomic<LogLevel>>(log_level_from_env())),
+      sink_(std::move(sink)) {}
 
-bool Logger::enabled(LogLevel level) const noexcept { return level >= threshold_; }
+bool Logger::enabled(LogLevel level) const noexcept {
+  return level >= threshold_->load(std::memory_order_relaxed);
+}
+
+LogLevel Logger::threshold() const noexcept { return threshold_->load(std::memory_order_relaxed); }
+
+void Logger::set_threshold(LogLevel level) noexcept {
+  threshold_->store(level, std::memory_order_relaxed);
+}
 
 void Logger::write(LogLevel level, const std::string& message,
                    const std::source_location& where) const {

@@ -15,7 +15,24 @@ Context::Context(Backend& backend, std::string name, std::string ns, std::string
       plugin_(std::move(plugin)),
       params_(params),
       location_(std::move(location)),
-      logger_(node_fqn(ns_, name_), backend.log_sink()) {}
+      logger_(node_fqn(ns_, name_), backend.log_sink()) {
+  const auto check = [](const std::string& v) -> std::optional<std::string> {
+    if (parse_log_level(v)) return std::nullopt;
+    return "log_level must be debug, info, warn or error (got '" + v + "')";
+  };
+  const std::string level = param<std::string>("log_level", log_level_name(log_level_from_env()));
+  if (const auto problem = check(level)) {
+    backend_.parameter_problem(*this, params_.location("log_level") + ": component '" + name_ +
+                                          "' (" + plugin_ + "): " + *problem);
+  } else {
+    logger_.set_threshold(*parse_log_level(level));
+  }
+  live<std::string>("log_level", [this, check](const std::string& v) {
+    auto problem = check(v);
+    if (!problem) logger_.set_threshold(*parse_log_level(v));
+    return problem;
+  });
+}
 
 std::string Context::fully_qualified_name() const { return node_fqn(ns_, name_); }
 
@@ -45,7 +62,7 @@ T Context::param(const std::string& name, const T& default_value) {
 }
 
 template <class T>
-void Context::make_live(const std::string& name, OnChange<T> on_change) {
+void Context::live(const std::string& name, OnChange<T> on_change) {
   if (!on_change)
     throw GraphError("component '" + name_ + "': param_live('" + name + "') needs a callback");
   params_.make_live(name,
@@ -61,22 +78,23 @@ void Context::make_live(const std::string& name, OnChange<T> on_change) {
 template <class T>
 T Context::param_live(const std::string& name, OnChange<T> on_change) {
   T value = param<T>(name);
-  make_live<T>(name, std::move(on_change));
+  live<T>(name, std::move(on_change));
   return value;
 }
 
 template <class T>
 T Context::param_live(const std::string& name, const T& default_value, OnChange<T> on_change) {
   T value = param<T>(name, default_value);
-  make_live<T>(name, std::move(on_change));
+  live<T>(name, std::move(on_change));
   return value;
 }
 
-#define IAHRL_CONTEXT_PARAM(T)                                        \
-  template T Context::param<T>(const std::string&);                   \
-  template T Context::param<T>(const std::string&, const T&);         \
-  template T Context::param_live<T>(const std::string&, OnChange<T>); \
-  template T Context::param_live<T>(const std::string&, const T&, OnChange<T>);
+#define IAHRL_CONTEXT_PARAM(T)                                                  \
+  template T Context::param<T>(const std::string&);                             \
+  template T Context::param<T>(const std::string&, const T&);                   \
+  template T Context::param_live<T>(const std::string&, OnChange<T>);           \
+  template T Context::param_live<T>(const std::string&, const T&, OnChange<T>); \
+  template void Context::live<T>(const std::string&, OnChange<T>);
 IAHRL_CONTEXT_PARAM(bool)
 IAHRL_CONTEXT_PARAM(int64_t)
 IAHRL_CONTEXT_PARAM(int)

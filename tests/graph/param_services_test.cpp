@@ -21,6 +21,7 @@
 #include "iahrl/graph/param_server.hpp"
 #include "iahrl/testing/harness.hpp"
 #include "iahrl/testing/isolation.hpp"
+#include "rcl_interfaces/msg/log.hpp"
 #include "rcl_interfaces/msg/parameter_event.hpp"
 #include "rcl_interfaces/srv/describe_parameters.hpp"
 #include "rcl_interfaces/srv/get_parameter_types.hpp"
@@ -168,8 +169,9 @@ TEST_F(ParamServices, ListGetTypesAndDescribeEveryDeclaredParameter) {
   auto names = client.call<ri::srv::ListParameters_Request, ri::srv::ListParameters_Response>(
       "/robot/talker/list_parameters", list, &replied);
   ASSERT_TRUE(names.has_value()) << "no reply on rr/robot/talker/list_parametersReply";
-  EXPECT_EQ(names->result().names(),
-            (std::vector<std::string>{"count", "ping_reliability", "rate_hz", "text"}));
+  EXPECT_EQ(
+      names->result().names(),
+      (std::vector<std::string>{"count", "log_level", "ping_reliability", "rate_hz", "text"}));
   EXPECT_TRUE(names->result().prefixes().empty());
   // The reply names the client's reply reader, as rmw_fastrtps's server does.
   EXPECT_EQ(replied.writer_guid(), client.reply_reader("/robot/talker/list_parameters")->guid());
@@ -208,7 +210,7 @@ TEST_F(ParamServices, ALiveParameterIsAppliedAndAnnouncedAReadOnlyOneIsRefused) 
   load("demo::Talker", "talker", "{rate_hz: 50.0}");
   ASSERT_TRUE(events.wait(1, 10s)) << "no ParameterEvent when the component declared its own";
   EXPECT_EQ(events.samples()[0].node(), "/talker");
-  EXPECT_EQ(events.samples()[0].new_parameters().size(), 4u);
+  EXPECT_EQ(events.samples()[0].new_parameters().size(), 5u) << "4 of the talker's, log_level";
 
   RmwClient client(iahrl::testing::test_domain());
   using SetReq = ri::srv::SetParameters_Request;
@@ -266,6 +268,41 @@ TEST_F(ParamServices, ALiveParameterIsAppliedAndAnnouncedAReadOnlyOneIsRefused) 
   ASSERT_TRUE(a.has_value());
   EXPECT_TRUE(a->result().successful()) << a->result().reason();
   EXPECT_EQ(get(client, "/talker", "text").string_value(), "both");
+}
+
+// Every component's log_level is live: its threshold for stderr and /rosout.
+TEST_F(ParamServices, LogLevelIsLiveForEveryComponent) {
+  iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> opts;
+  opts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
+  opts.copy = true;
+  auto& lines = inbox<rcl_interfaces::msg::Log>("/rosout", opts);
+  load("demo::Talker", "talker", "{rate_hz: 50.0}");
+  ASSERT_TRUE(lines.wait(3)) << "no info line on /rosout at the default level";
+
+  RmwClient client(iahrl::testing::test_domain());
+  EXPECT_EQ(get(client, "/talker", "log_level").string_value(), "info");
+  using SetReq = ri::srv::SetParameters_Request;
+  using SetResp = ri::srv::SetParameters_Response;
+  SetReq set;
+  set.parameters({parameter("log_level", std::string("loud"))});
+  auto r = client.call<SetReq, SetResp>("/talker/set_parameters", set);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->results()[0].successful());
+  EXPECT_NE(r->results()[0].reason().find("debug, info, warn or error"), std::string::npos)
+      << r->results()[0].reason();
+
+  set.parameters({parameter("log_level", std::string("warn"))});
+  r = client.call<SetReq, SetResp>("/talker/set_parameters", set);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->results()[0].successful()) << r->results()[0].reason();
+  std::this_thread::sleep_for(100ms);  // lines logged before the set may still be on the way
+  const std::size_t before = lines.size();
+  std::this_thread::sleep_for(400ms);  // 20 info lines at 50 Hz, were they not filtered
+  EXPECT_EQ(lines.size(), before) << "info lines after log_level: warn";
+
+  set.parameters({parameter("log_level", std::string("info"))});
+  ASSERT_TRUE((client.call<SetReq, SetResp>("/talker/set_parameters", set)));
+  EXPECT_TRUE(lines.wait(before + 3)) << "no info lines after log_level: info again";
 }
 
 TEST_F(ParamServices, TheServerAnswersNoOtherClientsRequest) {

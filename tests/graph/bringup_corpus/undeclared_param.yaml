@@ -1,4 +1,4 @@
-# expect: undeclared_param.yaml:8:66: component 'listener' (demo::Listener) does not declare parameter 'speed' (it declares: expect, ping_reliability)
+# expect: undeclared_param.yaml:8:66: component 'listener' (demo::Listener) does not declare parameter 'speed' (it declares: log_level, expect, ping_reliability)
 containers:
   - name: demo
     components:

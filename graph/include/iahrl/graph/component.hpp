@@ -283,6 +283,13 @@ class Context {
   T param_live(const std::string& name, OnChange<T> on_change);
   template <class T>
   T param_live(const std::string& name, const T& default_value, OnChange<T> on_change);
+  // Makes a parameter already read with param() live (a config read in one place, some of its
+  // fields live): the declaration (required or with its default) stays as param() made it.
+  template <class T>
+  void live(const std::string& name, OnChange<T> on_change);
+
+  // Every component also has a live `log_level` (debug|info|warn|error; default
+  // IAHRL_LOG_LEVEL's, else info), the threshold of log() and of its /rosout lines.
 
   // A publisher on `topic` (resolved against the namespace, node name and the bringup's
   // remaps). The topic's type is Msg's ROS 2 type; a second publisher or subscription on the
@@ -348,8 +355,6 @@ class Context {
  private:
   WriterPort* create_writer(const EndpointRequest& request);
   void create_reader(const EndpointRequest& request, SampleHandler handler);
-  template <class T>
-  void make_live(const std::string& name, OnChange<T> on_change);
 
   Backend& backend_;
   std::string name_;
