@@ -352,11 +352,11 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
         if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK) {
           throw GraphError("cannot register serialized type " + name);
         }
-        registered_types[name] = true;
-      } else if (!reg->second) {
-        const idl::TypeInfo* info = idl::find_type(name);
-        if (!info) throw GraphError("type " + name + " is registered but unknown");
-        typed.reset(info->make_type());
+        registered_types[name] = nullptr;
+      } else if (reg->second) {
+        // A component of this container publishes or subscribes it typed (a plugin's type may
+        // be unknown to the type table): read and write it through that type support.
+        typed.reset(reg->second->make_type());
       }
     }
     return {topic_named(ros, name), std::move(typed)};
@@ -376,6 +376,15 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     if (entry->typed) entry->typed_sample = entry->typed->createData();
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     apply(r.qos, DataSharing::kOff, q);
+    if (r.qos.history == Qos::History::kKeepAll) {
+      // A keep-all serialized reader is a recorder's: it never refuses a sample for want of room
+      // (it holds what its callbacks have not taken yet). With Fast DDS's default 5000, a reader
+      // in the writer's process that fell behind refused samples that were then never repaired
+      // (intraprocess delivery), and the writer's history stayed full for good.
+      q.resource_limits().max_samples = dds::LENGTH_UNLIMITED;
+      q.resource_limits().max_samples_per_instance = dds::LENGTH_UNLIMITED;
+      q.resource_limits().max_instances = dds::LENGTH_UNLIMITED;
+    }
     q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type), options.distro));
     entry->reader = subscriber->create_datareader(topic, q, nullptr);  // listener after: see above
     if (!entry->reader) throw GraphError("cannot create a serialized reader on " + ros);
@@ -592,8 +601,8 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
         if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK) {
           throw GraphError(std::string("cannot register type ") + type.ros_name);
         }
-        registered_types[type.dds_name] = false;
-      } else if (reg->second) {
+        registered_types[type.dds_name] = &type;
+      } else if (!reg->second) {
         throw GraphError(std::string("type ") + type.ros_name +
                          " is registered for serialized access in this container (a recorder?);"
                          " run that component in a container of its own");
@@ -748,7 +757,8 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   std::vector<std::unique_ptr<Record>> records;
   std::map<const Context*, Record*> by_context;
   std::map<std::string, std::pair<dds::Topic*, std::string>> topics;  // dds name -> topic, type
-  std::map<std::string, bool> registered_types;  // DDS type name -> registered raw
+  // DDS type name -> the type registered with its generated support, or nullptr: registered raw.
+  std::map<std::string, const idl::TypeInfo*> registered_types;
   std::vector<std::unique_ptr<Writer>> writers;
   std::vector<std::unique_ptr<Reader>> readers;
   std::vector<std::unique_ptr<SerialReader>> serial_readers;

@@ -137,6 +137,14 @@ struct RegisteringUdpDescriptor final : public rtps::ChainingTransportDescriptor
 std::shared_ptr<rtps::SharedMemTransportDescriptor> shared_memory_transport() {
   auto shm = std::make_shared<rtps::SharedMemTransportDescriptor>();
   shm->segment_size(16u << 20);
+  // A port's queue holds one descriptor per datagram not yet read (about 22 bytes each). Fast DDS's
+  // default of 512 overflows under a reliable writer flooding a reader in another process (a
+  // recorder): the overflowing datagrams are dropped, and every gap makes the reader's
+  // WriterProxy scan its out-of-order set on each later sample until the repair arrives (2.9's
+  // unknown_missing_changes_up_to), so a 40-byte flood recorded at 16k msgs/s. 16384 holds more
+  // than a keep-all writer may have unacknowledged (max_samples 5000 by default): 56k msgs/s
+  // (tools/bench/record). Costs 360 KiB of shared memory per listening port (52 KiB before).
+  shm->port_queue_capacity(16384);
   return shm;
 }
 

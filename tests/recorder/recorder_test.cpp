@@ -103,6 +103,31 @@ TEST_F(Recorder, RecordsEveryTopicWithDefinitionsAndQos) {
   fs::remove_all(dir);
 }
 
+// A type a plugin brings (not in the type table of the program), published in the recorder's
+// own container: recorded through the type support that component registered.
+TEST_F(Recorder, RecordsAPluginsOwnTypeInTheSameContainer) {
+  ASSERT_EQ(iahrl::idl::find_type("iahrl_bench_msgs/msg/Payload1K"), nullptr)
+      << "the case needs a type the program's type table lacks";
+  const std::string dir =
+      (fs::path(::testing::TempDir()) / ("iahrl_rec4_" + std::to_string(getpid()))).string();
+  fs::remove_all(dir);
+  load("recorder::McapRecorder", "recorder", "{output: " + dir + ", topics: [/flood]}");
+  load("bench::Flood1K", "flood", "{count: 20, drain_s: 5.0}", "/", {{"/flood/out", "/flood"}});
+  std::this_thread::sleep_for(2s);  // matching, the flood's 0.5 s settling, 20 samples
+  start({});
+
+  iahrl::graph::mcap::Reader r(iahrl::graph::bag::mcap_file(dir));
+  unsigned n = 0;
+  r.for_each_message(
+      [&](const iahrl::graph::mcap::Channel& ch, const iahrl::graph::mcap::Message& m) {
+        if (ch.topic != "/flood") return;
+        EXPECT_GT(m.size, 1024u);
+        ++n;
+      });
+  EXPECT_EQ(n, 20u);
+  fs::remove_all(dir);
+}
+
 // The JSON printer of `iahrl bag echo --json`: strings escaped, NaN and infinities as null,
 // nested types and arrays in full, the same walk as the YAML printer.
 void append(std::vector<uint8_t>& v, const void* bytes, std::size_t n) {

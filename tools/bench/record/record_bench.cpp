@@ -3,16 +3,17 @@
 // container of its own (placement "separate": the path of `iahrl bag record` and of a recorder
 // container) or in the flood's container (placement "same": the path of `iahrl launch --record`).
 // Every run is a real bringup through `iahrl launch`, loopback only. The bag is then read back:
-// "lost" counts samples published but not recorded; the rate is over the recorded span.
+// "lost" counts samples published but not recorded; "received" is the span of the messages'
+// reception times, "closed" runs from the first reception to the bag file's last write (the
+// recorder closing it after writing everything: what recording took, shutdown included); the
+// rates are over "closed".
 //
 // usage: iahrl_bench_record [--small N] [--large N] [--compression zstd|lz4|none]...
 //                           [--placement separate|same|both]   (default separate)
-// "same" stalls at high counts: the flood's callback waits on a full history while the recorder's
-// reads do not run (seen at 100,000 Pings; 20,000 complete); the flood then gives up after
-// drain_s and the run is reported as failed.
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -35,8 +36,9 @@ namespace mcap = iahrl::graph::mcap;
 struct Run {
   uint64_t recorded = 0;
   uint64_t bytes = 0;
-  double seconds = 0;
-  uint64_t first_seq = 0;  // a late start shows here
+  double seconds = 0;         // first to last reception
+  double closed_seconds = 0;  // first reception to the file's last write
+  uint64_t first_seq = 0;     // a late start shows here
   bool ok = false;
 };
 
@@ -62,7 +64,9 @@ Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std
     std::fprintf(stderr, "launch failed; see %s\n", (dir / "launch.log").c_str());
     return r;
   }
-  mcap::Reader reader(iahrl::graph::bag::mcap_file(bag.string()));
+  const std::string mcap_file = iahrl::graph::bag::mcap_file(bag.string());
+  const auto written = std::chrono::file_clock::to_sys(fs::last_write_time(mcap_file));
+  mcap::Reader reader(mcap_file);
   uint64_t first = 0, last = 0;
   reader.for_each_message([&](const mcap::Channel&, const mcap::Message& m) {
     uint64_t seq = 0;  // after the 4-byte header and the int64 send time
@@ -74,6 +78,11 @@ Run run(const fs::path& dir, const std::string& plugin, int64_t count, const std
     r.bytes += m.size;
   });
   r.seconds = static_cast<double>(last - first) * 1e-9;
+  r.closed_seconds =
+      static_cast<double>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(written.time_since_epoch()).count() -
+          static_cast<int64_t>(first)) *
+      1e-9;
   r.ok = r.recorded > 1;
   fs::remove_all(bag);
   return r;
@@ -114,8 +123,8 @@ int main(int argc, char** argv) {
 
   std::printf(
       "recording throughput (flood -> recorder::McapRecorder, loopback only)\n\n"
-      "| sample | recorder | compression | published | recorded | lost | seconds | msgs/s | MB/s "
-      "|\n|---|---|---|---:|---:|---:|---:|---:|---:|\n");
+      "| sample | recorder | compression | published | recorded | lost | received s | closed s | "
+      "msgs/s | MB/s |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
   std::vector<bool> placements;
   if (placement != "same") placements.push_back(false);
   if (placement != "separate") placements.push_back(true);
@@ -129,12 +138,13 @@ int main(int argc, char** argv) {
         failures += !r.ok;
         const char* name =
             std::string(plugin) == "bench::FloodPing" ? "Ping (40 B)" : "Payload1M (1 MiB)";
-        std::printf("| %s | %s | %s | %lld | %llu | %lld | %.2f | %.0f | %.1f |\n", name,
+        const double t = r.closed_seconds;
+        std::printf("| %s | %s | %s | %lld | %llu | %lld | %.2f | %.2f | %.0f | %.1f |\n", name,
                     same ? "in the flood's container" : "a container of its own", comp.c_str(),
                     static_cast<long long>(count), static_cast<unsigned long long>(r.recorded),
                     static_cast<long long>(count) - static_cast<long long>(r.recorded), r.seconds,
-                    r.seconds > 0 ? static_cast<double>(r.recorded) / r.seconds : 0.0,
-                    r.seconds > 0 ? static_cast<double>(r.bytes) / r.seconds / 1e6 : 0.0);
+                    t, t > 0 ? static_cast<double>(r.recorded) / t : 0.0,
+                    t > 0 ? static_cast<double>(r.bytes) / t / 1e6 : 0.0);
         std::fflush(stdout);
       }
   }
