@@ -59,4 +59,25 @@ with tempfile.TemporaryDirectory() as tmp:
     check('a distro variant hashes under the name peers know',
           renamed['type_name'] == 'other_msgs/msg/Shapes' and
           renamed['fields'][4]['type']['nested_type_name'] == 'other_msgs/msg/Bool')
+    # An empty request or response (std_srvs/srv/Empty, Trigger's request) has the dummy member
+    # in its generated type and its type description, as an empty message has.
+    sd = os.path.join(tmp, 'std_srvs', 'srv')
+    os.makedirs(sd)
+    with open(os.path.join(sd, 'Trigger.srv'), 'w') as f:
+        f.write('---\nbool success\nstring message\n')
+    us = msg_meta.Universe({'std_srvs': os.path.join(tmp, 'std_srvs', 'msg')})
+    halves = us.add_service('std_srvs', os.path.join(sd, 'Trigger.srv'))
+    check('a service registers its request and response',
+          halves == ['Trigger_Request', 'Trigger_Response'], halves)
+    spec = us.get('std_srvs', 'Trigger_Request')
+    check('an empty request is generated with the dummy member (an IDL struct needs one)',
+          [(f.name, f.type.type) for f in spec.fields] ==
+          [('structure_needs_at_least_one_member', 'uint8')], spec.fields)
+    req = msg_meta.type_description(us, 'std_srvs', 'Trigger_Request', {})
+    check('an empty request has the one uint8 dummy member',
+          [(f['name'], f['type']['type_id']) for f in req['fields']] ==
+          [('structure_needs_at_least_one_member', 3)], req['fields'])
+    resp = msg_meta.type_description(us, 'std_srvs', 'Trigger_Response', {})
+    check('a response with fields has no dummy member',
+          [f['name'] for f in resp['fields']] == ['success', 'message'], resp['fields'])
 sys.exit(1 if failed else 0)

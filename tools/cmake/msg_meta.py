@@ -74,7 +74,8 @@ class Universe:
         names = []
         for spec, text in ((srv.request, request_text), (srv.response, response_text)):
             key = (pkg, spec.base_type.type)
-            self.specs[key], self.texts[key], self.kinds[key] = spec, text, 'srv'
+            # an empty request or response gets the dummy member too, as rosidl gives it
+            self.specs[key], self.texts[key], self.kinds[key] = with_dummy_member(spec), text, 'srv'
             names.append(spec.base_type.type)
         return names
 
