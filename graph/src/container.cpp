@@ -55,6 +55,16 @@ int64_t to_ns(const eprosima::fastrtps::rtps::Time_t& t) {
   return static_cast<int64_t>(t.seconds()) * 1000000000LL + t.nanosec();
 }
 
+SampleMeta meta_of(const dds::SampleInfo& info) {
+  SampleMeta m{to_ns(info.source_timestamp), to_ns(info.reception_timestamp), {}};
+  const auto& guid = info.sample_identity.writer_guid();
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value),
+            m.publisher_gid.begin());
+  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value),
+            m.publisher_gid.begin() + 12);
+  return m;
+}
+
 }  // namespace
 
 struct Container::Impl : Backend, dds::DomainParticipantListener {
@@ -176,7 +186,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
 
     void deliver(const void* sample, const dds::SampleInfo& info) {
       if (owner->failed.load() || impl->executor.stopping()) return;
-      handler(sample, SampleMeta{to_ns(info.source_timestamp), to_ns(info.reception_timestamp)});
+      handler(sample, meta_of(info));
     }
   };
 
@@ -205,8 +215,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
           }
           raw.data.assign(payload.data, payload.data + payload.length);
         }
-        handler(raw.data,
-                SampleMeta{to_ns(info.source_timestamp), to_ns(info.reception_timestamp)});
+        handler(raw.data, meta_of(info));
       }
     }
   };

@@ -1,4 +1,5 @@
 #include <chrono>
+#include <cstdio>
 
 #include "iahrl/graph/backend.hpp"
 #include "iahrl/graph/component.hpp"
@@ -6,6 +7,46 @@
 #include "iahrl/graph/params.hpp"
 
 namespace iahrl::graph {
+
+std::string gid_string(const std::array<uint8_t, 16>& gid) {
+  std::string out;
+  char b[4];
+  for (std::size_t i = 0; i < gid.size(); ++i) {
+    std::snprintf(b, sizeof b, i ? ".%02x" : "%02x", gid[i]);
+    out += b;
+  }
+  return out;
+}
+
+void RejectionLog::reject(const Logger& log, const std::string& problem, const SampleMeta& meta) {
+  const auto now = std::chrono::steady_clock::now();
+  std::unique_lock lock(mutex_);
+  ++total_;
+  if (reported_once_ && now - last_line_ < period_) {
+    ++unreported_;
+    return;
+  }
+  const uint64_t more = unreported_;
+  const bool first = !reported_once_;
+  unreported_ = 0;
+  reported_once_ = true;
+  last_line_ = now;
+  lock.unlock();
+  if (first) {
+    log.warn("rejected a sample on ", topic_, " from publisher ", gid_string(meta.publisher_gid),
+             ": ", problem, " (further rejections on this topic: one line per ",
+             std::chrono::duration<double>(period_).count(), " s)");
+  } else {
+    log.warn("rejected ", more + 1, " samples on ", topic_,
+             " since the last report; the last from ", gid_string(meta.publisher_gid), ": ",
+             problem);
+  }
+}
+
+uint64_t RejectionLog::rejected() const {
+  std::lock_guard lock(mutex_);
+  return total_;
+}
 
 Context::Context(Backend& backend, std::string name, std::string ns, std::string plugin,
                  Parameters& params, std::string location)

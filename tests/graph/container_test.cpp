@@ -10,6 +10,7 @@
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/testing/harness.hpp"
 #include "iahrl_msgs/msg/ping.hpp"
+#include "rcl_interfaces/msg/log.hpp"
 #include "rosgraph_msgs/msg/clock.hpp"
 #include "std_msgs/msg/string.hpp"
 
@@ -107,6 +108,61 @@ TEST_F(Container, ConstructorFailureNamesTheComponent) {
     EXPECT_NE(what.find("thrown in the constructor, as asked"), std::string::npos) << what;
   }
   EXPECT_FALSE(container().stopped());
+}
+
+// A flood of bad samples: every one dropped, the good ones after it delivered, and the log gets
+// one line naming the topic and the publisher's GID (rate-limited), not one line per sample.
+TEST_F(Container, RejectedSamplesAreReportedOncePerPeriodWithThePublisher) {
+  iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> lopts;
+  lopts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
+  lopts.copy = true;
+  auto& lines = inbox<rcl_interfaces::msg::Log>("/rosout", lopts);
+  iahrl::graph::SubscriptionOptions<Ping> options;
+  options.validate = [](const Ping& p) -> std::optional<std::string> {
+    if (p.seq() >= 1000) return "seq over 1000";
+    return std::nullopt;
+  };
+  auto& box = inbox<Ping>("/checked", options);
+  auto pub = publisher<Ping>("/checked");
+  ASSERT_TRUE(wait_matched(pub));
+  for (uint64_t i = 0; i < 300; ++i) send(pub, 1000 + i);
+  for (uint64_t i = 0; i < 5; ++i) send(pub, i);
+  ASSERT_TRUE(box.wait(5));
+  std::this_thread::sleep_for(200ms);
+  ASSERT_EQ(box.size(), 5u) << "only the good samples are delivered";
+  for (uint64_t i = 0; i < 5; ++i) EXPECT_EQ(box.samples()[i].seq(), i);
+
+  std::vector<std::string> warnings;
+  for (const auto& l : lines.samples())
+    if (l.msg().find("rejected") != std::string::npos) warnings.push_back(l.msg());
+  ASSERT_EQ(warnings.size(), 1u) << "300 rejections within the period: one line";
+  EXPECT_NE(warnings[0].find("/checked"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("seq over 1000"), std::string::npos) << warnings[0];
+  // the harness's writer: its GUID starts with the participant's prefix (vendor 01.0f)
+  EXPECT_NE(warnings[0].find("from publisher 01.0f."), std::string::npos) << warnings[0];
+}
+
+TEST(RejectionLog, CountsEverySampleAndReportsWhatItHeldBack) {
+  iahrl::graph::RejectionLog log("/t", std::chrono::milliseconds(50));
+  auto lines = std::make_shared<std::vector<std::string>>();
+  const iahrl::graph::Logger logger(
+      "test", std::make_shared<const iahrl::graph::LogSink>(
+                  [lines](const std::string&, iahrl::graph::LogLevel, const std::string& m,
+                          const std::source_location&) { lines->push_back(m); }));
+  iahrl::graph::SampleMeta meta;
+  meta.publisher_gid = {1, 15, 0xab};
+  for (int i = 0; i < 10; ++i) log.reject(logger, "bad", meta);
+  EXPECT_EQ(log.rejected(), 10u);
+  ASSERT_EQ(lines->size(), 1u);
+  std::this_thread::sleep_for(60ms);
+  log.reject(logger, "worse", meta);
+  ASSERT_EQ(lines->size(), 2u);
+  EXPECT_NE((*lines)[1].find("rejected 10 samples on /t since the last report"), std::string::npos)
+      << (*lines)[1];
+  EXPECT_NE((*lines)[1].find("worse"), std::string::npos);
+  EXPECT_EQ(log.rejected(), 11u);
+  EXPECT_EQ(iahrl::graph::gid_string(meta.publisher_gid),
+            "01.0f.ab.00.00.00.00.00.00.00.00.00.00.00.00.00");
 }
 
 TEST_F(Container, CallbackFailureStopsTheContainerWithExitCode1) {

@@ -34,10 +34,12 @@
 // Threading: callbacks of one component never run concurrently (the executor serialises them
 // per component), so a component needs no locks of its own.
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -63,6 +65,31 @@ struct Time {
 struct SampleMeta {
   int64_t source_timestamp_ns = 0;  // writer's clock at write()
   int64_t reception_timestamp_ns = 0;
+  // The writer's GUID (its participant's prefix and entity id: rmw's 16-byte gid).
+  std::array<uint8_t, 16> publisher_gid{};
+};
+
+// "01.0f.…" (16 bytes, as `ros2 topic info -v` prints an endpoint's GID).
+std::string gid_string(const std::array<uint8_t, 16>& gid);
+
+// The warnings for the samples one subscription rejects: the first at once, naming the topic,
+// the publisher and the problem; then at most one line per `period`, counting what it rejected
+// since (a malformed or hostile peer cannot flood the log). Thread-safe.
+class RejectionLog {
+ public:
+  explicit RejectionLog(std::string topic,
+                        std::chrono::steady_clock::duration period = std::chrono::seconds(5))
+      : topic_(std::move(topic)), period_(period) {}
+  void reject(const Logger& log, const std::string& problem, const SampleMeta& meta);
+  uint64_t rejected() const;  // every sample rejected so far
+
+ private:
+  std::string topic_;
+  std::chrono::steady_clock::duration period_;
+  mutable std::mutex mutex_;
+  uint64_t total_ = 0, unreported_ = 0;
+  std::chrono::steady_clock::time_point last_line_{};
+  bool reported_once_ = false;
 };
 
 // --- type-erased ports the container implements --------------------------------------------
@@ -305,11 +332,12 @@ class Context {
   void subscribe(const std::string& topic, F&& callback, SubscriptionOptions<Msg> options = {}) {
     SampleHandler handler = [this, cb = std::forward<F>(callback),
                              validate = std::move(options.validate),
-                             topic](const void* p, const SampleMeta& meta) mutable {
+                             rejections = std::make_shared<RejectionLog>(topic)](
+                                const void* p, const SampleMeta& meta) mutable {
       const Msg& msg = *static_cast<const Msg*>(p);
       if (validate) {
         if (std::optional<std::string> problem = validate(msg)) {
-          logger_.warn("rejected a sample on ", topic, ": ", *problem);
+          rejections->reject(logger_, *problem, meta);
           return;
         }
       }
