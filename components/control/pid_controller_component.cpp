@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/step_sync.hpp"
@@ -35,13 +36,7 @@ class PidController {
     if (!(step_s_ > 0)) throw GraphError("step_s must be > 0");
     iahrl::graph::SubscriptionOptions<msg::Decision> dopts;
     dopts.validate = [](const msg::Decision& d) -> std::optional<std::string> {
-      const auto& b = d.behavior();
-      if (b.point_count() > msg::Behavior_Constants::MAX_TRAJECTORY_POINTS)
-        return "behavior.point_count " + std::to_string(b.point_count()) + " over capacity";
-      for (uint64_t i = 0; i < b.point_count(); ++i)
-        if (!std::isfinite(b.x_m()[i]) || !std::isfinite(b.y_m()[i]) ||
-            !std::isfinite(b.speed_mps()[i]))
-          return "non-finite trajectory point " + std::to_string(i);
+      if (auto p = iahrl::driving::check(d.behavior())) return "behavior: " + *p;
       return std::nullopt;
     };
     sync_.emplace(
@@ -50,7 +45,7 @@ class PidController {
           act(e, d);
           return true;
         },
-        std::tuple{iahrl::graph::SubscriptionOptions<msg::EgoState>{}, dopts});
+        std::tuple{iahrl::driving::checked<msg::EgoState>(), dopts});
     sync_->on_episode([this](uint64_t) { ctl_.reset(); });
   }
 

@@ -16,6 +16,7 @@
 #include <span>
 #include <string>
 
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/step_sync.hpp"
@@ -122,9 +123,10 @@ class AttentionSac {
           ego_ = nullptr;
           return true;
         },
-        std::tuple{iahrl::graph::SubscriptionOptions<msg::Behaviors>{},
-                   iahrl::graph::SubscriptionOptions<msg::PredictedObjects>{}, step_options,
-                   iahrl::graph::SubscriptionOptions<msg::EgoState>{}});
+        std::tuple{iahrl::driving::checked<msg::Behaviors>(),
+                   iahrl::driving::checked<msg::PredictedObjects>(),
+                   iahrl::driving::checked(step_options),
+                   iahrl::driving::checked<msg::EgoState>()});
   }
 
   ~AttentionSac() {

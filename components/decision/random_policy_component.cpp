@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/behaviors.hpp"
@@ -43,9 +44,8 @@ class RandomPolicy {
     if (horizon_ < 1) throw GraphError("horizon_steps must be >= 1");
     iahrl::graph::SubscriptionOptions<msg::Behaviors> opts;
     opts.validate = [](const msg::Behaviors& b) -> std::optional<std::string> {
-      if (b.count() == 0 || b.count() > msg::Behaviors_Constants::CAPACITY)
-        return "count out of range";
-      return std::nullopt;
+      if (b.count() == 0) return "no behaviours";
+      return iahrl::driving::check(b);
     };
     ctx.subscribe<msg::Behaviors>(
         "/imagination/behaviors", [this](const msg::Behaviors& b) { on_behaviors(b); }, opts);

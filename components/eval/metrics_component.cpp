@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/qos.hpp"
@@ -30,8 +31,10 @@ class Metrics {
     if (episodes_ <= 0) throw GraphError("episodes must be > 0");
     if (stem_.empty())
       stem_ = (task_.empty() ? "run" : task_) + (method_.empty() ? "" : "_" + method_);
-    ctx.subscribe<msg::StepResult>("/sim/step", [this](const msg::StepResult& r) { on_step(r); },
-                                   {iahrl::graph::Qos::ros_default().keep_last(1000), {}, false});
+    ctx.subscribe<msg::StepResult>(
+        "/sim/step", [this](const msg::StepResult& r) { on_step(r); },
+        iahrl::driving::checked<msg::StepResult>(
+            {iahrl::graph::Qos::ros_default().keep_last(1000), {}, false}));
   }
 
  private:

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "iahrl/driving/lane_map.hpp"
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/step_sync.hpp"
@@ -96,17 +97,11 @@ class FrenetImagination {
         planner_(read(ctx)),
         pub_(ctx.publisher<msg::Behaviors>("/imagination/behaviors")) {
     iahrl::graph::SubscriptionOptions<msg::PredictedObjects> popts;
-    popts.validate = [](const msg::PredictedObjects& p) -> std::optional<std::string> {
-      if (p.count() > msg::PredictedObjects_Constants::CAPACITY) return "count over capacity";
-      for (uint64_t i = 0; i < p.count(); ++i)
-        if (p.objects()[i].point_count() > msg::PredictedTrajectory_Constants::MAX_POINTS)
-          return "point_count over capacity";
-      return std::nullopt;
-    };
+    popts = iahrl::driving::checked(popts);
     sync_.emplace(
         ctx, std::array<std::string, 2>{"/sim/ego", "/perception/predictions"},
         [this](const msg::EgoState& e, const msg::PredictedObjects& p) { return act(e, p); },
-        std::tuple{iahrl::graph::SubscriptionOptions<msg::EgoState>{}, popts});
+        std::tuple{iahrl::driving::checked<msg::EgoState>(), popts});
     ctx.subscribe<msg::ReferencePath>(
         "/route/reference",
         [this](const msg::ReferencePath& r) {

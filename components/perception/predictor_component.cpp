@@ -9,6 +9,7 @@
 #include <string>
 
 #include "iahrl/driving/lane_map.hpp"
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/step_sync.hpp"
@@ -60,14 +61,11 @@ class Predictor {
       return problem;
     });
     iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
-    oopts.validate = [](const msg::ObjectArray& a) -> std::optional<std::string> {
-      if (a.count() > msg::ObjectArray_Constants::CAPACITY) return "count over capacity";
-      return std::nullopt;
-    };
+    oopts = iahrl::driving::checked(oopts);
     sync_.emplace(
         ctx, std::array<std::string, 2>{"/sim/objects", "/sim/ego"},
         [this](const msg::ObjectArray& a, const msg::EgoState& e) { return act(a, e); },
-        std::tuple{oopts, iahrl::graph::SubscriptionOptions<msg::EgoState>{}});
+        std::tuple{oopts, iahrl::driving::checked<msg::EgoState>()});
     ctx.subscribe<msg::LaneMap>(
         "/sim/map",
         [this](const msg::LaneMap& m) {

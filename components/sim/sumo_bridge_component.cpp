@@ -10,6 +10,7 @@
 #include <string>
 
 #include "iahrl/driving/lane_map.hpp"
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/control_command.hpp"
@@ -142,12 +143,7 @@ class SumoBridge {
       throw GraphError(problems);
     model_driver_ = config_.ego_driver == iahrl::sim::EgoDriver::kModel;
     iahrl::graph::SubscriptionOptions<msg::ControlCommand> opts;
-    opts.validate = [](const msg::ControlCommand& c) -> std::optional<std::string> {
-      if (!std::isfinite(c.throttle()) || !std::isfinite(c.brake()) ||
-          !std::isfinite(c.steering_rad()))
-        return "non-finite command";
-      return std::nullopt;
-    };
+    opts = iahrl::driving::checked(opts);
     ctx.subscribe<msg::ControlCommand>(
         "/control/command", [this](const msg::ControlCommand& c) { on_command(c); }, opts);
     if (ctx.describing()) return;

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
+#include "iahrl/driving/checks.hpp"
 #include "iahrl/driving/core.hpp"
 #include "iahrl/driving/lane_map.hpp"
 
@@ -144,6 +146,64 @@ TEST(LaneMap, RoundTripsEveryField) {
   EXPECT_DOUBLE_EQ(back[0].centre.length(), 7.0) << "arc length rebuilt from the points";
   EXPECT_FALSE(back[1].internal);
   EXPECT_TRUE(lanes_from_msg(lanes_to_msg({})).empty());
+}
+
+// What a malformed or hostile peer may send: NaN and infinities, counts over capacity, indices
+// past an array. Each is named; a well-formed message passes.
+TEST(Checks, EveryDrivingMessageIsCheckedForCountsAndFiniteNumbers) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  iahrl_msgs::msg::EgoState ego{};
+  ego.length_m(4.5);
+  EXPECT_EQ(check(ego), std::nullopt);
+  ego.speed_mps(nan);
+  EXPECT_EQ(check(ego), "speed_mps is not finite");
+  ego.speed_mps(1.0);
+  ego.width_m(-1.0);
+  EXPECT_EQ(check(ego), "a negative dimension");
+
+  iahrl_msgs::msg::ObjectArray objects{};
+  objects.count(65);
+  EXPECT_EQ(check(objects), "count 65 over capacity");
+  objects.count(2);
+  objects.objects()[1].y_m(-inf);
+  EXPECT_EQ(check(objects), "objects[1]: y_m is not finite");
+  objects.count(1);
+  EXPECT_EQ(check(objects), std::nullopt) << "only the first count objects are read";
+
+  iahrl_msgs::msg::PredictedObjects pred{};
+  pred.count(1);
+  pred.objects()[0].point_count(33);
+  EXPECT_EQ(check(pred), "objects[0]: point_count over capacity");
+  pred.objects()[0].point_count(3);
+  pred.objects()[0].x_m()[2] = nan;
+  EXPECT_EQ(check(pred), "objects[0]: x_m[2] is not finite");
+  pred.objects()[0].x_m()[2] = 0.0;
+  pred.objects()[0].x_m()[3] = nan;
+  EXPECT_EQ(check(pred), std::nullopt) << "points past point_count are not read";
+
+  iahrl_msgs::msg::Behaviors behaviors{};
+  behaviors.count(2);
+  behaviors.items()[1].point_count(81);
+  EXPECT_EQ(check(behaviors), "items[1]: point_count over capacity");
+  behaviors.items()[1].point_count(1);
+  behaviors.items()[1].curvature_1pm()[0] = inf;
+  EXPECT_EQ(check(behaviors), "items[1]: curvature_1pm[0] is not finite");
+  behaviors.count(5);
+  EXPECT_EQ(check(behaviors), "count 5 over capacity");
+
+  iahrl_msgs::msg::StepResult step{};
+  EXPECT_EQ(check(step), std::nullopt);
+  step.reason(9);
+  EXPECT_EQ(check(step), "an unknown reason");
+  step.reason(0);
+  step.reward(nan);
+  EXPECT_EQ(check(step), "reward is not finite");
+
+  iahrl_msgs::msg::ControlCommand command{};
+  EXPECT_EQ(check(command), std::nullopt);
+  command.steering_rad(inf);
+  EXPECT_EQ(check(command), "steering_rad is not finite");
 }
 
 }  // namespace

@@ -1,0 +1,16 @@
+#pragma once
+// Subscription options whose validation hook is the message's driving::check (for components;
+// the checks themselves have no graph dependency).
+
+#include "iahrl/driving/checks.hpp"
+#include "iahrl/graph/component.hpp"
+
+namespace iahrl::driving {
+
+template <class Msg>
+graph::SubscriptionOptions<Msg> checked(graph::SubscriptionOptions<Msg> options = {}) {
+  options.validate = [](const Msg& m) { return check(m); };
+  return options;
+}
+
+}  // namespace iahrl::driving
