@@ -1,1 +1,1 @@
-iahrl_add_gtest(controller_test SOURCES controller_test.cpp LIBS iahrl_control_core iahrl_test_support)
+iahrl_add_gtest(controller_test SOURCES controller_test.cpp LIBS iahrl_control_core iahrl_test_support iahrl_cyclone_peer_lib)

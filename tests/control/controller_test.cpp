@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <vector>
 
+#include "cyclone_peer.hpp"
 #include "iahrl/testing/harness.hpp"
+#include "iahrl/testing/isolation.hpp"
 #include "iahrl_msgs/msg/control_command.hpp"
 #include "iahrl_msgs/msg/decision.hpp"
 #include "iahrl_msgs/msg/ego_state.hpp"
@@ -208,6 +213,85 @@ TEST_F(PidControllerComponent, RejectsAnOversizedBehaviour) {
   ego_pub.publish(e);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(commands.size(), 0u);
+}
+
+// A malformed peer (Cyclone DDS, another vendor) publishes on /sim/ego beside the simulator:
+// NaN and infinite states, negative dimensions, a stamp far ahead and stale ones. The controller
+// drops each, keeps running, and answers every step exactly as it does without the peer.
+TEST_F(PidControllerComponent, AMalformedPeerNeitherStopsNorChangesTheCommands) {
+  const auto run = [&](bool with_peer) {
+    start({});
+    load("control::PidController", "controller",
+         "{speed: {kp: 1.0, ki: 0.1, kd: 0.0}, lookahead_min_m: 3.0, lookahead_time_s: 0.6}");
+    auto& commands = inbox<iahrl_msgs::msg::ControlCommand>("/control/command");
+    auto ego_pub = publisher<iahrl_msgs::msg::EgoState>("/sim/ego");
+    auto dec_pub = publisher<iahrl_msgs::msg::Decision>("/decision/behavior");
+    EXPECT_TRUE(wait_matched(ego_pub));
+    EXPECT_TRUE(wait_matched(dec_pub));
+    std::optional<testing::CyclonePeer> peer;
+    int32_t w = -1;
+    if (with_peer) {
+      peer.emplace(testing::test_domain());
+      EXPECT_EQ(peer->c_size("iahrl_msgs/msg/EgoState"), sizeof(iahrl_msgs::msg::EgoState));
+      w = peer->create_writer("iahrl_msgs/msg/EgoState", "iahrl_msgs::msg::dds_::EgoState_",
+                              "rt/sim/ego");
+      const auto deadline = std::chrono::steady_clock::now() + 20s;
+      while (peer->matched_readers(w) == 0 && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(10ms);
+      EXPECT_GT(peer->matched_readers(w), 0u) << "the controller never matched the peer";
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    for (uint64_t step = 0; step < 6; ++step) {
+      iahrl_msgs::msg::EgoState e;
+      e.stamp().step(step);
+      e.speed_mps(2.0 + 0.3 * static_cast<double>(step));
+      e.y_m(0.5 - 0.05 * static_cast<double>(step));
+      if (peer) {
+        for (int kind = 0; kind < 4; ++kind) {
+          iahrl_msgs::msg::EgoState bad = e;
+          if (kind == 0) bad.speed_mps(nan);
+          if (kind == 1) bad.x_m(inf);
+          if (kind == 2) bad.width_m(-2.0);
+          if (kind == 3) bad.stamp().step(step + 1000);  // well-formed, for no step there is
+          peer->write(w, &bad);
+        }
+        if (step > 0) {
+          iahrl_msgs::msg::EgoState stale = e;
+          stale.stamp().step(step - 1);  // a step already answered, sent again with NaN
+          stale.yaw_rad(nan);
+          peer->write(w, &stale);
+        }
+        std::this_thread::sleep_for(20ms);
+      }
+      ego_pub.publish(e);
+      iahrl_msgs::msg::Decision d;
+      d.stamp().step(step);
+      auto& b = d.behavior();
+      b.point_count(50);
+      b.dt_s(0.1);
+      for (int i = 0; i < 50; ++i) {
+        b.x_m()[i] = i * 0.8;
+        b.speed_mps()[i] = 8.0;
+      }
+      dec_pub.publish(d);
+      EXPECT_TRUE(commands.wait(step + 1)) << "no command for step " << step;
+    }
+    std::this_thread::sleep_for(200ms);
+    return commands.samples();
+  };
+  const auto clean = run(false);
+  const auto attacked = run(true);
+  ASSERT_EQ(clean.size(), 6u);
+  ASSERT_EQ(attacked.size(), 6u) << "one command per step, none for the peer's samples";
+  for (std::size_t i = 0; i < clean.size(); ++i) {
+    EXPECT_EQ(attacked[i].stamp().step(), i);
+    EXPECT_TRUE(std::isfinite(attacked[i].throttle()) && std::isfinite(attacked[i].brake()) &&
+                std::isfinite(attacked[i].steering_rad()));
+    EXPECT_EQ(attacked[i].throttle(), clean[i].throttle()) << "step " << i;
+    EXPECT_EQ(attacked[i].brake(), clean[i].brake()) << "step " << i;
+    EXPECT_EQ(attacked[i].steering_rad(), clean[i].steering_rad()) << "step " << i;
+  }
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ std::optional<std::string> finite(std::initializer_list<std::pair<const char*, d
 template <class Array>
 std::optional<std::string> finite_prefix(const char* name, const Array& a, uint64_t n) {
   for (uint64_t i = 0; i < n; ++i)
-    if (!std::isfinite(a[i])) return std::string(name) + "[" + std::to_string(i) + "] is not finite";
+    if (!std::isfinite(a[i]))
+      return std::string(name) + "[" + std::to_string(i) + "] is not finite";
   return std::nullopt;
 }
 
