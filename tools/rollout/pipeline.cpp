@@ -75,7 +75,13 @@ bool Pipeline::reset(uint64_t seed, std::optional<uint64_t> first_step) {
   const driving::Pose2 goal{t.goal.x, t.goal.y, through_quaternion(t.goal.yaw)};
   const route::RouteRequest req =
       route::task_request(lanes_, t.route_lanes, t.target_lane, start, goal, t.seed);
-  route::RouteResult r = route::plan_route(req, cfg_.route);
+  // One search per seed: a re-simulation of the episode (the oracle's branches) reuses it, so a
+  // search that the wall-time guard cut short on a loaded machine cannot change the replay.
+  if (route_seed_ != seed) {
+    route_ = route::plan_route(req, cfg_.route);
+    route_seed_ = seed;
+  }
+  route::RouteResult r = route_;
   route_message_ = r.message;
   constexpr std::size_t cap = iahrl_msgs::msg::ReferencePath_Constants::CAPACITY;
   double spacing = cfg_.route.spacing_m;

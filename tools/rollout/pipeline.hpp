@@ -93,7 +93,6 @@ class Pipeline {
   // seeded, but its wall-time guard could cut an attempt on a loaded machine).
   std::optional<uint64_t> route_seed_;
   route::RouteResult route_;
-  route::ReferenceLine target_line_;
 };
 
 }  // namespace iahrl::rollout
