@@ -96,6 +96,26 @@ class Checker {
     return std::nullopt;
   }
 
+  std::optional<double> number(const YAML::Node& map, const char* key, double lo, double hi,
+                               const std::string& what) {
+    const YAML::Node n = map[key];
+    if (!n) return std::nullopt;
+    double v = 0;
+    try {
+      if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "");
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      add(n, what + ": '" + key + "' must be a number, got '" + YAML::Dump(n) + "'");
+      return std::nullopt;
+    }
+    if (!(v >= lo && v <= hi)) {
+      add(n, what + ": '" + key + "' must be in [" + std::to_string(lo) + ", " +
+                 std::to_string(hi) + "], got " + YAML::Dump(n));
+      return std::nullopt;
+    }
+    return v;
+  }
+
   std::optional<int64_t> integer(const YAML::Node& map, const char* key, int64_t lo, int64_t hi,
                                  const std::string& what) {
     const YAML::Node n = map[key];
@@ -448,7 +468,7 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       if (!check.is_map(cn, "a container")) continue;
       check.keys(cn,
                  {"name", "threads", "wake", "on_error", "use_sim_time", "parameter_services",
-                  "components"},
+                  "respawn", "respawn_delay", "respawn_max_retries", "components"},
                  "a container");
       cs.name = check.string(cn, "name", true, "container").value_or("");
       if (!cs.name.empty()) {
@@ -474,6 +494,10 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       }
       cs.use_sim_time = check.boolean(cn, "use_sim_time", what).value_or(sim_time);
       cs.parameter_services = check.boolean(cn, "parameter_services", what).value_or(true);
+      cs.respawn = check.boolean(cn, "respawn", what).value_or(false);
+      cs.respawn_delay_s = check.number(cn, "respawn_delay", 0.0, 3600.0, what).value_or(0.0);
+      cs.respawn_max_retries = static_cast<int>(
+          check.integer(cn, "respawn_max_retries", -1, 1000000, what).value_or(-1));
       const YAML::Node comps = cn["components"];
       if (!comps || !comps.IsSequence() || comps.size() == 0) {
         check.add(comps ? comps : cn, what + ": 'components' must be a non-empty list");

@@ -70,4 +70,72 @@ grep -q "^\[demo\] " launch.log && echo "ok: output is prefixed with the contain
 check "an invalid bringup is rejected before anything starts" bash -c \
   "! '$iahrl' graph '$src/tests/graph/bringup_corpus/unknown_key.yaml' --check 2>&1 | grep -q 'did you mean'; \
    '$iahrl' launch '$src/tests/graph/bringup_corpus/unknown_key.yaml'; test \$? -eq 2"
+# 3. Supervised containers (respawn). A container that keeps failing is started again
+#    respawn_max_retries times, while the other container runs on; then the launch fails.
+tmp=$(mktemp -d)
+cat > "$tmp/respawn_bad.yaml" <<'YAML'
+localhost_only: true
+containers:
+  - name: talk
+    components:
+      - {plugin: demo::Talker, name: talker, params: {rate_hz: 20.0, count: 0}}
+  - name: bad
+    respawn: true
+    respawn_delay: 0.2
+    respawn_max_retries: 2
+    components:
+      - {plugin: demo::Thrower, name: thrower, params: {where: timer}}
+YAML
+timeout 60 "$iahrl" launch "$tmp/respawn_bad.yaml" > respawn_bad.log 2>&1
+rc=$?
+starts=$(grep -c "starting container 'bad' again" respawn_bad.log)
+if [[ $rc -eq 1 && $starts -eq 2 ]] && grep -q "restart 2 of 2" respawn_bad.log &&
+  grep -q "no respawn left" respawn_bad.log; then
+  echo "ok: a failing container is respawned twice (respawn_max_retries: 2), then the launch fails"
+else
+  echo "FAIL: respawn_bad: exit $rc, $starts restarts"; tail -20 respawn_bad.log; fail=1
+fi
+# the talker's container lived through the restarts: it published after the last one
+if awk '/restart 2 of 2/ {seen=1} seen && /\[talk\].*published/ {found=1} END {exit !found}' \
+  respawn_bad.log; then
+  echo "ok: the other container runs on while one is respawned"
+else
+  echo "FAIL: the talker stopped with the failing container"; fail=1
+fi
+
+# A container killed with SIGKILL comes back and finishes the graph's work (the listener hears
+# its 20 pings from the talker in the other container): the launch ends with exit 0.
+cat > "$tmp/respawn_kill.yaml" <<'YAML'
+localhost_only: true
+containers:
+  - name: talk
+    components:
+      - {plugin: demo::Talker, name: talker, params: {rate_hz: 20.0, count: 0}}
+  - name: listen
+    respawn: true
+    components:
+      - {plugin: demo::Listener, name: listener, params: {expect: 20}}
+YAML
+timeout 60 "$iahrl" launch "$tmp/respawn_kill.yaml" > respawn_kill.log 2>&1 &
+lpid=$!
+sleep 0.5
+victim=""
+for _ in $(seq 50); do
+  victim=$(pgrep -f "container $tmp/respawn_kill.yaml listen" | head -1)
+  [[ -n $victim ]] && break
+  sleep 0.1
+done
+[[ -n $victim ]] && kill -KILL "$victim"
+wait $lpid
+rc=$?
+if [[ -n $victim && $rc -eq 0 ]] && grep -q "container 'listen' failed (signal Killed); respawn" respawn_kill.log &&
+  grep -q "received all 20 pings; done" respawn_kill.log; then
+  echo "ok: a container killed with SIGKILL is respawned and the graph finishes (exit 0)"
+else
+  echo "FAIL: respawn_kill: victim '$victim', exit $rc"; tail -20 respawn_kill.log; fail=1
+fi
+check "respawn keys are checked" bash -c \
+  "printf 'containers:\n  - name: c\n    respawn_delay: -1\n    components: [{plugin: demo::Talker, name: t, params: {rate_hz: 1.0}}]\n' > '$tmp/bad_keys.yaml'; \
+   '$iahrl' graph '$tmp/bad_keys.yaml' --check 2>&1 | grep -q \"'respawn_delay' must be in\""
+rm -rf "$tmp"
 exit $fail

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -34,6 +35,11 @@ void on_signal(int sig) {
 
 struct Child {
   std::string name;
+  std::vector<std::string> args;  // of `iahrl container`
+  const graph::ContainerSpec* spec = nullptr;
+  int restarts = 0;
+  std::chrono::steady_clock::time_point respawn_at{};  // when waiting to be started again
+  bool waiting = false;
   pid_t pid = -1;
   int out = -1;         // read end of its stdout+stderr
   std::string partial;  // an unfinished line
@@ -144,26 +150,43 @@ int launch(const std::string& file, const std::vector<std::string>& sets,
       args.insert(args.end(), {"--record", record});
     Child child;
     child.name = c.name;
+    child.args = args;
+    child.spec = &c;
     child.pid = spawn(self, args, child.out);
     children.push_back(std::move(child));
   }
 
-  // 3. Relay output, forward signals, stop the rest when one fails.
+  // 3. Relay output, forward signals, stop the rest when one ends; a failed container with
+  //    `respawn: true` is started again instead (after respawn_delay, within its retries).
   bool stopping = false;
   int result = 0;
   auto stop_all = [&](int sig) {
     for (auto& c : children) {
       if (!c.exited) kill(c.pid, sig);
+      c.waiting = false;  // a respawn still to come does not happen
     }
   };
-  std::size_t open = children.size();
-  while (open > 0) {
+  auto running = [&] {
+    std::size_t n = 0;
+    for (const auto& c : children) n += c.out >= 0 || c.waiting;
+    return n;
+  };
+  while (running() > 0) {
     std::vector<pollfd> fds;
     fds.push_back({g_signal_pipe[0], POLLIN, 0});
     for (auto& c : children) {
       if (c.out >= 0) fds.push_back({c.out, POLLIN, 0});
     }
-    if (poll(fds.data(), fds.size(), -1) < 0) {
+    int timeout_ms = -1;
+    const auto now = std::chrono::steady_clock::now();
+    for (const auto& c : children) {
+      if (!c.waiting) continue;
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(c.respawn_at - now).count();
+      const int ms = static_cast<int>(std::max<int64_t>(0, left));
+      timeout_ms = timeout_ms < 0 ? ms : std::min(timeout_ms, ms);
+    }
+    if (poll(fds.data(), fds.size(), timeout_ms) < 0) {
       if (errno == EINTR) continue;
       break;
     }
@@ -174,22 +197,46 @@ int launch(const std::string& file, const std::vector<std::string>& sets,
         stop_all(sig);
       }
     }
+    for (auto& c : children) {
+      if (!c.waiting || stopping || std::chrono::steady_clock::now() < c.respawn_at) continue;
+      c.waiting = false;
+      ++c.restarts;
+      c.failure.clear();
+      c.exited = false;
+      std::fprintf(stderr, "iahrl launch: starting container '%s' again (restart %d%s)\n",
+                   c.name.c_str(), c.restarts,
+                   c.spec->respawn_max_retries < 0
+                       ? ""
+                       : (" of " + std::to_string(c.spec->respawn_max_retries)).c_str());
+      c.pid = spawn(self, c.args, c.out);
+    }
     for (std::size_t i = 1; i < fds.size(); ++i) {
       if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
       for (auto& c : children) {
         if (c.out != fds[i].fd || pump(c)) continue;
         close(c.out);
         c.out = -1;
-        --open;
         waitpid(c.pid, &c.status, 0);
         c.exited = true;
         const bool ok = WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
+        const std::string how = WIFEXITED(c.status)
+                                    ? "exit code " + std::to_string(WEXITSTATUS(c.status))
+                                    : std::string("signal ") + strsignal(WTERMSIG(c.status));
+        if (!ok && !stopping && c.spec->respawn &&
+            (c.spec->respawn_max_retries < 0 || c.restarts < c.spec->respawn_max_retries)) {
+          std::fprintf(stderr, "iahrl launch: container '%s' failed (%s)%s%s; respawn in %g s\n",
+                       c.name.c_str(), how.c_str(), c.failure.empty() ? "" : ": ",
+                       c.failure.c_str(), c.spec->respawn_delay_s);
+          c.waiting = true;
+          c.respawn_at = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(c.spec->respawn_delay_s));
+          continue;
+        }
         if (!ok && !(stopping && WIFSIGNALED(c.status))) {
-          const std::string how = WIFEXITED(c.status)
-                                      ? "exit code " + std::to_string(WEXITSTATUS(c.status))
-                                      : std::string("signal ") + strsignal(WTERMSIG(c.status));
-          std::fprintf(stderr, "iahrl launch: container '%s' failed (%s)%s%s\n", c.name.c_str(),
-                       how.c_str(), c.failure.empty() ? "" : ": ", c.failure.c_str());
+          std::fprintf(stderr, "iahrl launch: container '%s' failed (%s)%s%s%s\n", c.name.c_str(),
+                       how.c_str(), c.failure.empty() ? "" : ": ", c.failure.c_str(),
+                       c.spec->respawn && !stopping ? "; no respawn left" : "");
           result = 1;
         }
         // A container that ends, done or failed, ends the launch: the others are stopped.

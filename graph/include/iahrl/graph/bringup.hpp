@@ -55,6 +55,11 @@ struct ContainerSpec {
   OnError on_error = OnError::kShutdown;
   bool use_sim_time = false;
   bool parameter_services = true;
+  // `iahrl launch` starts the container again when it fails (exits non-zero or is killed), after
+  // respawn_delay_s, at most respawn_max_retries times (-1: no bound), as launch_ros's respawn.
+  bool respawn = false;
+  double respawn_delay_s = 0.0;
+  int respawn_max_retries = -1;
   std::vector<ComponentSpec> components;
   std::set<std::string> shared_topics;  // resolved topics with endpoints in other containers
   std::string location;
