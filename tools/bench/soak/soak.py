@@ -10,6 +10,12 @@ warm-up.
       samples the running processes whose command line matches REGEX (e.g. the training runs
       of tools/experiment.py), picking up new ones as they start.
 
+For a training graph, give the replay buffer a capacity it reaches within the warm-up (it grows
+by design until full: `--set decision.sac.replay=2000` fills in ~60K steps), e.g.
+
+  tools/bench/soak/soak.py --launch bringup/train/four_way_iahrl.yaml \
+      --set decision.sac.replay=2000 --set decision.train_steps=100000000 --warmup 600
+
 Every sample is a CSV row (t_s, pid, rss_kib, fds, threads, shm_maps); the machine's count of
 /dev/shm entries is sampled too (pid 0). At the end, for every process sampled over at least
 --min-span seconds after --warmup, the report gives the values at the end of the warm-up and at
