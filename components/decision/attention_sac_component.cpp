@@ -166,6 +166,16 @@ class AttentionSac {
     if (static_cast<int>(behaviors_->count()) != actions_)
       throw GraphError("/imagination/behaviors has " + std::to_string(behaviors_->count()) +
                        " behaviours, this policy " + std::to_string(actions_) + " actions");
+    if (step_->done() && step_->reason() == msg::StepResult_Constants::REASON_ABORTED) {
+      // Cut short by the bridge (a peer stopped answering): no SUMO step was taken, so the
+      // option in progress ends in no state of the environment; it is dropped, not learnt.
+      if (pending_)
+        ctx_.log().warn("episode ", step_->stamp().episode(),
+                        " aborted: its last option (from step ", pending_->t, ") is not learnt");
+      pending_.reset();
+      episode_.clear();
+      return;
+    }
     const core::Transition obs = observe();
     const bool train = mode_ == "train";
     const auto& cfg = sac_->config();

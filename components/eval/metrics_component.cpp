@@ -2,6 +2,7 @@
 // and, after `episodes` episodes, writes AR/AS/SR/CR as JSON, CSV and a Markdown row under
 // output_dir, prints them, and (by default) ends the launch.
 
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -55,15 +56,18 @@ class Metrics {
     e.steps = r.episode_steps();
     e.success = r.reason() == msg::StepResult_Constants::REASON_SUCCESS;
     e.collision = r.reason() == msg::StepResult_Constants::REASON_COLLISION;
-    static const char* names[] = {"none", "success", "collision", "timeout", "off_route"};
-    e.reason = r.reason() < 5 ? names[r.reason()] : "unknown";
+    static const char* names[] = {"none",    "success",   "collision",
+                                  "timeout", "off_route", "aborted"};
+    e.reason = r.reason() < std::size(names) ? names[r.reason()] : "unknown";
     records_.push_back(e);
     if (static_cast<int64_t>(records_.size()) < episodes_) return;
     done_ = true;
     const iahrl::eval::Summary s = iahrl::eval::summarize(task_, method_, records_);
     iahrl::eval::write_results(output_dir_, stem_, s, records_);
     ctx_.log().info(task_, " ", method_, " over ", s.episodes, " episodes: AR ", s.ar, " AS ", s.as,
-                    " SR ", s.sr, " CR ", s.cr, " (", output_dir_, "/", stem_, ".{json,csv,md})");
+                    " SR ", s.sr, " CR ", s.cr,
+                    s.aborted ? " (" + std::to_string(s.aborted) + " aborted)" : "", " (",
+                    output_dir_, "/", stem_, ".{json,csv,md})");
     std::printf("%s%s", iahrl::eval::markdown_header().c_str(),
                 iahrl::eval::to_markdown_row(s).c_str());
     std::fflush(stdout);

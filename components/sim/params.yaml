@@ -7,8 +7,11 @@ sim:
     episodes: 0             # >= 0: end the launch after this many episodes (0: never)
     ego_driver: model       # model: bicycle model from /control/command; sumo: SUMO drives (baseline)
     mode: lockstep          # lockstep: step when the command of the step arrived; real_time: every step_s
-    command_timeout_s: 10.0 # lockstep: no command for this long is an error
+    command_timeout_s: 10.0 # lockstep: no command for this long is an error (on_command_timeout)
     wait_for_readers: 1     # start when /sim/step has this many readers
+    wait_for_ego_readers: 1 # lockstep: ... and /sim/ego this many (a stack in another container: all of its)
+    on_command_timeout: fail  # lockstep: fail (an error) | abort (end the episode as aborted, go on)
+    recover_timeout_s: 300.0  # abort: an episode start unanswered this long is an error (0: never)
     backend: libsumo        # libsumo (in-process) | libtraci (a sumo/sumo-gui process)
     sumo_binary: sumo       # libtraci: sumo | sumo-gui, started by the bridge
     sumo_host: localhost    # libtraci with sumo_port > 0: attach to `sumo --remote-port`

@@ -4,7 +4,15 @@
 // /control/command for the current step has arrived (lockstep), or every step_s of wall time
 // (real_time). With ego_driver: sumo no command is needed: SUMO drives the ego and the bridge
 // steps as fast as its readers allow. Episodes reset automatically with the next seed.
+//
+// A lockstep step left unanswered for command_timeout_s is an error (on_command_timeout: fail,
+// the default) or aborts the episode in progress (abort): a StepResult with done and
+// REASON_ABORTED ends it (never a success), and the next episode starts once /sim/step has its
+// readers again. An episode start left unanswered is offered again (same seed, a new step) every
+// command_timeout_s, so a component that was restarted (`respawn:` in the bringup) picks the run
+// up; recover_timeout_s of that without an answer is an error.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -110,6 +118,14 @@ void set_pose(geometry_msgs::msg::Pose& p, const iahrl::sim::Pose2& q) {
   p.orientation().w(std::cos(q.yaw / 2));
 }
 
+// `on_command_timeout`: fail (the default) or abort; true for abort. Throws for anything else.
+bool abort_on_timeout(Context& ctx) {
+  const std::string v = ctx.param<std::string>("on_command_timeout", "fail");
+  if (v != "fail" && v != "abort")
+    throw GraphError("on_command_timeout must be 'fail' or 'abort' (got '" + v + "')");
+  return v == "abort";
+}
+
 // `mode`: lockstep (the default) or real_time; true for real_time. Throws for anything else.
 bool real_time_mode(Context& ctx) {
   const std::string mode = ctx.param<std::string>("mode", "lockstep");
@@ -129,7 +145,10 @@ class SumoBridge {
         episodes_(ctx.param<int64_t>("episodes", 0)),
         real_time_(real_time_mode(ctx)),
         command_timeout_s_(ctx.param<double>("command_timeout_s", 10.0)),
+        abort_on_timeout_(abort_on_timeout(ctx)),
+        recover_timeout_s_(ctx.param<double>("recover_timeout_s", 300.0)),
         wait_for_readers_(ctx.param<int64_t>("wait_for_readers", 1)),
+        wait_for_ego_readers_(ctx.param<int64_t>("wait_for_ego_readers", 1)),
         ego_pub_(ctx.publisher<msg::EgoState>("/sim/ego")),
         objects_pub_(ctx.publisher<msg::ObjectArray>("/sim/objects")),
         step_pub_(ctx.publisher<msg::StepResult>("/sim/step", Qos::ros_default().keep_last(1000))),
@@ -139,6 +158,10 @@ class SumoBridge {
             ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
     if (episodes_ < 0) throw GraphError("episodes must be >= 0 (0: until stopped)");
     if (!(command_timeout_s_ > 0)) throw GraphError("command_timeout_s must be > 0");
+    if (wait_for_readers_ < 0 || wait_for_ego_readers_ < 0)
+      throw GraphError("wait_for_readers and wait_for_ego_readers must be >= 0");
+    if (!(recover_timeout_s_ >= 0))
+      throw GraphError("recover_timeout_s must be >= 0 (0: wait for ever)");
     if (const std::string problems = config_.validate(); !problems.empty() && !ctx.describing())
       throw GraphError(problems);
     model_driver_ = config_.ego_driver == iahrl::sim::EgoDriver::kModel;
@@ -167,18 +190,58 @@ class SumoBridge {
   void tick() {
     if (!started_) {
       if (static_cast<int64_t>(step_pub_.matched_readers()) < wait_for_readers_) return;
-      if (model_driver_ && !real_time_ && ego_pub_.matched_readers() == 0) return;
+      if (model_driver_ && !real_time_ &&
+          static_cast<int64_t>(ego_pub_.matched_readers()) <
+              std::max<int64_t>(wait_for_ego_readers_, 1))
+        return;
       started_ = true;
       begin_episode();
       return;
     }
     if (!model_driver_ || real_time_ || finished_) return;
-    const double waited =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - published_at_).count();
-    if (waited > command_timeout_s_)
-      throw GraphError("no /control/command for step " + std::to_string(step_) + " within " +
-                       std::to_string(command_timeout_s_) +
-                       " s (lockstep: a controller must answer every step)");
+    const auto now = std::chrono::steady_clock::now();
+    const double waited = std::chrono::duration<double>(now - published_at_).count();
+    if (waited <= command_timeout_s_) return;
+    const std::string what = "no /control/command for step " + std::to_string(step_) + " within " +
+                             std::to_string(command_timeout_s_) + " s";
+    if (!abort_on_timeout_)
+      throw GraphError(what + " (lockstep: a controller must answer every step)");
+    if (answered_) {  // an episode in progress: it ends here, as aborted
+      abort_episode(what);
+      return;
+    }
+    // The episode's start went unanswered: its readers are gone or not back yet.
+    const double unanswered = std::chrono::duration<double>(now - unanswered_since_).count();
+    if (recover_timeout_s_ > 0 && unanswered > recover_timeout_s_)
+      throw GraphError(what + "; nothing answered for " + std::to_string(recover_timeout_s_) +
+                       " s (recover_timeout_s)");
+    ctx_.log().warn(what, ": offering episode ", episode_, " again (", step_readers(),
+                    " /sim/step readers)");
+    ++step_;
+    begin_episode(/*again=*/true);
+  }
+
+  std::string step_readers() const { return std::to_string(step_pub_.matched_readers()); }
+
+  // Ends the episode in progress without a step of SUMO: done, REASON_ABORTED, counted by the
+  // metrics as aborted. The next one starts when tick() sees the readers again.
+  void abort_episode(const std::string& why) {
+    ++aborted_;
+    ctx_.log().warn("episode ", episode_, " (seed ", env_->task().seed, ") aborted after ",
+                    env_->episode_steps(), " steps: ", why, " (", aborted_, " aborted so far)");
+    iahrl::sim::StepOutcome out;
+    out.done = true;
+    out.reason = iahrl::sim::EndReason::kAborted;
+    ++step_;
+    publish_step(out);
+    ++episode_;
+    ++step_;
+    if (episodes_ > 0 && episode_ >= static_cast<uint64_t>(episodes_)) {
+      finished_ = true;
+      ctx_.request_shutdown(0);
+      return;
+    }
+    started_ = false;  // tick() starts the next episode once /sim/step has its readers
   }
 
   void on_command(const msg::ControlCommand& c) {
@@ -186,6 +249,7 @@ class SumoBridge {
     have_command_ = true;
     if (!started_ || finished_ || real_time_ || !model_driver_) return;
     if (c.stamp().step() != step_) return;  // an answer to an earlier step
+    answered_ = true;
     advance(last_command_);
   }
 
@@ -216,11 +280,14 @@ class SumoBridge {
     begin_episode();
   }
 
-  void begin_episode() {
+  // `again`: the same episode offered once more after its start went unanswered.
+  void begin_episode(bool again = false) {
     {
       auto t = sumo_reset_stage_.time();
       env_->reset(seed_ + episode_);
     }
+    if (!again) unanswered_since_ = std::chrono::steady_clock::now();
+    answered_ = false;
     publish_task();
     publish_step(iahrl::sim::StepOutcome{});
   }
@@ -328,7 +395,10 @@ class SumoBridge {
   int64_t episodes_;
   bool real_time_;
   double command_timeout_s_;
+  bool abort_on_timeout_;
+  double recover_timeout_s_;
   int64_t wait_for_readers_;
+  int64_t wait_for_ego_readers_;
   bool model_driver_ = true;
   Publisher<msg::EgoState> ego_pub_;
   Publisher<msg::ObjectArray> objects_pub_;
@@ -351,6 +421,11 @@ class SumoBridge {
   iahrl::sim::Actuation last_command_;
   uint64_t step_ = 0;
   uint64_t episode_ = 0;
+  uint64_t aborted_ = 0;
+  // Lockstep recovery: whether a command answered the episode in progress, and since when its
+  // start has been offered without an answer.
+  bool answered_ = false;
+  std::chrono::steady_clock::time_point unanswered_since_;
   std::chrono::steady_clock::time_point published_at_ = std::chrono::steady_clock::now();
 };
 

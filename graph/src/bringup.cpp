@@ -408,9 +408,21 @@ void check_topics(Checker& check, Bringup& b) {
                                                             ", but " + side(*it->second) + " at " +
                                                             it->second->location);
   }
+  // Loans cross containers by data sharing, except where a container may die and come back
+  // (`respawn`): a process killed while it holds a data-sharing notification's mutex leaves it
+  // locked, and Fast DDS 2.9 then throws from the survivor's event thread (its heartbeat's
+  // notify), which ends that process too (tests/sim/abort_test.sh: 2 runs in 5). Those topics
+  // take the shared-memory transport, whose sends survive a dead peer.
+  std::set<std::string> supervised;
+  for (const ContainerSpec& cs : b.containers)
+    if (cs.respawn) supervised.insert(cs.name);
   for (ContainerSpec& cs : b.containers) {
     for (const auto& [topic, names] : containers) {
-      if (names.size() > 1 && names.count(cs.name)) cs.shared_topics.insert(topic);
+      if (names.size() < 2 || !names.count(cs.name)) continue;
+      if (std::any_of(names.begin(), names.end(),
+                      [&](const std::string& n) { return supervised.count(n) > 0; }))
+        continue;
+      cs.shared_topics.insert(topic);
     }
   }
 }

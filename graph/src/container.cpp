@@ -810,9 +810,9 @@ Container::Container(ContainerOptions options, PluginIndex index)
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   set_ros_participant_identity(q);
   if (m.options.localhost_only) {
-    make_localhost_only(q);
+    make_localhost_only(q, m.options.shared_memory);
   } else {
-    make_default_transports(q);
+    make_default_transports(q, m.options.shared_memory);
   }
   m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
       m.options.domain_id, q, &m, dds::StatusMask::none());
@@ -1012,6 +1012,7 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   o.use_sim_time = spec->use_sim_time;
   o.parameter_services = spec->parameter_services;
   o.shared_topics = spec->shared_topics;
+  o.shared_memory = !spec->respawn;
   return run_components(o, spec->components, index);
 }
 

@@ -163,7 +163,9 @@ void set_transports(dds::DomainParticipantQos& qos, bool shared_memory,
 
 }  // namespace
 
-void make_default_transports(dds::DomainParticipantQos& qos) { set_transports(qos, true, nullptr); }
+void make_default_transports(dds::DomainParticipantQos& qos, bool shared_memory) {
+  set_transports(qos, shared_memory, nullptr);
+}
 
 void make_udp_only(dds::DomainParticipantQos& qos) { set_transports(qos, false, nullptr); }
 

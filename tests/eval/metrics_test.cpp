@@ -34,6 +34,20 @@ TEST(Metrics, ThePapersDefinitions) {
   EXPECT_EQ(to_markdown_row(s), "| sumo | 5.0 | 250.0 | 0.50 | 0.25 |\n");
 }
 
+// An episode the bridge aborted (a peer stopped answering) counts as an episode, never as a
+// success or a collision, and the summary says how many there were.
+TEST(Metrics, AbortedEpisodesCountAgainstSuccess) {
+  std::vector<EpisodeRecord> e{{0, 10.0, 100, true, false, "success"},
+                               {1, 3.0, 40, false, false, "aborted"}};
+  const Summary s = summarize("four_way", "iahrl", e);
+  EXPECT_EQ(s.episodes, 2u);
+  EXPECT_EQ(s.aborted, 1u);
+  EXPECT_DOUBLE_EQ(s.sr, 0.5);
+  EXPECT_DOUBLE_EQ(s.cr, 0.0);
+  EXPECT_NE(to_json(s, e).find("\"aborted\": 1,"), std::string::npos) << to_json(s, e);
+  EXPECT_EQ(summarize("four_way", "iahrl", {e[0]}).aborted, 0u);
+}
+
 TEST(Metrics, WritesJsonCsvAndMarkdown) {
   const auto dir = std::filesystem::temp_directory_path() / "iahrl_metrics_test";
   std::filesystem::remove_all(dir);

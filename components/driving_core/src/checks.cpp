@@ -114,7 +114,7 @@ std::optional<std::string> check(const msg::Behaviors& m) {
 
 std::optional<std::string> check(const msg::StepResult& m) {
   if (auto p = finite({{"reward", m.reward()}, {"episode_return", m.episode_return()}})) return p;
-  if (m.reason() > msg::StepResult_Constants::REASON_OFF_ROUTE) return "an unknown reason";
+  if (m.reason() > msg::StepResult_Constants::REASON_ABORTED) return "an unknown reason";
   return std::nullopt;
 }
 

@@ -43,6 +43,7 @@ Summary summarize(const std::string& task, const std::string& method,
     s.as += static_cast<double>(e.steps) / n;
     s.sr += e.success ? 1.0 / n : 0.0;
     s.cr += e.collision ? 1.0 / n : 0.0;
+    if (e.reason == "aborted") ++s.aborted;
   }
   if (episodes.size() > 1) {
     for (const auto& e : episodes) {
@@ -62,7 +63,8 @@ std::string to_json(const Summary& s, const std::vector<EpisodeRecord>& episodes
     << ",\n  \"episodes\": " << s.episodes << ",\n  \"AR\": " << num(s.ar, 6)
     << ",\n  \"AR_std\": " << num(s.ar_std, 6) << ",\n  \"AS\": " << num(s.as, 6)
     << ",\n  \"AS_std\": " << num(s.as_std, 6) << ",\n  \"SR\": " << num(s.sr, 6)
-    << ",\n  \"CR\": " << num(s.cr, 6) << ",\n  \"per_episode\": [";
+    << ",\n  \"CR\": " << num(s.cr, 6) << ",\n  \"aborted\": " << s.aborted
+    << ",\n  \"per_episode\": [";
   for (std::size_t i = 0; i < episodes.size(); ++i) {
     const auto& e = episodes[i];
     o << (i ? "," : "") << "\n    {\"episode\": " << e.episode

@@ -14,12 +14,13 @@ struct EpisodeRecord {
   uint64_t steps = 0;
   bool success = false;
   bool collision = false;
-  std::string reason;  // success | collision | timeout | off_route
+  std::string reason;  // success | collision | timeout | off_route | aborted
 };
 
 struct Summary {
   std::string task, method;
   uint64_t episodes = 0;
+  uint64_t aborted = 0;  // episodes cut short by the bridge (counted in episodes, never successes)
   double ar = 0, as = 0, sr = 0, cr = 0;  // SR, CR as fractions
   double ar_std = 0, as_std = 0;          // sample standard deviations over episodes
 };

@@ -25,6 +25,8 @@ const char* to_string(EndReason r) {
       return "timeout";
     case EndReason::kOffRoute:
       return "off_route";
+    case EndReason::kAborted:
+      return "aborted";
   }
   return "?";
 }

@@ -38,7 +38,8 @@ enum class EndReason : uint8_t {
   kSuccess = 1,
   kCollision = 2,
   kTimeout = 3,
-  kOffRoute = 4
+  kOffRoute = 4,
+  kAborted = 5  // set by the bridge: the episode was cut short (a peer stopped answering)
 };
 const char* to_string(EndReason r);
 

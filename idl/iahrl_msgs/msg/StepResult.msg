@@ -4,6 +4,7 @@ uint8 REASON_SUCCESS=1
 uint8 REASON_COLLISION=2
 uint8 REASON_TIMEOUT=3
 uint8 REASON_OFF_ROUTE=4
+uint8 REASON_ABORTED=5   # cut short by the bridge (a peer stopped answering): never a success
 StepStamp stamp
 float64 reward
 float64 episode_return

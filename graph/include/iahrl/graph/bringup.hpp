@@ -62,6 +62,7 @@ struct ContainerSpec {
   int respawn_max_retries = -1;
   std::vector<ComponentSpec> components;
   std::set<std::string> shared_topics;  // resolved topics with endpoints in other containers
+                                        // (data sharing), none of them respawned
   std::string location;
 };
 

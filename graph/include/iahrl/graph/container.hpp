@@ -34,6 +34,10 @@ struct ContainerOptions {
   // Topics that cross containers: their endpoints use data sharing (zero-copy between
   // processes); all others keep it off (zero-copy inside the process on Fast DDS 2.9).
   std::set<std::string> shared_topics;
+  // The shared-memory transport (UDPv4 always). A container that may be killed and started
+  // again (`respawn` in a bringup) leaves it out: Fast DDS 2.9's peers then sometimes never
+  // reach the restarted process through the port it reopens (tests/sim/abort_test.sh).
+  bool shared_memory = true;
 };
 
 class Container {

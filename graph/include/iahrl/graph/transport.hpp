@@ -22,8 +22,10 @@ void make_localhost_only(eprosima::fastdds::dds::DomainParticipantQos& qos,
                          bool shared_memory = true);
 
 // Fast DDS's builtin transports (shared memory, UDPv4 on every interface) with a 16 MiB
-// shared-memory segment, so large samples stay on shared memory between processes.
-void make_default_transports(eprosima::fastdds::dds::DomainParticipantQos& qos);
+// shared-memory segment, so large samples stay on shared memory between processes
+// (`shared_memory: false`: UDPv4 alone).
+void make_default_transports(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                             bool shared_memory = true);
 
 // UDPv4 only (no shared memory), on every interface: for short-lived tools.
 void make_udp_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
