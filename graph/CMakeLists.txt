@@ -26,6 +26,7 @@ add_library(iahrl_graph SHARED
   src/probe.cpp
   src/raw_type.cpp
   src/ros_graph.cpp
+  src/shm_files.cpp
   src/transport.cpp)
 add_library(iahrl::graph ALIAS iahrl_graph)
 target_include_directories(iahrl_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,6 +13,15 @@ target_link_libraries(iahrl_test_support PUBLIC iahrl::graph GTest::gtest fastrt
 iahrl_add_interfaces(iahrl_test_msgs DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/interop/msg/iahrl_test_msgs
                      NO_LAYOUT_CHECK)
 
+# Shared memory left behind (tests/shm_leftovers.sh): every test made with the helpers of
+# tools/cmake/IahrlTesting.cmake requires this fixture, so the check runs after the last of them.
+add_test(NAME shm_baseline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shm_leftovers.sh baseline
+                                   $<TARGET_FILE:iahrl> ${CMAKE_BINARY_DIR}/shm_baseline.txt)
+add_test(NAME shm_leftovers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shm_leftovers.sh check
+                                    $<TARGET_FILE:iahrl> ${CMAKE_BINARY_DIR}/shm_baseline.txt)
+set_tests_properties(shm_baseline PROPERTIES FIXTURES_SETUP iahrl_shm)
+set_tests_properties(shm_leftovers PROPERTIES FIXTURES_CLEANUP iahrl_shm)
+
 add_subdirectory(interfaces)
 add_subdirectory(interop)
 add_subdirectory(graph)

@@ -98,14 +98,30 @@ class Checker {
 
   std::optional<double> number(const YAML::Node& map, const char* key, double lo, double hi,
                                const std::string& what) {
+    return bounded<double>(map, key, lo, hi, what, "a number");
+  }
+
+  std::optional<int64_t> integer(const YAML::Node& map, const char* key, int64_t lo, int64_t hi,
+                                 const std::string& what) {
+    return bounded<int64_t>(map, key, lo, hi, what, "an integer");
+  }
+
+  const std::string& file() const { return file_; }
+  std::vector<std::string> problems;
+
+ private:
+  // The scalar under `key` as a T within [lo, hi]; `kind` names T in the problem.
+  template <class T>
+  std::optional<T> bounded(const YAML::Node& map, const char* key, T lo, T hi,
+                           const std::string& what, const char* kind) {
     const YAML::Node n = map[key];
     if (!n) return std::nullopt;
-    double v = 0;
+    T v{};
     try {
       if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "");
-      v = n.as<double>();
+      v = n.as<T>();
     } catch (const YAML::Exception&) {
-      add(n, what + ": '" + key + "' must be a number, got '" + YAML::Dump(n) + "'");
+      add(n, what + ": '" + key + "' must be " + kind + ", got '" + YAML::Dump(n) + "'");
       return std::nullopt;
     }
     if (!(v >= lo && v <= hi)) {
@@ -116,30 +132,6 @@ class Checker {
     return v;
   }
 
-  std::optional<int64_t> integer(const YAML::Node& map, const char* key, int64_t lo, int64_t hi,
-                                 const std::string& what) {
-    const YAML::Node n = map[key];
-    if (!n) return std::nullopt;
-    int64_t v = 0;
-    try {
-      if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "");
-      v = n.as<int64_t>();
-    } catch (const YAML::Exception&) {
-      add(n, what + ": '" + key + "' must be an integer, got '" + YAML::Dump(n) + "'");
-      return std::nullopt;
-    }
-    if (v < lo || v > hi) {
-      add(n, what + ": '" + key + "' must be in [" + std::to_string(lo) + ", " +
-                 std::to_string(hi) + "], got " + std::to_string(v));
-      return std::nullopt;
-    }
-    return v;
-  }
-
-  const std::string& file() const { return file_; }
-  std::vector<std::string> problems;
-
- private:
   std::string file_;
 };
 

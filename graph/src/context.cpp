@@ -21,15 +21,13 @@ std::string gid_string(const std::array<uint8_t, 16>& gid) {
 void RejectionLog::reject(const Logger& log, const std::string& problem, const SampleMeta& meta) {
   const auto now = std::chrono::steady_clock::now();
   std::unique_lock lock(mutex_);
-  ++total_;
-  if (reported_once_ && now - last_line_ < period_) {
+  const bool first = ++total_ == 1;  // the first rejection is always reported
+  if (!first && now - last_line_ < period_) {
     ++unreported_;
     return;
   }
   const uint64_t more = unreported_;
-  const bool first = !reported_once_;
   unreported_ = 0;
-  reported_once_ = true;
   last_line_ = now;
   lock.unlock();
   if (first) {
@@ -57,22 +55,19 @@ Context::Context(Backend& backend, std::string name, std::string ns, std::string
       params_(params),
       location_(std::move(location)),
       logger_(node_fqn(ns_, name_), backend.log_sink()) {
-  const auto check = [](const std::string& v) -> std::optional<std::string> {
-    if (parse_log_level(v)) return std::nullopt;
-    return "log_level must be debug, info, warn or error (got '" + v + "')";
+  // Sets the threshold to the level `v` names, or says what is wrong with it.
+  const auto apply = [this](const std::string& v) -> std::optional<std::string> {
+    const auto level = parse_log_level(v);
+    if (!level) return "log_level must be debug, info, warn or error (got '" + v + "')";
+    logger_.set_threshold(*level);
+    return std::nullopt;
   };
   const std::string level = param<std::string>("log_level", log_level_name(log_level_from_env()));
-  if (const auto problem = check(level)) {
+  if (const auto problem = apply(level)) {
     backend_.parameter_problem(*this, params_.location("log_level") + ": component '" + name_ +
                                           "' (" + plugin_ + "): " + *problem);
-  } else {
-    logger_.set_threshold(*parse_log_level(level));
   }
-  live<std::string>("log_level", [this, check](const std::string& v) {
-    auto problem = check(v);
-    if (!problem) logger_.set_threshold(*parse_log_level(v));
-    return problem;
-  });
+  live<std::string>("log_level", apply);
 }
 
 std::string Context::fully_qualified_name() const { return node_fqn(ns_, name_); }

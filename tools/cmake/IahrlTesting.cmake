@@ -30,7 +30,8 @@ function(iahrl_add_isolated_test name)
   set_tests_properties(${name} PROPERTIES
     TIMEOUT ${ARG_TIMEOUT}
     ENVIRONMENT "IAHRL_TEST_DOMAIN=${domain};ROS_DOMAIN_ID=${domain};ROS_LOCALHOST_ONLY=1;${ARG_ENVIRONMENT}"
-    LABELS "${ARG_LABELS}")
+    LABELS "${ARG_LABELS}"
+    FIXTURES_REQUIRED iahrl_shm)  # tests/CMakeLists.txt: the shared-memory check after the suite
   if(ARG_WILL_FAIL)
     set_tests_properties(${name} PROPERTIES WILL_FAIL TRUE)
   endif()

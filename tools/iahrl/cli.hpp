@@ -31,4 +31,8 @@ int bag_echo(const std::string& bag, const std::vector<std::string>& only, bool 
 int bag_play(const std::string& bag, double rate, bool loop, const std::vector<std::string>& only,
              double delay_s, bool clock);
 
+// shm.cpp: Fast DDS's files in /dev/shm (iahrl/graph/shm_files.hpp).
+int shm_list(bool leftover_only);
+int shm_clean(double min_age_s);
+
 }  // namespace iahrl::cli

@@ -21,6 +21,7 @@
 #include "iahrl/graph/bringup.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/loader.hpp"
+#include "iahrl/graph/shm_files.hpp"
 
 namespace iahrl::cli {
 
@@ -114,6 +115,16 @@ void add_recorder(graph::Bringup& bringup, const std::string& out, const std::st
   spec.location = "iahrl launch --record";
   spec.params.set("output", YAML::Node(out), "--record");
   it->components.push_back(std::move(spec));
+}
+
+// A container killed by a signal leaves its shared-memory files behind (Fast DDS removes them
+// only on a clean exit): remove every file no live process uses (iahrl/graph/shm_files.hpp).
+// At least a second old, so that a file another process is creating right now is never one.
+void sweep_shared_memory() {
+  const graph::ShmSweep s = graph::sweep_dds_shm_files(1.0);
+  if (s.removed.empty()) return;
+  std::fprintf(stderr, "iahrl launch: removed %zu shared-memory files left behind (%.1f MiB)\n",
+               s.removed.size(), static_cast<double>(s.bytes) / (1 << 20));
 }
 
 int launch(const std::string& file, const std::vector<std::string>& sets,
@@ -222,6 +233,7 @@ int launch(const std::string& file, const std::vector<std::string>& sets,
         const std::string how = WIFEXITED(c.status)
                                     ? "exit code " + std::to_string(WEXITSTATUS(c.status))
                                     : std::string("signal ") + strsignal(WTERMSIG(c.status));
+        if (WIFSIGNALED(c.status)) sweep_shared_memory();  // before a respawn reopens its ports
         if (!ok && !stopping && c.spec->respawn &&
             (c.spec->respawn_max_retries < 0 || c.restarts < c.spec->respawn_max_retries)) {
           std::fprintf(stderr, "iahrl launch: container '%s' failed (%s)%s%s; respawn in %g s\n",
@@ -247,6 +259,7 @@ int launch(const std::string& file, const std::vector<std::string>& sets,
       }
     }
   }
+  sweep_shared_memory();
   return result;
 }
 

@@ -40,6 +40,10 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   bag reindex BAG                                   rebuild the summary of a killed recording
   bag echo BAG [TOPIC...] [--json] [--full]         print the recorded messages (YAML, or one
                                                     JSON object per line: topic, type, times, msg)
+  shm list [--leftover]                          Fast DDS's files in /dev/shm, each in use or
+                                                 left behind by a process that is gone
+  shm clean [--min-age S]                        remove the ones left behind (at least S old,
+                                                 default 2)
 
 The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 or
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep discovery on this host.
@@ -62,7 +66,7 @@ struct Args {
 bool takes_value(const std::string& f) {
   return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" || f == "--duration" ||
          f == "--regex" || f == "--compression" || f == "--rate" || f == "--delay" ||
-         f == "--chunk-size" || f == "--record";
+         f == "--chunk-size" || f == "--record" || f == "--min-age";
 }
 
 Args parse(int argc, char** argv, int from) {
@@ -164,6 +168,10 @@ int run(int argc, char** argv) {
     if (verb == "hz" && a.positional.size() == 2) {
       return cli::topic_hz(a.positional[1], number(a, "--duration", 0), number(a, "--timeout", 10));
     }
+  }
+  if (cmd == "shm" && a.positional.size() == 1) {
+    if (a.positional[0] == "list") return cli::shm_list(has(a, "--leftover"));
+    if (a.positional[0] == "clean") return cli::shm_clean(number(a, "--min-age", 2.0));
   }
   if (cmd == "bag" && a.positional.size() >= 2) {
     const std::string verb = a.positional[0];

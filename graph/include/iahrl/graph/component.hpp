@@ -89,7 +89,6 @@ class RejectionLog {
   mutable std::mutex mutex_;
   uint64_t total_ = 0, unreported_ = 0;
   std::chrono::steady_clock::time_point last_line_{};
-  bool reported_once_ = false;
 };
 
 // --- type-erased ports the container implements --------------------------------------------
