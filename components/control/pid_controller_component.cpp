@@ -34,18 +34,14 @@ class PidController {
     live(ctx, "lookahead_min_m", [](auto& c) -> double& { return c.lookahead_min_m; });
     live(ctx, "lookahead_time_s", [](auto& c) -> double& { return c.lookahead_time_s; });
     if (!(step_s_ > 0)) throw GraphError("step_s must be > 0");
-    iahrl::graph::SubscriptionOptions<msg::Decision> dopts;
-    dopts.validate = [](const msg::Decision& d) -> std::optional<std::string> {
-      if (auto p = iahrl::driving::check(d.behavior())) return "behavior: " + *p;
-      return std::nullopt;
-    };
     sync_.emplace(
         ctx, std::array<std::string, 2>{"/sim/ego", "/decision/behavior"},
         [this](const msg::EgoState& e, const msg::Decision& d) {
           act(e, d);
           return true;
         },
-        std::tuple{iahrl::driving::checked<msg::EgoState>(), dopts});
+        std::tuple{iahrl::driving::checked<msg::EgoState>(),
+                   iahrl::driving::checked<msg::Decision>()});
     sync_->on_episode([this](uint64_t) { ctl_.reset(); });
   }
 

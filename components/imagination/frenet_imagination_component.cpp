@@ -116,28 +116,31 @@ class FrenetImagination {
           update_stop_line();
           sync_->retry();
         },
-        {Qos::latched(), {}, true});
-    ctx.subscribe<msg::ReferencePath>("/route/target_lane",
-                                      [this](const msg::ReferencePath& r) {
-                                        target_episode_ = r.stamp().episode();
-                                        target_ = to_reference(r);
-                                        sync_->retry();
-                                      },
-                                      {Qos::latched(), {}, true});
-    ctx.subscribe<msg::TaskInfo>("/sim/task",
-                                 [this](const msg::TaskInfo& t) {
-                                   task_ = t;
-                                   previous_.fill(std::nullopt);
-                                   update_stop_line();
-                                   sync_->retry();
-                                 },
-                                 {Qos::latched(), {}, true});
-    ctx.subscribe<msg::LaneMap>("/sim/map",
-                                [this](const msg::LaneMap& m) {
-                                  lanes_ = iahrl::driving::lanes_from_msg(m);
-                                  update_stop_line();
-                                },
-                                {Qos::latched(), {}, true});
+        iahrl::driving::checked<msg::ReferencePath>({Qos::latched(), {}, true}));
+    ctx.subscribe<msg::ReferencePath>(
+        "/route/target_lane",
+        [this](const msg::ReferencePath& r) {
+          target_episode_ = r.stamp().episode();
+          target_ = to_reference(r);
+          sync_->retry();
+        },
+        iahrl::driving::checked<msg::ReferencePath>({Qos::latched(), {}, true}));
+    ctx.subscribe<msg::TaskInfo>(
+        "/sim/task",
+        [this](const msg::TaskInfo& t) {
+          task_ = t;
+          previous_.fill(std::nullopt);
+          update_stop_line();
+          sync_->retry();
+        },
+        iahrl::driving::checked<msg::TaskInfo>({Qos::latched(), {}, true}));
+    ctx.subscribe<msg::LaneMap>(
+        "/sim/map",
+        [this](const msg::LaneMap& m) {
+          lanes_ = iahrl::driving::lanes_from_msg(m);
+          update_stop_line();
+        },
+        iahrl::driving::checked<msg::LaneMap>({Qos::latched(), {}, true}));
   }
 
  private:

@@ -77,16 +77,17 @@ class Predictor {
           }
           sync_->retry();
         },
-        {Qos::latched(), {}, true});
-    ctx.subscribe<msg::TaskInfo>("/sim/task",
-                                 [this](const msg::TaskInfo& t) {
-                                   route_ = t.route_lanes();
-                                   target_ = t.target_lane();
-                                   route_episode_ = t.stamp().episode();
-                                   routed_ = false;
-                                   sync_->retry();  // the step's ego and objects may be waiting
-                                 },
-                                 {Qos::latched(), {}, true});
+        iahrl::driving::checked<msg::LaneMap>({Qos::latched(), {}, true}));
+    ctx.subscribe<msg::TaskInfo>(
+        "/sim/task",
+        [this](const msg::TaskInfo& t) {
+          route_ = t.route_lanes();
+          target_ = t.target_lane();
+          route_episode_ = t.stamp().episode();
+          routed_ = false;
+          sync_->retry();  // the step's ego and objects may be waiting
+        },
+        iahrl::driving::checked<msg::TaskInfo>({Qos::latched(), {}, true}));
   }
 
  private:

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "iahrl/driving/lane_map.hpp"
+#include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/lane_map.hpp"
@@ -65,19 +66,21 @@ class OmplRoutePlanner {
     if (const std::string p = c.validate(); !p.empty() && !ctx.describing()) throw GraphError(p);
     prefetch_next_seed_ = ctx.param<bool>("prefetch_next_seed", true);
     planner_ = std::make_unique<core::RoutePlanner>(cfg_);
-    ctx.subscribe<msg::TaskInfo>("/sim/task",
-                                 [this](const msg::TaskInfo& t) {
-                                   task_ = t;
-                                   try_plan();
-                                 },
-                                 {Qos::latched(), {}, true});
-    ctx.subscribe<msg::LaneMap>("/sim/map",
-                                [this](const msg::LaneMap& m) {
-                                  map_episode_ = m.stamp().episode();
-                                  lanes_ = iahrl::driving::lanes_from_msg(m);
-                                  try_plan();
-                                },
-                                {Qos::latched(), {}, true});
+    ctx.subscribe<msg::TaskInfo>(
+        "/sim/task",
+        [this](const msg::TaskInfo& t) {
+          task_ = t;
+          try_plan();
+        },
+        iahrl::driving::checked<msg::TaskInfo>({Qos::latched(), {}, true}));
+    ctx.subscribe<msg::LaneMap>(
+        "/sim/map",
+        [this](const msg::LaneMap& m) {
+          map_episode_ = m.stamp().episode();
+          lanes_ = iahrl::driving::lanes_from_msg(m);
+          try_plan();
+        },
+        iahrl::driving::checked<msg::LaneMap>({Qos::latched(), {}, true}));
   }
 
  private:

@@ -44,8 +44,7 @@ std::set<std::string> used_names(const std::string& dir) {
       while (const dirent* f = readdir(fds)) {
         if (f->d_name[0] == '.') continue;
         char target[4096];
-        const ssize_t n =
-            readlink((base + "/fd/" + f->d_name).c_str(), target, sizeof(target) - 1);
+        const ssize_t n = readlink((base + "/fd/" + f->d_name).c_str(), target, sizeof(target) - 1);
         if (n > 0) note(std::string_view(target, static_cast<std::size_t>(n)));
       }
       closedir(fds);
@@ -65,7 +64,7 @@ std::vector<ShmFile> list_dds_shm_files(const std::string& dir) {
   const auto now = std::chrono::system_clock::now();
   while (const dirent* e = readdir(d)) {
     if (!is_dds_file(e->d_name)) continue;
-    struct stat st{};
+    struct stat st {};
     if (stat((dir + "/" + e->d_name).c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;
     if (me != 0 && st.st_uid != me) continue;
     ShmFile f;

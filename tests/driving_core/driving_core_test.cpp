@@ -204,6 +204,57 @@ TEST(Checks, EveryDrivingMessageIsCheckedForCountsAndFiniteNumbers) {
   EXPECT_EQ(check(command), std::nullopt);
   command.steering_rad(inf);
   EXPECT_EQ(check(command), "steering_rad is not finite");
+  step.reward(0);
+  step.reason(iahrl_msgs::msg::StepResult_Constants::REASON_ABORTED);
+  EXPECT_EQ(check(step), std::nullopt) << "aborted is a reason of its own";
+}
+
+TEST(Checks, DecisionsReferencesMapsAndTasks) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  iahrl_msgs::msg::Decision decision{};
+  EXPECT_EQ(check(decision), std::nullopt);
+  decision.behavior().point_count(1000);
+  EXPECT_EQ(check(decision), "behavior: point_count over capacity");
+
+  iahrl_msgs::msg::ReferencePath ref{};
+  ref.point_count(3);
+  EXPECT_EQ(check(ref), std::nullopt);
+  ref.y_m()[2] = nan;
+  EXPECT_EQ(check(ref), "y_m[2] is not finite");
+  ref.point_count(2);
+  EXPECT_EQ(check(ref), std::nullopt) << "points past point_count are not read";
+  ref.point_count(513);
+  EXPECT_EQ(check(ref), "point_count over capacity");
+
+  iahrl_msgs::msg::LaneMap map;
+  map.lanes().resize(2);
+  map.lanes()[0].successors({1});
+  map.lanes()[1].centerline().resize(2);
+  EXPECT_EQ(check(map), std::nullopt);
+  map.lanes()[1].successors({2});
+  EXPECT_EQ(check(map), "lanes[1]: successors[0] = 2 is no lane");
+  map.lanes()[1].successors({-1});
+  EXPECT_EQ(check(map), "lanes[1]: successors[0] = -1 is no lane");
+  map.lanes()[1].successors({});
+  map.lanes()[1].centerline()[1].x(nan);
+  EXPECT_EQ(check(map), "lanes[1]: centerline[1] is not finite");
+
+  iahrl_msgs::msg::TaskInfo task;
+  task.action_count(2);
+  task.route_lanes({0, 3});
+  task.target_lane(-1);
+  EXPECT_EQ(check(task), std::nullopt);
+  task.action_count(0);
+  EXPECT_EQ(check(task), "action_count 0 is not 1 to 4");
+  task.action_count(2);
+  task.route_lanes({0, -3});
+  EXPECT_EQ(check(task), "route_lanes[1] is negative");
+  task.route_lanes({});
+  task.target_lane(-2);
+  EXPECT_EQ(check(task), "target_lane below -1");
+  task.target_lane(0);
+  task.goal().position().y(nan);
+  EXPECT_EQ(check(task), "goal.y is not finite");
 }
 
 }  // namespace

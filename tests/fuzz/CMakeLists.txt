@@ -19,10 +19,20 @@ target_link_libraries(iahrl_fuzz_decision PUBLIC Eigen3::Eigen ZLIB::ZLIB iahrl_
 target_compile_options(iahrl_fuzz_decision PRIVATE -fsanitize=fuzzer-no-link,address,undefined
                                                    -fno-sanitize-recover=undefined -g)
 
-foreach(target mcap cdr bringup checkpoint)
+# The driving messages' checks, instrumented (driving_core's source, not the normal build's library).
+set(driving_src ${PROJECT_SOURCE_DIR}/components/driving_core)
+add_library(iahrl_fuzz_checks STATIC ${driving_src}/src/checks.cpp)
+target_include_directories(iahrl_fuzz_checks PUBLIC ${driving_src}/include)
+target_link_libraries(iahrl_fuzz_checks PUBLIC iahrl::interfaces)
+target_compile_options(iahrl_fuzz_checks PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                                                 -fno-sanitize-recover=undefined -g)
+
+foreach(target mcap cdr bringup checkpoint checks)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   if(target STREQUAL "checkpoint")
     target_link_libraries(fuzz_${target} PRIVATE iahrl_fuzz_decision)
+  elseif(target STREQUAL "checks")
+    target_link_libraries(fuzz_${target} PRIVATE iahrl_fuzz_checks)
   else()
     target_link_libraries(fuzz_${target} PRIVATE iahrl::graph)
   endif()

@@ -31,10 +31,10 @@ TEST(ShmFiles, InUseWhileOpenOrMappedAndTheSweepTakesTheRest) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   auto touch = [&](const std::string& name) { std::ofstream(dir / name) << "0123456789"; };
-  for (const char* n : {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el",
-                        "fastrtps_port7411", "sem.fastrtps_port7411_mutex", "fastrtps_port7413",
-                        "sem.fastrtps_port7413_mutex", "fast_datasharing_01.0f_0.0.1.3",
-                        "unrelated_file"})
+  for (const char* n :
+       {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7411",
+        "sem.fastrtps_port7411_mutex", "fastrtps_port7413", "sem.fastrtps_port7413_mutex",
+        "fast_datasharing_01.0f_0.0.1.3", "unrelated_file"})
     touch(n);
   // The segment mapped, its lock held open, port 7413 open: in use. The rest left behind.
   const int seg = open((dir / "fastrtps_0123456789abcdef").c_str(), O_RDWR);
@@ -62,9 +62,9 @@ TEST(ShmFiles, InUseWhileOpenOrMappedAndTheSweepTakesTheRest) {
   const ShmSweep s = sweep_dds_shm_files(0, dir.string());
   std::vector<std::string> removed = s.removed;
   std::sort(removed.begin(), removed.end());
-  EXPECT_EQ(removed, (std::vector<std::string>{"fast_datasharing_01.0f_0.0.1.3",
-                                               "fastrtps_port7411",
-                                               "sem.fastrtps_port7411_mutex"}));
+  EXPECT_EQ(removed,
+            (std::vector<std::string>{"fast_datasharing_01.0f_0.0.1.3", "fastrtps_port7411",
+                                      "sem.fastrtps_port7411_mutex"}));
   EXPECT_EQ(s.bytes, 30u);
   EXPECT_EQ(s.in_use, 4u);
   EXPECT_TRUE(fs::exists(dir / "unrelated_file"));

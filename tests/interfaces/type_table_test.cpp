@@ -232,4 +232,23 @@ TEST(LayoutCheck, RejectsAPaddedPlainTypeNamingIt) {
   EXPECT_THROW(iahrl::idl::check_plain_layout(get("std_msgs/msg/Header")), iahrl::idl::LayoutError);
 }
 
+// A payload no decoder accepts (a bad encapsulation header, bools that are neither 0 nor 1) is
+// refused by every registered type support with false, never an exception out of a reader's take
+// (iahrl/idl/guarded_type.hpp; tests/fuzz/fuzz_checks found the throw).
+TEST(TypeTable, EveryTypeSupportRefusesAMalformedPayloadWithoutThrowing) {
+  for (const iahrl::idl::TypeInfo* t : iahrl::idl::all_types()) {
+    std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type(t->make_type());
+    for (const uint8_t fill : {uint8_t{0x07}, uint8_t{0xff}}) {
+      eprosima::fastrtps::rtps::SerializedPayload_t payload(4096);
+      std::fill(payload.data, payload.data + 4096, fill);  // the header's first byte not zero
+      payload.length = 4096;
+      void* data = type->createData();
+      bool ok = true;
+      EXPECT_NO_THROW(ok = type->deserialize(&payload, data)) << t->ros_name;
+      EXPECT_FALSE(ok) << t->ros_name << " decoded a payload with a bad header";
+      type->deleteData(data);
+    }
+  }
+}
+
 }  // namespace

@@ -140,8 +140,11 @@ int32_t CyclonePeer::create_reader(const std::string& ros_type, const std::strin
 }
 
 int32_t CyclonePeer::create_writer(const std::string& ros_type, const std::string& dds_type,
-                                   const std::string& topic, CycloneReliability reliability) {
-  dds_qos_t* q = Impl::qos(DDS_DURABILITY_VOLATILE, DDS_HISTORY_KEEP_LAST, 10, reliability);
+                                   const std::string& topic, CycloneReliability reliability,
+                                   bool transient_local) {
+  dds_qos_t* q =
+      Impl::qos(transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE,
+                DDS_HISTORY_KEEP_LAST, 10, reliability);
   const dds_entity_t w =
       dds_create_writer(impl_->participant, impl_->topic(ros_type, dds_type, topic), q, nullptr);
   dds_delete_qos(q);

@@ -56,9 +56,11 @@ class CyclonePeer {
   int32_t create_reader(const std::string& ros_type, const std::string& dds_type,
                         const std::string& topic,
                         CycloneReliability reliability = CycloneReliability::kReliable);
+  // `transient_local`: a writer that also matches transient-local (latched) readers.
   int32_t create_writer(const std::string& ros_type, const std::string& dds_type,
                         const std::string& topic,
-                        CycloneReliability reliability = CycloneReliability::kReliable);
+                        CycloneReliability reliability = CycloneReliability::kReliable,
+                        bool transient_local = false);
 
   // Takes one sample into `out` (resized to c_size); false when none arrived within `timeout`.
   bool take(int32_t reader, std::vector<uint64_t>& out, std::chrono::milliseconds timeout);

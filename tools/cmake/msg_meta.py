@@ -321,7 +321,7 @@ def main():
         rihs = type_hash(u, pkg, name, {pkg: dds_pkg})
         table.append(
             f'eprosima::fastdds::dds::TopicDataType* make_{name}() {{\n'
-            f'  auto* t = new {cls}PubSubType();\n'
+            f'  auto* t = new Guarded<{cls}PubSubType>();\n'
             f'  t->setName("{dds_pkg}::{kind}::dds_::{name}_");\n'
             f'  return t;\n}}')
         entries.append(
@@ -356,7 +356,8 @@ def main():
         f.write(header + '\n'.join(i for i in includes if 'PubSub' not in i) + '\n\n' +
                 '\n'.join(check) + '\n')
     with open(os.path.join(out_dir, 'type_table.cpp'), 'w', encoding='utf-8') as f:
-        f.write(header + '#include "iahrl/idl/type_info.hpp"\n\n' + '\n'.join(includes) +
+        f.write(header + '#include "iahrl/idl/guarded_type.hpp"\n#include "iahrl/idl/type_info.hpp"\n\n' +
+                '\n'.join(includes) +
                 '\n\nnamespace iahrl::idl {\nnamespace {\n\n' + '\n\n'.join(table) +
                 '\n\nconst TypeInfo kTypes[] = {\n' + ',\n'.join(entries) +
                 '\n};\n\n}  // namespace\n\n'

@@ -123,4 +123,65 @@ std::optional<std::string> check(const msg::ControlCommand& m) {
       {{"throttle", m.throttle()}, {"brake", m.brake()}, {"steering_rad", m.steering_rad()}});
 }
 
+std::optional<std::string> check(const msg::Decision& m) {
+  if (auto p = check(m.behavior())) return "behavior: " + *p;
+  return std::nullopt;
+}
+
+std::optional<std::string> check(const msg::ReferencePath& m) {
+  const uint64_t n = m.point_count();
+  if (n > msg::ReferencePath_Constants::CAPACITY) return "point_count over capacity";
+  std::optional<std::string> p = finite({{"spacing_m", m.spacing_m()}});
+  if (!p) p = finite_prefix("s_m", m.s_m(), n);
+  if (!p) p = finite_prefix("x_m", m.x_m(), n);
+  if (!p) p = finite_prefix("y_m", m.y_m(), n);
+  if (!p) p = finite_prefix("yaw_rad", m.yaw_rad(), n);
+  if (!p) p = finite_prefix("curvature_1pm", m.curvature_1pm(), n);
+  return p;
+}
+
+std::optional<std::string> check(const msg::LaneMap& m) {
+  const auto& lanes = m.lanes();
+  for (std::size_t i = 0; i < lanes.size(); ++i) {
+    const msg::Lane& l = lanes[i];
+    std::optional<std::string> p =
+        finite({{"width_m", l.width_m()}, {"speed_limit_mps", l.speed_limit_mps()}});
+    for (std::size_t k = 0; !p && k < l.centerline().size(); ++k) {
+      const auto& q = l.centerline()[k];
+      if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))
+        p = "centerline[" + std::to_string(k) + "] is not finite";
+    }
+    for (std::size_t k = 0; !p && k < l.successors().size(); ++k) {
+      const int64_t s = l.successors()[k];
+      if (s < 0 || static_cast<uint64_t>(s) >= lanes.size())
+        p = "successors[" + std::to_string(k) + "] = " + std::to_string(s) + " is no lane";
+    }
+    if (p) return at("lanes", i, p);
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> check(const msg::TaskInfo& m) {
+  const auto& a = m.start().position();
+  const auto& b = m.goal().position();
+  if (auto p = finite({{"target_speed_mps", m.target_speed_mps()},
+                       {"goal_radius_m", m.goal_radius_m()},
+                       {"start.x", a.x()},
+                       {"start.y", a.y()},
+                       {"goal.x", b.x()},
+                       {"goal.y", b.y()},
+                       {"start.orientation.z", m.start().orientation().z()},
+                       {"start.orientation.w", m.start().orientation().w()},
+                       {"goal.orientation.z", m.goal().orientation().z()},
+                       {"goal.orientation.w", m.goal().orientation().w()}}))
+    return p;
+  if (m.action_count() == 0 || m.action_count() > msg::Behaviors_Constants::CAPACITY)
+    return "action_count " + std::to_string(m.action_count()) + " is not 1 to " +
+           std::to_string(msg::Behaviors_Constants::CAPACITY);
+  for (std::size_t k = 0; k < m.route_lanes().size(); ++k)
+    if (m.route_lanes()[k] < 0) return "route_lanes[" + std::to_string(k) + "] is negative";
+  if (m.target_lane() < -1) return "target_lane below -1";
+  return std::nullopt;
+}
+
 }  // namespace iahrl::driving

@@ -1,0 +1,220 @@
+// The whole driving stack (bringup/four_way_h_random.yaml: SUMO, route, predictor, imagination,
+// H-RANDOM, controller, metrics) runs three episodes while a Cyclone DDS participant, another
+// vendor, floods every plain topic the stack reads with malformed samples: NaN and infinite
+// numbers, counts over capacity, negative dimensions, unknown reasons, with stamps of old, current
+// and absurd steps. Every one is dropped at the subscription (driving::check), the graph keeps
+// running, and its episodes are the same, step for step and return for return, as without the
+// peer. Asserted on the metrics' results, and on the peer's writers having matched the stack's
+// readers (else the attack never reached it).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cyclone_peer.hpp"
+#include "iahrl/testing/isolation.hpp"
+#include "iahrl_msgs/msg/behaviors.hpp"
+#include "iahrl_msgs/msg/control_command.hpp"
+#include "iahrl_msgs/msg/decision.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/object_array.hpp"
+#include "iahrl_msgs/msg/predicted_objects.hpp"
+#include "iahrl_msgs/msg/reference_path.hpp"
+#include "iahrl_msgs/msg/step_result.hpp"
+
+namespace iahrl {
+namespace {
+
+namespace fs = std::filesystem;
+namespace msg = iahrl_msgs::msg;
+using namespace std::chrono_literals;
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The per-episode records of one run of the graph (its results file from "per_episode" on).
+std::string run_graph(const fs::path& out) {
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const std::string cmd = std::string("timeout 300 ") + IAHRL_BIN + " launch " + IAHRL_SOURCE +
+                          "/bringup/four_way_h_random.yaml --set metrics.episodes=3" +
+                          " --set metrics.output_dir=" + out.string() + " > " +
+                          (out / "launch.log").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(rc, 0) << "the launch failed; see " << (out / "launch.log");
+  std::ifstream f(out / "four_way_h_random.json");
+  std::stringstream s;
+  s << f.rdbuf();
+  const std::string text = s.str();
+  const auto at = text.find("\"per_episode\"");
+  EXPECT_NE(at, std::string::npos) << "no results in " << out;
+  return at == std::string::npos ? "" : text.substr(at);
+}
+
+// One malformed sample of each kind per topic, the stamp set by the caller.
+struct Attack {
+  testing::CyclonePeer peer{testing::test_domain()};
+  struct Writer {
+    int32_t handle;
+    std::string topic;
+    uint32_t matched = 0;
+  };
+  std::vector<Writer> writers;
+
+  template <class T>
+  int32_t writer(const char* ros_type, const char* dds_type, const char* topic, bool latched) {
+    EXPECT_EQ(peer.c_size(ros_type), sizeof(T)) << ros_type << ": the C and C++ layouts differ";
+    writers.push_back({peer.create_writer(ros_type, dds_type, topic,
+                                          testing::CycloneReliability::kReliable, latched),
+                       topic});
+    return writers.back().handle;
+  }
+
+  int32_t ego = writer<msg::EgoState>("iahrl_msgs/msg/EgoState", "iahrl_msgs::msg::dds_::EgoState_",
+                                      "rt/sim/ego", false);
+  int32_t objects = writer<msg::ObjectArray>(
+      "iahrl_msgs/msg/ObjectArray", "iahrl_msgs::msg::dds_::ObjectArray_", "rt/sim/objects", false);
+  int32_t step = writer<msg::StepResult>(
+      "iahrl_msgs/msg/StepResult", "iahrl_msgs::msg::dds_::StepResult_", "rt/sim/step", false);
+  int32_t command = writer<msg::ControlCommand>("iahrl_msgs/msg/ControlCommand",
+                                                "iahrl_msgs::msg::dds_::ControlCommand_",
+                                                "rt/control/command", false);
+  int32_t predictions = writer<msg::PredictedObjects>("iahrl_msgs/msg/PredictedObjects",
+                                                      "iahrl_msgs::msg::dds_::PredictedObjects_",
+                                                      "rt/perception/predictions", false);
+  int32_t behaviors = writer<msg::Behaviors>("iahrl_msgs/msg/Behaviors",
+                                             "iahrl_msgs::msg::dds_::Behaviors_",
+                                             "rt/imagination/behaviors", false);
+  int32_t decision = writer<msg::Decision>(
+      "iahrl_msgs/msg/Decision", "iahrl_msgs::msg::dds_::Decision_", "rt/decision/behavior", false);
+  int32_t reference = writer<msg::ReferencePath>("iahrl_msgs/msg/ReferencePath",
+                                                 "iahrl_msgs::msg::dds_::ReferencePath_",
+                                                 "rt/route/reference", true);
+  int32_t target = writer<msg::ReferencePath>("iahrl_msgs/msg/ReferencePath",
+                                              "iahrl_msgs::msg::dds_::ReferencePath_",
+                                              "rt/route/target_lane", true);
+
+  template <class T>
+  void send(int32_t w, T sample, uint64_t episode, uint64_t k) {
+    if (const char* only = std::getenv("IAHRL_ATTACK_ONLY")) {  // one topic, when debugging
+      for (const auto& x : writers)
+        if (x.handle == w && x.topic.find(only) == std::string::npos) return;
+    }
+    sample.stamp().episode(episode);
+    sample.stamp().step(k);
+    peer.write(w, &sample);
+  }
+
+  void round(uint64_t episode, uint64_t k) {
+    msg::EgoState e{};
+    e.length_m(4.5);
+    e.width_m(1.8);
+    e.speed_mps(kNan);
+    send(ego, e, episode, k);
+    e.speed_mps(3);
+    e.x_m(kInf);
+    send(ego, e, episode, k);
+    e.x_m(0);
+    e.width_m(-2);
+    send(ego, e, episode, k);
+
+    static msg::ObjectArray o{};
+    o.count(msg::ObjectArray_Constants::CAPACITY + 1);
+    send(objects, o, episode, k);
+    o.count(1);
+    o.objects()[0].y_m(kNan);
+    send(objects, o, episode, k);
+
+    msg::StepResult r{};
+    r.reward(kNan);
+    send(step, r, episode, k);
+    r.reward(0);
+    r.reason(77);
+    send(step, r, episode, k);
+
+    msg::ControlCommand c{};
+    c.throttle(kNan);
+    send(command, c, episode, k);
+
+    static msg::PredictedObjects p{};
+    p.count(msg::PredictedObjects_Constants::CAPACITY + 1);
+    send(predictions, p, episode, k);
+    p.count(1);
+    p.objects()[0].point_count(msg::PredictedTrajectory_Constants::MAX_POINTS + 1);
+    send(predictions, p, episode, k);
+
+    static msg::Behaviors b{};
+    b.count(msg::Behaviors_Constants::CAPACITY + 1);
+    send(behaviors, b, episode, k);
+    b.count(2);
+    b.items()[1].point_count(1);
+    b.items()[1].x_m()[0] = kNan;
+    send(behaviors, b, episode, k);
+
+    static msg::Decision d{};
+    d.behavior().point_count(msg::Behavior_Constants::MAX_TRAJECTORY_POINTS + 1);
+    send(decision, d, episode, k);
+
+    static msg::ReferencePath ref{};
+    ref.point_count(msg::ReferencePath_Constants::CAPACITY + 1);
+    send(reference, ref, episode, k);
+    ref.point_count(2);
+    ref.x_m()[1] = kInf;
+    send(target, ref, episode, k);
+  }
+};
+
+TEST(MalformedPeer, TheDrivingStackDropsEverySampleAndItsEpisodesDoNotChange) {
+  const fs::path dir = fs::temp_directory_path() / ("iahrl_malformed_" + std::to_string(getpid()));
+  const std::string clean = run_graph(dir / "clean");
+  ASSERT_FALSE(clean.empty());
+
+  Attack attack;
+  std::atomic<bool> running{true};
+  std::atomic<uint64_t> rounds{0};
+  std::thread flood([&] {
+    // Stamps: the start, steps the stack is likely at, and absurd ones.
+    const std::array<std::pair<uint64_t, uint64_t>, 5> stamps{
+        {{0, 0}, {0, 100}, {1, 400}, {2, 900}, {1ull << 40, 1ull << 50}}};
+    while (running) {
+      const auto& [episode, k] = stamps[rounds % stamps.size()];
+      attack.round(episode, k + rounds / stamps.size());
+      for (auto& w : attack.writers)
+        w.matched = std::max(w.matched, attack.peer.matched_readers(w.handle));
+      ++rounds;
+      std::this_thread::sleep_for(20ms);  // ~50 rounds a second (a flood is another attack)
+    }
+  });
+  const std::string attacked = run_graph(dir / "attacked");
+  running = false;
+  flood.join();
+
+  for (const auto& w : attack.writers)
+    EXPECT_GT(w.matched, 0u) << w.topic << ": no reader of the stack matched the peer";
+  EXPECT_GT(rounds.load(), 20u) << "the peer hardly sent anything";
+  EXPECT_EQ(attacked, clean) << "the episodes changed under the malformed peer";
+  // The stack said what it dropped (the log is only a cross-check: the data above is the test).
+  std::ifstream log(dir / "attacked" / "launch.log");
+  std::stringstream s;
+  s << log.rdbuf();
+  EXPECT_NE(s.str().find("rejected"), std::string::npos);
+  std::cout << rounds.load() << " rounds of " << attack.writers.size()
+            << " topics; what the stack reported:\n";
+  for (std::string line; std::getline(s, line);)
+    if (line.find("rejected") != std::string::npos) std::cout << "  " << line << "\n";
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace iahrl
