@@ -9,8 +9,8 @@ sim:
     mode: lockstep          # lockstep: step when the command of the step arrived; real_time: every step_s
     command_timeout_s: 10.0 # lockstep: no command for this long is an error (on_command_timeout)
     wait_for_readers: 1     # start when /sim/step has this many readers
-    wait_for_ego_readers: 1 # lockstep: ... and /sim/ego this many (a stack in another container: all of its)
-    on_command_timeout: fail  # lockstep: fail (an error) | abort (end the episode as aborted, go on)
+    wait_for_ego_readers: 1 # lockstep: ... and /sim/ego this many, >= 1 (a stack in another container: all of its)
+    on_command_timeout: fail  # lockstep with the model driver: fail (an error) | abort (end the episode as aborted, go on)
     recover_timeout_s: 300.0  # abort: an episode start unanswered this long is an error (0: never)
     backend: libsumo        # libsumo (in-process) | libtraci (a sumo/sumo-gui process)
     sumo_binary: sumo       # libtraci: sumo | sumo-gui, started by the bridge

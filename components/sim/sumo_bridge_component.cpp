@@ -158,8 +158,8 @@ class SumoBridge {
             ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
     if (episodes_ < 0) throw GraphError("episodes must be >= 0 (0: until stopped)");
     if (!(command_timeout_s_ > 0)) throw GraphError("command_timeout_s must be > 0");
-    if (wait_for_readers_ < 0 || wait_for_ego_readers_ < 0)
-      throw GraphError("wait_for_readers and wait_for_ego_readers must be >= 0");
+    if (wait_for_readers_ < 0) throw GraphError("wait_for_readers must be >= 0");
+    if (wait_for_ego_readers_ < 1) throw GraphError("wait_for_ego_readers must be >= 1");
     if (!(recover_timeout_s_ >= 0))
       throw GraphError("recover_timeout_s must be >= 0 (0: wait for ever)");
     if (const std::string problems = config_.validate(); !problems.empty() && !ctx.describing())
@@ -189,11 +189,16 @@ class SumoBridge {
   // Startup and the lockstep watchdog.
   void tick() {
     if (!started_) {
-      if (static_cast<int64_t>(step_pub_.matched_readers()) < wait_for_readers_) return;
-      if (model_driver_ && !real_time_ &&
-          static_cast<int64_t>(ego_pub_.matched_readers()) <
-              std::max<int64_t>(wait_for_ego_readers_, 1))
+      const bool ready =
+          static_cast<int64_t>(step_pub_.matched_readers()) >= wait_for_readers_ &&
+          (!model_driver_ || real_time_ ||
+           static_cast<int64_t>(ego_pub_.matched_readers()) >= wait_for_ego_readers_);
+      if (!ready) {
+        if (aborted_ > 0)
+          recover_or_fail("after episode " + std::to_string(episode_ - 1) +
+                          " was aborted, the readers are not back");
         return;
+      }
       started_ = true;
       begin_episode();
       return;
@@ -211,14 +216,20 @@ class SumoBridge {
       return;
     }
     // The episode's start went unanswered: its readers are gone or not back yet.
-    const double unanswered = std::chrono::duration<double>(now - unanswered_since_).count();
-    if (recover_timeout_s_ > 0 && unanswered > recover_timeout_s_)
-      throw GraphError(what + "; nothing answered for " + std::to_string(recover_timeout_s_) +
-                       " s (recover_timeout_s)");
+    recover_or_fail(what);
     ctx_.log().warn(what, ": offering episode ", episode_, " again (", step_readers(),
                     " /sim/step readers)");
     ++step_;
     begin_episode(/*again=*/true);
+  }
+
+  // Nothing has answered since unanswered_since_: an error once that is recover_timeout_s ago.
+  void recover_or_fail(const std::string& what) const {
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - unanswered_since_).count();
+    if (recover_timeout_s_ > 0 && waited > recover_timeout_s_)
+      throw GraphError(what + "; nothing answered for " + std::to_string(recover_timeout_s_) +
+                       " s (recover_timeout_s)");
   }
 
   std::string step_readers() const { return std::to_string(step_pub_.matched_readers()); }
@@ -242,6 +253,7 @@ class SumoBridge {
       return;
     }
     started_ = false;  // tick() starts the next episode once /sim/step has its readers
+    unanswered_since_ = std::chrono::steady_clock::now();
   }
 
   void on_command(const msg::ControlCommand& c) {

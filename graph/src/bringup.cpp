@@ -403,8 +403,9 @@ void check_topics(Checker& check, Bringup& b) {
   // Loans cross containers by data sharing, except where a container may die and come back
   // (`respawn`): a process killed while it holds a data-sharing notification's mutex leaves it
   // locked, and Fast DDS 2.9 then throws from the survivor's event thread (its heartbeat's
-  // notify), which ends that process too (tests/sim/abort_test.sh: 2 runs in 5). Those topics
-  // take the shared-memory transport, whose sends survive a dead peer.
+  // notify), which ends that process too (tests/sim/abort_test.sh: 2 runs in 5). Such a
+  // container also leaves the shared-memory transport out (ContainerOptions::shared_memory):
+  // those topics cross by UDP.
   std::set<std::string> supervised;
   for (const ContainerSpec& cs : b.containers)
     if (cs.respawn) supervised.insert(cs.name);

@@ -1,12 +1,15 @@
 #include "iahrl/graph/shm_files.hpp"
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <string_view>
@@ -17,6 +20,26 @@ namespace {
 bool is_dds_file(std::string_view name) {
   return name.starts_with("fastrtps_") || name.starts_with("fast_datasharing_") ||
          name.starts_with("sem.fastrtps_");
+}
+
+// The file a name belongs to: a lock file's (<name>_el, <name>_sl) or a port semaphore's
+// (sem.<port>_mutex) owner, else the name itself.
+std::string owner_of(std::string_view n) {
+  if (n.ends_with("_el") || n.ends_with("_sl")) n.remove_suffix(3);
+  if (n.starts_with("sem.") && n.ends_with("_mutex")) n = n.substr(4, n.size() - 4 - 6);
+  return std::string(n);
+}
+
+// Fast DDS's own liveness test (`fastdds shm clean` uses it): a segment's owner holds an flock on
+// <segment>_el, a port's listeners on <port>_el or <port>_sl, while they live. Unlike /proc it
+// also sees processes in other PID namespaces that share /dev/shm (a container run with
+// --ipc=host).
+bool lock_held(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  close(fd);  // and with it the lock, if this took it
+  return held;
 }
 
 // The names under `dir` that some live process maps or holds open.
@@ -56,8 +79,12 @@ std::set<std::string> used_names(const std::string& dir) {
 
 }  // namespace
 
-std::vector<ShmFile> list_dds_shm_files(const std::string& dir) {
+std::vector<ShmFile> list_dds_shm_files(const std::string& where) {
   std::vector<ShmFile> out;
+  // /proc names files by their real path: /dev/shm may be reached through a link.
+  char* real = realpath(where.c_str(), nullptr);
+  const std::string dir = real ? real : where;
+  std::free(real);
   DIR* d = opendir(dir.c_str());
   if (!d) return out;
   const uid_t me = geteuid();
@@ -79,7 +106,11 @@ std::vector<ShmFile> list_dds_shm_files(const std::string& dir) {
   if (out.empty()) return out;
   // Scanned after listing: a file created in between is young, and the age rule keeps it.
   const std::set<std::string> used = used_names(dir);
-  for (ShmFile& f : out) f.in_use = used.count(f.name) > 0;
+  std::set<std::string> locked;  // owners whose lock file a live process holds
+  for (const ShmFile& f : out)
+    if ((f.name.ends_with("_el") || f.name.ends_with("_sl")) && lock_held(dir + "/" + f.name))
+      locked.insert(owner_of(f.name));
+  for (ShmFile& f : out) f.in_use = used.count(f.name) > 0 || locked.count(owner_of(f.name)) > 0;
   // A port's named mutex (sem.fastrtps_port<N>_mutex) is opened only while the port is opened:
   // it belongs to the port, in use while the port's file is (and while the port is being
   // created, before its file exists).
@@ -96,7 +127,7 @@ std::vector<ShmFile> list_dds_shm_files(const std::string& dir) {
   return out;
 }
 
-ShmSweep sweep_dds_shm_files(double min_age_s, const std::string& dir) {
+ShmSweep sweep_dds_shm_files(double min_age_s, const std::string& dir, bool data_sharing) {
   ShmSweep s;
   for (const ShmFile& f : list_dds_shm_files(dir)) {
     if (f.in_use) {
@@ -104,6 +135,7 @@ ShmSweep sweep_dds_shm_files(double min_age_s, const std::string& dir) {
       continue;
     }
     if (f.age_s < min_age_s) continue;
+    if (!data_sharing && f.name.starts_with("fast_datasharing_")) continue;
     if (unlink((dir + "/" + f.name).c_str()) == 0 || errno == ENOENT) {
       s.removed.push_back(f.name);
       s.bytes += f.bytes;

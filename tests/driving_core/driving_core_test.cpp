@@ -244,8 +244,8 @@ TEST(Checks, DecisionsReferencesMapsAndTasks) {
   task.route_lanes({0, 3});
   task.target_lane(-1);
   EXPECT_EQ(check(task), std::nullopt);
-  task.action_count(0);
-  EXPECT_EQ(check(task), "action_count 0 is not 1 to 4");
+  task.action_count(5);
+  EXPECT_EQ(check(task), "action_count 5 over capacity");
   task.action_count(2);
   task.route_lanes({0, -3});
   EXPECT_EQ(check(task), "route_lanes[1] is negative");

@@ -36,16 +36,36 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const uint8_t* p = data + 1;
   const std::size_t n = size - 1;
   switch (data[0] % 10) {
-    case 0: decode_and_check<msg::EgoState>(p, n); break;
-    case 1: decode_and_check<msg::ObjectArray>(p, n); break;
-    case 2: decode_and_check<msg::PredictedObjects>(p, n); break;
-    case 3: decode_and_check<msg::Behaviors>(p, n); break;
-    case 4: decode_and_check<msg::StepResult>(p, n); break;
-    case 5: decode_and_check<msg::ControlCommand>(p, n); break;
-    case 6: decode_and_check<msg::Decision>(p, n); break;
-    case 7: decode_and_check<msg::ReferencePath>(p, n); break;
-    case 8: decode_and_check<msg::LaneMap>(p, n); break;
-    default: decode_and_check<msg::TaskInfo>(p, n); break;
+    case 0:
+      decode_and_check<msg::EgoState>(p, n);
+      break;
+    case 1:
+      decode_and_check<msg::ObjectArray>(p, n);
+      break;
+    case 2:
+      decode_and_check<msg::PredictedObjects>(p, n);
+      break;
+    case 3:
+      decode_and_check<msg::Behaviors>(p, n);
+      break;
+    case 4:
+      decode_and_check<msg::StepResult>(p, n);
+      break;
+    case 5:
+      decode_and_check<msg::ControlCommand>(p, n);
+      break;
+    case 6:
+      decode_and_check<msg::Decision>(p, n);
+      break;
+    case 7:
+      decode_and_check<msg::ReferencePath>(p, n);
+      break;
+    case 8:
+      decode_and_check<msg::LaneMap>(p, n);
+      break;
+    default:
+      decode_and_check<msg::TaskInfo>(p, n);
+      break;
   }
   return 0;
 }

@@ -232,7 +232,7 @@ TEST(LayoutCheck, RejectsAPaddedPlainTypeNamingIt) {
   EXPECT_THROW(iahrl::idl::check_plain_layout(get("std_msgs/msg/Header")), iahrl::idl::LayoutError);
 }
 
-// A payload no decoder accepts (a bad encapsulation header, bools that are neither 0 nor 1) is
+// A payload no decoder accepts (here a bad encapsulation header) is
 // refused by every registered type support with false, never an exception out of a reader's take
 // (iahrl/idl/guarded_type.hpp; tests/fuzz/fuzz_checks found the throw).
 TEST(TypeTable, EveryTypeSupportRefusesAMalformedPayloadWithoutThrowing) {

@@ -93,9 +93,9 @@ struct Attack {
   int32_t predictions = writer<msg::PredictedObjects>("iahrl_msgs/msg/PredictedObjects",
                                                       "iahrl_msgs::msg::dds_::PredictedObjects_",
                                                       "rt/perception/predictions", false);
-  int32_t behaviors = writer<msg::Behaviors>("iahrl_msgs/msg/Behaviors",
-                                             "iahrl_msgs::msg::dds_::Behaviors_",
-                                             "rt/imagination/behaviors", false);
+  int32_t behaviors =
+      writer<msg::Behaviors>("iahrl_msgs/msg/Behaviors", "iahrl_msgs::msg::dds_::Behaviors_",
+                             "rt/imagination/behaviors", false);
   int32_t decision = writer<msg::Decision>(
       "iahrl_msgs/msg/Decision", "iahrl_msgs::msg::dds_::Decision_", "rt/decision/behavior", false);
   int32_t reference = writer<msg::ReferencePath>("iahrl_msgs/msg/ReferencePath",

@@ -118,10 +118,11 @@ void add_recorder(graph::Bringup& bringup, const std::string& out, const std::st
 }
 
 // A container killed by a signal leaves its shared-memory files behind (Fast DDS removes them
-// only on a clean exit): remove every file no live process uses (iahrl/graph/shm_files.hpp).
-// At least a second old, so that a file another process is creating right now is never one.
+// only on a clean exit): at the end, remove every segment and port no live process uses
+// (iahrl/graph/shm_files.hpp), at least a second old, so that a file another process is
+// creating right now is never one. Data-sharing pools stay (`iahrl shm clean` removes them).
 void sweep_shared_memory() {
-  const graph::ShmSweep s = graph::sweep_dds_shm_files(1.0);
+  const graph::ShmSweep s = graph::sweep_dds_shm_files(1.0, "/dev/shm", /*data_sharing=*/false);
   if (s.removed.empty()) return;
   std::fprintf(stderr, "iahrl launch: removed %zu shared-memory files left behind (%.1f MiB)\n",
                s.removed.size(), static_cast<double>(s.bytes) / (1 << 20));
@@ -233,7 +234,6 @@ int launch(const std::string& file, const std::vector<std::string>& sets,
         const std::string how = WIFEXITED(c.status)
                                     ? "exit code " + std::to_string(WEXITSTATUS(c.status))
                                     : std::string("signal ") + strsignal(WTERMSIG(c.status));
-        if (WIFSIGNALED(c.status)) sweep_shared_memory();  // before a respawn reopens its ports
         if (!ok && !stopping && c.spec->respawn &&
             (c.spec->respawn_max_retries < 0 || c.restarts < c.spec->respawn_max_retries)) {
           std::fprintf(stderr, "iahrl launch: container '%s' failed (%s)%s%s; respawn in %g s\n",

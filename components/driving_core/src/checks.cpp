@@ -175,9 +175,8 @@ std::optional<std::string> check(const msg::TaskInfo& m) {
                        {"goal.orientation.z", m.goal().orientation().z()},
                        {"goal.orientation.w", m.goal().orientation().w()}}))
     return p;
-  if (m.action_count() == 0 || m.action_count() > msg::Behaviors_Constants::CAPACITY)
-    return "action_count " + std::to_string(m.action_count()) + " is not 1 to " +
-           std::to_string(msg::Behaviors_Constants::CAPACITY);
+  if (m.action_count() > msg::Behaviors_Constants::CAPACITY)
+    return "action_count " + std::to_string(m.action_count()) + " over capacity";
   for (std::size_t k = 0; k < m.route_lanes().size(); ++k)
     if (m.route_lanes()[k] < 0) return "route_lanes[" + std::to_string(k) + "] is negative";
   if (m.target_lane() < -1) return "target_lane below -1";

@@ -179,6 +179,7 @@ ReferenceLine lane_reference(const std::vector<driving::LaneInfo>& lanes,
                              const std::vector<int64_t>& chain, double spacing_m) {
   std::vector<double> x, y;
   for (int64_t li : chain) {
+    if (li < 0 || static_cast<std::size_t>(li) >= lanes.size()) return {};  // no such lane
     const auto& c = lanes[static_cast<std::size_t>(li)].centre;
     x.insert(x.end(), c.x.begin(), c.x.end());
     y.insert(y.end(), c.y.begin(), c.y.end());

@@ -8,12 +8,14 @@
 // removes most of them; one killed (SIGKILL, a crash) leaves all of its own behind, and the next
 // process to use the same port number takes the port over, but a segment or a pool is never
 // reused. A file is in use while a live process maps it or holds it open (/proc/<pid>/maps and
-// /proc/<pid>/fd), which covers every kind above, lock files included; a port's semaphore,
-// opened only while the port is being opened, goes with its port.
+// /proc/<pid>/fd), which covers every kind above, lock files included, or while a live process
+// holds the flock of its segment's or port's lock file (Fast DDS's own test, which also sees
+// processes of other PID namespaces); a port's semaphore, opened only while the port is being
+// opened, goes with its port.
 //
 // `iahrl shm list` and `iahrl shm clean` show and remove the leftovers (as `fastdds shm clean`
-// does for segments and ports); `iahrl launch` removes them after a container dies and when it
-// ends.
+// does for segments and ports); `iahrl launch` removes the segments and ports left behind when
+// it ends.
 
 #include <cstdint>
 #include <string>
@@ -40,6 +42,9 @@ struct ShmSweep {
 
 // Removes the files of list_dds_shm_files() that no live process uses and that are at least
 // `min_age_s` old (a file another process has just created may not be mapped yet).
-ShmSweep sweep_dds_shm_files(double min_age_s = 2.0, const std::string& dir = "/dev/shm");
+// `data_sharing: false` keeps the data-sharing pools, which have no lock file: only /proc says
+// whether they are used, and /proc does not show processes of other PID namespaces.
+ShmSweep sweep_dds_shm_files(double min_age_s = 2.0, const std::string& dir = "/dev/shm",
+                             bool data_sharing = true);
 
 }  // namespace iahrl::graph
