@@ -6,8 +6,10 @@
 #   - exactly one episode aborted, with steps > 0 (it was in progress) and success false;
 #   - every other episode ends normally (success, collision, timeout or off route), the ones
 #     after the abort included (they ran with the respawned container);
-#   - the episodes before the fault are the same, step for step and return for return, as in a
-#     run of the same graph without it (the fault did not reach back into them).
+#   - every other episode is the same, step for step and return for return, as in a run of the
+#     same graph without the fault: those before it (the fault did not reach back into them) and
+#     those after it (episode i runs with seed + i, and H-RANDOM draws from a seed of its own per
+#     episode, so the respawned stack drives them exactly as the first one would have).
 # A kill that lands between two episodes (the next start unanswered, nothing in progress) aborts
 # nothing: the bridge offers that start again. Then the run is repeated once.
 # Usage: abort_test.sh BUILD_DIR
@@ -105,29 +107,28 @@ elif len(aborted) != 1 or run.get("aborted") != 1:
 else:
     a = aborted[0]
     bad = [i for i, e in enumerate(eps) if i != a and e["reason"] not in normal]
-    same = all(eps[i]["steps"] == ref[i]["steps"] and eps[i]["return"] == ref[i]["return"]
-               and eps[i]["reason"] == ref[i]["reason"] for i in range(a))
+    differ = [i for i in range(n) if i != a and (eps[i]["steps"], eps[i]["return"],
+              eps[i]["reason"]) != (ref[i]["steps"], ref[i]["return"], ref[i]["reason"])]
     if eps[a]["success"] or eps[a]["steps"] <= 0:
         print("FAIL the aborted episode %d: %s" % (a, eps[a]))
     elif bad:
         print("FAIL episodes %s did not end normally" % bad)
     elif a == n - 1:
         print("FAIL the abort was the last episode: nothing ran after the respawn")
-    elif not same:
-        print("FAIL episodes before the fault differ from the run without it")
+    elif differ:
+        print("FAIL episodes %s differ from the run without the fault" % differ)
     elif [e["episode"] for e in eps] != list(range(n)):
         print("FAIL episode numbers %s" % [e["episode"] for e in eps])
     else:
         print("OK episode %d of %d aborted after %d steps; %d ran after the respawn; "
-              "the %d before it match the run without a fault"
-              % (a, n, eps[a]["steps"], n - 1 - a, a))
+              "the other %d match the run without a fault" % (a, n, eps[a]["steps"], n - 1 - a, n - 1))
 PY
   )
   if [[ $verdict == MISSED ]]; then
     echo "note: attempt $attempt's kill landed between two episodes; trying again"
     continue
   fi
-  if [[ $rc -eq 0 && $verdict == OK* ]] && grep -q "container 'drive' failed (signal Killed); respawn" "$out.log"; then
+  if [[ $rc -eq 0 && $verdict == OK* ]] && grep -q "container 'drive' failed (signal Killed)" "$out.log"; then
     echo "ok: ${verdict#OK }"
     exit 0
   fi
