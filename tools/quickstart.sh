@@ -3,7 +3,8 @@
 #   tools/quickstart.sh demo   install missing Debian packages, build, run the main job
 #   tools/quickstart.sh test   install missing Debian packages and the npm test readers, build,
 #                              run the whole ctest suite (which then needs no registry), then
-#                              build and run the fuzz targets (clang, a build directory of their own)
+#                              build and run the fuzz targets (clang, a build directory of their own);
+#                              IAHRL_SANITIZED_TESTS=1: then the whole suite under ASan + UBSan (build-asan)
 #   tools/quickstart.sh extras   also install the @extra packages: PyTorch (golden values, the
 #                                training benchmark)
 # Both are idempotent: installed packages are skipped and the build is incremental.
@@ -19,7 +20,7 @@ log() { printf '[quickstart] %s\n' "$*"; }
 die() { printf '[quickstart] error: %s\n' "$*" >&2; exit 1; }
 
 usage() {
-  sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   exit 2
 }
 
@@ -89,7 +90,7 @@ run_demo() {
 #     registry: the independent MCAP readers of tests/recorder (pinned by its package-lock.json),
 #     with `npm ci` into $build_dir/npm/bag_readers; skipped while the lockfile is unchanged.
 install_test_tools() {
-  local src=tests/recorder/npm dir="$build_dir/npm/bag_readers"
+  local src=tests/recorder/npm dir="${1:-$build_dir}/npm/bag_readers"
   if [[ -f "$dir/package-lock.json" && -d "$dir/node_modules" ]] &&
     cmp -s "$src/package-lock.json" "$dir/package-lock.json"; then
     log "npm test readers present ($dir)"
@@ -125,10 +126,34 @@ run_fuzz() {
   ctest --test-dir "$fuzz_dir" --output-on-failure --timeout 900
 }
 
+# 3d. With IAHRL_SANITIZED_TESTS=1: the whole ctest suite again, built with AddressSanitizer and
+#     UndefinedBehaviorSanitizer (-DIAHRL_SANITIZE=address,undefined) in $asan_dir. The
+#     libraries iahrl runs on are uninstrumented Debian builds: tests/sanitizers/lsan.supp names
+#     the leaks reported inside them (none is iahrl's), and new_delete_type_mismatch is off (Fast
+#     DDS 2.9 deletes its statistics readers through a base of another size). Not yet in CI: see
+#     README, "Sanitizers".
+asan_dir=${IAHRL_ASAN_BUILD_DIR:-build-asan}
+run_sanitized_tests() {
+  [[ ${IAHRL_SANITIZED_TESTS:-0} == 1 ]] || return 0
+  if [[ ! -f "$asan_dir/CMakeCache.txt" ]]; then
+    log "configuring $asan_dir (ASan + UBSan)"
+    cmake -S . -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+      -DIAHRL_SANITIZE=address,undefined >/dev/null
+  fi
+  log "building the sanitized suite"
+  cmake --build "$asan_dir" -j "$(nproc)"
+  install_test_tools "$asan_dir"
+  log "running ctest under ASan + UBSan"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:detect_odr_violation=0:new_delete_type_mismatch=0 \
+    LSAN_OPTIONS="suppressions=$here/tests/sanitizers/lsan.supp:print_suppressions=0" \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir "$asan_dir" --output-on-failure --timeout 900
+}
+
 [[ $# -eq 1 ]] || usage
 case "$1" in
   demo) install_packages; build; run_demo ;;
-  test) install_packages; build; install_test_tools; run_tests; run_fuzz ;;
+  test) install_packages; build; install_test_tools; run_tests; run_fuzz; run_sanitized_tests ;;
   extras) install_packages; install_packages extras ;;
   -h|--help) usage ;;
   *) usage ;;
