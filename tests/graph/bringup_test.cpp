@@ -1,9 +1,12 @@
 // Bringup validation: every malformed file of bringup_corpus/ fails with exactly the problems its
 // "# expect:" lines name (file:line:col: message), and the project's own graphs pass.
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -102,6 +105,28 @@ TEST(Bringup, RecordsEndpointsAndTopicsThatCrossContainers) {
   const std::string dot = to_dot(b);
   EXPECT_NE(dot.find("\"node:/talker\" -> \"topic:/ping\""), std::string::npos) << dot;
   EXPECT_NE(dot.find("\"topic:/ping\" -> \"node:/listener\""), std::string::npos) << dot;
+}
+
+// A container that may be respawned shares no topic by data sharing (and leaves the shared-memory
+// transport out, container.cpp): a peer killed holding a data-sharing mutex took the survivor
+// with it (tests/sim/abort_test.sh).
+TEST(Bringup, RespawnedContainersShareNoTopicByDataSharing) {
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("iahrl_respawn_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << "containers:\n"
+                         "  - name: source\n"
+                         "    components:\n"
+                         "      - {plugin: demo::Talker, name: talker, params: {rate_hz: 20.0}}\n"
+                         "  - name: sink\n"
+                         "    respawn: true\n"
+                         "    components:\n"
+                         "      - {plugin: demo::Listener, name: listener, params: {expect: 5}}\n";
+  const Bringup b = load_bringup(file.string(), {}, PluginIndex::load_default());
+  std::filesystem::remove(file);
+  ASSERT_EQ(b.containers.size(), 2u);
+  EXPECT_TRUE(b.containers[1].respawn);
+  EXPECT_TRUE(b.containers[0].shared_topics.empty()) << "/ping touches the respawned container";
+  EXPECT_TRUE(b.containers[1].shared_topics.empty());
 }
 
 TEST(Bringup, ParameterFilesFollowTheRos2Format) {
