@@ -13,6 +13,14 @@ case $mode in
     echo "$(wc -l < "$baseline") files already left behind before the suite" ;;
   check)
     [[ -f $baseline ]] || : > "$baseline"
+    # Fast DDS 2.9 sometimes abandons a segment it was creating when its process exits right after
+    # making its participant (a tool that fails at once): a file of a byte or so, with no lock
+    # file and no owner. Named and removed, not counted.
+    while read -r state bytes _ _ _ name; do
+      [[ $state == left && $bytes -le 64 && $name =~ ^fastrtps_[0-9a-z]{16}$ ]] || continue
+      echo "note: an abandoned ${bytes}-byte segment $name (removed)"
+      rm -f "/dev/shm/$name"
+    done < <("$iahrl" shm list --leftover 2>/dev/null)
     new=$(comm -13 "$baseline" <(leftovers))
     if [[ -n $new ]]; then
       echo "FAIL: $(wc -l <<< "$new") shared-memory files left behind by the suite's processes:"

@@ -83,12 +83,14 @@ rc=$?
 kill -INT $demo; wait $demo   # from here on only the player publishes /ping
 
 # 4. Play the bag into a live listener: the recording drives a graph again.
-"$iahrl" bag play "$bag" --topics /ping --rate 4 > "$work/play.log" 2>&1 &
+# (--loop until the echo is done: a player that ended after one pass of about 2 s was sometimes
+# gone before the echo's participant had discovered it, 1 CI run in 3)
+"$iahrl" bag play "$bag" --topics /ping --rate 4 --loop > "$work/play.log" 2>&1 &
 play=$!
 "$iahrl" topic echo /ping --count 3 --timeout 15 > "$work/echo.txt" 2>&1 &&
   grep -q "^seq: " "$work/echo.txt" && ok "bag play publishes the recorded pings into a live graph" ||
   { bad "bag play"; cat "$work/echo.txt" "$work/play.log"; }
-wait $play
+kill -INT $play; wait $play
 grep -q "^played [1-9]" "$work/play.log" && ok "$(tail -1 "$work/play.log")" || bad "play log"
 
 # 5. Bad input gets a clear error.
