@@ -13,11 +13,10 @@ case $mode in
     echo "$(wc -l < "$baseline") files already left behind before the suite" ;;
   check)
     [[ -f $baseline ]] || : > "$baseline"
-    # Fast DDS 2.9 sometimes abandons a segment it was creating when its process exits right after
-    # making its participant (a tool that fails at once): a file of a byte or so, with no lock
-    # file and no owner. Named and removed, not counted.
+    # Segments Fast DDS 2.9 abandoned half made (ShmFile::abandoned in shm_files.hpp: its bug, not
+    # a leak of ours) are named and removed, not counted.
     while read -r state bytes _ _ _ name; do
-      [[ $state == left && $bytes -le 64 && $name =~ ^fastrtps_[0-9a-z]{16}$ ]] || continue
+      [[ $state == abandoned ]] || continue
       echo "note: an abandoned ${bytes}-byte segment $name (removed)"
       rm -f "/dev/shm/$name"
     done < <("$iahrl" shm list --leftover 2>/dev/null)

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "iahrl/driving/checked.hpp"
+#include "iahrl/driving/core.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/qos.hpp"
@@ -56,9 +57,7 @@ class Metrics {
     e.steps = r.episode_steps();
     e.success = r.reason() == msg::StepResult_Constants::REASON_SUCCESS;
     e.collision = r.reason() == msg::StepResult_Constants::REASON_COLLISION;
-    static const char* names[] = {"none",    "success",   "collision",
-                                  "timeout", "off_route", "aborted"};
-    e.reason = r.reason() < std::size(names) ? names[r.reason()] : "unknown";
+    e.reason = iahrl::driving::end_reason_name(r.reason());
     records_.push_back(e);
     if (static_cast<int64_t>(records_.size()) < episodes_) return;
     done_ = true;

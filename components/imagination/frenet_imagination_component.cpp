@@ -116,7 +116,7 @@ class FrenetImagination {
           update_stop_line();
           sync_->retry();
         },
-        iahrl::driving::checked<msg::ReferencePath>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::ReferencePath>());
     ctx.subscribe<msg::ReferencePath>(
         "/route/target_lane",
         [this](const msg::ReferencePath& r) {
@@ -124,7 +124,7 @@ class FrenetImagination {
           target_ = to_reference(r);
           sync_->retry();
         },
-        iahrl::driving::checked<msg::ReferencePath>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::ReferencePath>());
     ctx.subscribe<msg::TaskInfo>(
         "/sim/task",
         [this](const msg::TaskInfo& t) {
@@ -133,14 +133,14 @@ class FrenetImagination {
           update_stop_line();
           sync_->retry();
         },
-        iahrl::driving::checked<msg::TaskInfo>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::TaskInfo>());
     ctx.subscribe<msg::LaneMap>(
         "/sim/map",
         [this](const msg::LaneMap& m) {
           lanes_ = iahrl::driving::lanes_from_msg(m);
           update_stop_line();
         },
-        iahrl::driving::checked<msg::LaneMap>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::LaneMap>());
   }
 
  private:

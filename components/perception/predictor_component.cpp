@@ -77,7 +77,7 @@ class Predictor {
           }
           sync_->retry();
         },
-        iahrl::driving::checked<msg::LaneMap>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::LaneMap>());
     ctx.subscribe<msg::TaskInfo>(
         "/sim/task",
         [this](const msg::TaskInfo& t) {
@@ -87,7 +87,7 @@ class Predictor {
           routed_ = false;
           sync_->retry();  // the step's ego and objects may be waiting
         },
-        iahrl::driving::checked<msg::TaskInfo>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::TaskInfo>());
   }
 
  private:

@@ -72,7 +72,7 @@ class OmplRoutePlanner {
           task_ = t;
           try_plan();
         },
-        iahrl::driving::checked<msg::TaskInfo>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::TaskInfo>());
     ctx.subscribe<msg::LaneMap>(
         "/sim/map",
         [this](const msg::LaneMap& m) {
@@ -80,7 +80,7 @@ class OmplRoutePlanner {
           lanes_ = iahrl::driving::lanes_from_msg(m);
           try_plan();
         },
-        iahrl::driving::checked<msg::LaneMap>({Qos::latched(), {}, true}));
+        iahrl::driving::latched_checked<msg::LaneMap>());
   }
 
  private:

@@ -42,6 +42,19 @@ namespace msg = iahrl_msgs::msg;
 
 namespace {
 
+// EndReason's values are StepResult's REASON_* on the wire.
+using iahrl::driving::EndReason;
+static_assert(static_cast<uint8_t>(EndReason::kSuccess) ==
+              msg::StepResult_Constants::REASON_SUCCESS);
+static_assert(static_cast<uint8_t>(EndReason::kCollision) ==
+              msg::StepResult_Constants::REASON_COLLISION);
+static_assert(static_cast<uint8_t>(EndReason::kTimeout) ==
+              msg::StepResult_Constants::REASON_TIMEOUT);
+static_assert(static_cast<uint8_t>(EndReason::kOffRoute) ==
+              msg::StepResult_Constants::REASON_OFF_ROUTE);
+static_assert(static_cast<uint8_t>(EndReason::kAborted) ==
+              msg::StepResult_Constants::REASON_ABORTED);
+
 EnvConfig read_config(Context& ctx) {
   EnvConfig c;
   const std::string task = ctx.param<std::string>("task");
@@ -245,13 +258,7 @@ class SumoBridge {
     out.reason = iahrl::sim::EndReason::kAborted;
     ++step_;
     publish_step(out);
-    ++episode_;
-    ++step_;
-    if (episodes_ > 0 && episode_ >= static_cast<uint64_t>(episodes_)) {
-      finished_ = true;
-      ctx_.request_shutdown(0);
-      return;
-    }
+    if (!end_episode()) return;
     started_ = false;  // tick() starts the next episode once /sim/step has its readers
     unanswered_since_ = std::chrono::steady_clock::now();
   }
@@ -282,14 +289,20 @@ class SumoBridge {
     ctx_.log().info("episode ", episode_, " (seed ", env_->task().seed,
                     "): ", iahrl::sim::to_string(out.reason), " after ", env_->episode_steps(),
                     " steps, return ", env_->episode_return());
+    if (end_episode()) begin_episode();
+  }
+
+  // After an episode's last step is published: on to the next episode, or, when that was the
+  // last one, the launch is asked to end (false).
+  bool end_episode() {
     ++episode_;
     if (episodes_ > 0 && episode_ >= static_cast<uint64_t>(episodes_)) {
       finished_ = true;
       ctx_.request_shutdown(0);
-      return;
+      return false;
     }
     ++step_;
-    begin_episode();
+    return true;
   }
 
   // `again`: the same episode offered once more after its start went unanswered.

@@ -410,6 +410,7 @@ void check_topics(Checker& check, Bringup& b) {
   for (const ContainerSpec& cs : b.containers)
     if (cs.respawn) supervised.insert(cs.name);
   for (ContainerSpec& cs : b.containers) {
+    cs.shared_memory = !cs.respawn;
     for (const auto& [topic, names] : containers) {
       if (names.size() < 2 || !names.count(cs.name)) continue;
       if (std::any_of(names.begin(), names.end(),

@@ -1012,7 +1012,7 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   o.use_sim_time = spec->use_sim_time;
   o.parameter_services = spec->parameter_services;
   o.shared_topics = spec->shared_topics;
-  o.shared_memory = !spec->respawn;
+  o.shared_memory = spec->shared_memory;
   return run_components(o, spec->components, index);
 }
 

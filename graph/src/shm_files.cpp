@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -40,6 +41,20 @@ bool lock_held(const std::string& path) {
   const bool held = flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
   close(fd);  // and with it the lock, if this took it
   return held;
+}
+
+// A participant's segment name: fastrtps_ and 16 hexadecimal digits.
+bool is_segment_name(std::string_view n) {
+  constexpr std::string_view kPrefix = "fastrtps_";
+  if (!n.starts_with(kPrefix) || n.size() != kPrefix.size() + 16) return false;
+  return std::all_of(n.begin() + kPrefix.size(), n.end(),
+                     [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; });
+}
+
+// See ShmFile::abandoned: a segment too small to hold anything and with no lock file.
+bool is_abandoned_segment(const ShmFile& f, const std::set<std::string>& names) {
+  constexpr uint64_t kMaxBytes = 64;
+  return f.bytes <= kMaxBytes && is_segment_name(f.name) && !names.count(f.name + "_el");
 }
 
 // The names under `dir` that some live process maps or holds open.
@@ -124,6 +139,9 @@ std::vector<ShmFile> list_dds_shm_files(const std::string& where) {
     const std::string port(n.substr(kSem.size(), n.size() - kSem.size() - kMutex.size()));
     f.in_use = !ports.count(port);  // left only with its port
   }
+  std::set<std::string> names;
+  for (const ShmFile& f : out) names.insert(f.name);
+  for (ShmFile& f : out) f.abandoned = !f.in_use && is_abandoned_segment(f, names);
   return out;
 }
 

@@ -127,6 +127,8 @@ TEST(Bringup, RespawnedContainersShareNoTopicByDataSharing) {
   EXPECT_TRUE(b.containers[1].respawn);
   EXPECT_TRUE(b.containers[0].shared_topics.empty()) << "/ping touches the respawned container";
   EXPECT_TRUE(b.containers[1].shared_topics.empty());
+  EXPECT_TRUE(b.containers[0].shared_memory);
+  EXPECT_FALSE(b.containers[1].shared_memory) << "a respawned container leaves SHM out";
 }
 
 TEST(Bringup, ParameterFilesFollowTheRos2Format) {

@@ -79,5 +79,25 @@ TEST(ShmFiles, InUseWhileOpenOrMappedAndTheSweepTakesTheRest) {
   fs::remove_all(dir);
 }
 
+TEST(ShmFiles, ASegmentAbandonedHalfMadeIsToldApart) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("iahrl_shm_abandoned_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "fastrtps_00000000000000aa") << "x";  // 1 byte, no lock file: abandoned
+  std::ofstream(dir / "fastrtps_00000000000000bb") << "x";  // 1 byte with its lock: only left
+  std::ofstream(dir / "fastrtps_00000000000000bb_el") << "";
+  std::ofstream(dir / "fastrtps_00000000000000cc") << std::string(4096, 'x');  // a real size
+  std::ofstream(dir / "fastrtps_port7415") << "x";                             // not a segment
+  std::map<std::string, bool> abandoned;
+  for (const auto& f : list_dds_shm_files(dir.string())) abandoned[f.name] = f.abandoned;
+  EXPECT_EQ(abandoned, (std::map<std::string, bool>{{"fastrtps_00000000000000aa", true},
+                                                    {"fastrtps_00000000000000bb", false},
+                                                    {"fastrtps_00000000000000bb_el", false},
+                                                    {"fastrtps_00000000000000cc", false},
+                                                    {"fastrtps_port7415", false}}));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace iahrl::graph

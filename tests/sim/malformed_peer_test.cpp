@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -107,10 +109,6 @@ struct Attack {
 
   template <class T>
   void send(int32_t w, T sample, uint64_t episode, uint64_t k) {
-    if (const char* only = std::getenv("IAHRL_ATTACK_ONLY")) {  // one topic, when debugging
-      for (const auto& x : writers)
-        if (x.handle == w && x.topic.find(only) == std::string::npos) return;
-    }
     sample.stamp().episode(episode);
     sample.stamp().step(k);
     peer.write(w, &sample);
@@ -183,6 +181,7 @@ TEST(MalformedPeer, TheDrivingStackDropsEverySampleAndItsEpisodesDoNotChange) {
   Attack attack;
   std::atomic<bool> running{true};
   std::atomic<uint64_t> rounds{0};
+  std::mutex matched_mutex;  // guards Attack::Writer::matched
   std::thread flood([&] {
     // Stamps: the start, steps the stack is likely at, and absurd ones.
     const std::array<std::pair<uint64_t, uint64_t>, 5> stamps{
@@ -190,28 +189,71 @@ TEST(MalformedPeer, TheDrivingStackDropsEverySampleAndItsEpisodesDoNotChange) {
     while (running) {
       const auto& [episode, k] = stamps[rounds % stamps.size()];
       attack.round(episode, k + rounds / stamps.size());
-      for (auto& w : attack.writers)
-        w.matched = std::max(w.matched, attack.peer.matched_readers(w.handle));
+      {
+        std::lock_guard<std::mutex> lock(matched_mutex);
+        for (auto& w : attack.writers)
+          w.matched = std::max(w.matched, attack.peer.matched_readers(w.handle));
+      }
       ++rounds;
-      std::this_thread::sleep_for(20ms);  // ~50 rounds a second (a flood is another attack)
+      // ~50 rounds a second. A flood is another attack: every reader keeps the last 10 samples
+      // of a topic from all writers together (KEEP_LAST, no key), so a peer that writes faster
+      // than a stalled stack takes can push a sample of the stack's own out before it is read,
+      // and the lockstep waits for it forever. Seen once in 10 runs at this rate with a
+      // training run loading the machine; the answer is access control (DDS Security), not
+      // validation.
+      std::this_thread::sleep_for(20ms);
     }
   });
-  const std::string attacked = run_graph(dir / "attacked");
+  // A run of three episodes takes about a second: on a loaded machine it can be over before the
+  // peer and the stack have discovered each other, and then nothing was attacked. Such a run is
+  // done again (up to three times): the last must have met the peer on every topic, and every
+  // one must equal the clean run.
+  std::string attacked, log;
+  std::vector<std::string> unmatched;
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    // The last run's readers gone (the peer has seen them leave), the counts start again.
+    for (int i = 0; i < 100; ++i) {
+      uint32_t left = 0;
+      for (const auto& w : attack.writers) left += attack.peer.matched_readers(w.handle);
+      if (left == 0) break;
+      std::this_thread::sleep_for(50ms);
+    }
+    {
+      std::lock_guard<std::mutex> lock(matched_mutex);
+      for (auto& w : attack.writers) w.matched = 0;
+    }
+    const fs::path out = dir / ("attacked_" + std::to_string(attempt));
+    attacked = run_graph(out);
+    EXPECT_EQ(attacked, clean) << "the episodes changed under the malformed peer (run " << attempt
+                               << ", " << out << ")";
+    std::ifstream f(out / "launch.log");
+    std::stringstream text;
+    text << f.rdbuf();
+    log = text.str();
+    unmatched.clear();
+    {
+      std::lock_guard<std::mutex> lock(matched_mutex);
+      for (const auto& w : attack.writers)
+        if (w.matched == 0) unmatched.push_back(w.topic);
+    }
+    const bool reported = log.find("rejected") != std::string::npos;
+    if ((unmatched.empty() && reported) || HasFailure()) break;
+    std::cout << "run " << attempt << " ended with " << unmatched.size()
+              << " topics not yet matched by the peer" << (reported ? "" : ", nothing rejected")
+              << "; again\n";
+  }
   running = false;
   flood.join();
 
-  for (const auto& w : attack.writers)
-    EXPECT_GT(w.matched, 0u) << w.topic << ": no reader of the stack matched the peer";
+  for (const auto& topic : unmatched)
+    ADD_FAILURE() << topic << ": no reader of the stack matched the peer";
   EXPECT_GT(rounds.load(), 20u) << "the peer hardly sent anything";
-  EXPECT_EQ(attacked, clean) << "the episodes changed under the malformed peer";
   // The stack said what it dropped (the log is only a cross-check: the data above is the test).
-  std::ifstream log(dir / "attacked" / "launch.log");
-  std::stringstream s;
-  s << log.rdbuf();
-  EXPECT_NE(s.str().find("rejected"), std::string::npos);
+  EXPECT_NE(log.find("rejected"), std::string::npos);
   std::cout << rounds.load() << " rounds of " << attack.writers.size()
             << " topics; what the stack reported:\n";
-  for (std::string line; std::getline(s, line);)
+  std::stringstream lines(log);
+  for (std::string line; std::getline(lines, line);)
     if (line.find("rejected") != std::string::npos) std::cout << "  " << line << "\n";
   if (!HasFailure()) fs::remove_all(dir);
 }

@@ -40,10 +40,11 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   bag reindex BAG                                   rebuild the summary of a killed recording
   bag echo BAG [TOPIC...] [--json] [--full]         print the recorded messages (YAML, or one
                                                     JSON object per line: topic, type, times, msg)
-  shm list [--leftover]                          Fast DDS's files in /dev/shm, each in use or
-                                                 left behind by a process that is gone
-  shm clean [--min-age S]                        remove the ones left behind (at least S old,
-                                                 default 2)
+  shm list [--leftover]                             Fast DDS's files in /dev/shm, each in use,
+                                                    left behind by a process that is gone, or
+                                                    abandoned half made (a segment with no lock)
+  shm clean [--min-age S]                           remove the ones left behind (at least S old,
+                                                    default 2)
 
 The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 or
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep discovery on this host.

@@ -14,7 +14,8 @@ int shm_list(bool leftover_only) {
     (f.in_use ? used : left) += 1;
     if (!f.in_use) left_bytes += f.bytes;
     if (leftover_only && f.in_use) continue;
-    std::printf("%-7s %10llu B %9.0f s  %s\n", f.in_use ? "in use" : "left",
+    std::printf("%-9s %10llu B %9.0f s  %s\n",
+                f.in_use ? "in use" : (f.abandoned ? "abandoned" : "left"),
                 static_cast<unsigned long long>(f.bytes), f.age_s, f.name.c_str());
   }
   std::fprintf(stderr, "%zu in use, %zu left behind (%.1f MiB)\n", used, left,

@@ -7,6 +7,30 @@
 
 namespace iahrl::driving {
 
+const char* to_string(EndReason r) {
+  switch (r) {
+    case EndReason::kNone:
+      return "none";
+    case EndReason::kSuccess:
+      return "success";
+    case EndReason::kCollision:
+      return "collision";
+    case EndReason::kTimeout:
+      return "timeout";
+    case EndReason::kOffRoute:
+      return "off_route";
+    case EndReason::kAborted:
+      return "aborted";
+  }
+  return "unknown";
+}
+
+const char* end_reason_name(unsigned reason) {
+  return reason <= static_cast<unsigned>(EndReason::kAborted)
+             ? to_string(static_cast<EndReason>(reason))
+             : "unknown";
+}
+
 double wrap_angle(double a) {
   a = std::fmod(a + kPi, 2 * kPi);
   if (a <= 0) a += 2 * kPi;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "iahrl/driving/core.hpp"
 #include "iahrl/graph/atomic_file.hpp"
 
 namespace iahrl::eval {
@@ -43,7 +44,7 @@ Summary summarize(const std::string& task, const std::string& method,
     s.as += static_cast<double>(e.steps) / n;
     s.sr += e.success ? 1.0 / n : 0.0;
     s.cr += e.collision ? 1.0 / n : 0.0;
-    if (e.reason == "aborted") ++s.aborted;
+    if (e.reason == driving::to_string(driving::EndReason::kAborted)) ++s.aborted;
   }
   if (episodes.size() > 1) {
     for (const auto& e : episodes) {

@@ -13,24 +13,6 @@ namespace iahrl::sim {
 namespace fs = std::filesystem;
 using SteadyClock = std::chrono::steady_clock;
 
-const char* to_string(EndReason r) {
-  switch (r) {
-    case EndReason::kNone:
-      return "none";
-    case EndReason::kSuccess:
-      return "success";
-    case EndReason::kCollision:
-      return "collision";
-    case EndReason::kTimeout:
-      return "timeout";
-    case EndReason::kOffRoute:
-      return "off_route";
-    case EndReason::kAborted:
-      return "aborted";
-  }
-  return "?";
-}
-
 std::string EnvConfig::validate() const {
   std::ostringstream o;
   auto need = [&](bool ok, const std::string& what) {

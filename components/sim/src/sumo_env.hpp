@@ -33,15 +33,8 @@ class ConfigError : public std::runtime_error {
 };
 
 enum class EgoDriver : uint8_t { kModel, kSumo };
-enum class EndReason : uint8_t {
-  kNone = 0,
-  kSuccess = 1,
-  kCollision = 2,
-  kTimeout = 3,
-  kOffRoute = 4,
-  kAborted = 5  // set by the bridge: the episode was cut short (a peer stopped answering)
-};
-const char* to_string(EndReason r);
+using driving::EndReason;
+using driving::to_string;
 
 struct EnvConfig {
   TaskSpec task;

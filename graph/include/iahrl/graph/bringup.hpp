@@ -61,8 +61,11 @@ struct ContainerSpec {
   double respawn_delay_s = 0.0;
   int respawn_max_retries = -1;
   std::vector<ComponentSpec> components;
-  std::set<std::string> shared_topics;  // resolved topics with endpoints in other containers
-                                        // (data sharing), none of them respawned
+  // The transports, decided for every container in one place (load_bringup; see there why a
+  // respawned container's differ): topics whose endpoints are in other containers, none of them
+  // respawned, cross by data sharing; the shared-memory transport is on unless `respawn`.
+  std::set<std::string> shared_topics;
+  bool shared_memory = true;
   std::string location;
 };
 

@@ -28,6 +28,10 @@ struct ShmFile {
   uint64_t bytes = 0;
   double age_s = 0;  // since its inode last changed (creation, or the resize right after)
   bool in_use = false;
+  // Left behind half made: Fast DDS 2.9 sometimes abandons a participant's segment it was
+  // creating when its process exits right after making the participant (a tool that fails at
+  // once). Such a segment (fastrtps_<16 hex digits>) is a byte or so, with no lock file.
+  bool abandoned = false;
 };
 
 // Fast DDS's files under `dir`, each with whether a live process uses it. Files of other users

@@ -13,4 +13,10 @@ graph::SubscriptionOptions<Msg> checked(graph::SubscriptionOptions<Msg> options 
   return options;
 }
 
+// A latched topic (the task, the lane map, the route) read into a private copy: it is kept.
+template <class Msg>
+graph::SubscriptionOptions<Msg> latched_checked() {
+  return checked<Msg>({graph::Qos::latched(), {}, /*copy=*/true});
+}
+
 }  // namespace iahrl::driving

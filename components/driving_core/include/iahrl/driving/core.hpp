@@ -11,6 +11,20 @@ namespace iahrl::driving {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// How an episode ended, with the values StepResult.REASON_* carries on the wire (the bridge
+// asserts they agree). Named once here for the simulator's log, the metrics and their files.
+enum class EndReason : uint8_t {
+  kNone = 0,
+  kSuccess = 1,
+  kCollision = 2,
+  kTimeout = 3,
+  kOffRoute = 4,
+  kAborted = 5  // set by the bridge: the episode was cut short (a peer stopped answering)
+};
+const char* to_string(EndReason r);  // "none", "success", ..., "aborted"
+// The name of a wire value; "unknown" for one outside the enum.
+const char* end_reason_name(unsigned reason);
+
 double wrap_angle(double a);  // to (-pi, pi]
 // Navigational degrees (0 north, clockwise) <-> mathematical radians (0 east, counter-clockwise).
 double nav_deg_to_yaw(double deg);

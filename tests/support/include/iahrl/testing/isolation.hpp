@@ -18,7 +18,11 @@ uint32_t test_domain();
 eprosima::fastdds::dds::DomainParticipantQos loopback_participant_qos(const std::string& name);
 
 // Cyclone DDS configuration (XML for dds_create_domain) pinned to `lo`, multicast off, unicast
-// discovery of 127.0.0.1 peers.
+// discovery of 127.0.0.1 peers. Cyclone announces itself to those peers when it starts, answers
+// each new participant's announcement once, and then only every SPDPInterval (30 s by default):
+// when that one answer is lost (it was, 1 run in 4 of tests/sim/malformed_peer_test.cpp under
+// load: Cyclone saw the Fast DDS participant, which never saw Cyclone), a peer that lives for a
+// second was never found. Here the interval is 1 s.
 std::string cyclone_loopback_config(uint32_t domain);
 
 }  // namespace iahrl::testing
