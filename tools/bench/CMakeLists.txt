@@ -31,3 +31,7 @@ set_target_properties(iahrl_bench_udp_guard PROPERTIES RUNTIME_OUTPUT_DIRECTORY 
 add_executable(iahrl_bench_publish publish/publish_bench.cpp)
 target_link_libraries(iahrl_bench_publish PRIVATE iahrl::graph iahrl_warnings)
 set_target_properties(iahrl_bench_publish PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
+
+add_executable(iahrl_bench_checks checks/checks_bench.cpp)
+target_link_libraries(iahrl_bench_checks PRIVATE iahrl_driving_msgs iahrl_warnings)
+set_target_properties(iahrl_bench_checks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
