@@ -4,7 +4,8 @@
 #   tools/quickstart.sh test   install missing Debian packages and the npm test readers, build,
 #                              run the whole ctest suite (which then needs no registry), then
 #                              build and run the fuzz targets (clang, a build directory of their own);
-#                              IAHRL_SANITIZED_TESTS=1: then the whole suite under ASan + UBSan (build-asan)
+#                              IAHRL_SANITIZED_TESTS=1 (CI sets it): then the whole suite under
+#                              ASan + UBSan (build-asan) and the threaded core under TSan (build-tsan)
 #   tools/quickstart.sh extras   also install the @extra packages: PyTorch (golden values, the
 #                                training benchmark)
 # Both are idempotent: installed packages are skipped and the build is incremental.
@@ -130,8 +131,7 @@ run_fuzz() {
 #     UndefinedBehaviorSanitizer (-DIAHRL_SANITIZE=address,undefined) in $asan_dir. The
 #     libraries iahrl runs on are uninstrumented Debian builds: tests/sanitizers/lsan.supp names
 #     the leaks reported inside them (none is iahrl's), and new_delete_type_mismatch is off (Fast
-#     DDS 2.9 deletes its statistics readers through a base of another size). Not yet in CI: see
-#     README, "Sanitizers".
+#     DDS 2.9 deletes its statistics readers through a base of another size). README, "Sanitizers".
 asan_dir=${IAHRL_ASAN_BUILD_DIR:-build-asan}
 run_sanitized_tests() {
   [[ ${IAHRL_SANITIZED_TESTS:-0} == 1 ]] || return 0
@@ -150,10 +150,39 @@ run_sanitized_tests() {
     ctest --test-dir "$asan_dir" --output-on-failure --timeout 900
 }
 
+# 3e. With IAHRL_SANITIZED_TESTS=1: ThreadSanitizer on the threaded core (the executor and its
+#     lazy wake, the container, StepSync, the recorder) in $tsan_dir, only those tests and what
+#     they load built; tests/sanitizers/tsan.supp names the uninstrumented Debian libraries whose
+#     own reports it hides.
+tsan_dir=${IAHRL_TSAN_BUILD_DIR:-build-tsan}
+tsan_tests=(graph_basics_test graph_container_test graph_step_sync_test recorder_test)
+run_tsan_tests() {
+  [[ ${IAHRL_SANITIZED_TESTS:-0} == 1 ]] || return 0
+  if [[ ! -f "$tsan_dir/CMakeCache.txt" ]]; then
+    log "configuring $tsan_dir (TSan)"
+    cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIAHRL_SANITIZE=thread \
+      -DIAHRL_NATIVE=OFF >/dev/null
+  fi
+  log "building the TSan tests"
+  cmake --build "$tsan_dir" -j "$(nproc)" --target "${tsan_tests[@]}" iahrl_demo_components \
+    iahrl_recorder
+  local t bin domain=220  # after the suites, beside none of their domains (10 up)
+  for t in "${tsan_tests[@]}"; do
+    bin=$(find "$tsan_dir/tests" -type f -name "$t" -perm -u+x | head -1)
+    [[ -n $bin ]] || die "no $t in $tsan_dir"
+    log "running $t under TSan (domain $domain)"
+    TSAN_OPTIONS="suppressions=$here/tests/sanitizers/tsan.supp:halt_on_error=1" \
+      IAHRL_TEST_DOMAIN=$domain ROS_DOMAIN_ID=$domain ROS_LOCALHOST_ONLY=1 "$bin" ||
+      die "$t failed under ThreadSanitizer"
+    domain=$((domain + 1))
+  done
+}
+
 [[ $# -eq 1 ]] || usage
 case "$1" in
   demo) install_packages; build; run_demo ;;
-  test) install_packages; build; install_test_tools; run_tests; run_fuzz; run_sanitized_tests ;;
+  test) install_packages; build; install_test_tools; run_tests; run_fuzz; run_sanitized_tests
+    run_tsan_tests ;;
   extras) install_packages; install_packages extras ;;
   -h|--help) usage ;;
   *) usage ;;

@@ -5,13 +5,17 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <future>
 #include <map>
 #include <mutex>
+#include <new>
 #include <set>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -87,28 +91,57 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     std::map<std::string, ProfileStat> profile;
   };
 
+  // A typed writer. Its loans are DDS's own samples, except where DDS places them off the
+  // type's alignment: Fast DDS 2.9's data-sharing pool (topics that cross containers) puts a
+  // sample 4 bytes past an 8-byte boundary (the encapsulation header before it), and reading or
+  // writing a double there is undefined behaviour (UBSan reports it; a vectorised loop that
+  // assumes the alignment may fault). There a loan is an aligned buffer of this writer's, and
+  // publishing it writes a copy (one memcpy-sized serialization) into the pool.
   class Writer final : public WriterPort {
    public:
     Writer(dds::DataWriter* w, const idl::TypeInfo& type, std::string topic)
         : writer_(w), type_(type), topic_(std::move(topic)) {}
+    ~Writer() override {
+      for (void* b : free_) ::operator delete(b, std::align_val_t(type_.cpp_align));
+    }
     void* loan(bool zeroed) override {
-      void* sample = nullptr;
-      const auto init = zeroed ? dds::DataWriter::LoanInitializationKind::ZERO_LOAN_INITIALIZATION
-                               : dds::DataWriter::LoanInitializationKind::NO_LOAN_INITIALIZATION;
-      const ReturnCode_t rc = writer_->loan_sample(sample, init);
-      if (rc != ReturnCode_t::RETCODE_OK) {
-        throw GraphError("cannot loan a sample on " + topic_ + " (" + type_.ros_name +
-                         "): pool exhausted or type not plain (code " + std::to_string(rc()) + ")");
+      if (!staged_.load(std::memory_order_relaxed)) {
+        void* sample = dds_loan(zeroed);
+        if (reinterpret_cast<std::uintptr_t>(sample) % type_.cpp_align == 0) return sample;
+        writer_->discard_loan(sample);
+        staged_.store(true, std::memory_order_relaxed);  // the pool's placement never changes
       }
-      return sample;
+      void* buffer = nullptr;
+      {
+        std::lock_guard<std::mutex> lock(free_mutex_);
+        if (!free_.empty()) {
+          buffer = free_.back();
+          free_.pop_back();
+        }
+      }
+      if (!buffer) buffer = ::operator new(type_.cpp_size, std::align_val_t(type_.cpp_align));
+      if (zeroed) std::memset(buffer, 0, type_.cpp_size);
+      return buffer;
     }
     void publish_loan(void* sample) override {
+      if (staged_.load(std::memory_order_relaxed)) {
+        const bool ok = writer_->write(sample);
+        recycle(sample);
+        if (!ok) throw GraphError("publishing on " + topic_ + " failed");
+        return;
+      }
       if (!writer_->write(sample)) {
         writer_->discard_loan(sample);
         throw GraphError("publishing on " + topic_ + " failed");
       }
     }
-    void discard_loan(void* sample) noexcept override { writer_->discard_loan(sample); }
+    void discard_loan(void* sample) noexcept override {
+      if (staged_.load(std::memory_order_relaxed)) {
+        recycle(sample);
+      } else {
+        writer_->discard_loan(sample);
+      }
+    }
     void publish_copy(const void* sample) override {
       if (!writer_->write(const_cast<void*>(sample))) {
         throw GraphError("publishing on " + topic_ + " failed");
@@ -128,9 +161,32 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     }
 
    private:
+    void* dds_loan(bool zeroed) {
+      void* sample = nullptr;
+      const auto init = zeroed ? dds::DataWriter::LoanInitializationKind::ZERO_LOAN_INITIALIZATION
+                               : dds::DataWriter::LoanInitializationKind::NO_LOAN_INITIALIZATION;
+      const ReturnCode_t rc = writer_->loan_sample(sample, init);
+      if (rc != ReturnCode_t::RETCODE_OK) {
+        throw GraphError("cannot loan a sample on " + topic_ + " (" + type_.ros_name +
+                         "): pool exhausted or type not plain (code " + std::to_string(rc()) + ")");
+      }
+      return sample;
+    }
+    void recycle(void* buffer) noexcept {
+      std::lock_guard<std::mutex> lock(free_mutex_);
+      try {
+        free_.push_back(buffer);
+      } catch (...) {
+        ::operator delete(buffer, std::align_val_t(type_.cpp_align));
+      }
+    }
+
     dds::DataWriter* writer_;
     const idl::TypeInfo& type_;
     std::string topic_;
+    std::atomic<bool> staged_{false};  // loans are this writer's aligned buffers
+    std::mutex free_mutex_;
+    std::vector<void*> free_;  // buffers of published or discarded staged loans
   };
 
   // The DDS listener of a subscription schedules one drain task per burst on the owner's
@@ -186,8 +242,41 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
 
     void deliver(const void* sample, const dds::SampleInfo& info) {
       if (owner->failed.load() || impl->executor.stopping()) return;
+      // A sample read in place from Fast DDS's data-sharing pool sits off its type's alignment
+      // (see Writer): the callback gets an aligned copy instead.
+      const std::size_t align = type->cpp_align;
+      if (align > 1 && reinterpret_cast<std::uintptr_t>(sample) % align != 0) {
+        if (!aligned_copy) aligned_copy = AlignedBuffer(type->cpp_size, align);
+        std::memcpy(aligned_copy.get(), sample, type->cpp_size);
+        sample = aligned_copy.get();
+      }
       handler(sample, meta_of(info));
     }
+
+    // One sample's worth of memory at a given alignment.
+    class AlignedBuffer {
+     public:
+      AlignedBuffer() = default;
+      AlignedBuffer(std::size_t size, std::size_t align)
+          : p_(::operator new(size, std::align_val_t(align))), align_(align) {}
+      AlignedBuffer(AlignedBuffer&& o) noexcept
+          : p_(std::exchange(o.p_, nullptr)), align_(o.align_) {}
+      AlignedBuffer& operator=(AlignedBuffer&& o) noexcept {
+        std::swap(p_, o.p_);
+        std::swap(align_, o.align_);
+        return *this;
+      }
+      ~AlignedBuffer() {
+        if (p_) ::operator delete(p_, std::align_val_t(align_));
+      }
+      void* get() const noexcept { return p_; }
+      explicit operator bool() const noexcept { return p_ != nullptr; }
+
+     private:
+      void* p_ = nullptr;
+      std::size_t align_ = 1;
+    };
+    AlignedBuffer aligned_copy;  // for samples DDS placed off alignment
   };
 
   // A subscription delivering serialized payloads. Types this container also uses typed are

@@ -46,9 +46,8 @@ Cost measure(const char* name, const T& sample, long iterations) {
   }
   auto copy = std::make_unique<T>();
   Cost c;
-  c.check_ns = ns_per_call(iterations, [&] {
-    g_sink = g_sink + (iahrl::driving::check(sample) ? 1u : 0u);
-  });
+  c.check_ns =
+      ns_per_call(iterations, [&] { g_sink = g_sink + (iahrl::driving::check(sample) ? 1u : 0u); });
   c.copy_ns = ns_per_call(iterations, [&] {
     std::memcpy(static_cast<void*>(copy.get()), static_cast<const void*>(&sample), sizeof(T));
     g_sink = g_sink + reinterpret_cast<const unsigned char*>(copy.get())[sizeof(T) / 2];

@@ -68,6 +68,7 @@ struct TypeInfo {
   const char* package;     // the idl/ package that built it (differs for distro variants)
   bool plain;              // no strings or sequences anywhere: eligible for loans
   std::size_t cpp_size;    // sizeof of the generated class (plain types, else 0)
+  std::size_t cpp_align;   // alignof of the generated class (plain types, else 0)
   std::size_t cdr_size;    // XCDR1 serialized size (plain types, else 0)
   const char* definition;  // ros2msg text: the .msg, then each dependency after a ===/MSG: line
   const char* type_hash;   // "RIHS01_<sha256 hex>" (REP 2011), as Jazzy's rosidl computes it
