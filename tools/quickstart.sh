@@ -21,7 +21,7 @@ log() { printf '[quickstart] %s\n' "$*"; }
 die() { printf '[quickstart] error: %s\n' "$*" >&2; exit 1; }
 
 usage() {
-  sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   exit 2
 }
 
@@ -165,14 +165,19 @@ run_tsan_tests() {
   fi
   log "building the TSan tests"
   cmake --build "$tsan_dir" -j "$(nproc)" --target "${tsan_tests[@]}" iahrl_demo_components \
-    iahrl_recorder
+    iahrl_bench_components iahrl_recorder
   local t bin domain=220  # after the suites, beside none of their domains (10 up)
+  # Only what these tests load is built: the loader test that loads every indexed plugin runs in
+  # the other suites. setarch -R: GCC 12's TSan cannot map its shadow with full ASLR on kernels
+  # with more than 28 bits of mmap randomisation.
+  local filter=--gtest_filter=-PluginLoader.EveryIndexedClassLoads
   for t in "${tsan_tests[@]}"; do
-    bin=$(find "$tsan_dir/tests" -type f -name "$t" -perm -u+x | head -1)
+    bin=$(find "$tsan_dir/tests" -type f -name "$t" -perm -u+x 2>/dev/null | head -1 || true)
     [[ -n $bin ]] || die "no $t in $tsan_dir"
     log "running $t under TSan (domain $domain)"
     TSAN_OPTIONS="suppressions=$here/tests/sanitizers/tsan.supp:halt_on_error=1" \
-      IAHRL_TEST_DOMAIN=$domain ROS_DOMAIN_ID=$domain ROS_LOCALHOST_ONLY=1 "$bin" ||
+      IAHRL_TEST_DOMAIN=$domain ROS_DOMAIN_ID=$domain ROS_LOCALHOST_ONLY=1 \
+      setarch "$(uname -m)" -R "$bin" "$filter" ||
       die "$t failed under ThreadSanitizer"
     domain=$((domain + 1))
   done

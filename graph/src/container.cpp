@@ -107,7 +107,8 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     void* loan(bool zeroed) override {
       if (!staged_.load(std::memory_order_relaxed)) {
         void* sample = dds_loan(zeroed);
-        if (reinterpret_cast<std::uintptr_t>(sample) % type_.cpp_align == 0) return sample;
+        if (type_.cpp_align <= 1 || reinterpret_cast<std::uintptr_t>(sample) % type_.cpp_align == 0)
+          return sample;
         writer_->discard_loan(sample);
         staged_.store(true, std::memory_order_relaxed);  // the pool's placement never changes
       }

@@ -49,7 +49,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 std::string run_graph(const fs::path& out) {
   fs::remove_all(out);
   fs::create_directories(out);
-  const std::string cmd = std::string("timeout 300 ") + IAHRL_BIN + " launch " + IAHRL_SOURCE +
+  const std::string cmd = std::string("timeout 120 ") + IAHRL_BIN + " launch " + IAHRL_SOURCE +
                           "/bringup/four_way_h_random.yaml --set metrics.episodes=3" +
                           " --set metrics.output_dir=" + out.string() + " > " +
                           (out / "launch.log").string() + " 2>&1";
@@ -212,11 +212,16 @@ TEST(MalformedPeer, TheDrivingStackDropsEverySampleAndItsEpisodesDoNotChange) {
   std::vector<std::string> unmatched;
   for (int attempt = 1; attempt <= 3; ++attempt) {
     // The last run's readers gone (the peer has seen them leave), the counts start again.
+    uint32_t left = 0;
     for (int i = 0; i < 100; ++i) {
-      uint32_t left = 0;
+      left = 0;
       for (const auto& w : attack.writers) left += attack.peer.matched_readers(w.handle);
       if (left == 0) break;
       std::this_thread::sleep_for(50ms);
+    }
+    if (left != 0) {  // (no ASSERT: the flood thread must be joined below)
+      ADD_FAILURE() << "the last run's readers were still matched 5 s after it ended";
+      break;
     }
     {
       std::lock_guard<std::mutex> lock(matched_mutex);

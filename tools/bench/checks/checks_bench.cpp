@@ -50,6 +50,7 @@ Cost measure(const char* name, const T& sample, long iterations) {
       ns_per_call(iterations, [&] { g_sink = g_sink + (iahrl::driving::check(sample) ? 1u : 0u); });
   c.copy_ns = ns_per_call(iterations, [&] {
     std::memcpy(static_cast<void*>(copy.get()), static_cast<const void*>(&sample), sizeof(T));
+    asm volatile("" ::: "memory");  // every copy happens: none is merged with the next
     g_sink = g_sink + reinterpret_cast<const unsigned char*>(copy.get())[sizeof(T) / 2];
   });
   std::printf("| %-28s | %9zu | %10.1f | %10.1f | %6.2f |\n", name, sizeof(T), c.check_ns,
@@ -107,7 +108,7 @@ void step_cost(const char* what, const Samples& s, long iterations) {
   add(measure("StepResult", *s.step, iterations), 2);
   add(measure("ControlCommand", *s.command, iterations), 1);
   measure("ReferencePath (once a route)", *s.reference, iterations);
-  std::printf("| %-28s | %9s | %10.1f | %10.1f | %6.2f |\n", "one lockstep step (13 takes)", "",
+  std::printf("| %-28s | %9s | %10.1f | %10.1f | %6.2f |\n", "one lockstep step (12 takes)", "",
               step.check_ns, step.copy_ns, step.check_ns / step.copy_ns);
 }
 

@@ -8,7 +8,9 @@ warm-up.
       containers until it ends or --duration passes (then stops it);
   tools/bench/soak/soak.py --attach REGEX [--duration S] [--out CSV]
       samples the running processes whose command line matches REGEX (e.g. the training runs
-      of tools/experiment.py), picking up new ones as they start.
+      of tools/experiment.py), picking up new ones as they start;
+  tools/bench/soak/soak.py --report CSV [--warmup S] ...
+      judges the samples of an earlier run again.
 
 For a training graph, give the replay buffer a capacity it reaches within the warm-up (it grows
 by design until full: `--set decision.sac.replay=2000` fills in ~60K steps), e.g.
@@ -18,10 +20,11 @@ by design until full: `--set decision.sac.replay=2000` fills in ~60K steps), e.g
 
 Every sample is a CSV row (t_s, pid, rss_kib, fds, threads, shm_maps); the machine's count of
 /dev/shm entries is sampled too (pid 0). At the end, for every process sampled over at least
---min-span seconds after --warmup, the report gives the values at the end of the warm-up and at
-the last sample and the RSS slope (least squares, MiB per hour). A process is flat when its RSS
-grew by less than --rss-tolerance (fraction) after the warm-up and its descriptors, threads and
-mapped shared-memory files did not grow; the exit code is 1 when one is not.
+--min-span seconds after --warmup, the report gives the values of the first and the last fifth
+of the span judged and the RSS slope (least squares, MiB per hour). A process is flat when the
+median RSS of the last fifth of the judged span exceeds that of the first fifth by less than
+--rss-tolerance (fraction), and the most descriptors, threads and mapped shared-memory files seen
+in the last fifth are no more than in the first; the exit code is 1 when one is not.
 """
 import argparse
 import csv
@@ -29,6 +32,7 @@ import os
 import re
 import shlex
 import signal
+import statistics
 import subprocess
 import sys
 import time
@@ -80,7 +84,8 @@ def report(rows, a):
         if pid:
             by_pid.setdefault(pid, []).append((t, rss, fds, threads, shm))
     flat_all, judged = True, 0
-    print('| pid | sampled s | RSS MiB (warm → end) | RSS MiB/h | fds | threads | shm files | flat |')
+    print('| pid | sampled s | RSS MiB (first → last fifth) | RSS MiB/h | fds | threads | shm files '
+          '| flat |')
     print('|---:|---:|---:|---:|---:|---:|---:|:---:|')
     for pid, s in sorted(by_pid.items()):
         t0 = s[0][0]
@@ -89,13 +94,19 @@ def report(rows, a):
             print(f'| {pid} | {s[-1][0] - t0:.0f} | too short after the warm-up | | | | | |')
             continue
         judged += 1
-        w, e = after[0], after[-1]
-        rss_growth = (e[1] - w[1]) / w[1]
-        flat = rss_growth < a.rss_tolerance and all(e[i] <= w[i] for i in (2, 3, 4))
+        # The first and the last fifth of the judged span: RSS by their medians, the counts by
+        # their maxima (a thread that comes and goes is not growth; one more that stays is).
+        k = max(1, len(after) // 5)
+        first, last = after[:k], after[-k:]
+        w = [statistics.median(x[1] for x in first)] + [max(x[i] for x in first) for i in (2, 3, 4)]
+        e = [statistics.median(x[1] for x in last)] + [max(x[i] for x in last) for i in (2, 3, 4)]
+        rss_growth = (e[0] - w[0]) / w[0]
+        flat = rss_growth < a.rss_tolerance and all(e[i] <= w[i] for i in (1, 2, 3))
         flat_all &= flat
         mib_h = slope_per_hour([x[0] for x in after], [x[1] / 1024 for x in after])
-        print(f'| {pid} | {e[0] - t0:.0f} | {w[1] / 1024:.1f} → {e[1] / 1024:.1f} | {mib_h:+.2f} '
-              f'| {w[2]} → {e[2]} | {w[3]} → {e[3]} | {w[4]} → {e[4]} | {"yes" if flat else "NO"} |')
+        print(f'| {pid} | {after[-1][0] - t0:.0f} | {w[0] / 1024:.1f} → {e[0] / 1024:.1f} '
+              f'| {mib_h:+.2f} | {w[1]} → {e[1]} | {w[2]} → {e[2]} | {w[3]} → {e[3]} '
+              f'| {"yes" if flat else "NO"} |')
     shm = [r[5] for r in rows if r[1] == 0]
     if shm:
         print(f'\n/dev/shm entries on the machine: {shm[0]} at the start, {shm[-1]} at the end, '
@@ -111,6 +122,7 @@ def main():
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument('--launch', metavar='BRINGUP')
     g.add_argument('--attach', metavar='REGEX')
+    g.add_argument('--report', metavar='CSV', help='judge the samples of an earlier run')
     p.add_argument('--set', action='append', default=[], metavar='K=V')
     p.add_argument('--duration', type=float, default=3600.0, help='seconds (default 3600)')
     p.add_argument('--every', type=float, default=10.0, help='seconds between samples (10)')
@@ -121,6 +133,12 @@ def main():
                    help='RSS growth after the warm-up still flat, a fraction (0.05)')
     p.add_argument('--out', default='soak.csv')
     a = p.parse_args()
+
+    if a.report:
+        with open(a.report, newline='') as f:
+            rows = [(float(r[0]), int(r[1])) + tuple(int(x) for x in r[2:])
+                    for r in csv.reader(f) if r and r[0] != 't_s']
+        sys.exit(0 if report(rows, a) else 1)
 
     launcher = None
     if a.launch:

@@ -17,7 +17,7 @@
 //     void tick() {
 //       auto s = pub_.loan();              // plain types: the sample lives in DDS memory
 //       s->seq(n_++);                      // (contents are recycled: set every field)
-//       pub_.publish(std::move(s));        // no copy in-process, nor across containers
+//       pub_.publish(std::move(s));        // no copy in-process (across containers: Loan)
 //     }
 //     ...
 //   };
@@ -96,7 +96,7 @@ class RejectionLog {
 class WriterPort {
  public:
   virtual ~WriterPort() = default;
-  virtual void* loan(bool zeroed) = 0;  // a sample in DDS memory (plain types)
+  virtual void* loan(bool zeroed) = 0;  // a sample in DDS memory, or staged (see Loan)
   virtual void publish_loan(void* sample) = 0;
   virtual void discard_loan(void* sample) noexcept = 0;
   virtual void publish_copy(const void* sample) = 0;
@@ -190,7 +190,12 @@ class ProfileStage {
 // --- typed endpoints -------------------------------------------------------------------------
 
 // A sample loaned from a publisher: fill it, then publish(std::move(loan)). A loan that is never
-// published is returned to DDS when destroyed.
+// published is returned to DDS when destroyed. In one container the sample is DDS's own and no
+// byte is copied. On a topic that crosses containers (Fast DDS's data sharing) DDS would place
+// it 4 bytes off the type's 8-byte alignment, which no C++ code may read or write: there the
+// loan is an aligned buffer of the publisher's, copied into DDS's shared pool when published, and
+// each reader in another process gets an aligned copy too (one copy a side, no serialization
+// format change; graph/src/container.cpp, Writer).
 template <class Msg>
 class Loan {
  public:

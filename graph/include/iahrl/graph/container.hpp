@@ -31,8 +31,9 @@ struct ContainerOptions {
   // Each component's ROS 2 parameter services (list, describe, get, get_types, set,
   // set_atomically; see param_server.hpp) and the container's /parameter_events writer.
   bool parameter_services = true;
-  // Topics that cross containers: their endpoints use data sharing (zero-copy between
-  // processes); all others keep it off (zero-copy inside the process on Fast DDS 2.9).
+  // Topics that cross containers: their endpoints use data sharing (no serialization between
+  // processes; one aligned copy a side, see Loan); all others keep it off (zero-copy inside
+  // the process on Fast DDS 2.9).
   std::set<std::string> shared_topics;
   // The shared-memory transport (UDPv4 always). A container that may be killed and started
   // again (`respawn` in a bringup) leaves it out: Fast DDS 2.9's peers then sometimes never
