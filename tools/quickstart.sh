@@ -110,17 +110,24 @@ run_tests() {
   ctest --test-dir "$build_dir" --output-on-failure --timeout 600
 }
 
+# Configures a build directory of its own once (Release, Ninja, the given options); later runs
+# build it incrementally.
+configure_once() {
+  local dir=$1 what=$2
+  shift 2
+  [[ -f "$dir/CMakeCache.txt" ]] && return
+  log "configuring $dir ($what)"
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+}
+
 # 3c. The fuzz targets (tests/fuzz): a clang build of their own (libFuzzer, ASan, UBSan) in
 #     $fuzz_dir; each replays its corpus and its regressions, then runs a bounded number of new
 #     inputs (IAHRL_FUZZ_RUNS, default 20000).
 fuzz_dir=${IAHRL_FUZZ_BUILD_DIR:-build-fuzz}
 run_fuzz() {
-  if [[ ! -f "$fuzz_dir/CMakeCache.txt" ]]; then
-    log "configuring $fuzz_dir (clang, libFuzzer, ASan + UBSan)"
-    cmake -S . -B "$fuzz_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIAHRL_FUZZ=ON \
-      -DCMAKE_C_COMPILER=clang-16 -DCMAKE_CXX_COMPILER=clang++-16 \
-      -DIAHRL_FUZZ_RUNS="${IAHRL_FUZZ_RUNS:-20000}" >/dev/null
-  fi
+  configure_once "$fuzz_dir" "clang, libFuzzer, ASan + UBSan" -DIAHRL_FUZZ=ON \
+    -DCMAKE_C_COMPILER=clang-16 -DCMAKE_CXX_COMPILER=clang++-16 \
+    -DIAHRL_FUZZ_RUNS="${IAHRL_FUZZ_RUNS:-20000}"
   log "building the fuzz targets"
   cmake --build "$fuzz_dir" -j "$(nproc)"
   log "running the fuzz targets"
@@ -135,11 +142,7 @@ run_fuzz() {
 asan_dir=${IAHRL_ASAN_BUILD_DIR:-build-asan}
 run_sanitized_tests() {
   [[ ${IAHRL_SANITIZED_TESTS:-0} == 1 ]] || return 0
-  if [[ ! -f "$asan_dir/CMakeCache.txt" ]]; then
-    log "configuring $asan_dir (ASan + UBSan)"
-    cmake -S . -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-      -DIAHRL_SANITIZE=address,undefined >/dev/null
-  fi
+  configure_once "$asan_dir" "ASan + UBSan" -DIAHRL_SANITIZE=address,undefined
   log "building the sanitized suite"
   cmake --build "$asan_dir" -j "$(nproc)"
   install_test_tools "$asan_dir"
@@ -158,11 +161,7 @@ tsan_dir=${IAHRL_TSAN_BUILD_DIR:-build-tsan}
 tsan_tests=(graph_basics_test graph_container_test graph_step_sync_test recorder_test)
 run_tsan_tests() {
   [[ ${IAHRL_SANITIZED_TESTS:-0} == 1 ]] || return 0
-  if [[ ! -f "$tsan_dir/CMakeCache.txt" ]]; then
-    log "configuring $tsan_dir (TSan)"
-    cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIAHRL_SANITIZE=thread \
-      -DIAHRL_NATIVE=OFF >/dev/null
-  fi
+  configure_once "$tsan_dir" "TSan" -DIAHRL_SANITIZE=thread -DIAHRL_NATIVE=OFF
   log "building the TSan tests"
   cmake --build "$tsan_dir" -j "$(nproc)" --target "${tsan_tests[@]}" iahrl_demo_components \
     iahrl_bench_components iahrl_recorder

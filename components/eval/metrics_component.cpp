@@ -55,9 +55,7 @@ class Metrics {
     e.episode = r.stamp().episode();
     e.episode_return = r.episode_return();
     e.steps = r.episode_steps();
-    e.success = r.reason() == msg::StepResult_Constants::REASON_SUCCESS;
-    e.collision = r.reason() == msg::StepResult_Constants::REASON_COLLISION;
-    e.reason = iahrl::driving::end_reason_name(r.reason());
+    e.reason = iahrl::driving::end_reason_of(r.reason());
     records_.push_back(e);
     if (static_cast<int64_t>(records_.size()) < episodes_) return;
     done_ = true;

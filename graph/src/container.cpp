@@ -59,6 +59,53 @@ int64_t to_ns(const eprosima::fastrtps::rtps::Time_t& t) {
   return static_cast<int64_t>(t.seconds()) * 1000000000LL + t.nanosec();
 }
 
+// A DDS sample's memory passes between a writer's loans and the readers that take it through
+// Fast DDS's payload pool, whose reference counts are atomics inside libfastrtps. Debian ships
+// that library uninstrumented, so ThreadSanitizer cannot see the hand-over and reports a reader's
+// last read of a sample and the writer's next write into the recycled payload as a race. These
+// mark the hand-over where iahrl holds the sample: released after the last access, acquired
+// before the first. Elsewhere they compile to nothing.
+#if defined(__SANITIZE_THREAD__)
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+void sample_acquired(const void* p) { __tsan_acquire(const_cast<void*>(p)); }
+void sample_released(const void* p) { __tsan_release(const_cast<void*>(p)); }
+#else
+void sample_acquired(const void*) {}
+void sample_released(const void*) {}
+#endif
+
+// One sample's worth of memory at a given alignment.
+class AlignedBuffer {
+ public:
+  AlignedBuffer() = default;
+  AlignedBuffer(std::size_t size, std::size_t align)
+      : p_(::operator new(size, std::align_val_t(align))), align_(align) {}
+  // Takes back memory that release() gave out.
+  static AlignedBuffer adopt(void* p, std::size_t align) noexcept {
+    AlignedBuffer b;
+    b.p_ = p;
+    b.align_ = align;
+    return b;
+  }
+  AlignedBuffer(AlignedBuffer&& o) noexcept : p_(std::exchange(o.p_, nullptr)), align_(o.align_) {}
+  AlignedBuffer& operator=(AlignedBuffer&& o) noexcept {
+    std::swap(p_, o.p_);
+    std::swap(align_, o.align_);
+    return *this;
+  }
+  ~AlignedBuffer() {
+    if (p_) ::operator delete(p_, std::align_val_t(align_));
+  }
+  void* get() const noexcept { return p_; }
+  void* release() noexcept { return std::exchange(p_, nullptr); }
+  explicit operator bool() const noexcept { return p_ != nullptr; }
+
+ private:
+  void* p_ = nullptr;
+  std::size_t align_ = 1;
+};
+
 SampleMeta meta_of(const dds::SampleInfo& info) {
   SampleMeta m{to_ns(info.source_timestamp), to_ns(info.reception_timestamp), {}};
   const auto& guid = info.sample_identity.writer_guid();
@@ -101,9 +148,6 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
    public:
     Writer(dds::DataWriter* w, const idl::TypeInfo& type, std::string topic)
         : writer_(w), type_(type), topic_(std::move(topic)) {}
-    ~Writer() override {
-      for (void* b : free_) ::operator delete(b, std::align_val_t(type_.cpp_align));
-    }
     void* loan(bool zeroed) override {
       if (!staged_.load(std::memory_order_relaxed)) {
         void* sample = dds_loan(zeroed);
@@ -112,17 +156,17 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
         writer_->discard_loan(sample);
         staged_.store(true, std::memory_order_relaxed);  // the pool's placement never changes
       }
-      void* buffer = nullptr;
+      AlignedBuffer buffer;
       {
         std::lock_guard<std::mutex> lock(free_mutex_);
         if (!free_.empty()) {
-          buffer = free_.back();
+          buffer = std::move(free_.back());
           free_.pop_back();
         }
       }
-      if (!buffer) buffer = ::operator new(type_.cpp_size, std::align_val_t(type_.cpp_align));
-      if (zeroed) std::memset(buffer, 0, type_.cpp_size);
-      return buffer;
+      if (!buffer) buffer = AlignedBuffer(type_.cpp_size, type_.cpp_align);
+      if (zeroed) std::memset(buffer.get(), 0, type_.cpp_size);
+      return buffer.release();  // back through publish_loan or discard_loan
     }
     void publish_loan(void* sample) override {
       if (staged_.load(std::memory_order_relaxed)) {
@@ -131,6 +175,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
         if (!ok) throw GraphError("publishing on " + topic_ + " failed");
         return;
       }
+      sample_released(sample);
       if (!writer_->write(sample)) {
         writer_->discard_loan(sample);
         throw GraphError("publishing on " + topic_ + " failed");
@@ -164,21 +209,23 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
    private:
     void* dds_loan(bool zeroed) {
       void* sample = nullptr;
-      const auto init = zeroed ? dds::DataWriter::LoanInitializationKind::ZERO_LOAN_INITIALIZATION
-                               : dds::DataWriter::LoanInitializationKind::NO_LOAN_INITIALIZATION;
-      const ReturnCode_t rc = writer_->loan_sample(sample, init);
+      // Zeroed here rather than by DDS, so that the zeroing comes after the hand-over mark.
+      const ReturnCode_t rc = writer_->loan_sample(
+          sample, dds::DataWriter::LoanInitializationKind::NO_LOAN_INITIALIZATION);
       if (rc != ReturnCode_t::RETCODE_OK) {
         throw GraphError("cannot loan a sample on " + topic_ + " (" + type_.ros_name +
                          "): pool exhausted or type not plain (code " + std::to_string(rc()) + ")");
       }
+      sample_acquired(sample);
+      if (zeroed) std::memset(sample, 0, type_.cpp_size);
       return sample;
     }
     void recycle(void* buffer) noexcept {
+      AlignedBuffer b = AlignedBuffer::adopt(buffer, type_.cpp_align);
       std::lock_guard<std::mutex> lock(free_mutex_);
       try {
-        free_.push_back(buffer);
-      } catch (...) {
-        ::operator delete(buffer, std::align_val_t(type_.cpp_align));
+        free_.push_back(std::move(b));
+      } catch (...) {  // no room in the free list: b frees the buffer
       }
     }
 
@@ -187,7 +234,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     std::string topic_;
     std::atomic<bool> staged_{false};  // loans are this writer's aligned buffers
     std::mutex free_mutex_;
-    std::vector<void*> free_;  // buffers of published or discarded staged loans
+    std::vector<AlignedBuffer> free_;  // buffers of published or discarded staged loans
   };
 
   // The DDS listener of a subscription schedules one drain task per burst on the owner's
@@ -233,10 +280,16 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
           dds::DataReader* r;
           dds::LoanableSequence<uint8_t>& s;
           dds::SampleInfoSeq& i;
-          ~ReturnLoan() { r->return_loan(s, i); }
+          ~ReturnLoan() {
+            for (dds::LoanableCollection::size_type k = 0; k < i.length(); ++k)
+              if (i[k].valid_data) sample_released(s.buffer()[k]);
+            r->return_loan(s, i);
+          }
         } guard{reader, samples, infos};
         for (dds::LoanableCollection::size_type k = 0; k < infos.length(); ++k) {
-          if (infos[k].valid_data) deliver(samples.buffer()[k], infos[k]);
+          if (!infos[k].valid_data) continue;
+          sample_acquired(samples.buffer()[k]);
+          deliver(samples.buffer()[k], infos[k]);
         }
       }
     }
@@ -254,29 +307,6 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
       handler(sample, meta_of(info));
     }
 
-    // One sample's worth of memory at a given alignment.
-    class AlignedBuffer {
-     public:
-      AlignedBuffer() = default;
-      AlignedBuffer(std::size_t size, std::size_t align)
-          : p_(::operator new(size, std::align_val_t(align))), align_(align) {}
-      AlignedBuffer(AlignedBuffer&& o) noexcept
-          : p_(std::exchange(o.p_, nullptr)), align_(o.align_) {}
-      AlignedBuffer& operator=(AlignedBuffer&& o) noexcept {
-        std::swap(p_, o.p_);
-        std::swap(align_, o.align_);
-        return *this;
-      }
-      ~AlignedBuffer() {
-        if (p_) ::operator delete(p_, std::align_val_t(align_));
-      }
-      void* get() const noexcept { return p_; }
-      explicit operator bool() const noexcept { return p_ != nullptr; }
-
-     private:
-      void* p_ = nullptr;
-      std::size_t align_ = 1;
-    };
     AlignedBuffer aligned_copy;  // for samples DDS placed off alignment
   };
 

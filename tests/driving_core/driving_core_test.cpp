@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "iahrl/driving/checks.hpp"
 #include "iahrl/driving/core.hpp"
@@ -116,6 +117,15 @@ TEST(Angles, NavigationalDegrees) {
   EXPECT_NEAR(nav_deg_to_yaw(90), 0, 1e-12);
   EXPECT_NEAR(yaw_to_nav_deg(kPi), 270, 1e-12);
   EXPECT_NEAR(wrap_angle(3 * kPi), kPi, 1e-12);
+}
+
+TEST(EndReasons, WireValuesMapToTheEnumAndItsNames) {
+  EXPECT_EQ(end_reason_of(0), EndReason::kNone);
+  EXPECT_EQ(end_reason_of(1), EndReason::kSuccess);
+  EXPECT_EQ(end_reason_of(5), EndReason::kAborted);
+  EXPECT_STREQ(to_string(end_reason_of(4)), "off_route");
+  EXPECT_THROW(end_reason_of(6), std::invalid_argument);
+  EXPECT_THROW(end_reason_of(255), std::invalid_argument);
 }
 
 TEST(LaneMap, RoundTripsEveryField) {

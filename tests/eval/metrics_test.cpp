@@ -11,6 +11,8 @@
 namespace iahrl::eval {
 namespace {
 
+using driving::EndReason;
+
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream f(p);
   std::stringstream s;
@@ -19,10 +21,10 @@ std::string slurp(const std::filesystem::path& p) {
 }
 
 TEST(Metrics, ThePapersDefinitions) {
-  std::vector<EpisodeRecord> e{{0, 10.0, 100, true, false, "success"},
-                               {1, -2.0, 50, false, true, "collision"},
-                               {2, 4.0, 600, false, false, "timeout"},
-                               {3, 8.0, 250, true, false, "success"}};
+  std::vector<EpisodeRecord> e{{0, 10.0, 100, EndReason::kSuccess},
+                               {1, -2.0, 50, EndReason::kCollision},
+                               {2, 4.0, 600, EndReason::kTimeout},
+                               {3, 8.0, 250, EndReason::kSuccess}};
   const Summary s = summarize("four_way", "sumo", e);
   EXPECT_EQ(s.episodes, 4u);
   EXPECT_DOUBLE_EQ(s.ar, 5.0);
@@ -37,8 +39,8 @@ TEST(Metrics, ThePapersDefinitions) {
 // An episode the bridge aborted (a peer stopped answering) counts as an episode, never as a
 // success or a collision, and the summary says how many there were.
 TEST(Metrics, AbortedEpisodesCountAgainstSuccess) {
-  std::vector<EpisodeRecord> e{{0, 10.0, 100, true, false, "success"},
-                               {1, 3.0, 40, false, false, "aborted"}};
+  std::vector<EpisodeRecord> e{{0, 10.0, 100, EndReason::kSuccess},
+                               {1, 3.0, 40, EndReason::kAborted}};
   const Summary s = summarize("four_way", "iahrl", e);
   EXPECT_EQ(s.episodes, 2u);
   EXPECT_EQ(s.aborted, 1u);
@@ -51,7 +53,7 @@ TEST(Metrics, AbortedEpisodesCountAgainstSuccess) {
 TEST(Metrics, WritesJsonCsvAndMarkdown) {
   const auto dir = std::filesystem::temp_directory_path() / "iahrl_metrics_test";
   std::filesystem::remove_all(dir);
-  std::vector<EpisodeRecord> e{{0, 1.5, 10, true, false, "success"}};
+  std::vector<EpisodeRecord> e{{0, 1.5, 10, EndReason::kSuccess}};
   write_results(dir.string(), "t_m", summarize("t", "m", e), e);
   EXPECT_EQ(slurp(dir / "t_m.csv"), "method,AR,AS,SR,CR,episodes\nm,1.500,10.0,1.000,0.000,1\n");
   const std::string json = slurp(dir / "t_m.json");

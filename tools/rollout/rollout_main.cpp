@@ -327,12 +327,10 @@ class Runner {
     e.episode = index;
     e.episode_return = ret;
     e.steps = steps;
-    e.success = out.reason == EndReason::kSuccess;
-    e.collision = out.reason == EndReason::kCollision;
-    e.reason = iahrl::sim::to_string(out.reason);
+    e.reason = out.reason;
     std::printf("episode %llu (seed %llu): %s after %llu steps, return %g\n",
                 static_cast<unsigned long long>(index), static_cast<unsigned long long>(seed),
-                e.reason.c_str(), static_cast<unsigned long long>(steps), ret);
+                iahrl::sim::to_string(e.reason), static_cast<unsigned long long>(steps), ret);
     std::fflush(stdout);
     return e;
   }

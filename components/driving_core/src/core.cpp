@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace iahrl::driving {
 
@@ -25,10 +27,10 @@ const char* to_string(EndReason r) {
   return "unknown";
 }
 
-const char* end_reason_name(unsigned reason) {
-  return reason <= static_cast<unsigned>(EndReason::kAborted)
-             ? to_string(static_cast<EndReason>(reason))
-             : "unknown";
+EndReason end_reason_of(unsigned reason) {
+  if (reason > static_cast<unsigned>(EndReason::kAborted))
+    throw std::invalid_argument("end reason " + std::to_string(reason) + " is not one of 0..5");
+  return static_cast<EndReason>(reason);
 }
 
 double wrap_angle(double a) {

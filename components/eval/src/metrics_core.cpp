@@ -42,9 +42,9 @@ Summary summarize(const std::string& task, const std::string& method,
   for (const auto& e : episodes) {
     s.ar += e.episode_return / n;
     s.as += static_cast<double>(e.steps) / n;
-    s.sr += e.success ? 1.0 / n : 0.0;
-    s.cr += e.collision ? 1.0 / n : 0.0;
-    if (e.reason == driving::to_string(driving::EndReason::kAborted)) ++s.aborted;
+    s.sr += e.success() ? 1.0 / n : 0.0;
+    s.cr += e.collision() ? 1.0 / n : 0.0;
+    if (e.reason == driving::EndReason::kAborted) ++s.aborted;
   }
   if (episodes.size() > 1) {
     for (const auto& e : episodes) {
@@ -70,9 +70,9 @@ std::string to_json(const Summary& s, const std::vector<EpisodeRecord>& episodes
     const auto& e = episodes[i];
     o << (i ? "," : "") << "\n    {\"episode\": " << e.episode
       << ", \"return\": " << num(e.episode_return, 6) << ", \"steps\": " << e.steps
-      << ", \"success\": " << (e.success ? "true" : "false")
-      << ", \"collision\": " << (e.collision ? "true" : "false")
-      << ", \"reason\": " << quoted(e.reason) << "}";
+      << ", \"success\": " << (e.success() ? "true" : "false")
+      << ", \"collision\": " << (e.collision() ? "true" : "false")
+      << ", \"reason\": " << quoted(driving::to_string(e.reason)) << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();

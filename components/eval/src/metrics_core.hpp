@@ -6,15 +6,17 @@
 #include <string>
 #include <vector>
 
+#include "iahrl/driving/core.hpp"
+
 namespace iahrl::eval {
 
 struct EpisodeRecord {
   uint64_t episode = 0;
   double episode_return = 0;
   uint64_t steps = 0;
-  bool success = false;
-  bool collision = false;
-  std::string reason;  // success | collision | timeout | off_route | aborted
+  driving::EndReason reason = driving::EndReason::kNone;
+  bool success() const { return reason == driving::EndReason::kSuccess; }
+  bool collision() const { return reason == driving::EndReason::kCollision; }
 };
 
 struct Summary {

@@ -22,8 +22,9 @@ enum class EndReason : uint8_t {
   kAborted = 5  // set by the bridge: the episode was cut short (a peer stopped answering)
 };
 const char* to_string(EndReason r);  // "none", "success", ..., "aborted"
-// The name of a wire value; "unknown" for one outside the enum.
-const char* end_reason_name(unsigned reason);
+// A wire value (StepResult.reason) as the enum; std::invalid_argument for one outside it (the
+// subscription checks refuse such a message before a component reads it).
+EndReason end_reason_of(unsigned reason);
 
 double wrap_angle(double a);  // to (-pi, pi]
 // Navigational degrees (0 north, clockwise) <-> mathematical radians (0 east, counter-clockwise).
