@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <new>
+#include <optional>
 #include <set>
 #include <thread>
 #include <utility>
@@ -1013,29 +1014,40 @@ void Container::add(const ComponentSpec& spec) {
     std::lock_guard lock(m.mutex);
     m.by_context[rec.ctx.get()] = &rec;
   }
-  // Construct on the component's own group so its constructor never races its callbacks.
-  std::promise<void> done;
-  auto fut = done.get_future();
-  m.executor.post(rec.group, [&] {
+  // Construct on the component's own group so its constructor never races its callbacks. A
+  // failure comes back as its message, not as the exception: an exception object shared between
+  // two threads is freed by whichever drops it last, through reference counts that
+  // ThreadSanitizer cannot see (libstdc++ is uninstrumented), so it reported that free as a race.
+  struct Failure {
+    bool parameter = false;  // a ParameterError: rethrown as one
+    std::string what;
+  };
+  // Shared with the task: after a timeout it may still run when this call has returned.
+  auto done = std::make_shared<std::promise<std::optional<Failure>>>();
+  auto fut = done->get_future();
+  m.executor.post(rec.group, [&rec, factory, done] {
+    std::optional<Failure> failure;
     try {
       rec.object = factory(*rec.ctx);
-      done.set_value();
+    } catch (const ParameterError& e) {
+      failure = Failure{true, e.what()};
+    } catch (const std::exception& e) {
+      failure = Failure{false, e.what()};
     } catch (...) {
-      done.set_exception(std::current_exception());
+      failure = Failure{false, "an exception that is not a std::exception"};
     }
+    done->set_value(std::move(failure));
   });
-  try {
-    if (fut.wait_for(std::chrono::minutes(5)) != std::future_status::ready) {
-      throw GraphError("constructor did not return within 5 minutes");
-    }
-    fut.get();
-  } catch (const ParameterError&) {
-    rec.failed.store(true);
-    throw;
-  } catch (const std::exception& e) {
+  if (fut.wait_for(std::chrono::minutes(5)) != std::future_status::ready) {
     rec.failed.store(true);
     throw GraphError("component '" + spec.name + "' (" + spec.plugin +
-                     "): constructor threw: " + e.what());
+                     "): constructor did not return within 5 minutes");
+  }
+  if (const std::optional<Failure> failure = fut.get()) {
+    rec.failed.store(true);
+    if (failure->parameter) throw ParameterError(failure->what);
+    throw GraphError("component '" + spec.name + "' (" + spec.plugin +
+                     "): constructor threw: " + failure->what);
   }
   if (m.options.parameter_services) m.start_parameter_server(rec);
   m.publish_graph();
