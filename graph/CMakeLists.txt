@@ -1,6 +1,7 @@
 # The component framework: libiahrl_graph (container, executor, loader, bringup, ROS 2 graph).
 find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED)  # DDS Security keystores (src/security.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(zstd REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(lz4 REQUIRED IMPORTED_TARGET liblz4)
@@ -26,12 +27,13 @@ add_library(iahrl_graph SHARED
   src/probe.cpp
   src/raw_type.cpp
   src/ros_graph.cpp
+  src/security.cpp
   src/shm_files.cpp
   src/transport.cpp)
 add_library(iahrl::graph ALIAS iahrl_graph)
 target_include_directories(iahrl_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(iahrl_graph PUBLIC iahrl::interfaces fastrtps fastcdr
-                                  PRIVATE yaml-cpp dl ZLIB::ZLIB PkgConfig::zstd PkgConfig::lz4
+                                  PRIVATE yaml-cpp dl ZLIB::ZLIB OpenSSL::Crypto PkgConfig::zstd PkgConfig::lz4
                                           iahrl_files iahrl_warnings)
 # Next to the plugin index, which the loader finds through this library's location.
 set_target_properties(iahrl_graph PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IAHRL_LIB_DIR})

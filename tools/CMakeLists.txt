@@ -1,6 +1,6 @@
 find_package(yaml-cpp REQUIRED)
 add_executable(iahrl iahrl/main.cpp iahrl/bag.cpp iahrl/launch.cpp iahrl/introspect.cpp iahrl/param.cpp
-                     iahrl/shm.cpp)
+                     iahrl/security.cpp iahrl/shm.cpp)
 target_link_libraries(iahrl PRIVATE iahrl::graph yaml-cpp iahrl_warnings)
 set_target_properties(iahrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IAHRL_BIN_DIR})
 add_subdirectory(bench)

@@ -13,6 +13,7 @@
 #include "iahrl/graph/backend.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/loader.hpp"
+#include "iahrl/graph/security.hpp"
 #include "iahrl/graph/transport.hpp"
 #include "suggest.hpp"
 
@@ -474,7 +475,7 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       if (!check.is_map(cn, "a container")) continue;
       check.keys(cn,
                  {"name", "threads", "wake", "on_error", "use_sim_time", "parameter_services",
-                  "respawn", "respawn_delay", "respawn_max_retries", "components"},
+                  "respawn", "respawn_delay", "respawn_max_retries", "enclave", "components"},
                  "a container");
       cs.name = check.string(cn, "name", true, "container").value_or("");
       if (!cs.name.empty()) {
@@ -504,6 +505,19 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       cs.respawn_delay_s = check.number(cn, "respawn_delay", 0.0, 3600.0, what).value_or(0.0);
       cs.respawn_max_retries = static_cast<int>(
           check.integer(cn, "respawn_max_retries", -1, 1000000, what).value_or(-1));
+      if (auto e = check.string(cn, "enclave", false, what)) cs.enclave = *e;
+      try {
+        enclave_directory("", cs.enclave);  // the name's checks
+        // Enforce: a container that could not start securely is an error now, not at launch
+        const SecurityOptions security = security_from_env(cs.enclave);
+        const std::string missing = missing_security_file(security);
+        if (!missing.empty() && security.enforce)
+          check.add(cn["enclave"] ? cn["enclave"] : cn,
+                    what + ": security is enforced and enclave '" + security.enclave + "' lacks " +
+                        missing);
+      } catch (const GraphError& e) {
+        check.add(cn["enclave"] ? cn["enclave"] : cn, what + ": " + e.what());
+      }
       const YAML::Node comps = cn["components"];
       if (!comps || !comps.IsSequence() || comps.size() == 0) {
         check.add(comps ? comps : cn, what + ": 'components' must be a non-empty list");

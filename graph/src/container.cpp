@@ -691,7 +691,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   // --- internals -------------------------------------------------------------------------
 
   DataSharing sharing(const std::string& ros_topic) const {
-    return options.shared_topics.count(ros_topic) ? DataSharing::kOn : DataSharing::kOff;
+    return !secure && options.shared_topics.count(ros_topic) ? DataSharing::kOn : DataSharing::kOff;
   }
 
   // The topic `ros` with DDS type `type_name`, created on first use; a topic has one type.
@@ -919,6 +919,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   std::mutex parameter_events_mutex;
   dds::DataWriter* parameter_events = nullptr;
 
+  bool secure = false;       // DDS Security on (ContainerOptions::security)
   std::string profile_dir;   // IAHRL_PROFILE_DIR; empty: no profiling
   std::mutex profile_mutex;  // guards every Record::profile map and the five below
   int64_t first_callback_ns = 0, last_callback_ns = 0, busy_since_ns = 0, busy_ns = 0;
@@ -929,7 +930,10 @@ Container::Container(ContainerOptions options, PluginIndex index)
     : impl_(std::make_unique<Impl>(std::move(options), std::move(index))) {
   Impl& m = *impl_;
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
-  set_ros_participant_identity(q);
+  const SecurityOptions security =
+      m.options.security ? *m.options.security : security_from_env(m.options.enclave);
+  set_ros_participant_identity(q, m.options.enclave);
+  m.secure = apply_security(q, security);
   if (m.options.localhost_only) {
     make_localhost_only(q, m.options.shared_memory);
   } else {
@@ -1145,6 +1149,7 @@ int run_container(const Bringup& bringup, const std::string& container_name,
   o.parameter_services = spec->parameter_services;
   o.shared_topics = spec->shared_topics;
   o.shared_memory = spec->shared_memory;
+  o.enclave = spec->enclave;
   return run_components(o, spec->components, index);
 }
 

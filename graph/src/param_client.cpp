@@ -20,6 +20,7 @@
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/param_server.hpp"
 #include "iahrl/graph/ros_graph.hpp"
+#include "iahrl/graph/security.hpp"
 #include "iahrl/graph/transport.hpp"
 #include "rcl_interfaces/srv/describe_parameters.hpp"
 #include "rcl_interfaces/srv/get_parameters.hpp"
@@ -122,7 +123,9 @@ ParameterClient::ParameterClient(unsigned domain_id, bool localhost_only, std::s
   m.node = std::move(node);
   m.timeout = timeout;
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
-  set_ros_participant_identity(q);
+  const SecurityOptions security = security_from_env();  // the enclave "/" or the override
+  set_ros_participant_identity(q, security.enclave);
+  apply_security(q, security);
   if (localhost_only) {
     make_localhost_only(q, /*shared_memory=*/false);
   } else {

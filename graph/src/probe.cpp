@@ -9,6 +9,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 #include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/security.hpp"
 #include "iahrl/graph/transport.hpp"
 
 namespace iahrl::graph {
@@ -50,7 +51,9 @@ struct GraphProbe::Impl : dds::DomainParticipantListener {
 GraphProbe::GraphProbe(uint32_t domain_id, bool localhost_only, RosDistro distro)
     : impl_(std::make_unique<Impl>()) {
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
-  set_ros_participant_identity(q);
+  const SecurityOptions security = security_from_env();  // the enclave "/" or the override
+  set_ros_participant_identity(q, security.enclave);
+  apply_security(q, security);
   // No shared memory: a probe is short-lived (see make_localhost_only).
   if (localhost_only) {
     make_localhost_only(q, false);

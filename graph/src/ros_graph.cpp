@@ -31,11 +31,12 @@ std::vector<uint8_t> gid_bytes(const Guid& guid, RosDistro distro) {
   return out;
 }
 
-void set_ros_participant_identity(dds::DomainParticipantQos& qos) {
-  static const char kUserData[] = "enclave=/;";  // sizeof includes the NUL, as rmw writes it
-  qos.user_data().data_vec(
-      std::vector<eprosima::fastrtps::rtps::octet>(kUserData, kUserData + sizeof(kUserData)));
-  qos.name("/");
+void set_ros_participant_identity(dds::DomainParticipantQos& qos, const std::string& enclave) {
+  const std::string user_data = "enclave=" + enclave + ";";
+  // with the terminating NUL, as rmw writes it
+  qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(
+      user_data.c_str(), user_data.c_str() + user_data.size() + 1));
+  qos.name(enclave);
 }
 
 std::vector<uint8_t> type_hash_user_data(const std::string& type_hash) {

@@ -24,3 +24,5 @@ foreach(graph IN LISTS smoke_graphs)
   iahrl_add_isolated_test(bringup_${name}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:iahrl> ${graph} TIMEOUT 120)
 endforeach()
+# DDS Security: keystores (checked with the openssl command) and secure containers.
+iahrl_add_gtest(graph_security_test SOURCES security_test.cpp LIBS iahrl::interfaces TIMEOUT 120)

@@ -131,6 +131,53 @@ TEST(Bringup, RespawnedContainersShareNoTopicByDataSharing) {
   EXPECT_FALSE(b.containers[1].shared_memory) << "a respawned container leaves SHM out";
 }
 
+// A container's enclave: a ROS 2 enclave name, and with security enforced its keystore files must
+// exist before anything starts (iahrl graph --check says so with the line).
+TEST(Bringup, EnclavesAreCheckedAndEnforcedSecurityNeedsTheirFiles) {
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("iahrl_enclave_" + std::to_string(::getpid()) + ".yaml");
+  auto write = [&](const std::string& enclave) {
+    std::ofstream(file)
+        << "containers:\n"
+           "  - name: main\n"
+           "    enclave: "
+        << enclave
+        << "\n"
+           "    components:\n"
+           "      - {plugin: demo::Talker, name: talker, params: {rate_hz: 20.0}}\n";
+  };
+  write("/robot/sim");
+  EXPECT_EQ(load_bringup(file.string(), {}, PluginIndex::load_default()).containers[0].enclave,
+            "/robot/sim");
+  write("robot");
+  try {
+    load_bringup(file.string(), {}, PluginIndex::load_default());
+    ADD_FAILURE() << "an enclave without its leading / was accepted";
+  } catch (const BringupError& e) {
+    ASSERT_EQ(e.problems().size(), 1u);
+    EXPECT_NE(e.problems()[0].find(":3:"), std::string::npos) << e.problems()[0];
+    EXPECT_NE(e.problems()[0].find("starts with '/'"), std::string::npos) << e.problems()[0];
+  }
+  write("/robot/sim");
+  ::setenv("ROS_SECURITY_ENABLE", "true", 1);
+  ::setenv("ROS_SECURITY_STRATEGY", "Enforce", 1);
+  ::setenv("ROS_SECURITY_KEYSTORE", "/nonexistent/keystore", 1);
+  try {
+    load_bringup(file.string(), {}, PluginIndex::load_default());
+    ADD_FAILURE() << "a missing keystore was accepted under Enforce";
+  } catch (const BringupError& e) {
+    ASSERT_EQ(e.problems().size(), 1u);
+    EXPECT_NE(e.problems()[0].find("/nonexistent/keystore/enclaves/robot/sim/"), std::string::npos)
+        << e.problems()[0];
+  }
+  ::setenv("ROS_SECURITY_STRATEGY", "Permissive", 1);
+  EXPECT_NO_THROW(load_bringup(file.string(), {}, PluginIndex::load_default()));
+  ::unsetenv("ROS_SECURITY_ENABLE");
+  ::unsetenv("ROS_SECURITY_STRATEGY");
+  ::unsetenv("ROS_SECURITY_KEYSTORE");
+  std::filesystem::remove(file);
+}
+
 TEST(Bringup, ParameterFilesFollowTheRos2Format) {
   const fs::path dir = fs::temp_directory_path() / ("iahrl_params_" + std::to_string(getpid()));
   fs::create_directories(dir);

@@ -31,6 +31,11 @@ int bag_echo(const std::string& bag, const std::vector<std::string>& only, bool 
 int bag_play(const std::string& bag, double rate, bool loop, const std::vector<std::string>& only,
              double delay_s, bool clock);
 
+// security.cpp: DDS Security keystores (iahrl/graph/security.hpp).
+int security_create_keystore(const std::string& dir);
+int security_create_enclave(const std::string& dir, const std::string& enclave);
+int security_list_enclaves(const std::string& dir);
+
 // shm.cpp: Fast DDS's files in /dev/shm (iahrl/graph/shm_files.hpp).
 int shm_list(bool leftover_only);
 int shm_clean(double min_age_s);

@@ -43,6 +43,13 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   shm list [--leftover]                             Fast DDS's files in /dev/shm, each in use,
                                                     left behind by a process that is gone, or
                                                     abandoned half made (a segment with no lock)
+  security create_keystore DIR                      a DDS Security keystore as ROS 2's
+                                                    `ros2 security` makes it (CA, signed
+                                                    governance); ROS_SECURITY_KEYSTORE=DIR,
+                                                    ROS_SECURITY_ENABLE=true use it
+  security create_enclave DIR NAME                  an enclave (NAME as /sim): its identity and
+                                                    permissions for every topic, signed
+  security list_enclaves DIR                        the keystore's enclaves
   shm clean [--min-age S]                           remove the ones left behind (at least S old,
                                                     default 2)
 
@@ -169,6 +176,15 @@ int run(int argc, char** argv) {
     if (verb == "hz" && a.positional.size() == 2) {
       return cli::topic_hz(a.positional[1], number(a, "--duration", 0), number(a, "--timeout", 10));
     }
+  }
+  if (cmd == "security" && !a.positional.empty()) {
+    const std::string& verb = a.positional[0];
+    if (verb == "create_keystore" && a.positional.size() == 2)
+      return cli::security_create_keystore(a.positional[1]);
+    if (verb == "create_enclave" && a.positional.size() == 3)
+      return cli::security_create_enclave(a.positional[1], a.positional[2]);
+    if (verb == "list_enclaves" && a.positional.size() == 2)
+      return cli::security_list_enclaves(a.positional[1]);
   }
   if (cmd == "shm" && a.positional.size() == 1) {
     if (a.positional[0] == "list") return cli::shm_list(has(a, "--leftover"));

@@ -60,6 +60,9 @@ struct ContainerSpec {
   bool respawn = false;
   double respawn_delay_s = 0.0;
   int respawn_max_retries = -1;
+  // The container's ROS 2 enclave: its participant's name, and with DDS Security on
+  // (ROS_SECURITY_ENABLE=true) the keystore directory of its identity and permissions.
+  std::string enclave = "/";
   std::vector<ComponentSpec> components;
   // The transports, decided for every container in one place (load_bringup; see there why a
   // respawned container's differ): topics whose endpoints are in other containers, none of them

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/loader.hpp"
 #include "iahrl/graph/ros_graph.hpp"
+#include "iahrl/graph/security.hpp"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -39,6 +41,12 @@ struct ContainerOptions {
   // again (`respawn` in a bringup) leaves it out: Fast DDS 2.9's peers then sometimes never
   // reach the restarted process through the port it reopens (tests/sim/abort_test.sh).
   bool shared_memory = true;
+  // The container's ROS 2 enclave (participant user data, and the keystore directory of its
+  // security files), and its DDS Security settings: unset, from the ROS_SECURITY_* variables
+  // (iahrl/graph/security.hpp). A secure container keeps data sharing off on every topic (Fast
+  // DDS refuses it with security).
+  std::string enclave = "/";
+  std::optional<SecurityOptions> security;
 };
 
 class Container {

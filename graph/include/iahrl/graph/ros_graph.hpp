@@ -26,7 +26,8 @@ using Guid = eprosima::fastrtps::rtps::GUID_t;
 std::vector<uint8_t> gid_bytes(const Guid& guid, RosDistro distro);
 
 // Sets USER_DATA to "enclave=/;\0" and the participant name to the enclave, as rmw_fastrtps.
-void set_ros_participant_identity(eprosima::fastdds::dds::DomainParticipantQos& qos);
+void set_ros_participant_identity(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                                  const std::string& enclave = "/");
 
 // An endpoint's USER_DATA as rmw_fastrtps writes it (rmw_dds_common, Jazzy): "typehash=" + the
 // type's RIHS01 hash + ";", no NUL; empty for an empty hash.

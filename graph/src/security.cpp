@@ -1,0 +1,400 @@
+#include "iahrl/graph/security.hpp"
+
+#include <openssl/bio.h>
+#include <openssl/bn.h>
+#include <openssl/err.h>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/pkcs7.h>
+#include <openssl/x509.h>
+#include <openssl/x509v3.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include "iahrl/graph/errors.hpp"
+
+namespace iahrl::graph {
+namespace {
+
+namespace fs = std::filesystem;
+
+// OpenSSL's objects, freed by their own functions.
+template <class T, void (*Free)(T*)>
+struct Freer {
+  void operator()(T* p) const { Free(p); }
+};
+using Key = std::unique_ptr<EVP_PKEY, Freer<EVP_PKEY, EVP_PKEY_free>>;
+using Cert = std::unique_ptr<X509, Freer<X509, X509_free>>;
+using Bio = std::unique_ptr<BIO, Freer<BIO, BIO_free_all>>;
+using Pkcs7 = std::unique_ptr<PKCS7, Freer<PKCS7, PKCS7_free>>;
+using Extension = std::unique_ptr<X509_EXTENSION, Freer<X509_EXTENSION, X509_EXTENSION_free>>;
+using BigNum = std::unique_ptr<BIGNUM, Freer<BIGNUM, BN_free>>;
+
+// `what` with OpenSSL's first queued error, the queue emptied.
+[[noreturn]] void fail(const std::string& what) {
+  const unsigned long e = ERR_get_error();
+  ERR_clear_error();
+  std::string msg = what;
+  if (e) {
+    char buf[256];
+    ERR_error_string_n(e, buf, sizeof buf);
+    msg += std::string(" (") + buf + ")";
+  }
+  throw GraphError("security: " + msg);
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw GraphError("security: cannot read " + p.string());
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary | std::ios::trunc);
+  f << text;
+  if (!f) throw GraphError("security: cannot write " + p.string());
+}
+
+Key new_key() {
+  Key k(EVP_EC_gen("P-256"));
+  if (!k) fail("cannot make an ECDSA P-256 key");
+  return k;
+}
+
+void write_key(const fs::path& p, EVP_PKEY* key) {
+  Bio out(BIO_new_file(p.c_str(), "w"));
+  if (!out) fail("cannot write " + p.string());
+  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  if (!PEM_write_bio_PrivateKey(out.get(), key, nullptr, nullptr, 0, nullptr, nullptr))
+    fail("cannot write the key " + p.string());
+}
+
+Key read_key(const fs::path& p) {
+  Bio in(BIO_new_file(p.c_str(), "r"));
+  if (!in) fail("cannot read " + p.string());
+  Key k(PEM_read_bio_PrivateKey(in.get(), nullptr, nullptr, nullptr));
+  if (!k) fail("no private key in " + p.string());
+  return k;
+}
+
+void write_cert(const fs::path& p, X509* cert) {
+  Bio out(BIO_new_file(p.c_str(), "w"));
+  if (!out || !PEM_write_bio_X509(out.get(), cert)) fail("cannot write " + p.string());
+}
+
+Cert read_cert(const fs::path& p) {
+  Bio in(BIO_new_file(p.c_str(), "r"));
+  if (!in) fail("cannot read " + p.string());
+  Cert c(PEM_read_bio_X509(in.get(), nullptr, nullptr, nullptr));
+  if (!c) fail("no certificate in " + p.string());
+  return c;
+}
+
+void add_extension(X509* cert, X509V3_CTX* ctx, int nid, const char* value) {
+  Extension ext(X509V3_EXT_conf_nid(nullptr, ctx, nid, value));
+  if (!ext || !X509_add_ext(cert, ext.get(), -1)) fail(std::string("cannot add ") + value);
+}
+
+// An X.509 v3 certificate for `common_name`'s key, signed by `issuer` (itself when null).
+Cert make_cert(const std::string& common_name, EVP_PKEY* key, X509* issuer, EVP_PKEY* issuer_key,
+               bool ca, int valid_days) {
+  Cert c(X509_new());
+  if (!c) fail("cannot make a certificate");
+  X509_set_version(c.get(), 2);
+  BigNum serial(BN_new());
+  if (!serial || !BN_rand(serial.get(), 63, BN_RAND_TOP_ANY, BN_RAND_BOTTOM_ANY) ||
+      !BN_to_ASN1_INTEGER(serial.get(), X509_get_serialNumber(c.get())))
+    fail("cannot draw a serial number");
+  X509_gmtime_adj(X509_getm_notBefore(c.get()), 0);
+  X509_time_adj_ex(X509_getm_notAfter(c.get()), valid_days, 0, nullptr);
+  X509_NAME* name = X509_get_subject_name(c.get());
+  if (!X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8,
+                                  reinterpret_cast<const unsigned char*>(common_name.c_str()), -1,
+                                  -1, 0))
+    fail("cannot name the certificate " + common_name);
+  X509_set_issuer_name(c.get(), issuer ? X509_get_subject_name(issuer) : name);
+  if (!X509_set_pubkey(c.get(), key)) fail("cannot set the certificate's key");
+  X509V3_CTX ctx;
+  X509V3_set_ctx_nodb(&ctx);
+  X509V3_set_ctx(&ctx, issuer ? issuer : c.get(), c.get(), nullptr, nullptr, 0);
+  add_extension(c.get(), &ctx, NID_basic_constraints,
+                ca ? "critical,CA:TRUE,pathlen:1" : "critical,CA:FALSE");
+  add_extension(c.get(), &ctx, NID_subject_key_identifier, "hash");
+  add_extension(c.get(), &ctx, NID_authority_key_identifier, "keyid:always");
+  // No key usage: the CA also signs governance and permissions (S/MIME), and a key usage
+  // without digitalSignature would make its certificate unsuitable for that.
+  if (X509_sign(c.get(), issuer_key, EVP_sha256()) <= 0) fail("cannot sign " + common_name);
+  return c;
+}
+
+// `data` signed as S/MIME (detached, text: the signed part is the data as text/plain, as the
+// DDS Security plugins read governance and permissions) with `cert`'s key.
+void sign_smime(const std::string& data, const fs::path& out_file, X509* cert, EVP_PKEY* key) {
+  Bio in(BIO_new_mem_buf(data.data(), static_cast<int>(data.size())));
+  Pkcs7 p7(PKCS7_sign(cert, key, nullptr, in.get(), PKCS7_DETACHED | PKCS7_TEXT));
+  if (!p7) fail("cannot sign " + out_file.string());
+  Bio again(BIO_new_mem_buf(data.data(), static_cast<int>(data.size())));
+  Bio out(BIO_new_file(out_file.c_str(), "w"));
+  if (!out || !SMIME_write_PKCS7(out.get(), p7.get(), again.get(), PKCS7_DETACHED | PKCS7_TEXT))
+    fail("cannot write " + out_file.string());
+}
+
+std::string utc(std::time_t t) {
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return buf;
+}
+
+constexpr const char* kXmlHead =
+    "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\"";
+
+std::string domains_xml(const KeystoreOptions& o, const char* indent) {
+  std::ostringstream s;
+  s << indent << "<domains>\n"
+    << indent << "  <id_range><min>" << o.domain_min << "</min><max>" << o.domain_max
+    << "</max></id_range>\n"
+    << indent << "</domains>\n";
+  return s.str();
+}
+
+// Governance for every domain of the keystore: only authenticated participants join, discovery
+// and liveliness encrypted, every message signed, every topic's data encrypted and access to
+// every topic decided by the permissions.
+std::string governance_xml(const KeystoreOptions& o) {
+  std::ostringstream s;
+  s << kXmlHead
+    << " xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
+       "omg_shared_ca_governance.xsd\">\n"
+    << "  <domain_access_rules>\n"
+    << "    <domain_rule>\n"
+    << domains_xml(o, "      ")
+    << "      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>\n"
+    << "      <enable_join_access_control>true</enable_join_access_control>\n"
+    << "      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>\n"
+    << "      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>\n"
+    << "      <rtps_protection_kind>SIGN</rtps_protection_kind>\n"
+    << "      <topic_access_rules>\n"
+    << "        <topic_rule>\n"
+    << "          <topic_expression>*</topic_expression>\n"
+    << "          <enable_discovery_protection>true</enable_discovery_protection>\n"
+    << "          <enable_liveliness_protection>true</enable_liveliness_protection>\n"
+    << "          <enable_read_access_control>true</enable_read_access_control>\n"
+    << "          <enable_write_access_control>true</enable_write_access_control>\n"
+    << "          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>\n"
+    << "          <data_protection_kind>ENCRYPT</data_protection_kind>\n"
+    << "        </topic_rule>\n"
+    << "      </topic_access_rules>\n"
+    << "    </domain_rule>\n"
+    << "  </domain_access_rules>\n"
+    << "</dds>\n";
+  return s.str();
+}
+
+// Permissions for one enclave: publish and subscribe every topic on the keystore's domains.
+std::string permissions_xml(const std::string& enclave, const KeystoreOptions& o) {
+  const std::time_t now = std::time(nullptr);
+  std::ostringstream s;
+  s << kXmlHead
+    << " xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
+       "omg_shared_ca_permissions.xsd\">\n"
+    << "  <permissions>\n"
+    << "    <grant name=\"" << enclave << "\">\n"
+    << "      <subject_name>CN=" << enclave << "</subject_name>\n"
+    << "      <validity>\n"
+    << "        <not_before>" << utc(now) << "</not_before>\n"
+    << "        <not_after>" << utc(now + static_cast<std::time_t>(o.valid_days) * 86400)
+    << "</not_after>\n"
+    << "      </validity>\n"
+    << "      <allow_rule>\n"
+    << domains_xml(o, "        ") << "        <publish><topics><topic>*</topic></topics></publish>\n"
+    << "        <subscribe><topics><topic>*</topic></topics></subscribe>\n"
+    << "      </allow_rule>\n"
+    << "      <default>DENY</default>\n"
+    << "    </grant>\n"
+    << "  </permissions>\n"
+    << "</dds>\n";
+  return s.str();
+}
+
+void link(const fs::path& target, const fs::path& link_path) {
+  std::error_code ec;
+  if (fs::is_symlink(link_path, ec) || fs::exists(link_path, ec)) return;
+  fs::create_symlink(target, link_path, ec);
+  if (ec) throw GraphError("security: cannot link " + link_path.string() + ": " + ec.message());
+}
+
+const char* env(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : nullptr;
+}
+
+}  // namespace
+
+std::string enclave_directory(const std::string& keystore, const std::string& enclave) {
+  if (enclave.empty() || enclave[0] != '/')
+    throw GraphError("security: an enclave name starts with '/' (got '" + enclave + "')");
+  fs::path dir = fs::path(keystore) / "enclaves";
+  std::size_t at = 1;
+  while (at < enclave.size()) {
+    const std::size_t next = std::min(enclave.find('/', at), enclave.size());
+    const std::string part = enclave.substr(at, next - at);
+    if (part.empty() || part == "." || part == "..")
+      throw GraphError("security: enclave '" + enclave + "' has an empty, '.' or '..' part");
+    dir /= part;
+    at = next + 1;
+  }
+  return dir.string();
+}
+
+SecurityOptions security_from_env(const std::string& enclave) {
+  SecurityOptions s;
+  const char* enable = env("ROS_SECURITY_ENABLE");
+  s.enabled = enable && std::string(enable) == "true";
+  if (const char* k = env("ROS_SECURITY_KEYSTORE")) s.keystore = k;
+  const char* over = env("ROS_SECURITY_ENCLAVE_OVERRIDE");
+  s.enclave = over ? over : enclave;
+  const char* strategy = env("ROS_SECURITY_STRATEGY");
+  s.enforce = strategy && std::string(strategy) == "Enforce";
+  return s;
+}
+
+std::string missing_security_file(const SecurityOptions& s) {
+  if (!s.enabled) return {};
+  if (s.keystore.empty()) return "ROS_SECURITY_KEYSTORE (no keystore named)";
+  const fs::path dir = enclave_directory(s.keystore, s.enclave);
+  for (const char* f : {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem",
+                        "governance.p7s", "permissions.p7s"}) {
+    std::error_code ec;
+    if (!fs::exists(dir / f, ec)) return (dir / f).string();
+  }
+  return {};
+}
+
+bool apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const SecurityOptions& s) {
+  if (!s.enabled) return false;
+  if (const std::string missing = missing_security_file(s); !missing.empty()) {
+    if (s.enforce)
+      throw GraphError("security is enforced but enclave '" + s.enclave + "' lacks " + missing);
+    std::fprintf(stderr,
+                 "[security] enclave '%s' lacks %s: running without security "
+                 "(ROS_SECURITY_STRATEGY is not Enforce)\n",
+                 s.enclave.c_str(), missing.c_str());
+    return false;
+  }
+  const std::string abs =
+      fs::absolute(enclave_directory(s.keystore, s.enclave)).lexically_normal().string() + "/";
+  auto& p = qos.properties().properties();
+  auto set = [&p](const std::string& name, const std::string& value) {
+    p.emplace_back(name, value);
+  };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + abs + "identity_ca.cert.pem");
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + abs + "cert.pem");
+  set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + abs + "key.pem");
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+      "file://" + abs + "permissions_ca.cert.pem");
+  set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + abs + "governance.p7s");
+  set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + abs + "permissions.p7s");
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return true;
+}
+
+void create_keystore(const std::string& keystore, const KeystoreOptions& o) {
+  const fs::path root(keystore);
+  const fs::path pub = root / "public", priv = root / "private", enclaves = root / "enclaves";
+  std::error_code ec;
+  for (const fs::path& d : {pub, priv, enclaves}) {
+    fs::create_directories(d, ec);
+    if (ec) throw GraphError("security: cannot create " + d.string() + ": " + ec.message());
+  }
+  fs::permissions(priv, fs::perms::owner_all, fs::perm_options::replace, ec);
+  if (!fs::exists(pub / "ca.cert.pem") || !fs::exists(priv / "ca.key.pem")) {
+    const Key key = new_key();
+    const Cert ca = make_cert(o.ca_name, key.get(), nullptr, key.get(), true, o.valid_days);
+    write_key(priv / "ca.key.pem", key.get());
+    write_cert(pub / "ca.cert.pem", ca.get());
+  }
+  for (const char* role : {"identity_ca", "permissions_ca"}) {
+    link("ca.cert.pem", pub / (std::string(role) + ".cert.pem"));
+    link("ca.key.pem", priv / (std::string(role) + ".key.pem"));
+  }
+  if (!fs::exists(enclaves / "governance.p7s")) {
+    write_text(enclaves / "governance.xml", governance_xml(o));
+    sign_with_permissions_ca(keystore, (enclaves / "governance.xml").string(),
+                             (enclaves / "governance.p7s").string());
+  }
+}
+
+void sign_with_permissions_ca(const std::string& keystore, const std::string& xml_file,
+                              const std::string& p7s_file) {
+  const fs::path root(keystore);
+  const Cert ca = read_cert(root / "public" / "permissions_ca.cert.pem");
+  const Key key = read_key(root / "private" / "permissions_ca.key.pem");
+  sign_smime(read_text(xml_file), p7s_file, ca.get(), key.get());
+}
+
+void create_enclave(const std::string& keystore, const std::string& enclave,
+                    const KeystoreOptions& o) {
+  const fs::path root(keystore);
+  if (!fs::exists(root / "public" / "identity_ca.cert.pem") ||
+      !fs::exists(root / "enclaves" / "governance.p7s"))
+    throw GraphError("security: " + keystore + " is not a keystore (create_keystore first)");
+  const fs::path dir = enclave_directory(keystore, enclave);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw GraphError("security: cannot create " + dir.string() + ": " + ec.message());
+  if (!fs::exists(dir / "cert.pem") || !fs::exists(dir / "key.pem")) {
+    const Cert ca = read_cert(root / "public" / "identity_ca.cert.pem");
+    const Key ca_key = read_key(root / "private" / "identity_ca.key.pem");
+    const Key key = new_key();
+    const Cert cert = make_cert(enclave, key.get(), ca.get(), ca_key.get(), false, o.valid_days);
+    write_key(dir / "key.pem", key.get());
+    write_cert(dir / "cert.pem", cert.get());
+  }
+  // links relative to the enclave's directory, so the keystore can be moved
+  const fs::path up = fs::relative(root, dir);
+  link(up / "public" / "identity_ca.cert.pem", dir / "identity_ca.cert.pem");
+  link(up / "public" / "permissions_ca.cert.pem", dir / "permissions_ca.cert.pem");
+  if (dir != root / "enclaves") link(fs::relative(root / "enclaves", dir) / "governance.p7s",
+                                     dir / "governance.p7s");
+  if (!fs::exists(dir / "permissions.p7s")) {
+    write_text(dir / "permissions.xml", permissions_xml(enclave, o));
+    sign_with_permissions_ca(keystore, (dir / "permissions.xml").string(),
+                             (dir / "permissions.p7s").string());
+  }
+}
+
+std::vector<std::string> list_enclaves(const std::string& keystore) {
+  const fs::path base = fs::path(keystore) / "enclaves";
+  std::error_code ec;
+  if (!fs::is_directory(base, ec)) throw GraphError("security: no " + base.string());
+  std::vector<std::string> out;
+  if (fs::exists(base / "cert.pem")) out.push_back("/");
+  for (auto it = fs::recursive_directory_iterator(base, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    if (it->is_directory() && fs::exists(it->path() / "cert.pem")) {
+      std::string name = "/";
+      name += fs::relative(it->path(), base).generic_string();
+      out.push_back(std::move(name));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace iahrl::graph

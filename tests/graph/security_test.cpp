@@ -1,0 +1,226 @@
+// DDS Security: keystores as SROS2 lays them out, checked with the openssl command (an
+// independent reader of the certificates and S/MIME files), and secure containers on a domain
+// of their own: two enclaves of one keystore exchange samples, a container without security
+// receives none and matches nothing.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <unistd.h>
+
+#include "iahrl/graph/container.hpp"
+#include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/security.hpp"
+#include "iahrl/testing/isolation.hpp"
+#include "iahrl_msgs/msg/ping.hpp"
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using iahrl::graph::GraphError;
+using iahrl_msgs::msg::Ping;
+
+namespace {
+
+struct Command {
+  int rc;
+  std::string out;
+};
+
+// Runs `cmd` through the shell with stderr joined to stdout.
+Command shell(const std::string& cmd) {
+  Command c{-1, {}};
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return c;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) c.out.append(buf, n);
+  c.rc = ::pclose(p);
+  return c;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+class Keystore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("iahrl_keystore_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string ks() const { return dir_.string(); }
+  fs::path dir_;
+};
+
+TEST_F(Keystore, LayoutAsSros2AndEveryFileVerifiesWithOpenssl) {
+  iahrl::graph::create_keystore(ks());
+  iahrl::graph::create_enclave(ks(), "/talker");
+  iahrl::graph::create_enclave(ks(), "/robot/sim");
+  for (const char* f : {"public/ca.cert.pem", "public/identity_ca.cert.pem",
+                        "public/permissions_ca.cert.pem", "private/ca.key.pem",
+                        "private/identity_ca.key.pem", "private/permissions_ca.key.pem",
+                        "enclaves/governance.xml", "enclaves/governance.p7s"})
+    EXPECT_TRUE(fs::exists(dir_ / f)) << f;
+  EXPECT_TRUE(fs::is_symlink(dir_ / "public/identity_ca.cert.pem"));
+  EXPECT_EQ(fs::status(dir_ / "private/ca.key.pem").permissions() & fs::perms::others_read,
+            fs::perms::none);
+  const fs::path e = dir_ / "enclaves/robot/sim";
+  for (const char* f : {"cert.pem", "key.pem", "identity_ca.cert.pem", "permissions_ca.cert.pem",
+                        "governance.p7s", "permissions.xml", "permissions.p7s"})
+    EXPECT_TRUE(fs::exists(e / f)) << f;
+  EXPECT_EQ(iahrl::graph::list_enclaves(ks()), (std::vector<std::string>{"/robot/sim", "/talker"}));
+
+  const std::string ca = (dir_ / "public/identity_ca.cert.pem").string();
+  Command v = shell("openssl verify -CAfile " + ca + " " + (e / "cert.pem").string());
+  EXPECT_EQ(v.rc, 0) << v.out;
+  Command subject = shell("openssl x509 -noout -subject -in " + (e / "cert.pem").string());
+  EXPECT_NE(subject.out.find("CN = /robot/sim"), std::string::npos) << subject.out;
+  Command key = shell("openssl pkey -noout -text -in " + (e / "key.pem").string());
+  EXPECT_NE(key.out.find("prime256v1"), std::string::npos) << key.out;
+  // the enclave's key belongs to its certificate
+  Command pub1 = shell("openssl pkey -pubout -in " + (e / "key.pem").string());
+  Command pub2 = shell("openssl x509 -noout -pubkey -in " + (e / "cert.pem").string());
+  EXPECT_EQ(pub1.out, pub2.out);
+
+  const std::string pca = (dir_ / "public/permissions_ca.cert.pem").string();
+  for (const auto& [p7s, xml] :
+       {std::pair{e / "governance.p7s", dir_ / "enclaves/governance.xml"},
+        std::pair{e / "permissions.p7s", e / "permissions.xml"}}) {
+    const fs::path out = dir_ / "verified.xml";
+    Command s = shell("openssl smime -verify -text -in " + p7s.string() + " -CAfile " + pca +
+                      " -out " + out.string());
+    EXPECT_EQ(s.rc, 0) << p7s << ": " << s.out;
+    std::string signed_text = slurp(out);
+    std::erase(signed_text, '\r');  // S/MIME's text mode signs CRLF line ends
+    EXPECT_EQ(signed_text, slurp(xml)) << p7s;
+  }
+  EXPECT_NE(slurp(e / "permissions.xml").find("<subject_name>CN=/robot/sim</subject_name>"),
+            std::string::npos);
+}
+
+TEST_F(Keystore, ATamperedPermissionsFileFailsVerification) {
+  iahrl::graph::create_keystore(ks());
+  iahrl::graph::create_enclave(ks(), "/x");
+  const fs::path p7s = dir_ / "enclaves/x/permissions.p7s";
+  std::string text = slurp(p7s);
+  const auto at = text.find("<publish>");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 9, "<publisH>");
+  std::ofstream(p7s, std::ios::binary | std::ios::trunc) << text;
+  Command s = shell("openssl smime -verify -text -in " + p7s.string() + " -CAfile " +
+                    (dir_ / "public/permissions_ca.cert.pem").string() + " -out /dev/null");
+  EXPECT_NE(s.rc, 0) << s.out;
+}
+
+TEST_F(Keystore, CreatingAgainKeepsWhatExistsAndNamesAreChecked) {
+  iahrl::graph::create_keystore(ks());
+  iahrl::graph::create_enclave(ks(), "/a");
+  const std::string ca = slurp(dir_ / "public/ca.cert.pem");
+  const std::string cert = slurp(dir_ / "enclaves/a/cert.pem");
+  iahrl::graph::create_keystore(ks());
+  iahrl::graph::create_enclave(ks(), "/a");
+  EXPECT_EQ(slurp(dir_ / "public/ca.cert.pem"), ca);
+  EXPECT_EQ(slurp(dir_ / "enclaves/a/cert.pem"), cert);
+  for (const char* bad : {"a", "", "/a//b", "/../a", "/a/."})
+    EXPECT_THROW(iahrl::graph::create_enclave(ks(), bad), GraphError) << bad;
+  EXPECT_THROW(iahrl::graph::create_enclave((dir_ / "nothing").string(), "/a"), GraphError);
+}
+
+TEST_F(Keystore, EnforceNamesTheMissingFilePermissiveRunsWithout) {
+  iahrl::graph::create_keystore(ks());
+  iahrl::graph::SecurityOptions s;
+  s.enabled = true;
+  s.keystore = ks();
+  s.enclave = "/absent";
+  s.enforce = true;
+  eprosima::fastdds::dds::DomainParticipantQos q;
+  try {
+    iahrl::graph::apply_security(q, s);
+    FAIL() << "a missing enclave was accepted";
+  } catch (const GraphError& e) {
+    EXPECT_NE(std::string(e.what()).find("enclaves/absent/"), std::string::npos) << e.what();
+  }
+  s.enforce = false;
+  const std::size_t before = q.properties().properties().size();
+  EXPECT_FALSE(iahrl::graph::apply_security(q, s));
+  EXPECT_EQ(q.properties().properties().size(), before);
+  iahrl::graph::create_enclave(ks(), "/absent");
+  EXPECT_TRUE(iahrl::graph::apply_security(q, s));
+  EXPECT_EQ(q.properties().properties().size(), before + 9);  // three plugins, six files
+}
+
+// Two secure containers (enclaves /pub and /sub) and one without security, all on this test's
+// domain, discovery on loopback.
+TEST_F(Keystore, OnlyAuthenticatedContainersExchangeSamples) {
+  iahrl::graph::create_keystore(ks());
+  iahrl::graph::create_enclave(ks(), "/pub");
+  iahrl::graph::create_enclave(ks(), "/sub");
+  auto options = [&](const std::string& name, const std::string& enclave, bool secure) {
+    iahrl::graph::ContainerOptions o;
+    o.name = name;
+    o.domain_id = iahrl::testing::test_domain();
+    o.localhost_only = true;
+    o.enclave = enclave;
+    iahrl::graph::SecurityOptions s;
+    s.enabled = secure;
+    s.keystore = ks();
+    s.enclave = enclave;
+    s.enforce = true;
+    o.security = s;
+    return o;
+  };
+  const auto index = iahrl::graph::PluginIndex::load_default();
+  iahrl::graph::Container pub_c(options("pub_c", "/pub", true), index);
+  iahrl::graph::Container sub_c(options("sub_c", "/sub", true), index);
+  iahrl::graph::Container outsider(options("outsider", "/", false), index);
+
+  // seq < 1000: the secure writer's samples; from 1000: the outsider's
+  std::atomic<int> secure_got{0}, intruded{0}, leaked{0};
+  auto& ps = pub_c.make_context("talker");
+  auto& ss = sub_c.make_context("listener");
+  auto& os = outsider.make_context("eavesdropper");
+  ss.subscribe<Ping>("/secret", [&](const Ping& p) { ++(p.seq() < 1000 ? secure_got : intruded); });
+  os.subscribe<Ping>("/secret", [&](const Ping& p) {
+    if (p.seq() < 1000) ++leaked;
+  });
+  auto writer = ps.publisher<Ping>("/secret");
+  auto outsider_writer = os.publisher<Ping>("/secret");
+
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (writer.matched_readers() < 1 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(writer.matched_readers(), 1u) << "the secure reader was not matched";
+  for (uint64_t i = 0; i < 50; ++i) {
+    auto s = writer.loan_zeroed();
+    s->seq(i);
+    writer.publish(std::move(s));
+    auto o = outsider_writer.loan_zeroed();
+    o->seq(1000 + i);
+    outsider_writer.publish(std::move(o));
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (secure_got.load() < 50 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(10ms);
+  std::this_thread::sleep_for(500ms);  // anything still on its way
+  EXPECT_EQ(secure_got.load(), 50) << "every sample of the authenticated writer";
+  EXPECT_EQ(intruded.load(), 0) << "the outsider's samples reached a secure reader";
+  EXPECT_EQ(leaked.load(), 0) << "the secure writer's samples reached the outsider";
+  EXPECT_EQ(writer.matched_readers(), 1u) << "the outsider's reader matched the secure writer";
+  // the outsider's own reader, in its own participant, is all its writer matches
+  EXPECT_EQ(outsider_writer.matched_readers(), 1u) << "a secure reader matched the outsider";
+}
+
+}  // namespace
