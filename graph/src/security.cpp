@@ -220,7 +220,8 @@ std::string permissions_xml(const std::string& enclave, const KeystoreOptions& o
     << "</not_after>\n"
     << "      </validity>\n"
     << "      <allow_rule>\n"
-    << domains_xml(o, "        ") << "        <publish><topics><topic>*</topic></topics></publish>\n"
+    << domains_xml(o, "        ")
+    << "        <publish><topics><topic>*</topic></topics></publish>\n"
     << "        <subscribe><topics><topic>*</topic></topics></subscribe>\n"
     << "      </allow_rule>\n"
     << "      <default>DENY</default>\n"
@@ -370,8 +371,8 @@ void create_enclave(const std::string& keystore, const std::string& enclave,
   const fs::path up = fs::relative(root, dir);
   link(up / "public" / "identity_ca.cert.pem", dir / "identity_ca.cert.pem");
   link(up / "public" / "permissions_ca.cert.pem", dir / "permissions_ca.cert.pem");
-  if (dir != root / "enclaves") link(fs::relative(root / "enclaves", dir) / "governance.p7s",
-                                     dir / "governance.p7s");
+  if (dir != root / "enclaves")
+    link(fs::relative(root / "enclaves", dir) / "governance.p7s", dir / "governance.p7s");
   if (!fs::exists(dir / "permissions.p7s")) {
     write_text(dir / "permissions.xml", permissions_xml(enclave, o));
     sign_with_permissions_ca(keystore, (dir / "permissions.xml").string(),

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -55,8 +57,9 @@ std::string slurp(const fs::path& p) {
 class Keystore : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("iahrl_keystore_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("iahrl_keystore_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -68,10 +71,10 @@ TEST_F(Keystore, LayoutAsSros2AndEveryFileVerifiesWithOpenssl) {
   iahrl::graph::create_keystore(ks());
   iahrl::graph::create_enclave(ks(), "/talker");
   iahrl::graph::create_enclave(ks(), "/robot/sim");
-  for (const char* f : {"public/ca.cert.pem", "public/identity_ca.cert.pem",
-                        "public/permissions_ca.cert.pem", "private/ca.key.pem",
-                        "private/identity_ca.key.pem", "private/permissions_ca.key.pem",
-                        "enclaves/governance.xml", "enclaves/governance.p7s"})
+  for (const char* f :
+       {"public/ca.cert.pem", "public/identity_ca.cert.pem", "public/permissions_ca.cert.pem",
+        "private/ca.key.pem", "private/identity_ca.key.pem", "private/permissions_ca.key.pem",
+        "enclaves/governance.xml", "enclaves/governance.p7s"})
     EXPECT_TRUE(fs::exists(dir_ / f)) << f;
   EXPECT_TRUE(fs::is_symlink(dir_ / "public/identity_ca.cert.pem"));
   EXPECT_EQ(fs::status(dir_ / "private/ca.key.pem").permissions() & fs::perms::others_read,
@@ -95,9 +98,8 @@ TEST_F(Keystore, LayoutAsSros2AndEveryFileVerifiesWithOpenssl) {
   EXPECT_EQ(pub1.out, pub2.out);
 
   const std::string pca = (dir_ / "public/permissions_ca.cert.pem").string();
-  for (const auto& [p7s, xml] :
-       {std::pair{e / "governance.p7s", dir_ / "enclaves/governance.xml"},
-        std::pair{e / "permissions.p7s", e / "permissions.xml"}}) {
+  for (const auto& [p7s, xml] : {std::pair{e / "governance.p7s", dir_ / "enclaves/governance.xml"},
+                                 std::pair{e / "permissions.p7s", e / "permissions.xml"}}) {
     const fs::path out = dir_ / "verified.xml";
     Command s = shell("openssl smime -verify -text -in " + p7s.string() + " -CAfile " + pca +
                       " -out " + out.string());
@@ -161,13 +163,17 @@ TEST_F(Keystore, EnforceNamesTheMissingFilePermissiveRunsWithout) {
   EXPECT_EQ(q.properties().properties().size(), before + 9);  // three plugins, six files
 }
 
-// Two secure containers (enclaves /pub and /sub) and one without security, all on this test's
-// domain, discovery on loopback.
-TEST_F(Keystore, OnlyAuthenticatedContainersExchangeSamples) {
-  iahrl::graph::create_keystore(ks());
-  iahrl::graph::create_enclave(ks(), "/pub");
-  iahrl::graph::create_enclave(ks(), "/sub");
-  auto options = [&](const std::string& name, const std::string& enclave, bool secure) {
+// Two secure containers (enclaves /pub and /sub of one keystore) and an outsider container, all
+// on this test's domain with discovery on loopback. The secure writer's samples must all reach
+// the secure reader; none may reach the outsider, none of the outsider's may reach the secure
+// reader, and neither side may match the other. An outsider whose own files Fast DDS refuses
+// (an expired certificate, tampered permissions) cannot even create its participant: it then
+// joined nothing, which the test reports.
+class SecureGraph : public Keystore {
+ protected:
+  static iahrl::graph::ContainerOptions options(const std::string& name,
+                                                const std::string& keystore,
+                                                const std::string& enclave, bool secure) {
     iahrl::graph::ContainerOptions o;
     o.name = name;
     o.domain_id = iahrl::testing::test_domain();
@@ -175,52 +181,128 @@ TEST_F(Keystore, OnlyAuthenticatedContainersExchangeSamples) {
     o.enclave = enclave;
     iahrl::graph::SecurityOptions s;
     s.enabled = secure;
-    s.keystore = ks();
+    s.keystore = keystore;
     s.enclave = enclave;
     s.enforce = true;
     o.security = s;
     return o;
-  };
+  }
+
+  void SetUp() override {
+    Keystore::SetUp();
+    iahrl::graph::create_keystore(ks());
+    iahrl::graph::create_enclave(ks(), "/pub");
+    iahrl::graph::create_enclave(ks(), "/sub");
+  }
+
+  void expect_isolated(const iahrl::graph::ContainerOptions& outsider_options) {
+    const auto index = iahrl::graph::PluginIndex::load_default();
+    iahrl::graph::Container pub_c(options("pub_c", ks(), "/pub", true), index);
+    iahrl::graph::Container sub_c(options("sub_c", ks(), "/sub", true), index);
+    std::unique_ptr<iahrl::graph::Container> outsider;
+    try {
+      outsider = std::make_unique<iahrl::graph::Container>(outsider_options, index);
+    } catch (const GraphError& e) {
+      std::printf("the outsider could not create its participant: %s\n", e.what());
+    }
+    // seq < 1000: the secure writer's samples; from 1000: the outsider's
+    std::atomic<int> secure_got{0}, intruded{0}, leaked{0};
+    auto& ps = pub_c.make_context("talker");
+    auto& ss = sub_c.make_context("listener");
+    ss.subscribe<Ping>("/secret",
+                       [&](const Ping& p) { ++(p.seq() < 1000 ? secure_got : intruded); });
+    auto writer = ps.publisher<Ping>("/secret");
+    std::optional<iahrl::graph::Publisher<Ping>> outsider_writer;
+    if (outsider) {
+      auto& os = outsider->make_context("eavesdropper");
+      os.subscribe<Ping>("/secret", [&](const Ping& p) {
+        if (p.seq() < 1000) ++leaked;
+      });
+      outsider_writer = os.publisher<Ping>("/secret");
+    }
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (writer.matched_readers() < 1 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(10ms);
+    ASSERT_EQ(writer.matched_readers(), 1u) << "the secure reader was not matched";
+    std::this_thread::sleep_for(1s);  // time for an outsider's handshake, were it accepted
+    for (uint64_t i = 0; i < 50; ++i) {
+      auto s = writer.loan_zeroed();
+      s->seq(i);
+      writer.publish(std::move(s));
+      if (outsider_writer) {
+        auto o = outsider_writer->loan_zeroed();
+        o->seq(1000 + i);
+        outsider_writer->publish(std::move(o));
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    const auto until = std::chrono::steady_clock::now() + 10s;
+    while (secure_got.load() < 50 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(10ms);
+    std::this_thread::sleep_for(500ms);  // anything still on its way
+    EXPECT_EQ(secure_got.load(), 50) << "every sample of the authenticated writer";
+    EXPECT_EQ(intruded.load(), 0) << "the outsider's samples reached a secure reader";
+    EXPECT_EQ(leaked.load(), 0) << "the secure writer's samples reached the outsider";
+    EXPECT_EQ(writer.matched_readers(), 1u) << "the outsider's reader matched the secure writer";
+    // the outsider's own reader, in its own participant, is all its writer may match
+    if (outsider_writer) {
+      EXPECT_EQ(outsider_writer->matched_readers(), 1u) << "a secure reader matched the outsider";
+    }
+  }
+};
+
+TEST_F(SecureGraph, AContainerWithoutSecurityIsShutOut) {
+  expect_isolated(options("outsider", ks(), "/", false));
+}
+
+TEST_F(SecureGraph, AnIdentityFromAnotherCaIsShutOut) {
+  const std::string other = ks() + "_other";
+  iahrl::graph::create_keystore(other);
+  iahrl::graph::create_enclave(other, "/pub");  // the same enclave name, another CA
+  expect_isolated(options("outsider", other, "/pub", true));
+  fs::remove_all(other);
+}
+
+TEST_F(SecureGraph, AnExpiredCertificateIsShutOut) {
+  iahrl::graph::KeystoreOptions expired;
+  expired.valid_days = -1;
+  iahrl::graph::create_enclave(ks(), "/expired", expired);
+  expect_isolated(options("outsider", ks(), "/expired", true));
+}
+
+TEST_F(SecureGraph, TamperedPermissionsAreShutOut) {
+  iahrl::graph::create_enclave(ks(), "/tampered");
+  const fs::path p7s = dir_ / "enclaves/tampered/permissions.p7s";
+  std::string text = slurp(p7s);
+  const auto at = text.find("<default>DENY</default>");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 23, "<default>ALLOW</default>");
+  std::ofstream(p7s, std::ios::binary | std::ios::trunc) << text;
+  expect_isolated(options("outsider", ks(), "/tampered", true));
+}
+
+TEST_F(SecureGraph, TheSameTestWithoutSecurityWouldSeeTheOutsider) {
+  // The check above, with every side unsecured: it must see the outsider, or it proves nothing.
   const auto index = iahrl::graph::PluginIndex::load_default();
-  iahrl::graph::Container pub_c(options("pub_c", "/pub", true), index);
-  iahrl::graph::Container sub_c(options("sub_c", "/sub", true), index);
-  iahrl::graph::Container outsider(options("outsider", "/", false), index);
-
-  // seq < 1000: the secure writer's samples; from 1000: the outsider's
-  std::atomic<int> secure_got{0}, intruded{0}, leaked{0};
-  auto& ps = pub_c.make_context("talker");
-  auto& ss = sub_c.make_context("listener");
-  auto& os = outsider.make_context("eavesdropper");
-  ss.subscribe<Ping>("/secret", [&](const Ping& p) { ++(p.seq() < 1000 ? secure_got : intruded); });
-  os.subscribe<Ping>("/secret", [&](const Ping& p) {
-    if (p.seq() < 1000) ++leaked;
-  });
-  auto writer = ps.publisher<Ping>("/secret");
-  auto outsider_writer = os.publisher<Ping>("/secret");
-
+  iahrl::graph::Container a(options("a", ks(), "/pub", false), index);
+  iahrl::graph::Container b(options("b", ks(), "/", false), index);
+  std::atomic<int> got{0};
+  a.make_context("listener").subscribe<Ping>("/secret", [&](const Ping&) { ++got; });
+  auto w = b.make_context("talker").publisher<Ping>("/secret");
   const auto deadline = std::chrono::steady_clock::now() + 20s;
-  while (writer.matched_readers() < 1 && std::chrono::steady_clock::now() < deadline)
+  while (w.matched_readers() < 1 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(10ms);
-  ASSERT_EQ(writer.matched_readers(), 1u) << "the secure reader was not matched";
-  for (uint64_t i = 0; i < 50; ++i) {
-    auto s = writer.loan_zeroed();
+  EXPECT_EQ(w.matched_readers(), 1u);
+  for (uint64_t i = 0; i < 5; ++i) {
+    auto s = w.loan_zeroed();
     s->seq(i);
-    writer.publish(std::move(s));
-    auto o = outsider_writer.loan_zeroed();
-    o->seq(1000 + i);
-    outsider_writer.publish(std::move(o));
+    w.publish(std::move(s));
     std::this_thread::sleep_for(10ms);
   }
   const auto until = std::chrono::steady_clock::now() + 10s;
-  while (secure_got.load() < 50 && std::chrono::steady_clock::now() < until)
+  while (got.load() < 5 && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(10ms);
-  std::this_thread::sleep_for(500ms);  // anything still on its way
-  EXPECT_EQ(secure_got.load(), 50) << "every sample of the authenticated writer";
-  EXPECT_EQ(intruded.load(), 0) << "the outsider's samples reached a secure reader";
-  EXPECT_EQ(leaked.load(), 0) << "the secure writer's samples reached the outsider";
-  EXPECT_EQ(writer.matched_readers(), 1u) << "the outsider's reader matched the secure writer";
-  // the outsider's own reader, in its own participant, is all its writer matches
-  EXPECT_EQ(outsider_writer.matched_readers(), 1u) << "a secure reader matched the outsider";
+  EXPECT_EQ(got.load(), 5);
 }
 
 }  // namespace

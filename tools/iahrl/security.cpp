@@ -15,7 +15,8 @@ int security_create_keystore(const std::string& dir) {
 
 int security_create_enclave(const std::string& dir, const std::string& enclave) {
   graph::create_enclave(dir, enclave);
-  std::printf("enclave %s in %s\n", enclave.c_str(), graph::enclave_directory(dir, enclave).c_str());
+  std::printf("enclave %s in %s\n", enclave.c_str(),
+              graph::enclave_directory(dir, enclave).c_str());
   return 0;
 }
 

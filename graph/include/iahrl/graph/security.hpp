@@ -56,8 +56,8 @@ bool apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const Sec
 
 // `iahrl security ...`. Each throws GraphError naming what failed.
 struct KeystoreOptions {
-  int valid_days = 3650;       // of every certificate and permission grant
-  int domain_min = 0;          // the domains governance and permissions cover
+  int valid_days = 3650;  // of every certificate and permission grant
+  int domain_min = 0;     // the domains governance and permissions cover
   int domain_max = 232;
   std::string ca_name = "iahrl keystore CA";
 };
