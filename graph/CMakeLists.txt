@@ -33,7 +33,7 @@ add_library(iahrl_graph SHARED
 add_library(iahrl::graph ALIAS iahrl_graph)
 target_include_directories(iahrl_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(iahrl_graph PUBLIC iahrl::interfaces fastrtps fastcdr
-                                  PRIVATE yaml-cpp dl ZLIB::ZLIB OpenSSL::Crypto PkgConfig::zstd PkgConfig::lz4
+                                  PRIVATE yaml-cpp dl ZLIB::ZLIB OpenSSL::Crypto tinyxml2 PkgConfig::zstd PkgConfig::lz4
                                           iahrl_files iahrl_warnings)
 # Next to the plugin index, which the loader finds through this library's location.
 set_target_properties(iahrl_graph PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IAHRL_LIB_DIR})

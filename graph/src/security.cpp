@@ -15,12 +15,17 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <tinyxml2.h>
 
+#include "iahrl/graph/bringup.hpp"
 #include "iahrl/graph/errors.hpp"
+#include "iahrl/graph/naming.hpp"
 
 namespace iahrl::graph {
 namespace {
@@ -204,8 +209,19 @@ std::string governance_xml(const KeystoreOptions& o) {
   return s.str();
 }
 
-// Permissions for one enclave: publish and subscribe every topic on the keystore's domains.
-std::string permissions_xml(const std::string& enclave, const KeystoreOptions& o) {
+std::string topics_xml(const char* verb, const std::vector<std::string>& topics) {
+  std::ostringstream s;
+  s << "        <" << verb << ">\n          <topics>\n";
+  for (const auto& t : topics) s << "            <topic>" << t << "</topic>\n";
+  s << "          </topics>\n        </" << verb << ">\n";
+  return s.str();
+}
+
+// Permissions for one enclave: publish and subscribe the DDS topics named (patterns: `*` is
+// every topic) on the keystore's domains, everything else denied.
+std::string permissions_xml(const std::string& enclave, const KeystoreOptions& o,
+                            const std::vector<std::string>& publish = {"*"},
+                            const std::vector<std::string>& subscribe = {"*"}) {
   const std::time_t now = std::time(nullptr);
   std::ostringstream s;
   s << kXmlHead
@@ -220,10 +236,8 @@ std::string permissions_xml(const std::string& enclave, const KeystoreOptions& o
     << "</not_after>\n"
     << "      </validity>\n"
     << "      <allow_rule>\n"
-    << domains_xml(o, "        ")
-    << "        <publish><topics><topic>*</topic></topics></publish>\n"
-    << "        <subscribe><topics><topic>*</topic></topics></subscribe>\n"
-    << "      </allow_rule>\n"
+    << domains_xml(o, "        ") << topics_xml("publish", publish)
+    << topics_xml("subscribe", subscribe) << "      </allow_rule>\n"
     << "      <default>DENY</default>\n"
     << "    </grant>\n"
     << "  </permissions>\n"
@@ -396,6 +410,168 @@ std::vector<std::string> list_enclaves(const std::string& keystore) {
   }
   std::sort(out.begin(), out.end());
   return out;
+}
+
+namespace {
+
+std::string xml_escape(const std::string& in) {
+  std::string out;
+  for (char c : in) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// A policy's topic name as an absolute ROS name: "~/x" under the node, "x" under its namespace.
+std::string absolute_topic(const PolicyNode& n, const std::string& topic) {
+  if (!topic.empty() && topic[0] == '/') return topic;
+  if (topic.rfind("~/", 0) == 0) return node_fqn(n.ns, n.node) + topic.substr(1);
+  std::string out = n.ns == "/" ? std::string() : n.ns;
+  out += "/";
+  out += topic;
+  return out;
+}
+
+std::string line_of(const tinyxml2::XMLElement* e) { return std::to_string(e->GetLineNum()); }
+
+}  // namespace
+
+std::vector<PolicyEnclave> policy_of(const Bringup& bringup) {
+  std::map<std::string, PolicyEnclave> by_path;
+  for (const ContainerSpec& cs : bringup.containers) {
+    PolicyEnclave& e = by_path[cs.enclave];
+    e.path = cs.enclave;
+    e.clock = e.clock || cs.use_sim_time;
+    for (const ComponentSpec& c : cs.components) {
+      PolicyNode n;
+      n.ns = c.ns;
+      n.node = c.name;
+      n.parameter_services = cs.parameter_services;
+      std::set<std::string> pub, subs;
+      const std::string fqn = node_fqn(c.ns, c.name);
+      for (const Endpoint& ep : bringup.endpoints) {
+        if (ep.container != cs.name || ep.component != fqn) continue;
+        (ep.publisher ? pub : subs).insert(ep.topic);
+      }
+      n.publish.assign(pub.begin(), pub.end());
+      n.subscribe.assign(subs.begin(), subs.end());
+      e.nodes.push_back(std::move(n));
+    }
+  }
+  std::vector<PolicyEnclave> out;
+  for (auto& [path, e] : by_path) out.push_back(std::move(e));
+  return out;
+}
+
+std::string policy_xml(const std::vector<PolicyEnclave>& policy) {
+  std::ostringstream s;
+  s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<policy version=\"0.2.0\">\n  <enclaves>\n";
+  for (const PolicyEnclave& e : policy) {
+    s << "    <enclave path=\"" << xml_escape(e.path) << "\">\n      <profiles>\n";
+    for (const PolicyNode& n : e.nodes) {
+      s << "        <profile ns=\"" << xml_escape(n.ns) << "\" node=\"" << xml_escape(n.node)
+        << "\">\n";
+      for (const auto& [verb, topics] :
+           {std::pair{"publish", &n.publish}, std::pair{"subscribe", &n.subscribe}}) {
+        if (topics->empty()) continue;
+        s << "          <topics " << verb << "=\"ALLOW\">\n";
+        for (const auto& t : *topics) s << "            <topic>" << xml_escape(t) << "</topic>\n";
+        s << "          </topics>\n";
+      }
+      s << "        </profile>\n";
+    }
+    s << "      </profiles>\n    </enclave>\n";
+  }
+  s << "  </enclaves>\n</policy>\n";
+  return s.str();
+}
+
+std::vector<PolicyEnclave> read_policy(const std::string& file) {
+  auto bad = [&](const std::string& what) {
+    return GraphError("security: policy " + file + ": " + what);
+  };
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS)
+    throw bad(doc.ErrorStr() ? doc.ErrorStr() : "unreadable");
+  const tinyxml2::XMLElement* root = doc.FirstChildElement("policy");
+  const tinyxml2::XMLElement* enclaves = root ? root->FirstChildElement("enclaves") : nullptr;
+  if (!enclaves) throw bad("no <policy><enclaves>");
+  std::vector<PolicyEnclave> out;
+  for (auto* e = enclaves->FirstChildElement("enclave"); e; e = e->NextSiblingElement("enclave")) {
+    PolicyEnclave pe;
+    const char* path = e->Attribute("path");
+    if (!path) throw bad("line " + line_of(e) + ": an <enclave> without a path");
+    pe.path = path;
+    enclave_directory("", pe.path);  // the name's checks
+    const tinyxml2::XMLElement* profiles = e->FirstChildElement("profiles");
+    for (auto* p = profiles ? profiles->FirstChildElement("profile") : nullptr; p;
+         p = p->NextSiblingElement("profile")) {
+      PolicyNode n;
+      const char* node = p->Attribute("node");
+      if (!node) throw bad("line " + line_of(p) + ": a <profile> without a node");
+      n.node = node;
+      if (const char* ns = p->Attribute("ns")) n.ns = ns;
+      for (auto* t = p->FirstChildElement("topics"); t; t = t->NextSiblingElement("topics")) {
+        const bool pub = t->Attribute("publish", "ALLOW") != nullptr;
+        const bool subs = t->Attribute("subscribe", "ALLOW") != nullptr;
+        for (auto* topic = t->FirstChildElement("topic"); topic;
+             topic = topic->NextSiblingElement("topic")) {
+          if (!topic->GetText()) throw bad("line " + line_of(topic) + ": an empty <topic>");
+          const std::string name = absolute_topic(n, topic->GetText());
+          if (pub) n.publish.push_back(name);
+          if (subs) n.subscribe.push_back(name);
+        }
+      }
+      pe.nodes.push_back(std::move(n));
+    }
+    out.push_back(std::move(pe));
+  }
+  return out;
+}
+
+void create_permission(const std::string& keystore, const std::string& enclave,
+                       const std::string& policy_file, const KeystoreOptions& o) {
+  const std::vector<PolicyEnclave> policy = read_policy(policy_file);
+  const auto it = std::find_if(policy.begin(), policy.end(),
+                               [&](const PolicyEnclave& e) { return e.path == enclave; });
+  if (it == policy.end())
+    throw GraphError("security: policy " + policy_file + " has no enclave '" + enclave + "'");
+  const fs::path dir = enclave_directory(keystore, enclave);
+  if (!fs::exists(dir / "cert.pem"))
+    throw GraphError("security: no enclave " + enclave + " in " + keystore +
+                     " (create_enclave first)");
+  // ROS 2 names as DDS topics: rt/ for a topic, rq/ and rr/ for a service's requests and replies
+  std::set<std::string> pub{"ros_discovery_info", "rt/rosout", "rt/parameter_events"};
+  std::set<std::string> subs{"ros_discovery_info"};
+  if (it->clock) subs.insert("rt/clock");
+  for (const PolicyNode& n : it->nodes) {
+    for (const auto& t : n.publish) pub.insert("rt" + t);
+    for (const auto& t : n.subscribe) subs.insert("rt" + t);
+    if (n.parameter_services) {
+      const std::string fqn = node_fqn(n.ns, n.node);
+      subs.insert("rq" + fqn + "/*");
+      pub.insert("rr" + fqn + "/*");
+    }
+  }
+  write_text(dir / "permissions.xml",
+             permissions_xml(enclave, o, {pub.begin(), pub.end()}, {subs.begin(), subs.end()}));
+  sign_with_permissions_ca(keystore, (dir / "permissions.xml").string(),
+                           (dir / "permissions.p7s").string());
 }
 
 }  // namespace iahrl::graph

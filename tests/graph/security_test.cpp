@@ -17,6 +17,7 @@
 
 #include <unistd.h>
 
+#include "iahrl/graph/bringup.hpp"
 #include "iahrl/graph/container.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/security.hpp"
@@ -138,6 +139,47 @@ TEST_F(Keystore, CreatingAgainKeepsWhatExistsAndNamesAreChecked) {
   for (const char* bad : {"a", "", "/a//b", "/../a", "/a/."})
     EXPECT_THROW(iahrl::graph::create_enclave(ks(), bad), GraphError) << bad;
   EXPECT_THROW(iahrl::graph::create_enclave((dir_ / "nothing").string(), "/a"), GraphError);
+}
+
+// A bringup's policy: each container's enclave gets its components' topics; the policy file
+// reads back as it was written.
+TEST_F(Keystore, ABringupsPolicyGrantsEachEnclaveItsComponentsTopics) {
+  fs::create_directories(dir_);
+  const fs::path file = dir_ / "graph.yaml";
+  std::ofstream(file) << "containers:\n"
+                         "  - name: source\n"
+                         "    enclave: /source\n"
+                         "    components:\n"
+                         "      - {plugin: demo::Talker, name: talker, params: {rate_hz: 20.0}}\n"
+                         "  - name: sink\n"
+                         "    enclave: /robot/sink\n"
+                         "    components:\n"
+                         "      - {plugin: demo::Listener, name: listener, namespace: /robot}\n";
+  const auto b =
+      iahrl::graph::load_bringup(file.string(), {}, iahrl::graph::PluginIndex::load_default());
+  const auto policy = iahrl::graph::policy_of(b);
+  ASSERT_EQ(policy.size(), 2u);
+  EXPECT_EQ(policy[0].path, "/robot/sink");
+  ASSERT_EQ(policy[0].nodes.size(), 1u);
+  EXPECT_EQ(policy[0].nodes[0].ns, "/robot");
+  EXPECT_TRUE(policy[0].nodes[0].publish.empty());
+  EXPECT_EQ(policy[1].path, "/source");
+  ASSERT_EQ(policy[1].nodes.size(), 1u);
+  EXPECT_TRUE(policy[1].nodes[0].subscribe.empty());
+  EXPECT_FALSE(policy[1].nodes[0].publish.empty());
+  // every topic the listener reads is one the talker writes, resolved in the listener's namespace
+  for (const auto& t : policy[0].nodes[0].subscribe) EXPECT_EQ(t.rfind("/robot/", 0), 0u) << t;
+  const fs::path xml = dir_ / "policy.xml";
+  std::ofstream(xml) << iahrl::graph::policy_xml(policy);
+  const auto back = iahrl::graph::read_policy(xml.string());
+  ASSERT_EQ(back.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(back[i].path, policy[i].path);
+    EXPECT_EQ(back[i].nodes[0].publish, policy[i].nodes[0].publish);
+    EXPECT_EQ(back[i].nodes[0].subscribe, policy[i].nodes[0].subscribe);
+  }
+  std::ofstream(xml) << "<policy><enclaves><enclave><profiles/></enclave></enclaves></policy>";
+  EXPECT_THROW(iahrl::graph::read_policy(xml.string()), GraphError);
 }
 
 TEST_F(Keystore, EnforceNamesTheMissingFilePermissiveRunsWithout) {
@@ -279,6 +321,64 @@ TEST_F(SecureGraph, TamperedPermissionsAreShutOut) {
   text.replace(at, 23, "<default>ALLOW</default>");
   std::ofstream(p7s, std::ios::binary | std::ios::trunc) << text;
   expect_isolated(options("outsider", ks(), "/tampered", true));
+}
+
+// Least privilege: an enclave whose permissions (from a policy) grant it only the subscription
+// to /secret gets /secret, and cannot put anything on /control/command.
+TEST_F(SecureGraph, APublishThePermissionsDoNotGrantNeverArrives) {
+  const fs::path policy = dir_ / "policy.xml";
+  std::ofstream(policy) << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+                           "<policy version=\"0.2.0\"><enclaves><enclave path=\"/limited\">\n"
+                           "<profiles><profile ns=\"/\" node=\"eavesdropper\">\n"
+                           "<topics subscribe=\"ALLOW\"><topic>secret</topic></topics>\n"
+                           "</profile></profiles></enclave></enclaves></policy>\n";
+  iahrl::graph::create_enclave(ks(), "/limited");
+  iahrl::graph::create_permission(ks(), "/limited", policy.string());
+  EXPECT_EQ(slurp(dir_ / "enclaves/limited/permissions.xml").find("rt/control/command"),
+            std::string::npos);
+
+  const auto index = iahrl::graph::PluginIndex::load_default();
+  iahrl::graph::Container pub_c(options("pub_c", ks(), "/pub", true), index);
+  iahrl::graph::Container sub_c(options("sub_c", ks(), "/sub", true), index);
+  iahrl::graph::Container limited(options("limited", ks(), "/limited", true), index);
+  std::atomic<int> commands{0}, secrets{0};
+  sub_c.make_context("controller").subscribe<Ping>("/control/command", [&](const Ping&) {
+    ++commands;
+  });
+  auto& lc = limited.make_context("eavesdropper");
+  lc.subscribe<Ping>("/secret", [&](const Ping&) { ++secrets; });
+  auto secret = pub_c.make_context("talker").publisher<Ping>("/secret");
+  std::optional<iahrl::graph::Publisher<Ping>> forged;
+  try {
+    forged = lc.publisher<Ping>("/control/command");
+  } catch (const GraphError& e) {
+    std::printf("the writer was refused: %s\n", e.what());
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (secret.matched_readers() < 1 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(secret.matched_readers(), 1u) << "the granted subscription was not matched";
+  std::this_thread::sleep_for(1s);
+  for (uint64_t i = 0; i < 20; ++i) {
+    auto s = secret.loan_zeroed();
+    s->seq(i);
+    secret.publish(std::move(s));
+    if (forged) {
+      auto f = forged->loan_zeroed();
+      f->seq(i);
+      forged->publish(std::move(f));
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (secrets.load() < 20 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(10ms);
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(secrets.load(), 20) << "the granted subscription";
+  EXPECT_EQ(commands.load(), 0) << "a command from an enclave without the grant arrived";
+  if (forged) {
+    EXPECT_EQ(forged->matched_readers(), 0u);
+  }
 }
 
 TEST_F(SecureGraph, TheSameTestWithoutSecurityWouldSeeTheOutsider) {

@@ -35,6 +35,9 @@ int bag_play(const std::string& bag, double rate, bool loop, const std::vector<s
 int security_create_keystore(const std::string& dir);
 int security_create_enclave(const std::string& dir, const std::string& enclave);
 int security_list_enclaves(const std::string& dir);
+int security_create_permission(const std::string& dir, const std::string& enclave,
+                               const std::string& policy);
+int security_generate_policy(const graph::Bringup& bringup);
 
 // shm.cpp: Fast DDS's files in /dev/shm (iahrl/graph/shm_files.hpp).
 int shm_list(bool leftover_only);

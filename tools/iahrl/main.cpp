@@ -50,6 +50,11 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   security create_enclave DIR NAME                  an enclave (NAME as /sim): its identity and
                                                     permissions for every topic, signed
   security list_enclaves DIR                        the keystore's enclaves
+  security generate_policy FILE [--set ...]         the least-privilege policy of a bringup
+                                                    (SROS2's policy XML, on stdout): each
+                                                    container's enclave gets the topics its
+                                                    components publish and subscribe
+  security create_permission DIR NAME POLICY        the enclave's permissions from a policy
   shm clean [--min-age S]                           remove the ones left behind (at least S old,
                                                     default 2)
 
@@ -185,6 +190,13 @@ int run(int argc, char** argv) {
       return cli::security_create_enclave(a.positional[1], a.positional[2]);
     if (verb == "list_enclaves" && a.positional.size() == 2)
       return cli::security_list_enclaves(a.positional[1]);
+    if (verb == "create_permission" && a.positional.size() == 4)
+      return cli::security_create_permission(a.positional[1], a.positional[2], a.positional[3]);
+    if (verb == "generate_policy" && a.positional.size() == 2) {
+      const auto index = graph::PluginIndex::load_default();
+      return cli::security_generate_policy(
+          graph::load_bringup(a.positional[1], overrides(a), index));
+    }
   }
   if (cmd == "shm" && a.positional.size() == 1) {
     if (a.positional[0] == "list") return cli::shm_list(has(a, "--leftover"));

@@ -20,6 +20,18 @@ int security_create_enclave(const std::string& dir, const std::string& enclave) 
   return 0;
 }
 
+int security_create_permission(const std::string& dir, const std::string& enclave,
+                               const std::string& policy) {
+  graph::create_permission(dir, enclave, policy);
+  std::printf("permissions of %s from %s\n", enclave.c_str(), policy.c_str());
+  return 0;
+}
+
+int security_generate_policy(const graph::Bringup& bringup) {
+  std::fputs(graph::policy_xml(graph::policy_of(bringup)).c_str(), stdout);
+  return 0;
+}
+
 int security_list_enclaves(const std::string& dir) {
   for (const auto& e : graph::list_enclaves(dir)) std::printf("%s\n", e.c_str());
   return 0;

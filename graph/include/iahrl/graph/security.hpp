@@ -30,6 +30,8 @@ class DomainParticipantQos;
 
 namespace iahrl::graph {
 
+struct Bringup;
+
 struct SecurityOptions {
   bool enabled = false;
   std::string keystore;
@@ -70,6 +72,34 @@ void create_enclave(const std::string& keystore, const std::string& enclave,
                     const KeystoreOptions& o = {});
 // The enclaves of a keystore (every directory under enclaves/ holding a cert.pem), sorted.
 std::vector<std::string> list_enclaves(const std::string& keystore);
+// Least privilege. A policy in SROS2's policy format (version 0.2.0): per enclave, per node
+// (profile), the topics it publishes and subscribes, as ROS names (relative ones resolve against
+// the profile's namespace).
+struct PolicyNode {
+  std::string ns = "/";
+  std::string node;
+  std::vector<std::string> publish, subscribe;
+  bool parameter_services = true;  // the node serves its parameters (rq/ and rr/ of its name)
+};
+struct PolicyEnclave {
+  std::string path;
+  std::vector<PolicyNode> nodes;
+  bool clock = false;  // its container follows /clock (use_sim_time)
+};
+// The policy of a bringup: each container's enclave gets exactly the topics its components
+// publish and subscribe (the endpoints load_bringup described), containers sharing an enclave
+// merged.
+std::vector<PolicyEnclave> policy_of(const Bringup& bringup);
+std::string policy_xml(const std::vector<PolicyEnclave>& policy);
+// Reads a policy file; GraphError naming the file and what is wrong.
+std::vector<PolicyEnclave> read_policy(const std::string& file);
+// Replaces an enclave's permissions (permissions.xml, permissions.p7s) by the policy's grant for
+// that enclave: its nodes' topics, plus what a ROS 2 node needs to be seen (ros_discovery_info,
+// /rosout, /parameter_events, its parameter services, /clock when it follows it); everything
+// else denied. GraphError when the policy has no such enclave.
+void create_permission(const std::string& keystore, const std::string& enclave,
+                       const std::string& policy_file, const KeystoreOptions& o = {});
+
 // Signs `xml_file` as S/MIME with the keystore's permissions CA into `p7s_file`.
 void sign_with_permissions_ca(const std::string& keystore, const std::string& xml_file,
                               const std::string& p7s_file);
