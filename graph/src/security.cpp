@@ -78,9 +78,13 @@ Key new_key() {
 }
 
 void write_key(const fs::path& p, EVP_PKEY* key) {
+  {  // owner-only before the key is in it
+    std::ofstream touch(p, std::ios::binary | std::ios::trunc);
+    if (!touch) throw GraphError("security: cannot write " + p.string());
+  }
+  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
   Bio out(BIO_new_file(p.c_str(), "w"));
   if (!out) fail("cannot write " + p.string());
-  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
   if (!PEM_write_bio_PrivateKey(out.get(), key, nullptr, nullptr, 0, nullptr, nullptr))
     fail("cannot write the key " + p.string());
 }
