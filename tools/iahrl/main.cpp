@@ -58,6 +58,8 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
   shm clean [--min-age S]                           remove the ones left behind (at least S old,
                                                     default 2)
 
+With ROS_SECURITY_ENABLE=true every participant uses its enclave's files under
+ROS_SECURITY_KEYSTORE; --enclave NAME picks the enclave of node, topic, param and bag commands.
 The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 or
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep discovery on this host.
 Exit codes: 0 ok, 1 a failure at run time, 2 bad usage or an invalid bringup.
@@ -79,7 +81,7 @@ struct Args {
 bool takes_value(const std::string& f) {
   return f == "--set" || f == "--wait" || f == "--count" || f == "--timeout" || f == "--duration" ||
          f == "--regex" || f == "--compression" || f == "--rate" || f == "--delay" ||
-         f == "--chunk-size" || f == "--record" || f == "--min-age";
+         f == "--chunk-size" || f == "--record" || f == "--min-age" || f == "--enclave";
 }
 
 Args parse(int argc, char** argv, int from) {
@@ -124,6 +126,10 @@ int run(int argc, char** argv) {
     return 0;
   }
   const Args a = parse(argc, argv, 2);
+  // --enclave NAME: this command's participants use that enclave's security files (as
+  // ROS_SECURITY_ENCLAVE_OVERRIDE; ros2's --enclave)
+  if (auto e = a.values.find("--enclave"); e != a.values.end())
+    ::setenv("ROS_SECURITY_ENCLAVE_OVERRIDE", e->second.c_str(), 1);
   auto text_of = [&](const char* k) {
     auto it = a.values.find(k);
     return it == a.values.end() ? std::string() : it->second;
