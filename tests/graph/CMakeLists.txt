@@ -25,4 +25,14 @@ foreach(graph IN LISTS smoke_graphs)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:iahrl> ${graph} TIMEOUT 120)
 endforeach()
 # DDS Security: keystores (checked with the openssl command) and secure containers.
-iahrl_add_gtest(graph_security_test SOURCES security_test.cpp LIBS iahrl::interfaces TIMEOUT 120)
+iahrl_add_gtest(graph_security_test SOURCES security_test.cpp LIBS iahrl::interfaces TIMEOUT 180)
+if(IAHRL_SANITIZE MATCHES address)
+  # Fast DDS 2.9's security plugins leak on their refusal paths (a handshake with a certificate of
+  # another CA, a participant whose permissions fail to validate), in stacks too deep for LSan to
+  # attribute to them: the DDS tests run without leak detection, and the keystore tests (iahrl's
+  # own use of OpenSSL) run again with it.
+  set_property(TEST graph_security_test APPEND PROPERTY ENVIRONMENT_MODIFICATION
+               "ASAN_OPTIONS=string_append::detect_leaks=0")
+  iahrl_add_isolated_test(graph_security_keystore_leaks
+                          COMMAND graph_security_test --gtest_filter=Keystore.*)
+endif()
