@@ -249,7 +249,7 @@ std::string permissions_xml(const std::string& enclave, const KeystoreOptions& o
   return s.str();
 }
 
-void link(const fs::path& target, const fs::path& link_path) {
+void make_link(const fs::path& target, const fs::path& link_path) {
   std::error_code ec;
   if (fs::is_symlink(link_path, ec) || fs::exists(link_path, ec)) return;
   fs::create_symlink(target, link_path, ec);
@@ -349,8 +349,8 @@ void create_keystore(const std::string& keystore, const KeystoreOptions& o) {
     write_cert(pub / "ca.cert.pem", ca.get());
   }
   for (const char* role : {"identity_ca", "permissions_ca"}) {
-    link("ca.cert.pem", pub / (std::string(role) + ".cert.pem"));
-    link("ca.key.pem", priv / (std::string(role) + ".key.pem"));
+    make_link("ca.cert.pem", pub / (std::string(role) + ".cert.pem"));
+    make_link("ca.key.pem", priv / (std::string(role) + ".key.pem"));
   }
   if (!fs::exists(enclaves / "governance.p7s")) {
     write_text(enclaves / "governance.xml", governance_xml(o));
@@ -387,10 +387,10 @@ void create_enclave(const std::string& keystore, const std::string& enclave,
   }
   // links relative to the enclave's directory, so the keystore can be moved
   const fs::path up = fs::relative(root, dir);
-  link(up / "public" / "identity_ca.cert.pem", dir / "identity_ca.cert.pem");
-  link(up / "public" / "permissions_ca.cert.pem", dir / "permissions_ca.cert.pem");
+  make_link(up / "public" / "identity_ca.cert.pem", dir / "identity_ca.cert.pem");
+  make_link(up / "public" / "permissions_ca.cert.pem", dir / "permissions_ca.cert.pem");
   if (dir != root / "enclaves")
-    link(fs::relative(root / "enclaves", dir) / "governance.p7s", dir / "governance.p7s");
+    make_link(fs::relative(root / "enclaves", dir) / "governance.p7s", dir / "governance.p7s");
   if (!fs::exists(dir / "permissions.p7s")) {
     write_text(dir / "permissions.xml", permissions_xml(enclave, o));
     sign_with_permissions_ca(keystore, (dir / "permissions.xml").string(),
