@@ -159,9 +159,18 @@ TEST(Bringup, EnclavesAreCheckedAndEnforcedSecurityNeedsTheirFiles) {
     EXPECT_NE(e.problems()[0].find("starts with '/'"), std::string::npos) << e.problems()[0];
   }
   write("/robot/sim");
-  ::setenv("ROS_SECURITY_ENABLE", "true", 1);
-  ::setenv("ROS_SECURITY_STRATEGY", "Enforce", 1);
-  ::setenv("ROS_SECURITY_KEYSTORE", "/nonexistent/keystore", 1);
+  struct SecurityEnv {  // set for this test only, whatever it ends with
+    SecurityEnv() {
+      ::setenv("ROS_SECURITY_ENABLE", "true", 1);
+      ::setenv("ROS_SECURITY_STRATEGY", "Enforce", 1);
+      ::setenv("ROS_SECURITY_KEYSTORE", "/nonexistent/keystore", 1);
+    }
+    ~SecurityEnv() {
+      ::unsetenv("ROS_SECURITY_ENABLE");
+      ::unsetenv("ROS_SECURITY_STRATEGY");
+      ::unsetenv("ROS_SECURITY_KEYSTORE");
+    }
+  } env;
   try {
     load_bringup(file.string(), {}, PluginIndex::load_default());
     ADD_FAILURE() << "a missing keystore was accepted under Enforce";
@@ -172,9 +181,6 @@ TEST(Bringup, EnclavesAreCheckedAndEnforcedSecurityNeedsTheirFiles) {
   }
   ::setenv("ROS_SECURITY_STRATEGY", "Permissive", 1);
   EXPECT_NO_THROW(load_bringup(file.string(), {}, PluginIndex::load_default()));
-  ::unsetenv("ROS_SECURITY_ENABLE");
-  ::unsetenv("ROS_SECURITY_STRATEGY");
-  ::unsetenv("ROS_SECURITY_KEYSTORE");
   std::filesystem::remove(file);
 }
 
