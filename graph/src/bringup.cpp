@@ -506,17 +506,17 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       cs.respawn_max_retries = static_cast<int>(
           check.integer(cn, "respawn_max_retries", -1, 1000000, what).value_or(-1));
       if (auto e = check.string(cn, "enclave", false, what)) cs.enclave = *e;
+      const YAML::Node enclave_at = cn["enclave"] ? cn["enclave"] : cn;
       try {
         enclave_directory("", cs.enclave);  // the name's checks
         // Enforce: a container that could not start securely is an error now, not at launch
         const SecurityOptions security = security_from_env(cs.enclave);
         const std::string missing = missing_security_file(security);
         if (!missing.empty() && security.enforce)
-          check.add(cn["enclave"] ? cn["enclave"] : cn,
-                    what + ": security is enforced and enclave '" + security.enclave + "' lacks " +
-                        missing);
+          check.add(enclave_at, what + ": security is enforced and enclave '" + security.enclave +
+                                    "' lacks " + missing);
       } catch (const GraphError& e) {
-        check.add(cn["enclave"] ? cn["enclave"] : cn, what + ": " + e.what());
+        check.add(enclave_at, what + ": " + e.what());
       }
       const YAML::Node comps = cn["components"];
       if (!comps || !comps.IsSequence() || comps.size() == 0) {

@@ -23,6 +23,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <tinyxml2.h>
 
+#include "iahrl/graph/atomic_file.hpp"
 #include "iahrl/graph/bringup.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/naming.hpp"
@@ -63,12 +64,6 @@ std::string read_text(const fs::path& p) {
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary | std::ios::trunc);
-  f << text;
-  if (!f) throw GraphError("security: cannot write " + p.string());
 }
 
 Key new_key() {
@@ -314,22 +309,22 @@ bool apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const Sec
                  s.enclave.c_str(), missing.c_str());
     return false;
   }
-  const std::string abs =
-      fs::absolute(enclave_directory(s.keystore, s.enclave)).lexically_normal().string() + "/";
+  const std::string dir =
+      fs::absolute(enclave_directory(s.keystore, s.enclave)).lexically_normal().string();
   auto& p = qos.properties().properties();
-  auto set = [&p](const std::string& name, const std::string& value) {
-    p.emplace_back(name, value);
+  auto plugin = [&p](const char* name, const char* value) { p.emplace_back(name, value); };
+  auto file = [&p, &dir](const char* name, const char* file_name) {
+    p.emplace_back(name, "file://" + dir + "/" + file_name);
   };
-  set("dds.sec.auth.plugin", "builtin.PKI-DH");
-  set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + abs + "identity_ca.cert.pem");
-  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + abs + "cert.pem");
-  set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + abs + "key.pem");
-  set("dds.sec.access.plugin", "builtin.Access-Permissions");
-  set("dds.sec.access.builtin.Access-Permissions.permissions_ca",
-      "file://" + abs + "permissions_ca.cert.pem");
-  set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + abs + "governance.p7s");
-  set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + abs + "permissions.p7s");
-  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  plugin("dds.sec.auth.plugin", "builtin.PKI-DH");
+  file("dds.sec.auth.builtin.PKI-DH.identity_ca", "identity_ca.cert.pem");
+  file("dds.sec.auth.builtin.PKI-DH.identity_certificate", "cert.pem");
+  file("dds.sec.auth.builtin.PKI-DH.private_key", "key.pem");
+  plugin("dds.sec.access.plugin", "builtin.Access-Permissions");
+  file("dds.sec.access.builtin.Access-Permissions.permissions_ca", "permissions_ca.cert.pem");
+  file("dds.sec.access.builtin.Access-Permissions.governance", "governance.p7s");
+  file("dds.sec.access.builtin.Access-Permissions.permissions", "permissions.p7s");
+  plugin("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   return true;
 }
 
@@ -353,7 +348,7 @@ void create_keystore(const std::string& keystore, const KeystoreOptions& o) {
     make_link("ca.key.pem", priv / (std::string(role) + ".key.pem"));
   }
   if (!fs::exists(enclaves / "governance.p7s")) {
-    write_text(enclaves / "governance.xml", governance_xml(o));
+    write_file_atomic(enclaves / "governance.xml", governance_xml(o));
     sign_with_permissions_ca(keystore, (enclaves / "governance.xml").string(),
                              (enclaves / "governance.p7s").string());
   }
@@ -392,7 +387,7 @@ void create_enclave(const std::string& keystore, const std::string& enclave,
   if (dir != root / "enclaves")
     make_link(fs::relative(root / "enclaves", dir) / "governance.p7s", dir / "governance.p7s");
   if (!fs::exists(dir / "permissions.p7s")) {
-    write_text(dir / "permissions.xml", permissions_xml(enclave, o));
+    write_file_atomic(dir / "permissions.xml", permissions_xml(enclave, o));
     sign_with_permissions_ca(keystore, (dir / "permissions.xml").string(),
                              (dir / "permissions.p7s").string());
   }
@@ -572,8 +567,8 @@ void create_permission(const std::string& keystore, const std::string& enclave,
       pub.insert("rr" + fqn + "/*");
     }
   }
-  write_text(dir / "permissions.xml",
-             permissions_xml(enclave, o, {pub.begin(), pub.end()}, {subs.begin(), subs.end()}));
+  write_file_atomic(dir / "permissions.xml", permissions_xml(enclave, o, {pub.begin(), pub.end()},
+                                                             {subs.begin(), subs.end()}));
   sign_with_permissions_ca(keystore, (dir / "permissions.xml").string(),
                            (dir / "permissions.p7s").string());
 }
