@@ -1,6 +1,7 @@
 // The container through the component test harness: loading, delivery, loans without copies,
 // validation, the exception boundary, sim time.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -245,14 +246,30 @@ TEST_F(Container, MultiThreadedExecutorRunsAChain) {
   auto& out = inbox<Ping>("/out");
   auto in = publisher<Ping>("/in");
   ASSERT_TRUE(wait_matched(in));
-  std::this_thread::sleep_for(200ms);  // the middle edge matches too
-  for (uint64_t i = 0; i < 50; ++i) {
-    send(in, i);
-    std::this_thread::sleep_for(1ms);  // within keep_last(10) of every hop
+  const auto last_seq = [&]() -> int64_t {
+    const auto got = out.samples();
+    return got.empty() ? -1 : static_cast<int64_t>(got.back().seq());
+  };
+  // The middle edge matches on its own time: seq 0 goes out until one comes through the chain.
+  ASSERT_TRUE(eventually([&] {
+    send(in, 0);
+    return eventually([&] { return out.size() > 0; }, 100ms);
+  }));
+  // Then 1..49 in bursts of 5, each burst through before the next, so no hop's keep_last(10)
+  // history can overwrite a sample before it is read, however slow the machine.
+  for (uint64_t first = 1; first < 50; first += 5) {
+    const uint64_t end = std::min<uint64_t>(first + 5, 50);
+    for (uint64_t i = first; i < end; ++i) send(in, i);
+    ASSERT_TRUE(eventually([&] { return last_seq() == static_cast<int64_t>(end - 1); }))
+        << "burst " << first << ".." << end - 1 << " stopped at " << last_seq();
   }
-  ASSERT_TRUE(out.wait(50));
+  // Warm-up copies of seq 0 (any number, all first), then every sample once, in order.
   const auto got = out.samples();
-  for (uint64_t i = 0; i < 50; ++i) EXPECT_EQ(got[i].seq(), i);
+  std::size_t k = 0;
+  while (k < got.size() && got[k].seq() == 0) ++k;
+  ASSERT_GE(k, 1u);
+  ASSERT_EQ(got.size() - k, 49u);
+  for (uint64_t i = 1; i < 50; ++i) EXPECT_EQ(got[k + i - 1].seq(), i);
 }
 
 }  // namespace
