@@ -1,6 +1,7 @@
 #include "iahrl/graph/atomic_file.hpp"
 
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -22,6 +23,14 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data)
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + why);
   }
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot read " + path.string());
+  std::string out{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+  if (f.bad()) throw std::runtime_error("cannot read " + path.string());
+  return out;
 }
 
 }  // namespace iahrl::graph

@@ -507,16 +507,19 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
           check.integer(cn, "respawn_max_retries", -1, 1000000, what).value_or(-1));
       if (auto e = check.string(cn, "enclave", false, what)) cs.enclave = *e;
       const YAML::Node enclave_at = cn["enclave"] ? cn["enclave"] : cn;
-      try {
-        enclave_directory("", cs.enclave);  // the name's checks
-        // Enforce: a container that could not start securely is an error now, not at launch
-        const SecurityOptions security = security_from_env(cs.enclave);
-        const std::string missing = missing_security_file(security);
-        if (!missing.empty() && security.enforce)
-          check.add(enclave_at, what + ": security is enforced and enclave '" + security.enclave +
-                                    "' lacks " + missing);
-      } catch (const GraphError& e) {
-        check.add(enclave_at, what + ": " + e.what());
+      if (const std::string problem = enclave_name_problem(cs.enclave); !problem.empty()) {
+        check.add(enclave_at, what + ": security: " + problem);
+      } else {
+        try {
+          // Enforce: a container that could not start securely is an error now, not at launch
+          const SecurityOptions security = security_from_env(cs.enclave);
+          const std::string missing = missing_security_file(security);
+          if (!missing.empty() && security.enforce)
+            check.add(enclave_at, what + ": security is enforced and enclave '" + security.enclave +
+                                      "' lacks " + missing);
+        } catch (const GraphError& e) {  // an override with a problem of its own
+          check.add(enclave_at, what + ": " + e.what());
+        }
       }
       const YAML::Node comps = cn["components"];
       if (!comps || !comps.IsSequence() || comps.size() == 0) {

@@ -930,10 +930,8 @@ Container::Container(ContainerOptions options, PluginIndex index)
     : impl_(std::make_unique<Impl>(std::move(options), std::move(index))) {
   Impl& m = *impl_;
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
-  const SecurityOptions security =
-      m.options.security ? *m.options.security : security_from_env(m.options.enclave);
-  set_ros_participant_identity(q, m.options.enclave);
-  m.secure = apply_security(q, security);
+  m.secure = set_ros_participant(
+      q, m.options.security ? *m.options.security : security_from_env(m.options.enclave));
   if (m.options.localhost_only) {
     make_localhost_only(q, m.options.shared_memory);
   } else {

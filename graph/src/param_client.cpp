@@ -123,9 +123,7 @@ ParameterClient::ParameterClient(unsigned domain_id, bool localhost_only, std::s
   m.node = std::move(node);
   m.timeout = timeout;
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
-  const SecurityOptions security = security_from_env();  // the enclave "/" or the override
-  set_ros_participant_identity(q, security.enclave);
-  apply_security(q, security);
+  set_ros_participant(q, security_from_env());  // the enclave "/" or the override
   if (localhost_only) {
     make_localhost_only(q, /*shared_memory=*/false);
   } else {

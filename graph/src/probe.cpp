@@ -51,9 +51,7 @@ struct GraphProbe::Impl : dds::DomainParticipantListener {
 GraphProbe::GraphProbe(uint32_t domain_id, bool localhost_only, RosDistro distro)
     : impl_(std::make_unique<Impl>()) {
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
-  const SecurityOptions security = security_from_env();  // the enclave "/" or the override
-  set_ros_participant_identity(q, security.enclave);
-  apply_security(q, security);
+  set_ros_participant(q, security_from_env());  // the enclave "/" or the override
   // No shared memory: a probe is short-lived (see make_localhost_only).
   if (localhost_only) {
     make_localhost_only(q, false);

@@ -27,6 +27,7 @@
 #include "iahrl/graph/bringup.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/naming.hpp"
+#include "iahrl/graph/ros_graph.hpp"
 
 namespace iahrl::graph {
 namespace {
@@ -59,11 +60,11 @@ using BigNum = std::unique_ptr<BIGNUM, Freer<BIGNUM, BN_free>>;
 }
 
 std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  if (!f) throw GraphError("security: cannot read " + p.string());
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
+  try {
+    return read_file(p);
+  } catch (const std::runtime_error& e) {
+    throw GraphError(std::string("security: ") + e.what());
+  }
 }
 
 Key new_key() {
@@ -208,10 +209,33 @@ std::string governance_xml(const KeystoreOptions& o) {
   return s.str();
 }
 
+std::string xml_escape(const std::string& in) {
+  std::string out;
+  for (char c : in) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
 std::string topics_xml(const char* verb, const std::vector<std::string>& topics) {
   std::ostringstream s;
   s << "        <" << verb << ">\n          <topics>\n";
-  for (const auto& t : topics) s << "            <topic>" << t << "</topic>\n";
+  for (const auto& t : topics) s << "            <topic>" << xml_escape(t) << "</topic>\n";
   s << "          </topics>\n        </" << verb << ">\n";
   return s.str();
 }
@@ -227,8 +251,8 @@ std::string permissions_xml(const std::string& enclave, const KeystoreOptions& o
     << " xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
        "omg_shared_ca_permissions.xsd\">\n"
     << "  <permissions>\n"
-    << "    <grant name=\"" << enclave << "\">\n"
-    << "      <subject_name>CN=" << enclave << "</subject_name>\n"
+    << "    <grant name=\"" << xml_escape(enclave) << "\">\n"
+    << "      <subject_name>CN=" << xml_escape(enclave) << "</subject_name>\n"
     << "      <validity>\n"
     << "        <not_before>" << utc(now) << "</not_before>\n"
     << "        <not_after>" << utc(now + static_cast<std::time_t>(o.valid_days) * 86400)
@@ -258,20 +282,26 @@ const char* env(const char* name) {
 
 }  // namespace
 
-std::string enclave_directory(const std::string& keystore, const std::string& enclave) {
+std::string enclave_name_problem(const std::string& enclave) {
   if (enclave.empty() || enclave[0] != '/')
-    throw GraphError("security: an enclave name starts with '/' (got '" + enclave + "')");
-  fs::path dir = fs::path(keystore) / "enclaves";
-  std::size_t at = 1;
-  while (at < enclave.size()) {
+    return "an enclave name starts with '/' (got '" + enclave + "')";
+  if (enclave == "/") return {};
+  for (std::size_t at = 1; at <= enclave.size();) {  // every part, the one after a last '/' too
     const std::size_t next = std::min(enclave.find('/', at), enclave.size());
     const std::string part = enclave.substr(at, next - at);
     if (part.empty() || part == "." || part == "..")
-      throw GraphError("security: enclave '" + enclave + "' has an empty, '.' or '..' part");
-    dir /= part;
+      return "enclave '" + enclave + "' has an empty, '.' or '..' part";
     at = next + 1;
   }
-  return dir.string();
+  return {};
+}
+
+std::string enclave_directory(const std::string& keystore, const std::string& enclave) {
+  if (const std::string problem = enclave_name_problem(enclave); !problem.empty())
+    throw GraphError("security: " + problem);
+  // enclaves/ and the name's parts below it ("/" is enclaves/ itself)
+  const fs::path dir = fs::path(keystore) / "enclaves";
+  return enclave == "/" ? dir.string() : (dir / enclave.substr(1)).string();
 }
 
 SecurityOptions security_from_env(const std::string& enclave) {
@@ -326,6 +356,12 @@ bool apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const Sec
   file("dds.sec.access.builtin.Access-Permissions.permissions", "permissions.p7s");
   plugin("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   return true;
+}
+
+bool set_ros_participant(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                         const SecurityOptions& s) {
+  set_ros_participant_identity(qos, s.enclave);
+  return apply_security(qos, s);
 }
 
 void create_keystore(const std::string& keystore, const KeystoreOptions& o) {
@@ -413,29 +449,6 @@ std::vector<std::string> list_enclaves(const std::string& keystore) {
 
 namespace {
 
-std::string xml_escape(const std::string& in) {
-  std::string out;
-  for (char c : in) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 // A policy's topic name as an absolute ROS name: "~/x" under the node, "x" under its namespace.
 std::string absolute_topic(const PolicyNode& n, const std::string& topic) {
   if (!topic.empty() && topic[0] == '/') return topic;
@@ -516,7 +529,8 @@ std::vector<PolicyEnclave> read_policy(const std::string& file) {
     const char* path = e->Attribute("path");
     if (!path) throw bad("line " + line_of(e) + ": an <enclave> without a path");
     pe.path = path;
-    enclave_directory("", pe.path);  // the name's checks
+    if (const std::string problem = enclave_name_problem(pe.path); !problem.empty())
+      throw bad("line " + line_of(e) + ": " + problem);
     const tinyxml2::XMLElement* profiles = e->FirstChildElement("profiles");
     for (auto* p = profiles ? profiles->FirstChildElement("profile") : nullptr; p;
          p = p->NextSiblingElement("profile")) {

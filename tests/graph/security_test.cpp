@@ -205,6 +205,26 @@ TEST_F(Keystore, EnforceNamesTheMissingFilePermissiveRunsWithout) {
   EXPECT_EQ(q.properties().properties().size(), before + 9);  // three plugins, six files
 }
 
+// The participant advertises the enclave whose files it uses (the override's, as rcl), and a
+// bad name is reported, not thrown, by the check the bringup uses.
+TEST_F(Keystore, AParticipantAdvertisesTheEnclaveItRunsAs) {
+  ::setenv("ROS_SECURITY_ENCLAVE_OVERRIDE", "/robot/tool", 1);
+  const iahrl::graph::SecurityOptions s = iahrl::graph::security_from_env("/sim");
+  ::unsetenv("ROS_SECURITY_ENCLAVE_OVERRIDE");
+  EXPECT_EQ(s.enclave, "/robot/tool");
+  eprosima::fastdds::dds::DomainParticipantQos q;
+  EXPECT_FALSE(iahrl::graph::set_ros_participant(q, s)) << "security is off";
+  const auto& data = q.user_data().data_vec();
+  EXPECT_EQ(std::string(data.begin(), data.end()), std::string("enclave=/robot/tool;\0", 21));
+  EXPECT_EQ(iahrl::graph::security_from_env("/sim").enclave, "/sim");
+  EXPECT_EQ(iahrl::graph::enclave_name_problem("/"), "");
+  EXPECT_EQ(iahrl::graph::enclave_name_problem("/robot/sim"), "");
+  for (const char* bad : {"a", "", "/a//b", "/../a", "/a/.", "/a/"})
+    EXPECT_NE(iahrl::graph::enclave_name_problem(bad), "") << bad;
+  EXPECT_EQ(iahrl::graph::enclave_directory("ks", "/"), "ks/enclaves");
+  EXPECT_EQ(iahrl::graph::enclave_directory("ks", "/robot/sim"), "ks/enclaves/robot/sim");
+}
+
 // Two secure containers (enclaves /pub and /sub of one keystore) and an outsider container, all
 // on this test's domain with discovery on loopback. The secure writer's samples must all reach
 // the secure reader; none may reach the outsider, none of the outsider's may reach the secure

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -377,11 +376,12 @@ void write_with_crc(const std::string& path, Out& o) {
 }  // namespace
 
 void DiscreteSac::load(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error("checkpoint " + path + ": cannot be read");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string b = ss.str();
+  std::string b;
+  try {
+    b = iahrl::graph::read_file(path);
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error("checkpoint " + path + ": cannot be read");
+  }
   const bool policy_only = b.size() >= sizeof kPolicyMagic + 8 &&
                            std::memcmp(b.data(), kPolicyMagic, sizeof kPolicyMagic) == 0;
   if (!policy_only &&

@@ -41,10 +41,11 @@ struct ContainerOptions {
   // again (`respawn` in a bringup) leaves it out: Fast DDS 2.9's peers then sometimes never
   // reach the restarted process through the port it reopens (tests/sim/abort_test.sh).
   bool shared_memory = true;
-  // The container's ROS 2 enclave (participant user data, and the keystore directory of its
-  // security files), and its DDS Security settings: unset, from the ROS_SECURITY_* variables
-  // (iahrl/graph/security.hpp). A secure container keeps data sharing off on every topic (Fast
-  // DDS refuses it with security).
+  // The container's ROS 2 enclave, and its DDS Security settings: unset, from the
+  // ROS_SECURITY_* variables (iahrl/graph/security.hpp). The participant runs as, and advertises
+  // in its user data, the enclave whose files it uses: ROS_SECURITY_ENCLAVE_OVERRIDE's when set
+  // (as rcl), else this one. A secure container keeps data sharing off on every topic (Fast DDS
+  // refuses it with security).
   std::string enclave = "/";
   std::optional<SecurityOptions> security;
 };

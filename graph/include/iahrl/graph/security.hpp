@@ -42,8 +42,11 @@ struct SecurityOptions {
 // The four ROS_SECURITY_* variables, for a participant whose own enclave is `enclave`.
 SecurityOptions security_from_env(const std::string& enclave = "/");
 
-// The directory of an enclave in a keystore. Throws GraphError for a name that is not absolute
-// or has an empty, "." or ".." part.
+// What is wrong with an enclave name, empty when nothing: it is absolute ("/", "/sim",
+// "/robot/sim") without an empty, "." or ".." part.
+std::string enclave_name_problem(const std::string& enclave);
+
+// The directory of an enclave in a keystore. Throws GraphError for a name with a problem.
 std::string enclave_directory(const std::string& keystore, const std::string& enclave);
 
 // With security on: what the enclave lacks ("ROS_SECURITY_KEYSTORE (...)" or the first missing
@@ -55,6 +58,12 @@ std::string missing_security_file(const SecurityOptions& s);
 // security off returns false. A missing file throws GraphError (Enforce) naming it, or returns
 // false (Permissive).
 bool apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const SecurityOptions& s);
+
+// A participant as ROS 2 makes one for the enclave it runs as, `s.enclave` (as rcl: the
+// override's when ROS_SECURITY_ENCLAVE_OVERRIDE is set): USER_DATA "enclave=E;" and the
+// participant's name, then apply_security. Returns whether the participant runs secure.
+bool set_ros_participant(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                         const SecurityOptions& s);
 
 // `iahrl security ...`. Each throws GraphError naming what failed.
 struct KeystoreOptions {
