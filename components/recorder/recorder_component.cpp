@@ -4,6 +4,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
@@ -52,33 +53,44 @@ class McapRecorder {
 
  private:
   void on_topic(const TopicInfo& t) {
-    if (!filter_.accepts(t.topic) || channels_.count(t.topic)) return;
+    if (!filter_.accepts(t.topic) || channels_.count(t.topic) || refused_.count(t.topic)) return;
     const iahrl::idl::TypeInfo* info = iahrl::idl::find_type(t.type);
-    if (!info) ctx_.log().warn(t.topic, ": type ", t.type, " is unknown here; schema left empty");
-    // The writers' hash as announced (rosbag2 takes the endpoints'), else our type table's.
-    const std::string hash = !t.type_hash.empty() ? t.type_hash : info ? info->type_hash : "";
-    const uint16_t channel = recording_->add_topic(t.topic, t.type, info ? info->definition : "",
-                                                   t.reliable, t.transient_local, hash);
-    channels_[t.topic] = channel;
     // Keep everything a reliable writer sends; match the writer's durability (latched maps).
     Qos qos = t.reliable ? Qos::ros_default() : Qos::sensor_data();
     qos.history = Qos::History::kKeepAll;
     if (t.transient_local) qos.durability = Qos::Durability::kTransientLocal;
-    ctx_.subscribe_serialized(
-        t.topic, t.type, qos,
-        [this, channel](const std::vector<uint8_t>& payload, const iahrl::graph::SampleMeta& m) {
-          try {
-            recording_->write(channel, static_cast<uint64_t>(m.reception_timestamp_ns),
-                              static_cast<uint64_t>(m.source_timestamp_ns), payload);
-          } catch (const iahrl::graph::mcap::McapError& e) {
-            // The file keeps every completed chunk; close it and stop (reported by name).
+    // Subscribed before its channel is added, so a topic the recorder may not read (DDS
+    // Security: the enclave's permissions do not grant it) leaves no empty channel in the bag.
+    // Its first samples wait for this callback to return: both run in this component's group.
+    auto channel = std::make_shared<uint16_t>(0);
+    try {
+      ctx_.subscribe_serialized(
+          t.topic, t.type, qos,
+          [this, channel](const std::vector<uint8_t>& payload,
+                          const iahrl::graph::SampleMeta& m) {
             try {
-              recording_->close();
-            } catch (...) {
+              recording_->write(*channel, static_cast<uint64_t>(m.reception_timestamp_ns),
+                                static_cast<uint64_t>(m.source_timestamp_ns), payload);
+            } catch (const iahrl::graph::mcap::McapError& e) {
+              // The file keeps every completed chunk; close it and stop (reported by name).
+              try {
+                recording_->close();
+              } catch (...) {
+              }
+              throw iahrl::graph::GraphError(std::string("recording failed: ") + e.what());
             }
-            throw iahrl::graph::GraphError(std::string("recording failed: ") + e.what());
-          }
-        });
+          });
+    } catch (const iahrl::graph::GraphError& e) {
+      refused_.insert(t.topic);
+      ctx_.log().warn(t.topic, ": not recorded: ", e.what());
+      return;
+    }
+    if (!info) ctx_.log().warn(t.topic, ": type ", t.type, " is unknown here; schema left empty");
+    // The writers' hash as announced (rosbag2 takes the endpoints'), else our type table's.
+    const std::string hash = !t.type_hash.empty() ? t.type_hash : info ? info->type_hash : "";
+    *channel = recording_->add_topic(t.topic, t.type, info ? info->definition : "", t.reliable,
+                                     t.transient_local, hash);
+    channels_[t.topic] = *channel;
     ctx_.log().info("recording ", t.topic, " [", t.type, "]");
   }
 
@@ -90,6 +102,7 @@ class McapRecorder {
   double duration_s_;
   std::unique_ptr<Recording> recording_;
   std::map<std::string, uint16_t> channels_;
+  std::set<std::string> refused_;  // topics it could not subscribe (said once)
 };
 
 }  // namespace recorder

@@ -26,7 +26,13 @@ foreach(graph IN LISTS smoke_graphs)
 endforeach()
 # DDS Security: keystores (checked with the openssl command) and secure containers.
 iahrl_add_gtest(graph_security_test SOURCES security_test.cpp LIBS iahrl::interfaces TIMEOUT 180)
+# The driving stack under Enforce in two enclaves, recorded and echoed by permitted and refused
+# outsiders.
+iahrl_add_isolated_test(graph_secure_stack
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/secure_stack_test.sh ${PROJECT_BINARY_DIR} TIMEOUT 400)
 if(IAHRL_SANITIZE MATCHES address)
+  set_property(TEST graph_secure_stack APPEND PROPERTY ENVIRONMENT_MODIFICATION
+               "ASAN_OPTIONS=string_append::detect_leaks=0")
   # Fast DDS 2.9's security plugins leak on their refusal paths (a handshake with a certificate of
   # another CA, a participant whose permissions fail to validate), in stacks too deep for LSan to
   # attribute to them: the DDS tests run without leak detection, and the keystore tests (iahrl's
