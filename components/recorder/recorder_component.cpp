@@ -66,8 +66,7 @@ class McapRecorder {
     try {
       ctx_.subscribe_serialized(
           t.topic, t.type, qos,
-          [this, channel](const std::vector<uint8_t>& payload,
-                          const iahrl::graph::SampleMeta& m) {
+          [this, channel](const std::vector<uint8_t>& payload, const iahrl::graph::SampleMeta& m) {
             try {
               recording_->write(*channel, static_cast<uint64_t>(m.reception_timestamp_ns),
                                 static_cast<uint64_t>(m.source_timestamp_ns), payload);

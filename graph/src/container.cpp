@@ -925,7 +925,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   std::mutex parameter_events_mutex;
   dds::DataWriter* parameter_events = nullptr;
 
-  bool secure = false;       // DDS Security on (ContainerOptions::security)
+  bool secure = false;  // DDS Security on (ContainerOptions::security)
   // Why an endpoint may have been refused, for the error saying so.
   const char* permissions_hint() const {
     return secure ? " (DDS Security: the enclave's permissions may not grant it)" : "";
