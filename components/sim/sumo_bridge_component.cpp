@@ -158,6 +158,7 @@ class SumoBridge {
         episodes_(ctx.param<int64_t>("episodes", 0)),
         real_time_(real_time_mode(ctx)),
         command_timeout_s_(ctx.param<double>("command_timeout_s", 10.0)),
+        start_retry_s_(ctx.param<double>("start_retry_s", 1.0)),
         abort_on_timeout_(abort_on_timeout(ctx)),
         recover_timeout_s_(ctx.param<double>("recover_timeout_s", 300.0)),
         wait_for_readers_(ctx.param<int64_t>("wait_for_readers", 1)),
@@ -171,6 +172,7 @@ class SumoBridge {
             ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
     if (episodes_ < 0) throw GraphError("episodes must be >= 0 (0: until stopped)");
     if (!(command_timeout_s_ > 0)) throw GraphError("command_timeout_s must be > 0");
+    if (!(start_retry_s_ > 0)) throw GraphError("start_retry_s must be > 0");
     if (wait_for_readers_ < 0) throw GraphError("wait_for_readers must be >= 0");
     if (wait_for_ego_readers_ < 1) throw GraphError("wait_for_ego_readers must be >= 1");
     if (!(recover_timeout_s_ >= 0))
@@ -219,7 +221,23 @@ class SumoBridge {
     if (!model_driver_ || real_time_ || finished_) return;
     const auto now = std::chrono::steady_clock::now();
     const double waited = std::chrono::duration<double>(now - published_at_).count();
-    if (waited <= command_timeout_s_) return;
+    if (!ever_answered_ && !answered_) {
+      // The run's first start, unanswered: a stack in another process may still be connecting
+      // (its readers matched at our writers before our samples can reach them: slower with DDS
+      // Security, whose endpoints exchange keys after matching). Offered again every
+      // start_retry_s until an answer, for up to command_timeout_s.
+      if (std::chrono::duration<double>(now - unanswered_since_).count() <= command_timeout_s_) {
+        if (waited > start_retry_s_) {
+          ctx_.log().info("episode ", episode_, "'s start unanswered for ", start_retry_s_,
+                          " s: offering it again (the stack is still connecting)");
+          ++step_;
+          begin_episode(/*again=*/true);
+        }
+        return;
+      }
+    } else if (waited <= command_timeout_s_) {
+      return;
+    }
     const std::string what = "no /control/command for step " + std::to_string(step_) + " within " +
                              std::to_string(command_timeout_s_) + " s";
     if (!abort_on_timeout_)
@@ -269,6 +287,7 @@ class SumoBridge {
     if (!started_ || finished_ || real_time_ || !model_driver_) return;
     if (c.stamp().step() != step_) return;  // an answer to an earlier step
     answered_ = true;
+    ever_answered_ = true;
     advance(last_command_);
   }
 
@@ -420,6 +439,7 @@ class SumoBridge {
   int64_t episodes_;
   bool real_time_;
   double command_timeout_s_;
+  double start_retry_s_;
   bool abort_on_timeout_;
   double recover_timeout_s_;
   int64_t wait_for_readers_;
@@ -450,6 +470,7 @@ class SumoBridge {
   // Lockstep recovery: whether a command answered the episode in progress, and since when its
   // start has been offered without an answer.
   bool answered_ = false;
+  bool ever_answered_ = false;  // any step of this run answered (the stack is connected)
   std::chrono::steady_clock::time_point unanswered_since_;
   std::chrono::steady_clock::time_point published_at_ = std::chrono::steady_clock::now();
 };

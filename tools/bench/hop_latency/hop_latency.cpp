@@ -2,8 +2,11 @@
 // in two containers (processes), with loans and with copies, reliable and best effort; and a
 // three-component chain. Every run is a real bringup started with `iahrl launch`, loopback only.
 // Prints Markdown tables of the median one-way latency (µs) and the 4 MiB / 1 KiB ratio.
+// --security: instead, every placement and reliability with loans, without and with DDS Security
+// (a keystore made for the run; Enforce, discovery, liveliness, metadata and data encrypted,
+// every message signed), alternating, and the ratio of the two per size.
 //
-// usage: iahrl_bench_hop_latency [--samples N] [--period-us P] [--sizes 1K,4M,...]
+// usage: iahrl_bench_hop_latency [--samples N] [--period-us P] [--sizes 1K,4M,...] [--security]
 
 #include <unistd.h>
 
@@ -82,14 +85,75 @@ std::string cell(const Result& r) {
   return buf;
 }
 
+// --security: per placement and reliability (loans), a row without security, one with, and
+// their ratio; each size measured off and then on, back to back.
+int security_table(const fs::path& dir, const std::vector<std::string>& sizes, int samples,
+                   int period_us) {
+  const fs::path keystore = dir / "keystore";
+  if (!bench::make_keystore(keystore)) {
+    std::fprintf(stderr, "cannot make a keystore with `iahrl security` in %s\n", keystore.c_str());
+    return 1;
+  }
+  std::printf(
+      "hop latency without and with DDS Security (Enforce; discovery, liveliness, metadata and "
+      "data encrypted, messages signed): median one-way µs (p99), loans, %d samples every %d µs, "
+      "domain %s, loopback only\n\n| placement | reliability | security |",
+      samples, period_us, std::getenv("ROS_DOMAIN_ID"));
+  for (const auto& s : sizes) std::printf(" %s |", s.c_str());
+  std::printf("\n|---|---|---|");
+  for (std::size_t i = 0; i < sizes.size(); ++i) std::printf("---:|");
+  std::printf("\n");
+  std::fflush(stdout);
+  int failures = 0;
+  for (bool two : {false, true}) {
+    for (bool reliable : {true, false}) {
+      const Config c{two, reliable, true};
+      std::vector<Result> off, on;
+      for (const auto& s : sizes) {
+        bench::use_security({});
+        off.push_back(run(dir, s, c, samples, period_us, false));
+        bench::use_security(keystore);
+        on.push_back(run(dir, s, c, samples, period_us, false));
+        bench::use_security({});
+        failures += !off.back().ok + !on.back().ok;
+      }
+      const char* placement = two ? "two containers" : "one container";
+      const char* rel = reliable ? "reliable" : "best effort";
+      for (const auto* row : {&off, &on}) {
+        std::printf("| %s | %s | %s |", placement, rel, row == &off ? "off" : "on");
+        for (const Result& r : *row) std::printf(" %s |", cell(r).c_str());
+        std::printf("\n");
+      }
+      std::printf("| %s | %s | on / off |", placement, rel);
+      for (std::size_t i = 0; i < sizes.size(); ++i) {
+        if (off[i].ok && on[i].ok) {
+          std::printf(" %.2f |", on[i].median / off[i].median);
+        } else {
+          std::printf(" - |");
+        }
+      }
+      std::printf("\n");
+      std::fflush(stdout);
+    }
+  }
+  return failures;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int samples = 300, period_us = 4000;
+  bool security = false;
   std::vector<std::string> sizes = {"1K", "4K", "16K", "64K", "256K", "1M", "4M"};
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--samples") {
+    if (a == "--security") {
+      security = true;
+      --i;
+    } else if (i + 1 >= argc) {
+      std::fprintf(stderr, "%s: %s needs a value\n", argv[0], a.c_str());
+      return 2;
+    } else if (a == "--samples") {
       samples = std::atoi(argv[i + 1]);
     } else if (a == "--period-us") {
       period_us = std::atoi(argv[i + 1]);
@@ -98,7 +162,8 @@ int main(int argc, char** argv) {
       std::stringstream s(argv[i + 1]);
       for (std::string x; std::getline(s, x, ',');) sizes.push_back(x);
     } else {
-      std::fprintf(stderr, "usage: %s [--samples N] [--period-us P] [--sizes 1K,4M]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--samples N] [--period-us P] [--sizes 1K,4M] [--security]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -107,6 +172,11 @@ int main(int argc, char** argv) {
   const fs::path dir =
       fs::temp_directory_path() / ("iahrl_hop_latency_" + std::to_string(getpid()));
   fs::create_directories(dir);
+  if (security) {
+    const int failures = security_table(dir, sizes, samples, period_us);
+    fs::remove_all(dir);
+    return failures == 0 ? 0 : 1;
+  }
 
   std::printf(
       "hop latency: median one-way µs (p99), %d samples every %d µs, domain %s, "

@@ -4,8 +4,11 @@
 // double precision like ours, and float32; the best of three runs of each); and the end-to-end
 // environment steps per second of the whole graph while training (SUMO, route, prediction,
 // imagination, SAC, controller in one container, through `iahrl launch`).
+// --security: instead, the training graph in two containers (SUMO | the rest), without and with
+// DDS Security (a keystore made for the run; Enforce, everything encrypted and signed), and the
+// ratio: what security costs where samples cross processes.
 //
-//   iahrl_bench_train [--updates N] [--steps N] [--task T]
+//   iahrl_bench_train [--updates N] [--steps N] [--task T] [--security]
 
 #include <algorithm>
 #include <chrono>
@@ -76,12 +79,84 @@ double torch_ms(const char* kind, int updates, const char* dtype) {
   return ok && rc == 0 ? std::atof(buf) : -1;
 }
 
+// The training graph for `steps` environment steps, in one container or two (SUMO alone, the
+// rest in the other); seconds with start-up, negative when the launch failed.
+double train_graph(const std::filesystem::path& dir, const std::string& task, long steps,
+                   bool two_containers) {
+  const auto bringup = dir / "train.yaml";
+  std::filesystem::remove(dir / "p.ckpt");
+  std::ofstream y(bringup);
+  y << "containers:\n  - name: " << (two_containers ? "simulation" : "train")
+    << "\n    threads: 2\n    components:\n"
+    << "      - {plugin: sim::SumoBridge, name: sim, params: {task: " << task
+    << (two_containers ? ", wait_for_ego_readers: 3" : "") << "}}\n";
+  if (two_containers) y << "  - name: stack\n    threads: 2\n    components:\n";
+  y << "      - {plugin: route::OmplRoutePlanner, name: route}\n"
+    << "      - {plugin: perception::Predictor, name: predictor}\n"
+    << "      - {plugin: imagination::FrenetImagination, name: imagination}\n"
+    << "      - plugin: decision::AttentionSac\n        name: decision\n"
+    << "        params: {policy: iahrl, mode: train, actions: " << (task == "lane_change" ? 3 : 2)
+    << ", train_steps: " << steps << ", resume: false, checkpoint: " << (dir / "p.ckpt").string()
+    << ", sac: {warmup: 128}}\n"
+    << "      - plugin: control::PidController\n        name: controller\n"
+    << "        params: {speed: {kp: 1.5, ki: 0.3, kd: 0.0}, lookahead_min_m: "
+       "3.0, lookahead_time_s: 0.6}\n";
+  y.close();
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = bench::launch(bringup, dir / "train.log", 1200);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rc != 0)
+    std::fprintf(stderr, "launch failed (exit %d): see %s\n", rc, (dir / "train.log").c_str());
+  return rc == 0 ? s : -1;
+}
+
+// End to end: the training graph's steps per second (one container), or with `security` the
+// two-container graph without and with DDS Security and their ratio.
+int train_table(const std::string& task, long steps, bool security) {
+  bench::isolate("97");
+  const auto dir = std::filesystem::temp_directory_path() / "iahrl_bench_train";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::printf(
+      "\n| graph | task | environment steps | seconds (with start-up) | steps/s "
+      "|\n|---|---|---:|---:|---:|\n");
+  auto row = [&](const char* name, double s) {
+    if (s < 0) {
+      std::printf("| %s | %s | %ld | failed | - |\n", name, task.c_str(), steps);
+    } else {
+      std::printf("| %s | %s | %ld | %.1f | %.0f |\n", name, task.c_str(), steps, s,
+                  static_cast<double>(steps) / s);
+    }
+    std::fflush(stdout);
+  };
+  if (!security) {
+    const double s = train_graph(dir, task, steps, false);
+    row("training IAHRL, one container", s);
+    return s < 0 ? 1 : 0;
+  }
+  const auto keystore = dir / "keystore";
+  if (!bench::make_keystore(keystore)) {
+    std::fprintf(stderr, "cannot make a keystore with `iahrl security` in %s\n", keystore.c_str());
+    return 1;
+  }
+  bench::use_security({});
+  const double off = train_graph(dir, task, steps, true);
+  row("training IAHRL, two containers, security off", off);
+  bench::use_security(keystore);
+  const double on = train_graph(dir, task, steps, true);
+  bench::use_security({});
+  row("training IAHRL, two containers, security on", on);
+  if (off > 0 && on > 0) std::printf("\nsteps/s with security / without: %.2f\n", off / on);
+  return off > 0 && on > 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int updates = 30;
   long steps = 6000;
   std::string task = "four_way";
+  bool security = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--updates") && i + 1 < argc) {
       updates = std::atoi(argv[++i]);
@@ -89,11 +164,15 @@ int main(int argc, char** argv) {
       steps = std::atol(argv[++i]);
     } else if (!std::strcmp(argv[i], "--task") && i + 1 < argc) {
       task = argv[++i];
+    } else if (!std::strcmp(argv[i], "--security")) {
+      security = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--updates N] [--steps N] [--task T]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--updates N] [--steps N] [--task T] [--security]\n",
+                   argv[0]);
       return 2;
     }
   }
+  if (security) return train_table(task, steps, true);
   std::printf(
       "| network | ours, float64 (ms / update) | ours, float32 | PyTorch float64 | PyTorch "
       "float32 | ours float64 / float32 | PyTorch float64 / ours float64 | PyTorch float32 / "
@@ -120,33 +199,5 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
 
-  // End to end: the training graph for `steps` environment steps.
-  bench::isolate("97");
-  const auto dir = std::filesystem::temp_directory_path() / "iahrl_bench_train";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const auto bringup = dir / "train.yaml";
-  std::ofstream(bringup) << "containers:\n  - name: train\n    threads: 2\n    components:\n"
-                         << "      - {plugin: sim::SumoBridge, name: sim, params: {task: " << task
-                         << "}}\n"
-                         << "      - {plugin: route::OmplRoutePlanner, name: route}\n"
-                         << "      - {plugin: perception::Predictor, name: predictor}\n"
-                         << "      - {plugin: imagination::FrenetImagination, name: imagination}\n"
-                         << "      - plugin: decision::AttentionSac\n        name: decision\n"
-                         << "        params: {policy: iahrl, mode: train, actions: "
-                         << (task == "lane_change" ? 3 : 2) << ", train_steps: " << steps
-                         << ", resume: false, checkpoint: " << (dir / "p.ckpt").string()
-                         << ", sac: {warmup: 128}}\n"
-                         << "      - plugin: control::PidController\n        name: controller\n"
-                         << "        params: {speed: {kp: 1.5, ki: 0.3, kd: 0.0}, lookahead_min_m: "
-                            "3.0, lookahead_time_s: 0.6}\n";
-  const auto t0 = std::chrono::steady_clock::now();
-  const int rc = bench::launch(bringup, dir / "train.log", 1200);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf(
-      "\n| graph | task | environment steps | seconds (with start-up) | steps/s "
-      "|\n|---|---|---:|---:|---:|\n");
-  std::printf("| training IAHRL, one container | %s | %ld | %.1f | %.0f |%s\n", task.c_str(), steps,
-              s, static_cast<double>(steps) / s, rc == 0 ? "" : " (launch failed: see the log)");
-  return rc == 0 ? 0 : 1;
+  return train_table(task, steps, false);
 }
