@@ -111,6 +111,7 @@ class Sink {
       : ctx_(ctx),
         count_(ctx.param<int64_t>("count")),
         warmup_(ctx.param<int64_t>("warmup", 20)),
+        idle_s_(ctx.param<double>("idle_s", 3.0)),
         result_file_(ctx.param<std::string>("result_file")) {
     iahrl::graph::SubscriptionOptions<T> o;
     o.qos = bench_qos(ctx);
@@ -118,14 +119,27 @@ class Sink {
     ctx.subscribe<T>(
         "~/in", [this](const T& s) { on_sample(s); }, o);
     latencies_.reserve(static_cast<std::size_t>(count_));
+    if (ctx.describing()) return;
+    // Samples that never come (lost by a best-effort link, or a reliable one's writer overwrote
+    // them before the reader had them): after idle_s without one, report what arrived.
+    ctx.timer(std::chrono::milliseconds(100), [this] {
+      if (!latencies_.empty() && steady_ns() - last_ns_ > static_cast<int64_t>(idle_s_ * 1e9))
+        finish();
+    });
   }
 
  private:
   void on_sample(const T& s) {
     const int64_t now = steady_ns();
+    last_ns_ = now;
     if (static_cast<int64_t>(s.seq()) < warmup_) return;
     latencies_.push_back(static_cast<double>(now - s.sent_steady_ns()) * 1e-3);
-    if (static_cast<int64_t>(latencies_.size()) < count_ || done_) return;
+    if (static_cast<int64_t>(latencies_.size()) >= count_) finish();
+  }
+
+  // Writes median, p90, p99, min, max and how many arrived, then stops the container.
+  void finish() {
+    if (done_ || latencies_.empty()) return;
     done_ = true;
     std::vector<double> v = latencies_;
     std::sort(v.begin(), v.end());
@@ -140,8 +154,10 @@ class Sink {
   Context& ctx_;
   int64_t count_;
   int64_t warmup_;
+  double idle_s_;
   std::string result_file_;
   std::vector<double> latencies_;
+  int64_t last_ns_ = 0;
   bool done_ = false;
 };
 

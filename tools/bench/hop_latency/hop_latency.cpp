@@ -27,6 +27,7 @@ namespace fs = std::filesystem;
 
 struct Result {
   double median = 0, p90 = 0, p99 = 0;
+  int arrived = 0, sent = 0;  // samples measured of those sent (after the warm-up)
   bool ok = false;
 };
 
@@ -67,8 +68,10 @@ Result run(const fs::path& dir, const std::string& size, const Config& c, int sa
   const int rc = bench::launch(bringup, dir / "launch.log", 120);
   Result r;
   std::ifstream in(result);
-  double mn, mx, n;
+  double mn = 0, mx = 0, n = 0;
   if (rc == 0 && (in >> r.median >> r.p90 >> r.p99 >> mn >> mx >> n)) r.ok = true;
+  r.arrived = static_cast<int>(n);
+  r.sent = samples;
   if (!r.ok) {
     std::fprintf(stderr, "run failed (size %s, exit %d); log:\n", size.c_str(), rc);
     std::ifstream log(dir / "launch.log");
@@ -80,8 +83,13 @@ Result run(const fs::path& dir, const std::string& size, const Config& c, int sa
 
 std::string cell(const Result& r) {
   if (!r.ok) return "failed";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.1f (%.0f)", r.median, r.p99);
+  char buf[96];
+  if (r.arrived < r.sent) {  // some never arrived: the statistics are of those that did
+    std::snprintf(buf, sizeof(buf), "%.1f (%.0f), %d of %d arrived", r.median, r.p99, r.arrived,
+                  r.sent);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%.1f (%.0f)", r.median, r.p99);
+  }
   return buf;
 }
 
