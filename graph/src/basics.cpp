@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <mutex>
+#include <sstream>
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -284,12 +285,43 @@ void Logger::write(LogLevel level, const std::string& message,
 
 // --- environment ---------------------------------------------------------------------------
 
-bool localhost_only_from_env() {
+Discovery discovery_from_env() {
+  Discovery d;
+  const char* range = std::getenv("ROS_AUTOMATIC_DISCOVERY_RANGE");
+  const std::string r = range ? range : "";
+  if (r == "LOCALHOST") {
+    d.range = DiscoveryRange::kLocalhost;
+  } else if (r == "OFF") {
+    d.range = DiscoveryRange::kOff;
+  } else if (!r.empty() && r != "SUBNET" && r != "SYSTEM_DEFAULT") {
+    throw GraphError("ROS_AUTOMATIC_DISCOVERY_RANGE='" + r +
+                     "' is not SUBNET, LOCALHOST, OFF or SYSTEM_DEFAULT");
+  }
   const char* humble = std::getenv("ROS_LOCALHOST_ONLY");
-  if (humble && std::string(humble) == "1") return true;
-  const char* jazzy = std::getenv("ROS_AUTOMATIC_DISCOVERY_RANGE");
-  return jazzy && std::string(jazzy) == "LOCALHOST";
+  if (humble && std::string(humble) == "1") d.range = DiscoveryRange::kLoopback;
+  if (const char* peers = std::getenv("ROS_STATIC_PEERS")) {
+    std::stringstream list(peers);
+    for (std::string p; std::getline(list, p, ';');) {
+      const auto first = p.find_first_not_of(" \t");
+      if (first == std::string::npos) continue;
+      d.static_peers.push_back(p.substr(first, p.find_last_not_of(" \t") - first + 1));
+    }
+  }
+  return d;
 }
+
+Discovery discovery_for(bool localhost_only) {
+  Discovery d = discovery_from_env();
+  if (localhost_only && d.range == DiscoveryRange::kSubnet) {
+    d.range = DiscoveryRange::kLoopback;
+  } else if (!localhost_only &&
+             (d.range == DiscoveryRange::kLocalhost || d.range == DiscoveryRange::kLoopback)) {
+    d.range = DiscoveryRange::kSubnet;
+  }
+  return d;
+}
+
+bool localhost_only_from_env() { return discovery_from_env().range != DiscoveryRange::kSubnet; }
 
 unsigned domain_id_from_env() {
   const char* env = std::getenv("ROS_DOMAIN_ID");

@@ -460,8 +460,13 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       check.add(root["ros_distro"], "ros_distro must be jazzy or humble, got '" + *d + "'");
     }
   }
-  b.localhost_only =
-      check.boolean(root, "localhost_only", "bringup").value_or(localhost_only_from_env());
+  bool env_localhost = false;
+  try {
+    env_localhost = localhost_only_from_env();
+  } catch (const GraphError& e) {  // a malformed ROS_AUTOMATIC_DISCOVERY_RANGE
+    check.add(root, e.what());
+  }
+  b.localhost_only = check.boolean(root, "localhost_only", "bringup").value_or(env_localhost);
   const bool sim_time = check.boolean(root, "use_sim_time", "bringup").value_or(false);
 
   // 2. Containers and their components.

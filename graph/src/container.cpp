@@ -942,11 +942,8 @@ Container::Container(ContainerOptions options, PluginIndex index)
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   m.secure = set_ros_participant(
       q, m.options.security ? *m.options.security : security_from_env(m.options.enclave));
-  if (m.options.localhost_only) {
-    make_localhost_only(q, m.options.shared_memory);
-  } else {
-    make_default_transports(q, m.options.shared_memory);
-  }
+  make_transports(q, discovery_for(m.options.localhost_only), m.options.domain_id,
+                  m.options.shared_memory);
   m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
       m.options.domain_id, q, &m, dds::StatusMask::none());
   if (!m.participant) {

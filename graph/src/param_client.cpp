@@ -124,11 +124,7 @@ ParameterClient::ParameterClient(unsigned domain_id, bool localhost_only, std::s
   m.timeout = timeout;
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   set_ros_participant(q, security_from_env());  // the enclave "/" or the override
-  if (localhost_only) {
-    make_localhost_only(q, /*shared_memory=*/false);
-  } else {
-    make_udp_only(q);
-  }
+  make_transports(q, discovery_for(localhost_only), domain_id, /*shared_memory=*/false);
   m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(domain_id, q);
   if (!m.participant)
     throw GraphError("cannot create a participant on domain " + std::to_string(domain_id));

@@ -53,11 +53,7 @@ GraphProbe::GraphProbe(uint32_t domain_id, bool localhost_only, RosDistro distro
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   set_ros_participant(q, security_from_env());  // the enclave "/" or the override
   // No shared memory: a probe is short-lived (see make_localhost_only).
-  if (localhost_only) {
-    make_localhost_only(q, false);
-  } else {
-    make_udp_only(q);
-  }
+  make_transports(q, discovery_for(localhost_only), domain_id, /*shared_memory=*/false);
   dds::StatusMask mask = dds::StatusMask::none();
   impl_->participant = dds::DomainParticipantFactory::get_instance()->create_participant(
       domain_id, q, impl_.get(), mask);

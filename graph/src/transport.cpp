@@ -25,7 +25,12 @@
 // a 100 Hz talker lost to 300 fake participants). A send that would block is dropped as a lost
 // datagram instead: reliable writers repair it, best-effort readers lose it, as on any network.
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <sys/socket.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -39,6 +44,7 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/transport.hpp"
 
 namespace iahrl::graph {
@@ -167,8 +173,6 @@ void make_default_transports(dds::DomainParticipantQos& qos, bool shared_memory)
   set_transports(qos, shared_memory, nullptr);
 }
 
-void make_udp_only(dds::DomainParticipantQos& qos) { set_transports(qos, false, nullptr); }
-
 void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
   using eprosima::fastrtps::rtps::IPLocator;
   auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
@@ -190,6 +194,90 @@ void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
   builtin.metatrafficUnicastLocatorList.push_back(local);
   builtin.initialPeersList.clear();
   builtin.initialPeersList.push_back(local);
+}
+
+namespace {
+
+// A static peer's address: an IPv4 address as given, a host name resolved (its first IPv4).
+std::string peer_address(const std::string& peer) {
+  in_addr a{};
+  if (inet_pton(AF_INET, peer.c_str(), &a) == 1) return peer;
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  addrinfo* found = nullptr;
+  if (getaddrinfo(peer.c_str(), nullptr, &hints, &found) != 0 || !found) {
+    throw GraphError("ROS_STATIC_PEERS: '" + peer + "' is not an IPv4 address or a host name " +
+                     "that resolves to one");
+  }
+  char text[INET_ADDRSTRLEN] = {0};
+  inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(found->ai_addr)->sin_addr, text, sizeof text);
+  freeaddrinfo(found);
+  return text;
+}
+
+// A unicast locator at `address` on the well-known discovery ports (port 0: Fast DDS announces
+// to those of participant ids 0..maxInitialPeersRange-1).
+Locator_t unicast_peer(const std::string& address) {
+  Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address);
+  l.port = 0;
+  return l;
+}
+
+}  // namespace
+
+void make_transports(dds::DomainParticipantQos& qos, const Discovery& d, uint32_t domain_id,
+                     bool shared_memory) {
+  auto& builtin = qos.wire_protocol().builtin;
+  if (d.range == DiscoveryRange::kOff || d.range == DiscoveryRange::kLoopback) {
+    if (!d.static_peers.empty()) {
+      std::fprintf(stderr, "[discovery] ROS_STATIC_PEERS is ignored: %s\n",
+                   d.range == DiscoveryRange::kOff
+                       ? "ROS_AUTOMATIC_DISCOVERY_RANGE is OFF"
+                       : "localhost only (ROS_LOCALHOST_ONLY=1 or the bringup's localhost_only) "
+                         "keeps this participant on 127.0.0.1");
+    }
+    make_localhost_only(qos, shared_memory);
+    if (d.range == DiscoveryRange::kLoopback) return;
+    // OFF: besides, every participant of another process or host ignored (the participant's
+    // own endpoints still match each other).
+    builtin.discovery_config.ignoreParticipantFlags =
+        static_cast<eprosima::fastrtps::rtps::ParticipantFilteringFlags_t>(
+            eprosima::fastrtps::rtps::ParticipantFilteringFlags::FILTER_DIFFERENT_HOST |
+            eprosima::fastrtps::rtps::ParticipantFilteringFlags::FILTER_DIFFERENT_PROCESS);
+    return;
+  }
+  if (d.range == DiscoveryRange::kSubnet && d.static_peers.empty()) {
+    make_default_transports(qos, shared_memory);
+    return;
+  }
+  // UDP on every interface (static peers, and for LOCALHOST this host's SUBNET participants,
+  // which announce their interfaces' addresses, must reach this participant), and the initial
+  // announcements go to the static peers besides the range's own: this host's loopback for
+  // LOCALHOST (no multicast: nothing else on the LAN hears of it), the multicast group for
+  // SUBNET (Fast DDS's default initial peer, which a non-empty list replaces).
+  auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  udp->maxInitialPeersRange = 32;  // see make_localhost_only
+  set_transports(qos, shared_memory, std::move(udp));
+  builtin.initialPeersList.clear();
+  if (d.range == DiscoveryRange::kLocalhost) {
+    // No multicast locator: an explicit unicast one (any address: every interface's, on this
+    // participant id's well-known port) keeps Fast DDS from adding its default multicast one.
+    builtin.metatrafficMulticastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.push_back(unicast_peer("0.0.0.0"));
+    builtin.initialPeersList.push_back(unicast_peer("127.0.0.1"));
+  } else {
+    Locator_t group;
+    group.kind = LOCATOR_KIND_UDPv4;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(group, 239, 255, 0, 1);
+    // RTPS's well-known multicast discovery port: PB + DG * domain + d0 (7400, 250, 0)
+    group.port = 7400 + 250 * domain_id;
+    builtin.initialPeersList.push_back(group);
+  }
+  for (const std::string& peer : d.static_peers)
+    builtin.initialPeersList.push_back(unicast_peer(peer_address(peer)));
 }
 
 }  // namespace iahrl::graph

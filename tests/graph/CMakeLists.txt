@@ -26,6 +26,12 @@ foreach(graph IN LISTS smoke_graphs)
 endforeach()
 # DDS Security: keystores (checked with the openssl command) and secure containers.
 iahrl_add_gtest(graph_security_test SOURCES security_test.cpp LIBS iahrl::interfaces TIMEOUT 180)
+# ROS 2 Jazzy's discovery variables across two hosts (network namespaces made by the test).
+iahrl_add_isolated_test(graph_discovery_netns
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/discovery_netns_test.sh $<TARGET_FILE:iahrl>
+          ${PROJECT_SOURCE_DIR}/bringup/talker_listener.yaml
+  TIMEOUT 240)
+set_tests_properties(graph_discovery_netns PROPERTIES SKIP_RETURN_CODE 77)
 # The driving stack under Enforce in two enclaves, recorded and echoed by permitted and refused
 # outsiders.
 iahrl_add_isolated_test(graph_secure_stack

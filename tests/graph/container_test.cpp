@@ -233,7 +233,11 @@ TEST_F(Container, SimTimersFollowTheClockTopic) {
     c.clock().sec(i / 10);
     c.clock().nanosec((i % 10) * 100000000u);
     clock.publish(c);
-    std::this_thread::sleep_for(5ms);
+    // each time taken before the next (/clock keeps the last sample only, as in ROS 2: a
+    // second one before the first is read would skip a period)
+    ASSERT_TRUE(
+        eventually([&] { return context().now(ClockKind::kSim).ns == i * 100000000LL; }, 5s))
+        << "sim time after clock " << i;
   }
   ASSERT_TRUE(eventually([&] { return ticks.load() == 10; }, 5s)) << ticks;
   EXPECT_EQ(context().now(ClockKind::kSim).ns, 1000000000);

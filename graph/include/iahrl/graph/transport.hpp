@@ -5,7 +5,9 @@
 // peers on rmw_cyclonedds_cpp sharing a multicast locator cause), and makes UDP sends
 // non-blocking (a send that would block is a lost datagram). transport.cpp says why.
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace eprosima::fastdds::dds {
 class DomainParticipantQos;
@@ -27,11 +29,42 @@ void make_localhost_only(eprosima::fastdds::dds::DomainParticipantQos& qos,
 void make_default_transports(eprosima::fastdds::dds::DomainParticipantQos& qos,
                              bool shared_memory = true);
 
-// UDPv4 only (no shared memory), on every interface: for short-lived tools.
-void make_udp_only(eprosima::fastdds::dds::DomainParticipantQos& qos);
+// How far a participant looks for others, as ROS 2's variables say.
+enum class DiscoveryRange {
+  kSubnet,     // SUBNET (the default): multicast discovery on every interface
+  kLocalhost,  // Jazzy's LOCALHOST: no multicast, announced to this host's loopback (and the
+               // static peers) only; every interface listens, so a host that names this one as
+               // its static peer reaches it, and so do SUBNET participants on this host
+  kLoopback,   // Humble's ROS_LOCALHOST_ONLY=1 and a bringup's `localhost_only: true`: UDP on
+               // 127.0.0.1 alone, nothing sent to or heard from another host (tests use it)
+  kOff,        // OFF: no other participant at all, not even on this host
+};
+struct Discovery {
+  DiscoveryRange range = DiscoveryRange::kSubnet;
+  // Addresses (IPv4 or host names) announced to by unicast besides the range's own discovery;
+  // used with kSubnet and kLocalhost, ignored (with a warning) with kLoopback and kOff.
+  std::vector<std::string> static_peers;
+};
 
-// True when the environment asks for localhost-only discovery, as ROS 2 does:
-// ROS_LOCALHOST_ONLY=1 (Humble) or ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (Jazzy).
+// ROS_AUTOMATIC_DISCOVERY_RANGE (SUBNET, LOCALHOST, OFF; SYSTEM_DEFAULT and unset: SUBNET),
+// ROS_STATIC_PEERS ("a;b", blanks trimmed) and ROS_LOCALHOST_ONLY=1, which wins (as in rcl), as
+// kLoopback. Throws GraphError for a range it does not know.
+Discovery discovery_from_env();
+
+// The discovery of a participant whose bringup (or caller) may insist on this host: the
+// environment's, where `localhost_only` true turns SUBNET into kLoopback (LOCALHOST, loopback and
+// OFF stay), and false turns LOCALHOST or loopback back into SUBNET (an explicit
+// `localhost_only: false`).
+Discovery discovery_for(bool localhost_only);
+
+// Transports and discovery locators for `d` on `domain_id` (kLoopback is make_localhost_only).
+// Static peers that are not IPv4 addresses are resolved here; one that does not resolve throws
+// GraphError naming it.
+void make_transports(eprosima::fastdds::dds::DomainParticipantQos& qos, const Discovery& d,
+                     uint32_t domain_id, bool shared_memory = true);
+
+// True when the environment keeps discovery on this host: ROS_LOCALHOST_ONLY=1 (Humble),
+// ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (Jazzy) or OFF.
 bool localhost_only_from_env();
 
 // ROS_DOMAIN_ID when set and valid, else 0. Throws GraphError for a malformed value.
