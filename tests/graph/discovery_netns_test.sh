@@ -87,8 +87,12 @@ run_case() {
   fi
 }
 
-# The default (SUBNET): multicast discovery across the link.
+# The default (SUBNET): multicast discovery across the link ...
 run_case subnet yes - "$ns_b" -
+# ... and with a static peer besides on both sides (ones nobody answers at): their multicast
+# announcements stay (a static peer replaces Fast DDS's default initial peer, the group).
+run_case subnet_with_static_peer yes "ROS_STATIC_PEERS=198.18.15.99" "$ns_b" \
+  "ROS_STATIC_PEERS=198.18.15.98"
 # LOCALHOST keeps the talker on its host's loopback: host B hears nothing of it ...
 run_case localhost_from_other_host no "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" "$ns_b" -
 # ... while a participant on the same host finds it.
@@ -98,7 +102,11 @@ run_case localhost_static_peer yes \
   "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_b" "$ns_b" -
 # ... and a LOCALHOST echo with host A as its static peer finds a SUBNET talker there.
 run_case echo_static_peer yes - "$ns_b" "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_a"
-# Without multicast on either side, static peers alone (host names resolve too: none here).
+# With multicast off on both sides, one side naming the other suffices ...
+run_case one_side_names_peer yes \
+  "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_b" "$ns_b" \
+  "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST"
+# ... and so does each naming the other.
 run_case static_peers_both yes "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_b" \
   "$ns_b" "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_a"
 # OFF: nobody, not even on the same host, and static peers do not change that (with a warning).

@@ -60,8 +60,9 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
 
 With ROS_SECURITY_ENABLE=true every participant uses its enclave's files under
 ROS_SECURITY_KEYSTORE; --enclave NAME picks the enclave of node, topic, param and bag commands.
-The domain is ROS_DOMAIN_ID (default 0); ROS_LOCALHOST_ONLY=1 or
-ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keep discovery on this host.
+The domain is ROS_DOMAIN_ID (default 0). Discovery as ROS 2 Jazzy's:
+ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET (default) | LOCALHOST | OFF and ROS_STATIC_PEERS="a;b";
+ROS_LOCALHOST_ONLY=1 keeps every participant on 127.0.0.1.
 Exit codes: 0 ok, 1 a failure at run time, 2 bad usage or an invalid bringup.
 )";
 

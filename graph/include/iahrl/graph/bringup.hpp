@@ -5,7 +5,7 @@
 //
 //   domain_id: 0            # optional; default ROS_DOMAIN_ID, else 0
 //   ros_distro: jazzy       # jazzy (16-byte Gid, default) | humble (24-byte Gid)
-//   localhost_only: false   # optional; also ROS_LOCALHOST_ONLY=1 / ROS_AUTOMATIC_DISCOVERY_RANGE
+//   localhost_only: false   # optional; default from the environment (transport.hpp: Discovery)
 //   use_sim_time: false     # optional default for every container
 //   containers:
 //     - name: driving
