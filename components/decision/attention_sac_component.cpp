@@ -15,6 +15,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 
 #include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/component.hpp"
@@ -163,6 +164,10 @@ class AttentionSac {
   void act() {
     if (finished_) return;  // trained: nothing more until the launch ends
     const uint64_t k = ego_->stamp().step();
+    // A step published again (the bridge repeats an unacknowledged first start) is acted on once.
+    const std::pair<uint64_t, uint64_t> at{ego_->stamp().episode(), k};
+    if (last_acted_ == at) return;
+    last_acted_ = at;
     if (static_cast<int>(behaviors_->count()) != actions_)
       throw GraphError("/imagination/behaviors has " + std::to_string(behaviors_->count()) +
                        " behaviours, this policy " + std::to_string(actions_) + " actions");
@@ -351,6 +356,7 @@ class AttentionSac {
   double last_return_ = 0;
   int64_t saved_at_ = 0;
   bool finished_ = false;
+  std::optional<std::pair<uint64_t, uint64_t>> last_acted_;  // (episode, step) acted on last
 };
 
 }  // namespace decision

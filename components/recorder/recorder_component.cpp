@@ -79,7 +79,7 @@ class McapRecorder {
               throw iahrl::graph::GraphError(std::string("recording failed: ") + e.what());
             }
           });
-    } catch (const iahrl::graph::GraphError& e) {
+    } catch (const iahrl::graph::AccessDenied& e) {  // any other failure stops the recorder
       refused_.insert(t.topic);
       ctx_.log().warn(t.topic, ": not recorded: ", e.what());
       return;
@@ -101,7 +101,7 @@ class McapRecorder {
   double duration_s_;
   std::unique_ptr<Recording> recording_;
   std::map<std::string, uint16_t> channels_;
-  std::set<std::string> refused_;  // topics it could not subscribe (said once)
+  std::set<std::string> refused_;  // topics its permissions do not grant (said once)
 };
 
 }  // namespace recorder

@@ -8,7 +8,7 @@ sim:
     ego_driver: model       # model: bicycle model from /control/command; sumo: SUMO drives (baseline)
     mode: lockstep          # lockstep: step when the command of the step arrived; real_time: every step_s
     command_timeout_s: 10.0 # lockstep: no command for this long is an error (on_command_timeout)
-    start_retry_s: 1.0      # lockstep: the run's first start, unanswered this long, is offered again (until command_timeout_s)
+    start_retry_s: 1.0      # lockstep: the run's first start, unanswered and unacknowledged this long, is published again (until command_timeout_s)
     wait_for_readers: 1     # start when /sim/step has this many readers
     wait_for_ego_readers: 1 # lockstep: ... and /sim/ego this many, >= 1 (a stack in another container: all of its)
     on_command_timeout: fail  # lockstep with the model driver: fail (an error) | abort (end the episode as aborted, go on)

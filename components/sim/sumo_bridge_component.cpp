@@ -221,23 +221,22 @@ class SumoBridge {
     if (!model_driver_ || real_time_ || finished_) return;
     const auto now = std::chrono::steady_clock::now();
     const double waited = std::chrono::duration<double>(now - published_at_).count();
-    if (!ever_answered_ && !answered_) {
-      // The run's first start, unanswered: a stack in another process may still be connecting
-      // (its readers matched at our writers before our samples can reach them: slower with DDS
-      // Security, whose endpoints exchange keys after matching). Offered again every
-      // start_retry_s until an answer, for up to command_timeout_s.
-      if (std::chrono::duration<double>(now - unanswered_since_).count() <= command_timeout_s_) {
-        if (waited > start_retry_s_) {
-          ctx_.log().info("episode ", episode_, "'s start unanswered for ", start_retry_s_,
-                          " s: offering it again (the stack is still connecting)");
-          ++step_;
-          begin_episode(/*again=*/true);
-        }
-        return;
-      }
-    } else if (waited <= command_timeout_s_) {
+    if (!ever_answered_ && !answered_ && waited > start_retry_s_ &&
+        std::chrono::duration<double>(now - unanswered_since_).count() <= command_timeout_s_ &&
+        (!start_acknowledged() || start_readers() > start_readers_)) {
+      // The run's first start, unanswered, and not acknowledged by every reader or with readers
+      // that matched after it went out: a stack in another process may still be connecting (its
+      // readers matched at our writers before our samples can reach them: slower with DDS
+      // Security, whose endpoints exchange keys after matching). The same step is published
+      // again every start_retry_s, for up to command_timeout_s. A start every reader there is
+      // acknowledged (in one container: at once) is not repeated, so a slow stack does not see
+      // its first step twice (and a repeated one is acted on once: the step is the same).
+      ctx_.log().info("episode ", episode_, "'s start unanswered for ", start_retry_s_,
+                      " s: publishing it again (the stack may still be connecting)");
+      reoffer_start();
       return;
     }
+    if (waited <= command_timeout_s_) return;
     const std::string what = "no /control/command for step " + std::to_string(step_) + " within " +
                              std::to_string(command_timeout_s_) + " s";
     if (!abort_on_timeout_)
@@ -332,6 +331,25 @@ class SumoBridge {
     }
     if (!again) unanswered_since_ = std::chrono::steady_clock::now();
     answered_ = false;
+    start_readers_ = start_readers();
+    publish_task();
+    publish_step(iahrl::sim::StepOutcome{});
+  }
+
+  // The matched readers of the ego state and the step result.
+  int64_t start_readers() const {
+    return static_cast<int64_t>(ego_pub_.matched_readers() + step_pub_.matched_readers());
+  }
+
+  // Whether every matched reader of the step's ego state and result acknowledged all of them.
+  bool start_acknowledged() {
+    return ego_pub_.wait_for_all_acked(std::chrono::nanoseconds(0)) &&
+           step_pub_.wait_for_all_acked(std::chrono::nanoseconds(0));
+  }
+
+  // The start of the episode in progress again, unchanged (nothing has stepped).
+  void reoffer_start() {
+    start_readers_ = start_readers();
     publish_task();
     publish_step(iahrl::sim::StepOutcome{});
   }
@@ -471,6 +489,7 @@ class SumoBridge {
   // start has been offered without an answer.
   bool answered_ = false;
   bool ever_answered_ = false;  // any step of this run answered (the stack is connected)
+  int64_t start_readers_ = 0;   // start_readers() when the episode's start went out
   std::chrono::steady_clock::time_point unanswered_since_;
   std::chrono::steady_clock::time_point published_at_ = std::chrono::steady_clock::now();
 };

@@ -1,7 +1,7 @@
 #include "iahrl/graph/atomic_file.hpp"
 
+#include <cstdio>
 #include <fstream>
-#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -26,10 +26,15 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data)
 }
 
 std::string read_file(const std::filesystem::path& path) {
-  std::ifstream f(path, std::ios::binary);
+  std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw std::runtime_error("cannot read " + path.string());
-  std::string out{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-  if (f.bad()) throw std::runtime_error("cannot read " + path.string());
+  std::string out;
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
+  const bool failed = std::ferror(f) != 0;  // a directory: EISDIR at the first read
+  std::fclose(f);
+  if (failed) throw std::runtime_error("cannot read " + path.string());
   return out;
 }
 

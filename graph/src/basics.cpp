@@ -287,9 +287,12 @@ void Logger::write(LogLevel level, const std::string& message,
 
 Discovery discovery_from_env() {
   Discovery d;
+  const char* humble = std::getenv("ROS_LOCALHOST_ONLY");
   const char* range = std::getenv("ROS_AUTOMATIC_DISCOVERY_RANGE");
   const std::string r = range ? range : "";
-  if (r == "LOCALHOST") {
+  if (humble && std::string(humble) == "1") {  // first, whatever the range says (as rcl)
+    d.range = DiscoveryRange::kLoopback;
+  } else if (r == "LOCALHOST") {
     d.range = DiscoveryRange::kLocalhost;
   } else if (r == "OFF") {
     d.range = DiscoveryRange::kOff;
@@ -297,8 +300,6 @@ Discovery discovery_from_env() {
     throw GraphError("ROS_AUTOMATIC_DISCOVERY_RANGE='" + r +
                      "' is not SUBNET, LOCALHOST, OFF or SYSTEM_DEFAULT");
   }
-  const char* humble = std::getenv("ROS_LOCALHOST_ONLY");
-  if (humble && std::string(humble) == "1") d.range = DiscoveryRange::kLoopback;
   if (const char* peers = std::getenv("ROS_STATIC_PEERS")) {
     std::stringstream list(peers);
     for (std::string p; std::getline(list, p, ';');) {
@@ -310,18 +311,11 @@ Discovery discovery_from_env() {
   return d;
 }
 
-Discovery discovery_for(bool localhost_only) {
+Discovery discovery_for(bool loopback_only) {
   Discovery d = discovery_from_env();
-  if (localhost_only && d.range == DiscoveryRange::kSubnet) {
-    d.range = DiscoveryRange::kLoopback;
-  } else if (!localhost_only &&
-             (d.range == DiscoveryRange::kLocalhost || d.range == DiscoveryRange::kLoopback)) {
-    d.range = DiscoveryRange::kSubnet;
-  }
+  if (loopback_only && d.range != DiscoveryRange::kOff) d.range = DiscoveryRange::kLoopback;
   return d;
 }
-
-bool localhost_only_from_env() { return discovery_from_env().range != DiscoveryRange::kSubnet; }
 
 unsigned domain_id_from_env() {
   const char* env = std::getenv("ROS_DOMAIN_ID");

@@ -460,13 +460,14 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       check.add(root["ros_distro"], "ros_distro must be jazzy or humble, got '" + *d + "'");
     }
   }
-  bool env_localhost = false;
+  // true: loopback only, whatever the environment says; absent or false: the environment's
+  // discovery (transport.hpp), checked here so that a bad variable is reported before a start
+  b.localhost_only = check.boolean(root, "localhost_only", "bringup").value_or(false);
   try {
-    env_localhost = localhost_only_from_env();
-  } catch (const GraphError& e) {  // a malformed ROS_AUTOMATIC_DISCOVERY_RANGE
+    (void)discovery_from_env();
+  } catch (const GraphError& e) {
     check.add(root, e.what());
   }
-  b.localhost_only = check.boolean(root, "localhost_only", "bringup").value_or(env_localhost);
   const bool sim_time = check.boolean(root, "use_sim_time", "bringup").value_or(false);
 
   // 2. Containers and their components.

@@ -414,10 +414,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     apply(r.qos, sharing(ros), r.type->plain, q);
     q.user_data().data_vec(endpoint_user_data(r.type->type_hash, options.distro));
     dds::DataWriter* w = publisher->create_datawriter(t, q);
-    if (!w) {
-      throw GraphError("cannot create a writer on " + ros + " (" + r.type->ros_name + ")" +
-                       permissions_hint());
-    }
+    if (!w) refused("cannot create a writer on " + ros + " (" + r.type->ros_name + ")");
     Writer* port = nullptr;
     {
       std::lock_guard lock(mutex);
@@ -455,8 +452,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     // arrived before the listener is drained by the on_data_available() call below.
     entry->reader = subscriber->create_datareader(t, q, nullptr);
     if (!entry->reader) {
-      throw GraphError("cannot create a reader on " + ros + " (" + r.type->ros_name + ")" +
-                       permissions_hint());
+      refused("cannot create a reader on " + ros + " (" + r.type->ros_name + ")");
     }
     entry->reader->set_listener(entry.get());
     entry->on_data_available(entry->reader);
@@ -521,9 +517,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     }
     q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type), options.distro));
     entry->reader = subscriber->create_datareader(topic, q, nullptr);  // listener after: see above
-    if (!entry->reader) {
-      throw GraphError("cannot create a serialized reader on " + ros + permissions_hint());
-    }
+    if (!entry->reader) refused("cannot create a serialized reader on " + ros);
     entry->reader->set_listener(entry.get());
     entry->on_data_available(entry->reader);
     std::lock_guard lock(mutex);
@@ -541,7 +535,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     apply(r.qos, DataSharing::kOff, false, q);
     q.user_data().data_vec(endpoint_user_data(known_type_hash(r.type), options.distro));
     dds::DataWriter* w = publisher->create_datawriter(topic, q);
-    if (!w) throw GraphError("cannot create a serialized writer on " + ros + permissions_hint());
+    if (!w) refused("cannot create a serialized writer on " + ros);
     std::lock_guard lock(mutex);
     rec.writers.push_back(w->guid());
     serial_writers.push_back(std::make_unique<SerialWriter>(w, ros, std::move(typed)));
@@ -926,9 +920,12 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
   dds::DataWriter* parameter_events = nullptr;
 
   bool secure = false;  // DDS Security on (ContainerOptions::security)
-  // Why an endpoint may have been refused, for the error saying so.
-  const char* permissions_hint() const {
-    return secure ? " (DDS Security: the enclave's permissions may not grant it)" : "";
+  // An endpoint that could not be created: AccessDenied in a secure container (the enclave's
+  // permissions may not grant it), GraphError otherwise.
+  [[noreturn]] void refused(const std::string& what) const {
+    if (secure)
+      throw AccessDenied(what + " (DDS Security: the enclave's permissions may not grant it)");
+    throw GraphError(what);
   }
   std::string profile_dir;   // IAHRL_PROFILE_DIR; empty: no profiling
   std::mutex profile_mutex;  // guards every Record::profile map and the five below

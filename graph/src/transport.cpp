@@ -169,33 +169,6 @@ void set_transports(dds::DomainParticipantQos& qos, bool shared_memory,
 
 }  // namespace
 
-void make_default_transports(dds::DomainParticipantQos& qos, bool shared_memory) {
-  set_transports(qos, shared_memory, nullptr);
-}
-
-void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
-  using eprosima::fastrtps::rtps::IPLocator;
-  auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList = {"127.0.0.1"};
-  // The initial peer below stands for the well-known ports of participant ids 0..range-1. Fast
-  // DDS gives each new participant of a process the next id, so a process that has made more than
-  // the default 4 (a test suite, a tool that reconnects) would no longer be found by, nor find,
-  // peers with low ids; 32 keeps the loopback announcements cheap.
-  udp->maxInitialPeersRange = 32;
-  set_transports(qos, shared_memory, std::move(udp));
-
-  Locator_t local;
-  local.kind = LOCATOR_KIND_UDPv4;
-  IPLocator::setIPv4(local, 127, 0, 0, 1);
-  local.port = 0;  // the well-known port of this participant id
-  auto& builtin = qos.wire_protocol().builtin;
-  builtin.metatrafficMulticastLocatorList.clear();
-  builtin.metatrafficUnicastLocatorList.clear();
-  builtin.metatrafficUnicastLocatorList.push_back(local);
-  builtin.initialPeersList.clear();
-  builtin.initialPeersList.push_back(local);
-}
-
 namespace {
 
 // A static peer's address: an IPv4 address as given, a host name resolved (its first IPv4).
@@ -226,6 +199,29 @@ Locator_t unicast_peer(const std::string& address) {
 }
 
 }  // namespace
+
+void make_default_transports(dds::DomainParticipantQos& qos, bool shared_memory) {
+  set_transports(qos, shared_memory, nullptr);
+}
+
+void make_localhost_only(dds::DomainParticipantQos& qos, bool shared_memory) {
+  auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList = {"127.0.0.1"};
+  // The initial peer below stands for the well-known ports of participant ids 0..range-1. Fast
+  // DDS gives each new participant of a process the next id, so a process that has made more than
+  // the default 4 (a test suite, a tool that reconnects) would no longer be found by, nor find,
+  // peers with low ids; 32 keeps the loopback announcements cheap.
+  udp->maxInitialPeersRange = 32;
+  set_transports(qos, shared_memory, std::move(udp));
+
+  const Locator_t local = unicast_peer("127.0.0.1");  // the well-known ports of its ids
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(local);
+  builtin.initialPeersList.clear();
+  builtin.initialPeersList.push_back(local);
+}
 
 void make_transports(dds::DomainParticipantQos& qos, const Discovery& d, uint32_t domain_id,
                      bool shared_memory) {

@@ -32,18 +32,18 @@ cleanup() {
 
 [[ $(id -u) -eq 0 ]] || skip "creating network namespaces needs root"
 command -v ip >/dev/null || skip "no 'ip' command (Debian package iproute2, installed by tools/quickstart.sh)"
-ip netns add "$ns_a" 2>"$work/netns.err" || skip "cannot create a network namespace: $(cat "$work/netns.err")"
 trap cleanup EXIT
+ip netns add "$ns_a" 2>"$work/netns.err" || skip "cannot create a network namespace: $(cat "$work/netns.err")"
 ip netns add "$ns_b" || skip "cannot create a second network namespace"
 ip link add "$veth_a" netns "$ns_a" type veth peer name "$veth_b" netns "$ns_b" ||
   skip "cannot create a veth pair"
-ip -n "$ns_a" addr add $addr_a/24 dev "$veth_a"
-ip -n "$ns_b" addr add $addr_b/24 dev "$veth_b"
+ip -n "$ns_a" addr add $addr_a/24 dev "$veth_a" || skip "cannot address the veth in $ns_a"
+ip -n "$ns_b" addr add $addr_b/24 dev "$veth_b" || skip "cannot address the veth in $ns_b"
 for side in a b; do
   ns_var=ns_$side veth_var=veth_$side
-  ip -n "${!ns_var}" link set lo up
-  ip -n "${!ns_var}" link set "${!veth_var}" up
-  ip -n "${!ns_var}" route add 224.0.0.0/4 dev "${!veth_var}"
+  ip -n "${!ns_var}" link set lo up || skip "cannot bring up lo in ${!ns_var}"
+  ip -n "${!ns_var}" link set "${!veth_var}" up || skip "cannot bring up the veth in ${!ns_var}"
+  ip -n "${!ns_var}" route add 224.0.0.0/4 dev "${!veth_var}" || skip "cannot route multicast"
 done
 
 # A host's command line: nothing of ctest's own discovery settings, this test's domain, and the

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The driving stack under DDS Security (Enforce), in two containers with enclaves of their own
 # and the least-privilege permissions `iahrl security generate_policy` writes for them:
-#   - it drives a full episode, the same step for step and return for return as the same graph
+#   - it drives full episodes, the same step for step and return for return as the same graph
 #     without security (security changes the transport, not the result);
 #   - `iahrl bag record --enclave /recorder` (permissions for every topic) records the graph's
 #     topics; one with the enclave /limited, granted only /sim/step, records /sim/step and none
@@ -23,6 +23,9 @@ cleanup() {
 }
 trap cleanup EXIT
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-96} ROS_LOCALHOST_ONLY=1
+# Three episodes: the bridge waits for its own topics' readers, but a recorder's readers of the
+# driving container's topics match (after their own security handshake) on their own time.
+episodes=3
 unset ROS_SECURITY_ENABLE ROS_SECURITY_KEYSTORE ROS_SECURITY_STRATEGY ROS_SECURITY_ENCLAVE_OVERRIDE
 fail=0
 ok() { echo "ok: $*"; }
@@ -37,7 +40,7 @@ count() {
   echo "${c:-none}"
 }
 
-bringup() {  # $1: output directory of the metrics, $2: how many readers /sim/ego waits for
+bringup() {  # $1: output directory of the metrics, $2 and $3: the readers /sim/ego and /sim/step wait for
   cat <<YAML
 localhost_only: true
 containers:
@@ -46,10 +49,10 @@ containers:
     components:
       - plugin: sim::SumoBridge
         name: sim
-        params: {task: four_way, seed: 1000000, wait_for_ego_readers: $2}
+        params: {task: four_way, seed: 1000000, wait_for_ego_readers: $2, wait_for_readers: $3}
       - plugin: eval::Metrics
         name: metrics
-        params: {episodes: 1, task: four_way, method: h_random, output_dir: "$1"}
+        params: {episodes: $episodes, task: four_way, method: h_random, output_dir: "$1"}
   - name: drive
     enclave: /drive
     threads: 2
@@ -68,16 +71,17 @@ YAML
 }
 
 # The reference: the same graph, no security.
-bringup "$tmp/plain" 3 > "$tmp/plain.yaml"
+bringup "$tmp/plain" 3 1 > "$tmp/plain.yaml"
 if ! timeout 180 "$iahrl" launch "$tmp/plain.yaml" > "$tmp/plain.log" 2>&1; then
   echo "FAIL: the graph without security did not finish"; tail -30 "$tmp/plain.log"; exit 1
 fi
 
 # The keystore: an enclave per container with the bringup's least privilege, /recorder with
 # every topic, /limited with /sim/step only.
-# The episode starts when /sim/ego has every reader it will have: the stack's three and the
-# /recorder's bag (/limited may not read it, the unsecured recorder cannot).
-bringup "$tmp/secure" 4 > "$tmp/secure.yaml"
+# The episode starts when /sim/ego and /sim/step have every reader they will have: the stack's
+# three and the /recorder's bag on /sim/ego (/limited may not read it, the unsecured recorder
+# cannot); the metrics, both permitted bags and the secure echo on /sim/step.
+bringup "$tmp/secure" 4 4 > "$tmp/secure.yaml"
 {
   "$iahrl" security create_keystore "$tmp/ks" &&
     for e in /sim /drive /recorder /limited; do "$iahrl" security create_enclave "$tmp/ks" $e; done &&
@@ -138,12 +142,14 @@ try:
 except (OSError, ValueError, KeyError) as e:
     print("FAIL no results: %s" % e); sys.exit()
 key = lambda e: (e["steps"], e["return"], e["reason"])
-if len(run) != 1 or run[0]["reason"] not in {"success", "collision", "timeout", "off_route"}:
+if len(run) != 3 or any(e["reason"] not in {"success", "collision", "timeout", "off_route"}
+                        for e in run):
     print("FAIL the secure run's episodes: %s" % run)
 elif list(map(key, run)) != list(map(key, ref)):
     print("FAIL secure %s, without security %s" % (list(map(key, run)), list(map(key, ref))))
 else:
-    print("OK a full episode (%d steps, return %.3f, %s), as without security" % key(run[0]))
+    print("OK 3 full episodes (%s), as without security" %
+          ", ".join("%d steps, return %.3f, %s" % key(e) for e in run))
 PY
 )
 [[ $verdict == OK* ]] && ok "${verdict#OK }" || bad "${verdict#FAIL }"

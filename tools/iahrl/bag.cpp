@@ -32,7 +32,7 @@ graph::ContainerOptions tool_options(const std::string& name) {
   graph::ContainerOptions o;
   o.name = name;
   o.domain_id = graph::domain_id_from_env();
-  o.localhost_only = graph::localhost_only_from_env();
+  o.localhost_only = /*loopback_only=*/false;
   const char* d = std::getenv("ROS_DISTRO");
   o.distro = d && std::string(d) == "humble" ? graph::RosDistro::kHumble : graph::RosDistro::kJazzy;
   return o;

@@ -42,7 +42,7 @@ graph::RosDistro distro_from_env() {
 }
 
 std::unique_ptr<GraphProbe> make_probe() {
-  return std::make_unique<GraphProbe>(graph::domain_id_from_env(), graph::localhost_only_from_env(),
+  return std::make_unique<GraphProbe>(graph::domain_id_from_env(), /*loopback_only=*/false,
                                       distro_from_env());
 }
 

@@ -36,8 +36,7 @@ const char* type_word(const graph::ParamValue& v) {
 int param(const std::string& verb, const std::string& node, const std::vector<std::string>& rest,
           double timeout_s) {
   try {
-    graph::ParameterClient client(graph::domain_id_from_env(), graph::localhost_only_from_env(),
-                                  node,
+    graph::ParameterClient client(graph::domain_id_from_env(), /*loopback_only=*/false, node,
                                   std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1e3)));
     if (verb == "list" && rest.empty()) {
       for (const std::string& n : client.list()) std::printf("  %s\n", n.c_str());

@@ -89,7 +89,7 @@ double train_graph(const std::filesystem::path& dir, const std::string& task, lo
   y << "containers:\n  - name: " << (two_containers ? "simulation" : "train")
     << "\n    threads: 2\n    components:\n"
     << "      - {plugin: sim::SumoBridge, name: sim, params: {task: " << task
-    << (two_containers ? ", wait_for_ego_readers: 3" : "") << "}}\n";
+    << (two_containers ? ", wait_for_ego_readers: 4" : "") << "}}\n";  // the stack's 4
   if (two_containers) y << "  - name: stack\n    threads: 2\n    components:\n";
   y << "      - {plugin: route::OmplRoutePlanner, name: route}\n"
     << "      - {plugin: perception::Predictor, name: predictor}\n"

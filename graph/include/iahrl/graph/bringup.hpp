@@ -5,7 +5,7 @@
 //
 //   domain_id: 0            # optional; default ROS_DOMAIN_ID, else 0
 //   ros_distro: jazzy       # jazzy (16-byte Gid, default) | humble (24-byte Gid)
-//   localhost_only: false   # optional; default from the environment (transport.hpp: Discovery)
+//   localhost_only: false   # optional; true: loopback only; else the environment's discovery
 //   use_sim_time: false     # optional default for every container
 //   containers:
 //     - name: driving
@@ -86,7 +86,7 @@ struct Bringup {
   std::string file;
   uint32_t domain_id = 0;
   RosDistro distro = RosDistro::kJazzy;
-  bool localhost_only = false;
+  bool localhost_only = false;  // true: loopback only (ContainerOptions::localhost_only)
   std::vector<ContainerSpec> containers;
   std::vector<Endpoint> endpoints;  // filled by validation (describe pass)
 };

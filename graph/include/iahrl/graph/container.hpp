@@ -25,7 +25,7 @@ struct ContainerOptions {
   std::string name = "container";
   uint32_t domain_id = 0;
   RosDistro distro = RosDistro::kJazzy;
-  bool localhost_only = false;
+  bool localhost_only = false;  // true: loopback only; false: the environment's discovery
   int threads = 1;
   Wake wake = Wake::kEager;  // how a post wakes the executor's threads (see Executor)
   OnError on_error = OnError::kShutdown;
@@ -43,9 +43,9 @@ struct ContainerOptions {
   bool shared_memory = true;
   // The container's ROS 2 enclave, and its DDS Security settings: unset, from the
   // ROS_SECURITY_* variables (iahrl/graph/security.hpp). The participant runs as, and advertises
-  // in its user data, the enclave whose files it uses: ROS_SECURITY_ENCLAVE_OVERRIDE's when set
-  // (as rcl), else this one. A secure container keeps data sharing off on every topic (Fast DDS
-  // refuses it with security).
+  // in its user data, the enclave whose files it uses (SecurityOptions::enclave): unset, that is
+  // ROS_SECURITY_ENCLAVE_OVERRIDE's when set (as rcl), else this one. A secure container keeps data
+  // sharing off on every topic (Fast DDS refuses it with security).
   std::string enclave = "/";
   std::optional<SecurityOptions> security;
 };

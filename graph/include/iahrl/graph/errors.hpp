@@ -26,6 +26,13 @@ class PluginError : public GraphError {
   using GraphError::GraphError;
 };
 
+// An endpoint a secure participant could not create: DDS Security's access control (the
+// enclave's permissions) may not grant it.
+class AccessDenied : public GraphError {
+ public:
+  using GraphError::GraphError;
+};
+
 // One or more problems in a bringup file; each line is "file:line:col: message".
 class BringupError : public GraphError {
  public:

@@ -37,7 +37,8 @@ enum class DiscoveryRange {
                // its static peer reaches it, and so do SUBNET participants on this host
   kLoopback,   // Humble's ROS_LOCALHOST_ONLY=1 and a bringup's `localhost_only: true`: UDP on
                // 127.0.0.1 alone, nothing sent to or heard from another host (tests use it)
-  kOff,        // OFF: no other participant at all, not even on this host
+  kOff,        // OFF: no participant of another process or host (the participant's own
+               // endpoints still match each other)
 };
 struct Discovery {
   DiscoveryRange range = DiscoveryRange::kSubnet;
@@ -51,21 +52,16 @@ struct Discovery {
 // kLoopback. Throws GraphError for a range it does not know.
 Discovery discovery_from_env();
 
-// The discovery of a participant whose bringup (or caller) may insist on this host: the
-// environment's, where `localhost_only` true turns SUBNET into kLoopback (LOCALHOST, loopback and
-// OFF stay), and false turns LOCALHOST or loopback back into SUBNET (an explicit
-// `localhost_only: false`).
-Discovery discovery_for(bool localhost_only);
+// The discovery of a participant whose bringup (or caller) may insist on loopback: with
+// `loopback_only` kLoopback (or OFF, when the environment says so: stricter still), else the
+// environment's.
+Discovery discovery_for(bool loopback_only);
 
 // Transports and discovery locators for `d` on `domain_id` (kLoopback is make_localhost_only).
 // Static peers that are not IPv4 addresses are resolved here; one that does not resolve throws
 // GraphError naming it.
 void make_transports(eprosima::fastdds::dds::DomainParticipantQos& qos, const Discovery& d,
                      uint32_t domain_id, bool shared_memory = true);
-
-// True when the environment keeps discovery on this host: ROS_LOCALHOST_ONLY=1 (Humble),
-// ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (Jazzy) or OFF.
-bool localhost_only_from_env();
 
 // ROS_DOMAIN_ID when set and valid, else 0. Throws GraphError for a malformed value.
 unsigned domain_id_from_env();
