@@ -233,7 +233,7 @@ class SumoBridge {
       // its first step twice (and a repeated one is acted on once: the step is the same).
       ctx_.log().info("episode ", episode_, "'s start unanswered for ", start_retry_s_,
                       " s: publishing it again (the stack may still be connecting)");
-      reoffer_start();
+      publish_start();
       return;
     }
     if (waited <= command_timeout_s_) return;
@@ -331,9 +331,7 @@ class SumoBridge {
     }
     if (!again) unanswered_since_ = std::chrono::steady_clock::now();
     answered_ = false;
-    start_readers_ = start_readers();
-    publish_task();
-    publish_step(iahrl::sim::StepOutcome{});
+    publish_start();
   }
 
   // The matched readers of the ego state and the step result.
@@ -347,8 +345,8 @@ class SumoBridge {
            step_pub_.wait_for_all_acked(std::chrono::nanoseconds(0));
   }
 
-  // The start of the episode in progress again, unchanged (nothing has stepped).
-  void reoffer_start() {
+  // The start of the episode in progress (again, unchanged, when nothing has stepped yet).
+  void publish_start() {
     start_readers_ = start_readers();
     publish_task();
     publish_step(iahrl::sim::StepOutcome{});

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -34,12 +35,14 @@ inline int launch(const std::filesystem::path& bringup, const std::filesystem::p
 }
 
 // DDS Security for the measurements that compare it: a keystore at `keystore` with the enclave
-// /bench (every topic), made by `iahrl security`; false when that failed.
+// /bench (every topic), made by `iahrl security`; false (said on stderr) when that failed.
 inline bool make_keystore(const std::filesystem::path& keystore) {
   const std::string k = keystore.string();
   const std::string cmd = iahrl_command() + " security create_keystore " + k + " > /dev/null && " +
                           iahrl_command() + " security create_enclave " + k + " /bench > /dev/null";
-  return std::system(cmd.c_str()) == 0;
+  if (std::system(cmd.c_str()) == 0) return true;
+  std::fprintf(stderr, "cannot make a keystore with `iahrl security` in %s\n", k.c_str());
+  return false;
 }
 
 // With `keystore` non-empty, every participant launched from here on runs secure (Enforce, the

@@ -98,10 +98,7 @@ std::string cell(const Result& r) {
 int security_table(const fs::path& dir, const std::vector<std::string>& sizes, int samples,
                    int period_us) {
   const fs::path keystore = dir / "keystore";
-  if (!bench::make_keystore(keystore)) {
-    std::fprintf(stderr, "cannot make a keystore with `iahrl security` in %s\n", keystore.c_str());
-    return 1;
-  }
+  if (!bench::make_keystore(keystore)) return 1;
   std::printf(
       "hop latency without and with DDS Security (Enforce; discovery, liveliness, metadata and "
       "data encrypted, messages signed): median one-way µs (p99), loans, %d samples every %d µs, "

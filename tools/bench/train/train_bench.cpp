@@ -135,10 +135,7 @@ int train_table(const std::string& task, long steps, bool security) {
     return s < 0 ? 1 : 0;
   }
   const auto keystore = dir / "keystore";
-  if (!bench::make_keystore(keystore)) {
-    std::fprintf(stderr, "cannot make a keystore with `iahrl security` in %s\n", keystore.c_str());
-    return 1;
-  }
+  if (!bench::make_keystore(keystore)) return 1;
   bench::use_security({});
   const double off = train_graph(dir, task, steps, true);
   row("training IAHRL, two containers, security off", off);
