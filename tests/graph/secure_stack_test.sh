@@ -120,11 +120,26 @@ pids+=($!)
 echo_secure=$!
 "$iahrl" topic echo /sim/step --count 1 --timeout 30 > "$tmp/echo_open.txt" 2>&1 &
 echo_open=$!
-sleep 2
-if "${secure[@]}" timeout 180 "$iahrl" launch "$tmp/secure.yaml" > "$tmp/secure.log" 2>&1; then
+# The driving container first; the simulation only once both bags have met its topics (a
+# bag's readers match another container's writers after their own security handshake, on
+# their own time): the recording assertions below then do not depend on that time.
+"${secure[@]}" "$iahrl" container "$tmp/secure.yaml" drive > "$tmp/secure_drive.log" 2>&1 &
+drive=$!
+pids+=($drive)
+met=no
+for _ in $(seq 600); do
+  if grep -q "recording /control/command" "$tmp/rec_full.log" &&
+    grep -q "/control/command: not recorded" "$tmp/rec_limited.log"; then
+    met=yes; break
+  fi
+  sleep 0.1
+done
+[[ $met == yes ]] || bad "within 60 s the bags did not meet the driving container's topics"
+if "${secure[@]}" timeout 180 "$iahrl" container "$tmp/secure.yaml" simulation \
+  > "$tmp/secure.log" 2>&1; then
   ok "the secure graph ran to its end"
 else
-  bad "the secure graph failed"; tail -30 "$tmp/secure.log"
+  bad "the secure graph failed"; tail -30 "$tmp/secure.log"; tail -10 "$tmp/secure_drive.log"
 fi
 sleep 1
 for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
