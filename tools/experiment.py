@@ -16,7 +16,8 @@ kept under <results>/runs/ (<task>_<method>_s<seed>[_<steps>].json, committed wi
 so a later checkout reports it, and skips it, without the build directory. A study (tools/study.py)
 changes the graph with --set COMPONENT.PARAM=VALUE (every training and evaluation graph of the
 call) under a --variant name of its own, which every run name and file of the call carries
-(<task>_<method>_<variant>_s<seed>), so the variants of a sweep never share a checkpoint. Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
+(<task>_<method>_<variant>_s<seed>), so the variants of a sweep never share a checkpoint. --actors N
+trains with N actor containers and one learner (the variant actors<N>; bringup/train/*_distributed.yaml). Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
 their standard deviation over seeds, the seed count), results/<task>_runs.csv (one row per run)
 and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
@@ -118,6 +119,8 @@ def run(iahrl, task, method, seed, a):
             "decision_seed": seed + 1 if method in ("random", "h_random") else seed}
     if a.variant:  # only then, so records kept before the keys existed still match
         want.update(variant=a.variant, sets=list(a.set))
+    if a.actors and method in LEARNING and not shipped:
+        want.update(actors=a.actors)
     record = load_json(os.path.join(out, "run.json"))
     kept = load_json(kept_path(a, name, want["steps"]))
     if kept and not (record and all(record.get(k) == v for k, v in want.items())):
@@ -140,10 +143,19 @@ def run(iahrl, task, method, seed, a):
         return finish(out, want, t0, a)
     if method in LEARNING and not shipped:
         ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
-        rc = launch([iahrl, "launch", "bringup/train/%s_%s.yaml" % (task, method),
-                     "--set", "decision.seed=%d" % seed, "--set", "sim.seed=%d" % (seed * 100000),
-                     "--set", "decision.train_steps=%d" % a.steps, "--set", "decision.checkpoint=" + ckpt,
-                     "--set", "decision.policy_file=" + policy,
+        if a.actors:
+            # N actor containers and one learner (bringup/train/<task>_<method>_distributed.yaml):
+            # actor i drives the seeds s*100000 + i, + N, ... and samples with decision seed s + i;
+            # the learner (replica 0 of 1) has decision seed s and counts the steps of all.
+            train = ["bringup/train/%s_%s_distributed.yaml" % (task, method), "--set", "actor.replicas=%d" % a.actors,
+                     "--set", "decision.seed=$(replica + %d)" % seed,
+                     "--set", "sim.seed=$(replica + %d)" % (seed * 100000),
+                     "--set", "/decision.train_steps=%d" % a.steps]
+        else:
+            train = ["bringup/train/%s_%s.yaml" % (task, method), "--set", "decision.seed=%d" % seed,
+                     "--set", "sim.seed=%d" % (seed * 100000), "--set", "decision.train_steps=%d" % a.steps]
+        rc = launch([iahrl, "launch"] + train +
+                    ["--set", "decision.checkpoint=" + ckpt, "--set", "decision.policy_file=" + policy,
                      "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a),
                     "train " + name, a.steps, "steps", os.path.join(out, "train.log"), lambda s, r: None)
         if rc != 0:
@@ -508,9 +520,16 @@ def main():
                         "needs --variant)")
     p.add_argument("--variant", default="",
                    help="the name of the call's --set settings, in every run name of the call")
+    p.add_argument("--actors", type=int, default=0,
+                   help="train with N actor containers and one learner (bringup/train/<task>_<method>_"
+                        "distributed.yaml); 0: one container. The runs are a variant of their own (actors<N>)")
     p.add_argument("--results", default="results")
     p.add_argument("--build", default="build")
     a = p.parse_args()
+    if a.actors < 0:
+        p.error("--actors must be >= 0")
+    if a.actors:
+        a.variant = (a.variant + "." if a.variant else "") + "actors%d" % a.actors
     if not a.all and not a.task:
         p.error("--task (with --method, or all methods) or --all")
     if a.seeds < 1:

@@ -31,7 +31,7 @@ class EgoSpeedLimit {
       return std::nullopt;
     };
     ctx.subscribe<EgoState>(
-        "/sim/ego", [this](const EgoState& e) { on_ego(e); }, options);
+        "sim/ego", [this](const EgoState& e) { on_ego(e); }, options);
   }
 
  private:

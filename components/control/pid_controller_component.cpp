@@ -24,7 +24,7 @@ namespace msg = iahrl_msgs::msg;
 class PidController {
  public:
   explicit PidController(Context& ctx)
-      : ctx_(ctx), ctl_(read(ctx)), pub_(ctx.publisher<msg::ControlCommand>("/control/command")) {
+      : ctx_(ctx), ctl_(read(ctx)), pub_(ctx.publisher<msg::ControlCommand>("control/command")) {
     step_s_ = ctx.param<double>("step_s", 0.1);
     // The gains and the lookahead may change while running (`ros2 param set /controller
     // speed.kp 0.8`); the rest is read once.
@@ -35,7 +35,7 @@ class PidController {
     live(ctx, "lookahead_time_s", [](auto& c) -> double& { return c.lookahead_time_s; });
     if (!(step_s_ > 0)) throw GraphError("step_s must be > 0");
     sync_.emplace(
-        ctx, std::array<std::string, 2>{"/sim/ego", "/decision/behavior"},
+        ctx, std::array<std::string, 2>{"sim/ego", "decision/behavior"},
         [this](const msg::EgoState& e, const msg::Decision& d) {
           act(e, d);
           return true;

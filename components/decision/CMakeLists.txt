@@ -14,4 +14,4 @@ if(IAHRL_NATIVE)
   target_compile_options(iahrl_decision_core PUBLIC -march=native -Wno-maybe-uninitialized)
 endif()
 iahrl_add_component(iahrl_decision_components SOURCES random_policy_component.cpp attention_sac_component.cpp
-                    LIBS iahrl_decision_core iahrl_driving_msgs)
+                    LIBS iahrl_decision_core iahrl_driving_msgs iahrl_files ZLIB::ZLIB)

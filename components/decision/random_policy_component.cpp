@@ -39,7 +39,7 @@ class RandomPolicy {
         horizon_(ctx.param<int64_t>("horizon_steps", 30)),
         seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
         action_(ctx.param<int64_t>("action", 0)),
-        pub_(ctx.publisher<msg::Decision>("/decision/behavior")) {
+        pub_(ctx.publisher<msg::Decision>("decision/behavior")) {
     if (action_ < 0) throw GraphError("action must be >= 0");
     if (horizon_ < 1) throw GraphError("horizon_steps must be >= 1");
     iahrl::graph::SubscriptionOptions<msg::Behaviors> opts;
@@ -48,7 +48,7 @@ class RandomPolicy {
       return iahrl::driving::check(b);
     };
     ctx.subscribe<msg::Behaviors>(
-        "/imagination/behaviors", [this](const msg::Behaviors& b) { on_behaviors(b); }, opts);
+        "imagination/behaviors", [this](const msg::Behaviors& b) { on_behaviors(b); }, opts);
   }
 
  private:

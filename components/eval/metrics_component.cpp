@@ -34,7 +34,7 @@ class Metrics {
     if (stem_.empty())
       stem_ = (task_.empty() ? "run" : task_) + (method_.empty() ? "" : "_" + method_);
     ctx.subscribe<msg::StepResult>(
-        "/sim/step", [this](const msg::StepResult& r) { on_step(r); },
+        "sim/step", [this](const msg::StepResult& r) { on_step(r); },
         iahrl::driving::checked<msg::StepResult>(
             {iahrl::graph::Qos::ros_default().keep_last(1000), {}, false}));
   }

@@ -95,15 +95,15 @@ class FrenetImagination {
   explicit FrenetImagination(Context& ctx)
       : ctx_(ctx),
         planner_(read(ctx)),
-        pub_(ctx.publisher<msg::Behaviors>("/imagination/behaviors")) {
+        pub_(ctx.publisher<msg::Behaviors>("imagination/behaviors")) {
     iahrl::graph::SubscriptionOptions<msg::PredictedObjects> popts;
     popts = iahrl::driving::checked(popts);
     sync_.emplace(
-        ctx, std::array<std::string, 2>{"/sim/ego", "/perception/predictions"},
+        ctx, std::array<std::string, 2>{"sim/ego", "perception/predictions"},
         [this](const msg::EgoState& e, const msg::PredictedObjects& p) { return act(e, p); },
         std::tuple{iahrl::driving::checked<msg::EgoState>(), popts});
     ctx.subscribe<msg::ReferencePath>(
-        "/route/reference",
+        "route/reference",
         [this](const msg::ReferencePath& r) {
           reference_episode_ = r.stamp().episode();
           frame_.reset();
@@ -118,7 +118,7 @@ class FrenetImagination {
         },
         iahrl::driving::latched_checked<msg::ReferencePath>());
     ctx.subscribe<msg::ReferencePath>(
-        "/route/target_lane",
+        "route/target_lane",
         [this](const msg::ReferencePath& r) {
           target_episode_ = r.stamp().episode();
           target_ = to_reference(r);
@@ -126,7 +126,7 @@ class FrenetImagination {
         },
         iahrl::driving::latched_checked<msg::ReferencePath>());
     ctx.subscribe<msg::TaskInfo>(
-        "/sim/task",
+        "sim/task",
         [this](const msg::TaskInfo& t) {
           task_ = t;
           previous_.fill(std::nullopt);
@@ -135,7 +135,7 @@ class FrenetImagination {
         },
         iahrl::driving::latched_checked<msg::TaskInfo>());
     ctx.subscribe<msg::LaneMap>(
-        "/sim/map",
+        "sim/map",
         [this](const msg::LaneMap& m) {
           lanes_ = iahrl::driving::lanes_from_msg(m);
           update_stop_line();

@@ -52,7 +52,7 @@ class Predictor {
  public:
   explicit Predictor(Context& ctx)
       : predictor_(read(ctx)),
-        pub_(ctx.publisher<msg::PredictedObjects>("/perception/predictions")),
+        pub_(ctx.publisher<msg::PredictedObjects>("perception/predictions")),
         predict_stage_(ctx.profile_stage("predict")) {
     // σ_xy may change while running (`ros2 param set /predictor noise_sigma_m 0.3`).
     ctx.live<double>("noise_sigma_m", [this](double s) -> std::optional<std::string> {
@@ -63,11 +63,11 @@ class Predictor {
     iahrl::graph::SubscriptionOptions<msg::ObjectArray> oopts;
     oopts = iahrl::driving::checked(oopts);
     sync_.emplace(
-        ctx, std::array<std::string, 2>{"/sim/objects", "/sim/ego"},
+        ctx, std::array<std::string, 2>{"sim/objects", "sim/ego"},
         [this](const msg::ObjectArray& a, const msg::EgoState& e) { return act(a, e); },
         std::tuple{oopts, iahrl::driving::checked<msg::EgoState>()});
     ctx.subscribe<msg::LaneMap>(
-        "/sim/map",
+        "sim/map",
         [this](const msg::LaneMap& m) {
           std::vector<iahrl::driving::LaneInfo> lanes = iahrl::driving::lanes_from_msg(m);
           if (lanes.size() !=
@@ -79,7 +79,7 @@ class Predictor {
         },
         iahrl::driving::latched_checked<msg::LaneMap>());
     ctx.subscribe<msg::TaskInfo>(
-        "/sim/task",
+        "sim/task",
         [this](const msg::TaskInfo& t) {
           route_ = t.route_lanes();
           target_ = t.target_lane();

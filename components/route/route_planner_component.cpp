@@ -41,9 +41,9 @@ class OmplRoutePlanner {
  public:
   explicit OmplRoutePlanner(Context& ctx)
       : ctx_(ctx),
-        reference_pub_(ctx.publisher<msg::ReferencePath>("/route/reference", Qos::latched())),
-        target_pub_(ctx.publisher<msg::ReferencePath>("/route/target_lane", Qos::latched())),
-        path_pub_(ctx.publisher<nav_msgs::msg::Path>("/route/path", Qos::latched())) {
+        reference_pub_(ctx.publisher<msg::ReferencePath>("route/reference", Qos::latched())),
+        target_pub_(ctx.publisher<msg::ReferencePath>("route/target_lane", Qos::latched())),
+        path_pub_(ctx.publisher<nav_msgs::msg::Path>("route/path", Qos::latched())) {
     auto& c = cfg_;
     c.planner = ctx.param<std::string>("planner", c.planner);
     c.turning_radius_m = ctx.param<double>("turning_radius_m", c.turning_radius_m);
@@ -67,14 +67,14 @@ class OmplRoutePlanner {
     prefetch_next_seed_ = ctx.param<bool>("prefetch_next_seed", true);
     planner_ = std::make_unique<core::RoutePlanner>(cfg_);
     ctx.subscribe<msg::TaskInfo>(
-        "/sim/task",
+        "sim/task",
         [this](const msg::TaskInfo& t) {
           task_ = t;
           try_plan();
         },
         iahrl::driving::latched_checked<msg::TaskInfo>());
     ctx.subscribe<msg::LaneMap>(
-        "/sim/map",
+        "sim/map",
         [this](const msg::LaneMap& m) {
           map_episode_ = m.stamp().episode();
           lanes_ = iahrl::driving::lanes_from_msg(m);
@@ -116,11 +116,15 @@ class OmplRoutePlanner {
               target.s.empty() ? core::RouteStatus::kEmptyMap : core::RouteStatus::kOk, target);
     }
     // The next episode's route while this one runs: sim::SumoBridge resets with the next seed
-    // on the same map and poses, so the request is this one with seed + 1. Any other next
-    // request (another bridge, a changed map) is planned as before; the prefetch is dropped.
+    // on the same map and poses, so the request is this one with the seed one stride on (the
+    // step between the last two seeds: 1 at first, N for an actor of N with seed_stride N).
+    // Any other next request (another bridge, a changed map) is planned as before; the
+    // prefetch is dropped.
+    if (last_seed_ && req.seed > *last_seed_) seed_step_ = req.seed - *last_seed_;
+    last_seed_ = req.seed;
     if (prefetch_next_seed_) {
       core::RouteRequest next = req;
-      next.seed = req.seed + 1;
+      next.seed = req.seed + seed_step_;
       planner_->prefetch(next);
     }
   }
@@ -168,6 +172,8 @@ class OmplRoutePlanner {
   Context& ctx_;
   core::RoutePlannerConfig cfg_;
   bool prefetch_next_seed_ = true;
+  std::optional<uint64_t> last_seed_;            // of the last request planned
+  uint64_t seed_step_ = 1;                       // between the last two seeds
   std::unique_ptr<core::RoutePlanner> planner_;  // a prefetch plans on copies of the lanes
   iahrl::graph::Publisher<msg::ReferencePath> reference_pub_, target_pub_;
   iahrl::graph::Publisher<nav_msgs::msg::Path> path_pub_;

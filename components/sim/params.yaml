@@ -3,7 +3,8 @@
 sim:
   ros__parameters:
     task: four_way          # three_way | four_way | five_way | roundabout | lane_change
-    seed: 0                 # episode i runs with seed + i (SUMO's and ours)
+    seed: 0                 # episode i runs with seed + i * seed_stride (SUMO's and ours)
+    seed_stride: 1          # N actors with seeds 0..N-1 and stride N share one run's seeds
     episodes: 0             # >= 0: end the launch after this many episodes (0: never)
     ego_driver: model       # model: bicycle model from /control/command; sumo: SUMO drives (baseline)
     mode: lockstep          # lockstep: step when the command of the step arrived; real_time: every step_s

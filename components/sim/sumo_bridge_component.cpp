@@ -3,7 +3,10 @@
 // (/sim/task, /sim/map, transient local), and advances SUMO by one step when the
 // /control/command for the current step has arrived (lockstep), or every step_s of wall time
 // (real_time). With ego_driver: sumo no command is needed: SUMO drives the ego and the bridge
-// steps as fast as its readers allow. Episodes reset automatically with the next seed.
+// steps as fast as its readers allow. Episodes reset automatically with the next seed; in
+// lockstep the reset waits for the command of the episode's last step too (SUMO does not step
+// on it), so every component has acted on that step before the next episode's task and first
+// step go out, whatever its container's threads (a decision learns its last transition there).
 //
 // A lockstep step left unanswered for command_timeout_s is an error (on_command_timeout: fail,
 // the default) or aborts the episode in progress (abort): a StepResult with done and
@@ -155,6 +158,7 @@ class SumoBridge {
       : ctx_(ctx),
         config_(read_config(ctx)),
         seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
+        seed_stride_(static_cast<uint64_t>(ctx.param<int64_t>("seed_stride", 1))),
         episodes_(ctx.param<int64_t>("episodes", 0)),
         real_time_(real_time_mode(ctx)),
         command_timeout_s_(ctx.param<double>("command_timeout_s", 10.0)),
@@ -163,11 +167,11 @@ class SumoBridge {
         recover_timeout_s_(ctx.param<double>("recover_timeout_s", 300.0)),
         wait_for_readers_(ctx.param<int64_t>("wait_for_readers", 1)),
         wait_for_ego_readers_(ctx.param<int64_t>("wait_for_ego_readers", 1)),
-        ego_pub_(ctx.publisher<msg::EgoState>("/sim/ego")),
-        objects_pub_(ctx.publisher<msg::ObjectArray>("/sim/objects")),
-        step_pub_(ctx.publisher<msg::StepResult>("/sim/step", Qos::ros_default().keep_last(1000))),
-        task_pub_(ctx.publisher<msg::TaskInfo>("/sim/task", Qos::latched())),
-        map_pub_(ctx.publisher<msg::LaneMap>("/sim/map", Qos::latched())),
+        ego_pub_(ctx.publisher<msg::EgoState>("sim/ego")),
+        objects_pub_(ctx.publisher<msg::ObjectArray>("sim/objects")),
+        step_pub_(ctx.publisher<msg::StepResult>("sim/step", Qos::ros_default().keep_last(1000))),
+        task_pub_(ctx.publisher<msg::TaskInfo>("sim/task", Qos::latched())),
+        map_pub_(ctx.publisher<msg::LaneMap>("sim/map", Qos::latched())),
         clock_pub_(
             ctx.publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::ros_default().keep_last(1))) {
     if (episodes_ < 0) throw GraphError("episodes must be >= 0 (0: until stopped)");
@@ -183,7 +187,10 @@ class SumoBridge {
     iahrl::graph::SubscriptionOptions<msg::ControlCommand> opts;
     opts = iahrl::driving::checked(opts);
     ctx.subscribe<msg::ControlCommand>(
-        "/control/command", [this](const msg::ControlCommand& c) { on_command(c); }, opts);
+        "control/command", [this](const msg::ControlCommand& c) { on_command(c); }, opts);
+    if (seed_stride_ < 1 || seed_stride_ > 1000000)
+      throw GraphError("seed_stride must be in [1, 1000000] (got " + std::to_string(seed_stride_) +
+                       ")");
     if (ctx.describing()) return;
     env_ = std::make_unique<SumoEnv>(config_);
     ctx.log().info("task ", config_.task.name, " on ", env_->network_file(), " (",
@@ -239,6 +246,12 @@ class SumoBridge {
     if (waited <= command_timeout_s_) return;
     const std::string what = "no /control/command for step " + std::to_string(step_) + " within " +
                              std::to_string(command_timeout_s_) + " s";
+    if (ending_ && abort_on_timeout_) {  // the episode is over: on to the next one
+      ctx_.log().warn(what, " (the last step of episode ", episode_, "): starting the next");
+      ending_ = false;
+      if (end_episode()) begin_episode();
+      return;
+    }
     if (!abort_on_timeout_)
       throw GraphError(what + " (lockstep: a controller must answer every step)");
     if (answered_) {  // an episode in progress: it ends here, as aborted
@@ -287,6 +300,11 @@ class SumoBridge {
     if (c.stamp().step() != step_) return;  // an answer to an earlier step
     answered_ = true;
     ever_answered_ = true;
+    if (ending_) {  // the answer to an episode's last step: SUMO resets instead of stepping
+      ending_ = false;
+      if (end_episode()) begin_episode();
+      return;
+    }
     advance(last_command_);
   }
 
@@ -307,6 +325,10 @@ class SumoBridge {
     ctx_.log().info("episode ", episode_, " (seed ", env_->task().seed,
                     "): ", iahrl::sim::to_string(out.reason), " after ", env_->episode_steps(),
                     " steps, return ", env_->episode_return());
+    if (model_driver_ && !real_time_) {
+      ending_ = true;  // the reset follows the last step's command (on_command)
+      return;
+    }
     if (end_episode()) begin_episode();
   }
 
@@ -327,7 +349,7 @@ class SumoBridge {
   void begin_episode(bool again = false) {
     {
       auto t = sumo_reset_stage_.time();
-      env_->reset(seed_ + episode_);
+      env_->reset(seed_ + episode_ * seed_stride_);
     }
     if (!again) unanswered_since_ = std::chrono::steady_clock::now();
     answered_ = false;
@@ -451,7 +473,7 @@ class SumoBridge {
 
   Context& ctx_;
   EnvConfig config_;
-  uint64_t seed_;
+  uint64_t seed_, seed_stride_;  // episode e runs with seed_ + e * seed_stride_
   int64_t episodes_;
   bool real_time_;
   double command_timeout_s_;
@@ -486,6 +508,7 @@ class SumoBridge {
   // Lockstep recovery: whether a command answered the episode in progress, and since when its
   // start has been offered without an answer.
   bool answered_ = false;
+  bool ending_ = false;         // lockstep: an episode's last step is out, its command awaited
   bool ever_answered_ = false;  // any step of this run answered (the stack is connected)
   int64_t start_readers_ = 0;   // start_readers() when the episode's start went out
   std::chrono::steady_clock::time_point unanswered_since_;

@@ -6,6 +6,7 @@
 #include <ios>
 #include <map>
 #include <optional>
+#include <regex>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -48,10 +49,15 @@ class Checker {
   explicit Checker(std::string file) : file_(std::move(file)) {}
 
   void add(const YAML::Node& at, const std::string& message) {
-    problems.push_back(where(file_, at.Mark()) + ": " + message);
+    add_line(where(file_, at.Mark()) + ": " + message);
   }
   void add(const std::string& location, const std::string& message) {
-    problems.push_back(location + ": " + message);
+    add_line(location + ": " + message);
+  }
+  // A problem reported twice (an override that reaches every replica) is listed once.
+  void add_line(const std::string& line) {
+    if (std::find(problems.begin(), problems.end(), line) == problems.end())
+      problems.push_back(line);
   }
 
   // Reports keys of `map` that are not in `allowed`, with a suggestion for near misses.
@@ -223,8 +229,67 @@ void apply_params_file(Checker& check, const YAML::Node& at, const fs::path& pat
   }
 }
 
+// A replicated container's copy: its index (for "$(replica...)" in parameters) and the
+// namespace its components are pushed into. A container without replicas is replica 0 of 1.
+struct Replica {
+  int index = 0;   // "$(replica)"
+  int count = 1;   // the container's replicas ("$(replicas)")
+  std::string ns;  // "/<container>_<index>" (a replicated container), else empty
+};
+
+// "$(replica)", "$(replica * K)", "$(replica + B)", "$(replica * K + B)" and "$(replicas)" in
+// `text`, replaced by their values for replica `r` (a container without replicas is replica 0 of
+// 1); nothing when the text has a "$(replica" that is none of these.
+std::optional<std::string> substitute(std::string text, const Replica& r) {
+  for (std::size_t at; (at = text.find("$(replicas)")) != std::string::npos;)
+    text.replace(at, 11, std::to_string(r.count));
+  static const std::regex expr(
+      R"(\$\(\s*replica\s*(?:\*\s*([0-9]{1,12})\s*)?(?:\+\s*([0-9]{1,12})\s*)?\))");
+  std::string value;
+  auto begin = text.cbegin();
+  std::smatch m;
+  while (std::regex_search(begin, text.cend(), m, expr)) {
+    const int64_t k = m[1].matched ? std::stoll(m[1].str()) : 1;
+    const int64_t b = m[2].matched ? std::stoll(m[2].str()) : 0;
+    value.append(begin, m[0].first);
+    value += std::to_string(static_cast<int64_t>(r.index) * k + b);
+    begin = m[0].second;
+  }
+  value.append(begin, text.cend());
+  if (value.find("$(replica") != std::string::npos) return std::nullopt;
+  return value;
+}
+
+std::string substitution_problem(const std::string& text) {
+  return "cannot read the substitution in '" + text +
+         "' (expected $(replicas), $(replica), $(replica * K), $(replica + B) or "
+         "$(replica * K + B))";
+}
+
+// The scalars of an inline params map with substitutions: each such parameter (dotted name)
+// with its value after them, to be set over the file's text; the value reads as a plain YAML
+// scalar (a number stays a number).
+struct Substituted {
+  std::string name, value, location;
+};
+void substitute_params(Checker& check, const YAML::Node& node, const Replica& r,
+                       const std::string& prefix, std::vector<Substituted>& out) {
+  if (node.IsMap()) {
+    for (const auto& kv : node)
+      if (kv.first.IsScalar())
+        substitute_params(check, kv.second, r, prefix + kv.first.Scalar() + ".", out);
+    return;
+  }
+  if (!node.IsScalar() || node.Scalar().find("$(replica") == std::string::npos) return;
+  if (const auto value = substitute(node.Scalar(), r)) {
+    out.push_back({prefix.substr(0, prefix.size() - 1), *value, where(check.file(), node.Mark())});
+  } else {
+    check.add(node, substitution_problem(node.Scalar()));
+  }
+}
+
 ComponentSpec parse_component(Checker& check, const YAML::Node& n, const fs::path& dir,
-                              const PluginIndex& index) {
+                              const PluginIndex& index, const Replica& replica) {
   ComponentSpec c;
   c.location = where(check.file(), n.Mark());
   if (!check.is_map(n, "a component")) return c;
@@ -244,6 +309,9 @@ ComponentSpec parse_component(Checker& check, const YAML::Node& n, const fs::pat
       c.ns = *ns;
     }
   }
+  if (!replica.ns.empty()) c.ns = c.ns == "/" ? replica.ns : replica.ns + c.ns;
+  c.replica = replica.index;
+  c.replicas = replica.count;
   if (auto pf = check.string(n, "params_file", false, "component '" + c.name + "'")) {
     const fs::path path = fs::path(*pf).is_absolute() ? fs::path(*pf) : dir / *pf;
     apply_params_file(check, n["params_file"], path, c);
@@ -252,6 +320,15 @@ ComponentSpec parse_component(Checker& check, const YAML::Node& n, const fs::pat
     if (check.is_map(params, "component '" + c.name + "': params") &&
         param_names_ok(check, check.file(), params)) {
       c.params.set_map(params, check.file());
+      std::vector<Substituted> substituted;
+      substitute_params(check, params, replica, "", substituted);
+      for (const Substituted& v : substituted) {
+        try {
+          c.params.set(v.name, YAML::Load(v.value), v.location);
+        } catch (const YAML::Exception& e) {
+          check.add(v.location, "the substituted value '" + v.value + "' is not YAML: " + e.msg);
+        }
+      }
     }
   }
   if (const YAML::Node remap = n["remap"]) {
@@ -364,7 +441,7 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
         // threw then follows from the problem already reported.
         if (d.problems.empty()) check.add(c.location, who + ": " + e.what());
       }
-      for (const auto& p : d.problems) check.problems.push_back(p);
+      for (const auto& p : d.problems) check.add_line(p);
       std::vector<std::string> declared;
       for (const auto& decl : params.declarations()) declared.push_back(decl.name);
       for (const auto& name : params.undeclared()) {
@@ -479,10 +556,11 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
       ContainerSpec cs;
       cs.location = where(file, cn.Mark());
       if (!check.is_map(cn, "a container")) continue;
-      check.keys(cn,
-                 {"name", "threads", "wake", "on_error", "use_sim_time", "parameter_services",
-                  "respawn", "respawn_delay", "respawn_max_retries", "enclave", "components"},
-                 "a container");
+      check.keys(
+          cn,
+          {"name", "threads", "wake", "on_error", "use_sim_time", "parameter_services", "respawn",
+           "respawn_delay", "respawn_max_retries", "enclave", "replicas", "components"},
+          "a container");
       cs.name = check.string(cn, "name", true, "container").value_or("");
       if (!cs.name.empty()) {
         if (std::string p = node_name_problem(cs.name); !p.empty()) {
@@ -527,14 +605,46 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
           check.add(enclave_at, what + ": " + e.what());
         }
       }
+      // replicas: N copies <name>_0 .. <name>_N-1, each component pushed into the namespace
+      // /<name>_<i> (relative topic names move with it, absolute ones are shared), and
+      // "$(replica...)" in its params replaced; N from the file or --set <name>.replicas=N.
+      std::optional<int64_t> replicas = check.integer(cn, "replicas", 1, 1024, what);
+      for (const Override& o : overrides) {
+        if (o.param != "replicas" || o.component != cs.name) continue;
+        try {
+          replicas = YAML::Load(o.value).as<int64_t>();
+        } catch (const YAML::Exception&) {
+          replicas = 0;
+        }
+        if (*replicas < 1 || *replicas > 1024) {
+          check.add("--set " + o.component + ".replicas=" + o.value,
+                    "replicas must be an integer in [1, 1024]");
+          replicas = 1;
+        }
+      }
       const YAML::Node comps = cn["components"];
       if (!comps || !comps.IsSequence() || comps.size() == 0) {
         check.add(comps ? comps : cn, what + ": 'components' must be a non-empty list");
-      } else {
-        for (const YAML::Node& n : comps)
-          cs.components.push_back(parse_component(check, n, dir, index));
+        b.containers.push_back(std::move(cs));
+        continue;
       }
-      b.containers.push_back(std::move(cs));
+      const int copies = replicas ? static_cast<int>(*replicas) : 1;
+      for (int i = 0; i < copies; ++i) {
+        ContainerSpec copy = cs;
+        Replica r;
+        if (replicas) {
+          r.index = i;
+          r.count = copies;
+          copy.name = cs.name + "_" + std::to_string(i);
+          r.ns = "/" + copy.name;
+        }
+        // a copy's problems are the first's, bar its substitutions: each is reported once
+        Checker own(file);
+        for (const YAML::Node& n : comps)
+          copy.components.push_back(parse_component(i == 0 ? check : own, n, dir, index, r));
+        for (const std::string& p : own.problems) check.add_line(p);
+        b.containers.push_back(std::move(copy));
+      }
     }
   }
 
@@ -556,23 +666,41 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
   }
 
   // 4. Command-line overrides.
+  // A component's name sets it in every container that has it (each replica of a replicated
+  // one); its fully qualified name ("/actor_1/sim") sets one.
   for (std::size_t i = 0; i < overrides.size(); ++i) {
     const Override& o = overrides[i];
-    ComponentSpec* target = nullptr;
+    const bool container_replicas =
+        o.param == "replicas" && containers && containers.IsSequence() &&
+        std::any_of(containers.begin(), containers.end(), [&](const YAML::Node& cn) {
+          return cn.IsMap() && cn["name"] && cn["name"].IsScalar() &&
+                 cn["name"].Scalar() == o.component;
+        });
+    if (container_replicas) continue;  // taken in 2.
+    std::vector<ComponentSpec*> targets;
     for (ContainerSpec& cs : b.containers) {
       for (ComponentSpec& c : cs.components) {
-        if (c.name == o.component || node_fqn(c.ns, c.name) == o.component) target = &c;
+        if (c.name == o.component || node_fqn(c.ns, c.name) == o.component) targets.push_back(&c);
       }
     }
     const std::string loc = "--set " + o.component + "." + o.param + "=" + o.value;
-    if (!target) {
+    if (targets.empty()) {
       check.add(loc, "no component named '" + o.component + "'");
       continue;
     }
-    try {
-      target->params.set(o.param, YAML::Load(o.value), loc);
-    } catch (const YAML::Exception& e) {
-      check.add(loc, "value is not YAML: " + e.msg);
+    for (ComponentSpec* target : targets) {
+      const std::optional<std::string> text =
+          substitute(o.value, {target->replica, target->replicas, ""});
+      if (!text) {
+        check.add(loc, substitution_problem(o.value));
+        break;
+      }
+      try {
+        target->params.set(o.param, YAML::Load(*text), loc);
+      } catch (const YAML::Exception& e) {
+        check.add(loc, "value is not YAML: " + e.msg);
+        break;
+      }
     }
   }
 

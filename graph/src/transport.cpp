@@ -26,6 +26,8 @@
 // datagram instead: reliable writers repair it, best-effort readers lose it, as on any network.
 
 #include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
 #include <netdb.h>
 #include <sys/socket.h>
 
@@ -190,6 +192,23 @@ std::string peer_address(const std::string& peer) {
 
 // A unicast locator at `address` on the well-known discovery ports (port 0: Fast DDS announces
 // to those of participant ids 0..maxInitialPeersRange-1).
+// This host's IPv4 addresses (loopback included), as getifaddrs(3) lists the interfaces that are
+// up.
+std::vector<std::string> local_ipv4_addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return {"127.0.0.1"};
+  for (const ifaddrs* i = list; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET || !(i->ifa_flags & IFF_UP)) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    const auto* in = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
+    if (inet_ntop(AF_INET, &in->sin_addr, text, sizeof text)) out.emplace_back(text);
+  }
+  freeifaddrs(list);
+  if (out.empty()) out.emplace_back("127.0.0.1");
+  return out;
+}
+
 Locator_t unicast_peer(const std::string& address) {
   Locator_t l;
   l.kind = LOCATOR_KIND_UDPv4;
@@ -262,7 +281,11 @@ void make_transports(dds::DomainParticipantQos& qos, const Discovery& d, uint32_
     // participant id's well-known port) keeps Fast DDS from adding its default multicast one.
     builtin.metatrafficMulticastLocatorList.clear();
     builtin.metatrafficUnicastLocatorList.clear();
-    builtin.metatrafficUnicastLocatorList.push_back(unicast_peer("0.0.0.0"));
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    for (const std::string& address : local_ipv4_addresses()) {
+      builtin.metatrafficUnicastLocatorList.push_back(unicast_peer(address));
+      qos.wire_protocol().default_unicast_locator_list.push_back(unicast_peer(address));
+    }
     builtin.initialPeersList.push_back(unicast_peer("127.0.0.1"));
   } else {
     Locator_t group;

@@ -7,3 +7,12 @@ iahrl_add_isolated_test(decision_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resu
 iahrl_add_isolated_test(decision_shipped_policies COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shipped_policies_test.sh
                         $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR} TIMEOUT 600)
 iahrl_add_gtest(decision_observation_test SOURCES observation_test.cpp LIBS iahrl_decision_core)
+# The actor and learner roles of decision::AttentionSac in the harness (transitions, lost ones,
+# parameters and their rejection).
+iahrl_add_gtest(decision_roles_test SOURCES roles_test.cpp LIBS iahrl_test_support TIMEOUT 120)
+# Distributed training: an actor and then the learner killed and restarted (one host), and the
+# learner and two actors in two network namespaces joined by a veth pair (skipped without them).
+iahrl_add_isolated_test(decision_distributed
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR}
+  TIMEOUT 400)
+set_tests_properties(decision_distributed PROPERTIES SKIP_RETURN_CODE 77)

@@ -67,7 +67,7 @@ TEST(Bringup, EveryMalformedFileFailsWithItsExpectedProblems) {
 }
 
 TEST(Bringup, ProjectGraphsAreValid) {
-  for (const char* dir : {"/bringup", "/tests/bringup"}) {
+  for (const char* dir : {"/bringup", "/bringup/train", "/tests/bringup"}) {
     for (const auto& entry : fs::directory_iterator(std::string(IAHRL_SOURCE_DIR) + dir)) {
       if (entry.path().extension() != ".yaml") continue;
       EXPECT_EQ(problems_of(entry.path().string()), std::vector<std::string>{}) << entry.path();
@@ -129,6 +129,79 @@ TEST(Bringup, RespawnedContainersShareNoTopicByDataSharing) {
   EXPECT_TRUE(b.containers[1].shared_topics.empty());
   EXPECT_TRUE(b.containers[0].shared_memory);
   EXPECT_FALSE(b.containers[1].shared_memory) << "a respawned container leaves SHM out";
+}
+
+// `replicas: N`: N containers <name>_<i>, their components pushed into /<name>_<i> (relative
+// topics with them), "$(replica...)" substituted (a container without replicas is replica 0 of
+// 1); the count and parameters set from the command line (a name reaches every replica, a fully
+// qualified name one, a substitution per replica).
+TEST(Bringup, ReplicatedContainersAreNamedPushedAndSubstituted) {
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("iahrl_replicas_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << "containers:\n"
+                         "  - name: source\n"
+                         "    components:\n"
+                         "      - {plugin: demo::Talker, name: talker, params: {rate_hz: 20.0}}\n"
+                         "  - name: pair\n"
+                         "    replicas: 3\n"
+                         "    components:\n"
+                         "      - plugin: demo::Listener\n"
+                         "        name: listener\n"
+                         "        params: {expect: $(replica * 10 + 2), log_level: info}\n";
+  const PluginIndex& index = PluginIndex::load_default();
+  const Bringup b = load_bringup(file.string(), {}, index);
+  ASSERT_EQ(b.containers.size(), 4u);
+  for (int i = 0; i < 3; ++i) {
+    const ContainerSpec& c = b.containers[static_cast<std::size_t>(i + 1)];
+    EXPECT_EQ(c.name, "pair_" + std::to_string(i));
+    ASSERT_EQ(c.components.size(), 1u);
+    EXPECT_EQ(c.components[0].ns, "/pair_" + std::to_string(i));
+    Parameters p = c.components[0].params;
+    EXPECT_EQ(p.require<int64_t>("expect"), i * 10 + 2);
+    EXPECT_NE(p.location("expect").find(":10:"), std::string::npos) << p.location("expect");
+  }
+  const auto readers = std::count_if(b.endpoints.begin(), b.endpoints.end(), [](const Endpoint& e) {
+    return e.topic == "/pair_1/ping" && !e.publisher;
+  });
+  EXPECT_EQ(readers, 1) << "a relative topic moves with the replica's namespace";
+
+  const Bringup two =
+      load_bringup(file.string(),
+                   {parse_override("pair.replicas=2"), parse_override("listener.expect=9"),
+                    parse_override("/pair_1/listener.log_level=warn")},
+                   index);
+  ASSERT_EQ(two.containers.size(), 3u);
+  Parameters p0 = two.containers[1].components[0].params;
+  Parameters p1 = two.containers[2].components[0].params;
+  EXPECT_EQ(p0.require<int64_t>("expect"), 9);
+  EXPECT_EQ(p1.require<int64_t>("expect"), 9);
+  EXPECT_EQ(p0.require<std::string>("log_level"), "info");
+  EXPECT_EQ(p1.require<std::string>("log_level"), "warn");
+  const Bringup seeds =
+      load_bringup(file.string(), {parse_override("listener.expect=$(replica * 100 + 7)")}, index);
+  EXPECT_EQ(Parameters(seeds.containers[3].components[0].params).require<int64_t>("expect"), 207)
+      << "an override substituted per replica";
+
+  const auto bad = problems_of(file.string(), {parse_override("pair.replicas=0")});
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_NE(bad[0].find("replicas must be an integer in [1, 1024]"), std::string::npos) << bad[0];
+  std::ofstream(file)
+      << "containers:\n"
+         "  - name: one\n"
+         "    components:\n"
+         "      - {plugin: demo::Listener, name: a, params: {expect: $(replica)}}\n"
+         "  - name: many\n"
+         "    replicas: 2\n"
+         "    components:\n"
+         "      - {plugin: demo::Listener, name: b, params: {expect: $(replica*)}}\n";
+  const auto wrong = problems_of(file.string());
+  std::filesystem::remove(file);
+  std::string all;
+  for (const auto& w : wrong) all += "\n  [" + w + "]";
+  ASSERT_EQ(wrong.size(), 2u) << all;  // also as the type error it leaves
+  EXPECT_NE(wrong[0].find(":8:60: cannot read the substitution in '$(replica*)'"),
+            std::string::npos)
+      << wrong[0];
 }
 
 // A container's enclave: a ROS 2 enclave name, and with security enforced its keystore files must

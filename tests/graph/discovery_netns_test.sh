@@ -56,22 +56,34 @@ host_cmd() {  # host_cmd NS VAR=VALUE...: sets cmd to the prefix of a command on
 }
 
 failed=0
-# case NAME WANT TALKER_VARS ECHO_NS ECHO_VARS: the talker on host A with TALKER_VARS (space
-# separated, "-" for none), `topic echo` in ECHO_NS with ECHO_VARS; WANT is "yes" (a message
-# must arrive) or "no" (none may, within 6 s).
+# case NAME WANT TALKER_VARS ECHO_NS ECHO_VARS [echo_first]: the talker on host A with
+# TALKER_VARS (space separated, "-" for none), `topic echo` in ECHO_NS with ECHO_VARS, started 1 s
+# after the talker (echo_first: 3 s before it); WANT is "yes" (a message must arrive) or "no"
+# (none may, within 6 s).
 run_case() {
   local name=$1 want=$2 tvars=() evars=() ens=$4
   [[ $3 != - ]] && read -ra tvars <<<"$3"
   [[ $5 != - ]] && read -ra evars <<<"$5"
+  local timeout=6 echo_pid=""
+  [[ $want == yes ]] && timeout=20
+  if [[ ${6:-} == echo_first ]]; then  # the echo runs 3 s before the talker starts
+    host_cmd "$ens" "${evars[@]}"
+    "${cmd[@]}" "$iahrl" topic echo /chatter --count 1 --timeout $((timeout + 3)) \
+      >"$work/$name.echo" 2>&1 &
+    echo_pid=$!
+    sleep 3
+  fi
   host_cmd "$ns_a" "${tvars[@]}"
   "${cmd[@]}" "$iahrl" launch "$bringup" --set listener.expect=0 --set talker.rate_hz=20 \
     >"$work/$name.talker" 2>&1 &
   talker=$!
-  sleep 1
-  local timeout=6
-  [[ $want == yes ]] && timeout=20
-  host_cmd "$ens" "${evars[@]}"
-  "${cmd[@]}" "$iahrl" topic echo /chatter --count 1 --timeout $timeout >"$work/$name.echo" 2>&1
+  if [[ -n $echo_pid ]]; then
+    wait "$echo_pid"
+  else
+    sleep 1
+    host_cmd "$ens" "${evars[@]}"
+    "${cmd[@]}" "$iahrl" topic echo /chatter --count 1 --timeout $timeout >"$work/$name.echo" 2>&1
+  fi
   if ! kill -0 "$talker" 2>/dev/null; then
     echo "FAIL $name: the talker stopped"; tail -5 "$work/$name.talker"; failed=1
   fi
@@ -109,6 +121,13 @@ run_case one_side_names_peer yes \
 # ... and so does each naming the other.
 run_case static_peers_both yes "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_b" \
   "$ns_b" "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_a"
+# ... in either order: the talker starting 3 s after the echo (with Fast DDS's own unicast
+# locators, a participant that joined later never sent its user traffic to one that was there
+# first; each now announces its interfaces' addresses).
+run_case static_peers_talker_later yes \
+  "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_b" \
+  "$ns_b" "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_STATIC_PEERS=$addr_a" echo_first
+run_case subnet_talker_later yes - "$ns_b" - echo_first
 # OFF: nobody, not even on the same host, and static peers do not change that (with a warning).
 run_case off_same_host no "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF" "$ns_a" -
 run_case off_static_peer no "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF ROS_STATIC_PEERS=$addr_b" \

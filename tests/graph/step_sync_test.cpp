@@ -172,6 +172,26 @@ TEST_F(StepSyncTest, ANewEpisodeDropsTheOldOneAndIsAnnouncedOnce) {
   EXPECT_EQ(episodes_, (std::vector<uint64_t>{0, 1}));
 }
 
+// An episode's last step and the next one's start published back to back: a reader drains its
+// topic before the next reader runs, so /a's start of episode 1 arrives before /b's last step
+// of episode 0, which still completes and is delivered before the new episode.
+TEST_F(StepSyncTest, AnEpisodesLastStepOvertakenByTheNextStartStillCompletes) {
+  make();
+  a(0, 7);
+  a(1, 8);
+  settle();  // both of /a taken before /b's
+  b(0, 7);
+  b(1, 8);
+  ASSERT_TRUE(wait_calls(2));
+  const auto got = calls();
+  EXPECT_EQ(got[0].key.episode, 0u);
+  EXPECT_EQ(got[0].key.step, 7u);
+  EXPECT_EQ(got[1].key.episode, 1u);
+  EXPECT_EQ(got[1].dropped, 0u);
+  std::lock_guard lock(mutex_);
+  EXPECT_EQ(episodes_, (std::vector<uint64_t>{0, 1}));
+}
+
 TEST_F(StepSyncTest, StaleSamplesAndStragglersOfOldEpisodesAreIgnored) {
   make();
   a(2, 5);

@@ -89,7 +89,12 @@ TEST_F(SumoBridgeComponent, ResetsWithTheNextSeedAfterAnEpisodeEnds) {
     ASSERT_TRUE(ego.wait(n + 1));
     ASSERT_TRUE(steps.wait(n + 1)) << "the step result of step " << n;
     c.stamp(ego.samples()[n].stamp());
-    if (steps.samples()[n].done()) continue;  // no command for a final step
+    if (steps.samples()[n].done() && n < 6) {
+      // the reset waits for the last step's command (lockstep)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      EXPECT_EQ(steps.samples().size(), n + 1)
+          << "episode 1 began before step " << n << "'s command";
+    }
     cmd.publish(c);
   }
   const auto s = steps.samples();
@@ -97,7 +102,7 @@ TEST_F(SumoBridgeComponent, ResetsWithTheNextSeedAfterAnEpisodeEnds) {
   EXPECT_TRUE(s[5].done());
   EXPECT_EQ(s[5].reason(), msg::StepResult_Constants::REASON_TIMEOUT);
   EXPECT_EQ(s[5].stamp().episode(), 0u);
-  EXPECT_EQ(s[6].stamp().episode(), 1u) << "the next episode starts at once";
+  EXPECT_EQ(s[6].stamp().episode(), 1u) << "the next episode follows the last step's command";
   EXPECT_EQ(s[6].episode_steps(), 0u);
   EXPECT_EQ(s[6].stamp().step(), 6u) << "step indices run on";
 }

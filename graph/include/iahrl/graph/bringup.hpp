@@ -14,6 +14,12 @@
 //       on_error: shutdown  # optional: shutdown (non-zero exit) | continue
 //       use_sim_time: false # optional
 //       parameter_services: true  # optional: each component's ROS 2 parameter services
+//       replicas: 4         # optional: containers driving_0 .. driving_3 (or --set
+//       driving.replicas=N),
+//                           # each component in the namespace /driving_<i> (its relative topic
+//                           # names move there, absolute ones are shared), and in its params
+//                           # $(replica), $(replica * K + B) and $(replicas) replaced (in any
+//                           # container: one without replicas is replica 0 of 1)
 //       components:
 //         - plugin: sim::SumoBridge
 //           name: sim
@@ -45,7 +51,8 @@ struct ComponentSpec {
   std::string ns = "/";
   Parameters params;
   Remaps remaps;
-  std::string location;  // "file:line:col" of the entry
+  std::string location;           // "file:line:col" of the entry
+  int replica = 0, replicas = 1;  // which copy of its container (`replicas`), of how many
 };
 
 struct ContainerSpec {
@@ -91,7 +98,11 @@ struct Bringup {
   std::vector<Endpoint> endpoints;  // filled by validation (describe pass)
 };
 
-// "component.param=value" overrides from the command line.
+// "component.param=value" overrides from the command line. A component's name sets the
+// parameter in every component of that name (each replica's); its fully qualified name
+// ("/driving_1/sim") in one. "$(replica...)" in a value is substituted per component, as in the
+// file (a container without replicas is replica 0 of 1). "container.replicas=N" sets a
+// container's replica count.
 struct Override {
   std::string component;
   std::string param;

@@ -11,9 +11,13 @@
 // a step completes, every older step is dropped (one that some topic never delivered is reported
 // with one warning naming the missing topics, at most one warning per episode, the rest counted)
 // and the handler runs; returning false keeps the step so that retry() offers it again (for a
-// component that also waits for per-episode state, e.g. a route). A
-// sample of a newer episode drops every step of older ones and calls on_episode once. Samples of
-// a step at or before the last one used are ignored. A late joiner starts at the first step it
+// component that also waits for per-episode state, e.g. a route). The first
+// step of a newer episode to complete drops every step of older ones and calls on_episode once
+// before the handler: an episode's last step still completes when the next episode's first
+// samples overtake some of its own (a reader drains its topic before the next reader runs, and
+// the bridge publishes a new episode's start right after the last step). Samples of a step at
+// or before the last one used are ignored, and so are those of an episode older than the last
+// one delivered. A late joiner starts at the first step it
 // sees complete. Every Msg has `stamp()` with `episode()` and `step()` (iahrl_msgs' StepStamp).
 // Runs on the component's executor (callbacks of one component are never concurrent).
 
@@ -142,25 +146,12 @@ class StepSync {
   template <std::size_t I>
   void on_sample(const std::tuple_element_t<I, std::tuple<Msgs...>>& m) {
     const StepKey k = step_key(m);
-    if (last_used_ && k <= *last_used_) return;  // a step already used, or an older one
-    if (!episode_ || k.episode > *episode_) start_episode(k.episode);
-    if (k.episode < *episode_) return;  // a straggler of an episode that is over
+    if (last_used_ && k <= *last_used_) return;     // a step already used, or an older one
+    if (episode_ && k.episode < *episode_) return;  // a straggler of an episode that is over
     auto& q = std::get<I>(pending_);
     if (!q.contains(k) && q.full()) drop_step(*q.oldest());
     q.put(k, m);
     if (complete(k)) deliver(k);
-  }
-
-  void start_episode(uint64_t episode) {
-    // Everything of older episodes goes; incomplete steps among them are reported.
-    StepKey first{episode, 0};
-    while (auto oldest = oldest_key()) {
-      if (!(*oldest < first)) break;
-      drop_step(*oldest);
-    }
-    ready_.reset();
-    episode_ = episode;
-    if (on_episode_) on_episode_(episode);
   }
 
   bool complete(const StepKey& k) const {
@@ -168,11 +159,16 @@ class StepSync {
   }
 
   // Step `k` is complete (a dropped step is never kept in ready_): every older step is
-  // superseded (dropped, with the warning), then the handler runs.
+  // superseded (dropped, with the warning; those of older episodes too), a new episode is
+  // announced, then the handler runs.
   void deliver(const StepKey& k) {
     while (auto oldest = oldest_key()) {
       if (!(*oldest < k)) break;
       drop_step(*oldest);
+    }
+    if (!episode_ || k.episode > *episode_) {
+      episode_ = k.episode;
+      if (on_episode_) on_episode_(k.episode);
     }
     const bool used = std::apply([&](const auto&... q) { return handler_(q.at(k)...); }, pending_);
     if (!used) {
@@ -234,7 +230,7 @@ class StepSync {
   Handler handler_;
   std::function<void(uint64_t)> on_episode_;
   std::tuple<detail::StepQueue<Msgs>...> pending_;
-  std::optional<uint64_t> episode_;
+  std::optional<uint64_t> episode_;  // of the newest step delivered
   std::optional<StepKey> last_used_, ready_;
   std::optional<uint64_t> warned_episode_;
   uint64_t dropped_ = 0;

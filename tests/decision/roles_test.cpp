@@ -1,0 +1,168 @@
+// decision::AttentionSac's distributed roles in the harness: the learner learns from
+// /decision/transitions (counting the gaps of each actor's sequence, rejecting another layout),
+// publishes its policy on /decision/parameters (transient local, every publish_every updates),
+// and an actor takes the learner's parameters and rejects, naming the publisher, a message of
+// the wrong size, with a bad checksum or of another network.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include "iahrl/testing/harness.hpp"
+#include "iahrl_msgs/msg/decision_stats.hpp"
+#include "iahrl_msgs/msg/policy_parameters.hpp"
+#include "iahrl_msgs/msg/transition.hpp"
+#include "rcl_interfaces/msg/log.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace msg = iahrl_msgs::msg;
+namespace fs = std::filesystem;
+
+class DecisionRoles : public iahrl::testing::ComponentHarness {
+ protected:
+  void SetUp() override {
+    ComponentHarness::SetUp();
+    dir_ = fs::temp_directory_path() /
+           ("iahrl_roles_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> opts;
+    opts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
+    opts.copy = true;
+    log_ = &inbox<rcl_interfaces::msg::Log>("/rosout", opts);
+  }
+  void TearDown() override {
+    ComponentHarness::TearDown();
+    fs::remove_all(dir_);
+  }
+
+  // A learner (policy iahrl, 2 actions, 5 vehicles of 6 points) that updates after 4
+  // transitions and publishes its parameters after every update.
+  void load_learner() {
+    load("decision::AttentionSac", "learner",
+         "{role: learner, policy: iahrl, mode: train, actions: 2, publish_every: 1, "
+         "checkpoint: " +
+             (dir_ / "l.ckpt").string() + ", sac: {warmup: 4, batch: 4}}");
+  }
+  void load_actor(const std::string& name, const std::string& policy = "iahrl") {
+    load("decision::AttentionSac", name,
+         "{role: actor, policy: " + policy + ", mode: train, actions: 2}");
+  }
+
+  // A transition of the learner's layout (24 ego, 60 vehicle, 5 mask and 26 flat numbers).
+  static msg::Transition transition(uint64_t serial) {
+    msg::Transition t{};
+    t.serial(serial);
+    t.env_steps((serial + 1) * 30);
+    t.ego_count(24);
+    t.vehicle_count(60);
+    t.mask_count(5);
+    t.flat_count(26);
+    for (std::size_t i = 0; i < 24; ++i)
+      t.ego()[i] = t.ego_next()[i] = 0.1 * static_cast<double>(i);
+    for (std::size_t i = 0; i < 5; ++i) t.mask()[i] = t.mask_next()[i] = 1.0;
+    t.action(serial % 2);
+    t.reward(1.0);
+    t.steps(30);
+    t.done(0);
+    return t;
+  }
+
+  // Whether a /rosout line of `node` containing every one of `parts` arrives within 5 s.
+  bool logged(const std::string& node, std::initializer_list<std::string> parts) {
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      for (const auto& l : log_->samples()) {
+        if (l.name() != node) continue;
+        bool all = true;
+        for (const auto& p : parts) all = all && l.msg().find(p) != std::string::npos;
+        if (all) return true;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
+  }
+  std::string lines() {
+    std::string out;
+    for (const auto& l : log_->samples()) out += "\n  [" + l.name() + "] " + l.msg();
+    return out;
+  }
+
+  fs::path dir_;
+  iahrl::testing::Inbox<rcl_interfaces::msg::Log>* log_ = nullptr;
+};
+
+TEST_F(DecisionRoles, TheLearnerLearnsFromTransitionsAndCountsWhatIsLost) {
+  auto& params = inbox<msg::PolicyParameters>(
+      "/decision/parameters", {iahrl::graph::Qos::latched().keep_last(10), {}, true});
+  auto& stats = inbox<msg::DecisionStats>("/decision/stats");
+  auto pub = publisher<msg::Transition>("/decision/transitions",
+                                        iahrl::graph::Qos::ros_default().keep_last(100));
+  load_learner();
+  ASSERT_TRUE(params.wait(1)) << "the learner's policy before any update";
+  EXPECT_EQ(params.samples()[0].version(), 0u);
+  ASSERT_TRUE(wait_matched(pub));
+  for (uint64_t s : {0, 1, 2, 5, 6, 7}) {  // 3 and 4 lost
+    pub.publish(transition(s));
+    std::this_thread::sleep_for(20ms);
+  }
+  msg::Transition other = transition(8);
+  other.ego_count(12);  // another observation layout
+  pub.publish(other);
+  ASSERT_TRUE(stats.wait(3)) << lines();  // updates after the 4th, 5th and 6th transition
+  EXPECT_EQ(stats.samples().back().updates(), 3u);
+  for (int i = 0; i < 250 && params.samples().back().version() < 3; ++i)
+    std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(params.samples().back().version(), 3u);
+  EXPECT_EQ(params.samples().back().env_steps(), 8u * 30u) << "the actor's steps, as it counted";
+  EXPECT_NE(params.samples()[0].values()[0], params.samples().back().values()[0]);
+  EXPECT_TRUE(logged("learner", {"2 transitions lost (3 to 4; 2 in all)"})) << lines();
+  EXPECT_TRUE(logged("learner", {"rejected a sample on /decision/transitions from publisher",
+                                 "another observation layout (12/60/5/26"}))
+      << lines();
+}
+
+TEST_F(DecisionRoles, AnActorTakesTheLearnersPolicyAndRejectsAWrongSize) {
+  auto& params = inbox<msg::PolicyParameters>("/decision/parameters",
+                                              {iahrl::graph::Qos::latched(), {}, true});
+  load_learner();
+  ASSERT_TRUE(params.wait(1));
+  load_actor("actor");
+  EXPECT_TRUE(logged("actor", {"policy version 0 from "})) << lines();
+  auto pub = publisher<msg::PolicyParameters>("/decision/parameters", iahrl::graph::Qos::latched());
+  ASSERT_TRUE(wait_matched(pub, 2));  // the actor and the inbox
+  msg::PolicyParameters p = params.samples()[0];
+  p.count(p.count() + 1);
+  pub.publish(p);
+  EXPECT_TRUE(logged("actor", {"rejected a sample on /decision/parameters from publisher",
+                               "the wrong size: " + std::to_string(p.count()) + " values"}))
+      << lines();
+}
+
+TEST_F(DecisionRoles, AnActorRejectsABadChecksum) {
+  auto& params = inbox<msg::PolicyParameters>("/decision/parameters",
+                                              {iahrl::graph::Qos::latched(), {}, true});
+  load_learner();
+  ASSERT_TRUE(params.wait(1));
+  load_actor("actor");
+  auto pub = publisher<msg::PolicyParameters>("/decision/parameters", iahrl::graph::Qos::latched());
+  ASSERT_TRUE(wait_matched(pub, 2));
+  msg::PolicyParameters p = params.samples()[0];
+  p.values()[7] += 1.0;
+  pub.publish(p);
+  EXPECT_TRUE(logged("actor", {"from publisher", "a bad checksum (version 0)"})) << lines();
+}
+
+TEST_F(DecisionRoles, AnActorRejectsAnotherNetwork) {
+  auto& params = inbox<msg::PolicyParameters>("/decision/parameters",
+                                              {iahrl::graph::Qos::latched(), {}, true});
+  load_learner();  // iahrl's attention network
+  ASSERT_TRUE(params.wait(1));
+  load_actor("actor", "hctrl");  // an MLP: the learner's parameters are not its own
+  EXPECT_TRUE(logged("actor", {"from publisher", "parameters of another network"})) << lines();
+}
+
+}  // namespace
