@@ -3,6 +3,9 @@
 decision:
   ros__parameters:
     # decision::AttentionSac (policy, mode, actions and checkpoint are set per bringup)
+    role: local              # local (act and learn) | actor (act, publish transitions) | learner (learn, publish parameters)
+    publish_every: 10        # learner: updates between /decision/parameters messages
+    transition_depth: 1000   # actor and learner: /decision/transitions keeps this many samples
     vehicles: 5              # m
     points: 6                # K + 1 points per trajectory (as the imagination and the predictor)
     position_scale_m: 10.0   # ego-frame positions are divided by this
