@@ -176,6 +176,7 @@ class AttentionSac {
     if (role_ == "learner") {
       if (saved_at_ > 0 || sac_->env_steps > 0) load_actors();  // the checkpoint's own
       snapshot_at_ = snapshot_every_ > 0 ? sac_->env_steps / snapshot_every_ : 0;
+      if (snapshot_every_ > 0 && sac_->env_steps == 0) snapshot(0);  // the untrained policy
       publish_parameters();  // the actors start from the learner's policy, not their own
       return;
     }
@@ -465,8 +466,21 @@ class AttentionSac {
              std::to_string(c.flat) + ")";
     if (t.action() >= static_cast<uint64_t>(actions_))
       return "action " + std::to_string(t.action()) + " of " + std::to_string(actions_);
-    if (!(t.steps() >= 1) || !std::isfinite(t.reward()) || t.done() > 1)
+    if (!(t.steps() >= 1) || !(t.steps() <= 1e6) || !std::isfinite(t.reward()) || t.done() > 1)
       return std::string("a malformed option (steps, reward or done)");
+    constexpr uint64_t kMaxCount = uint64_t{1} << 48;  // far beyond any run, far from overflow
+    if (t.serial() >= kMaxCount || t.env_steps() >= kMaxCount)
+      return "an implausible sequence number or step count (" + std::to_string(t.serial()) + ", " +
+             std::to_string(t.env_steps()) + ")";
+    const auto finite = [](const auto& values, std::size_t n) {
+      return std::all_of(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n),
+                         [](double v) { return std::isfinite(v); });
+    };
+    if (!finite(t.ego(), c.ego) || !finite(t.vehicles(), c.veh) || !finite(t.mask(), c.mask) ||
+        !finite(t.flat(), c.flat) || !finite(t.ego_next(), c.ego) ||
+        !finite(t.vehicles_next(), c.veh) || !finite(t.mask_next(), c.mask) ||
+        !finite(t.flat_next(), c.flat))
+      return std::string("a non-finite observation");
     return std::nullopt;
   }
 
@@ -476,7 +490,10 @@ class AttentionSac {
     const std::string actor = iahrl::graph::gid_string(meta.publisher_gid);
     auto [it, met] = actors_.try_emplace(actor);
     Actor& a = it->second;
-    if (met) ctx_.log().info("actor ", actor, " joined (its transition ", m.serial(), ")");
+    if (met) {
+      ctx_.log().info("actor ", actor, " joined (its transition ", m.serial(), ")");
+      if (baseline_) a = {m.serial(), m.env_steps()};  // see load_actors
+    }
     if (m.serial() < a.next) {
       ctx_.log().warn("actor ", actor, ": transition ", m.serial(), " again (expected ", a.next,
                       "), ignored");
@@ -575,21 +592,42 @@ class AttentionSac {
   }
 
   // learner: which actor transitions the checkpoint holds, so that a restarted learner counts
-  // what it never learnt (<checkpoint>.actors: one "gid next_sequence env_steps" line each).
+  // what it never learnt (<checkpoint>.actors: a first line "checkpoint <updates> <env_steps>",
+  // then one "gid next_sequence env_steps" line per actor). Written before the checkpoint: a file
+  // whose first line does not match the checkpoint loaded (a crash between the two writes, a
+  // file from another run) is ignored with a warning, and each actor's first transition then
+  // sets where it stands without counting steps or losses.
   std::string actors_file() const { return checkpoint_ + ".actors"; }
   void save_actors() const {
-    std::string text;
+    std::string text = "checkpoint " + std::to_string(sac_->updates()) + " " +
+                       std::to_string(sac_->env_steps) + "\n";
     for (const auto& [gid, a] : actors_)
       text += gid + " " + std::to_string(a.next) + " " + std::to_string(a.env_steps) + "\n";
     iahrl::graph::write_file_atomic(actors_file(), text);
   }
   void load_actors() {
     std::error_code ec;
-    if (!std::filesystem::exists(actors_file(), ec)) return;
-    std::istringstream in(iahrl::graph::read_file(actors_file()));
-    std::string gid;
-    Actor a;
-    while (in >> gid >> a.next >> a.env_steps) actors_[gid] = a;
+    std::string why;
+    if (!std::filesystem::exists(actors_file(), ec)) {
+      why = "it is missing";
+    } else {
+      std::istringstream in(iahrl::graph::read_file(actors_file()));
+      std::string word;
+      int64_t updates = -1, steps = -1;
+      in >> word >> updates >> steps;
+      if (word != "checkpoint" || updates != sac_->updates() || steps != sac_->env_steps) {
+        why = "it does not belong to this checkpoint";
+      } else {
+        std::string gid;
+        Actor a;
+        while (in >> gid >> a.next >> a.env_steps) actors_[gid] = a;
+        return;
+      }
+    }
+    ctx_.log().warn(actors_file(), ": ", why,
+                    "; each actor's next transition is taken as where "
+                    "it stands (its steps and losses since the checkpoint are not counted)");
+    baseline_ = true;
   }
 
   void save() {
@@ -597,9 +635,9 @@ class AttentionSac {
     std::error_code ec;
     const auto dir = std::filesystem::path(checkpoint_).parent_path();
     if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+    if (role_ == "learner") save_actors();  // first: see load_actors
     sac_->save(checkpoint_, save_replay_);
     if (!policy_file_.empty()) sac_->save_policy(policy_file_);
-    if (role_ == "learner") save_actors();
     saved_at_ = sac_->updates();
     ctx_.log().info("checkpoint ", checkpoint_, " at ", sac_->updates(), " updates, ",
                     sac_->env_steps, " steps (",
@@ -656,6 +694,7 @@ class AttentionSac {
   std::chrono::steady_clock::time_point undelivered_logged_{};
   // learner
   std::map<std::string, Actor> actors_;
+  bool baseline_ = false;  // resumed without a matching <checkpoint>.actors (load_actors)
   uint64_t received_ = 0, lost_ = 0;
   int64_t published_at_ = 0, snapshot_at_ = 0;
   msg::StepStamp last_stamp_{};  // of the newest transition learnt

@@ -237,6 +237,12 @@ struct Replica {
   std::string ns;  // "/<container>_<index>" (a replicated container), else empty
 };
 
+// Whether `text` has something of the form "$( replica...".
+bool has_substitution(const std::string& text) {
+  static const std::regex start(R"(\$\(\s*replica)");
+  return std::regex_search(text, start);
+}
+
 // "$(replica)", "$(replica * K)", "$(replica + B)", "$(replica * K + B)" and "$(replicas)" in
 // `text`, replaced by their values for replica `r` (a container without replicas is replica 0 of
 // 1); nothing when the text has a "$(replica" that is none of these.
@@ -256,7 +262,7 @@ std::optional<std::string> substitute(std::string text, const Replica& r) {
     begin = m[0].second;
   }
   value.append(begin, text.cend());
-  if (value.find("$(replica") != std::string::npos) return std::nullopt;
+  if (has_substitution(value)) return std::nullopt;
   return value;
 }
 
@@ -280,7 +286,13 @@ void substitute_params(Checker& check, const YAML::Node& node, const Replica& r,
         substitute_params(check, kv.second, r, prefix + kv.first.Scalar() + ".", out);
     return;
   }
-  if (!node.IsScalar() || node.Scalar().find("$(replica") == std::string::npos) return;
+  if (node.IsSequence()) {
+    for (const auto& item : node)
+      if (item.IsScalar() && has_substitution(item.Scalar()))
+        check.add(item, "$(replica...) is not substituted inside a list (a scalar parameter only)");
+    return;
+  }
+  if (!node.IsScalar() || !has_substitution(node.Scalar())) return;
   if (const auto value = substitute(node.Scalar(), r)) {
     out.push_back({prefix.substr(0, prefix.size() - 1), *value, where(check.file(), node.Mark())});
   } else {

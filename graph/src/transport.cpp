@@ -190,25 +190,32 @@ std::string peer_address(const std::string& peer) {
   return text;
 }
 
-// A unicast locator at `address` on the well-known discovery ports (port 0: Fast DDS announces
-// to those of participant ids 0..maxInitialPeersRange-1).
-// This host's IPv4 addresses (loopback included), as getifaddrs(3) lists the interfaces that are
-// up.
+// This host's IPv4 addresses, of the interfaces that are up when it is called, the loopback last
+// (a receiver keeps only the first few locators of a participant).
 std::vector<std::string> local_ipv4_addresses() {
   std::vector<std::string> out;
+  bool loopback = false;
   ifaddrs* list = nullptr;
   if (getifaddrs(&list) != 0) return {"127.0.0.1"};
   for (const ifaddrs* i = list; i; i = i->ifa_next) {
-    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET || !(i->ifa_flags & IFF_UP)) continue;
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
+    // up, not necessarily running: a link just brought up gets its carrier a moment later
+    if (!(i->ifa_flags & IFF_UP)) continue;
+    if (i->ifa_flags & IFF_LOOPBACK) {
+      loopback = true;
+      continue;
+    }
     char text[INET_ADDRSTRLEN] = {};
     const auto* in = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
     if (inet_ntop(AF_INET, &in->sin_addr, text, sizeof text)) out.emplace_back(text);
   }
   freeifaddrs(list);
-  if (out.empty()) out.emplace_back("127.0.0.1");
+  if (loopback || out.empty()) out.emplace_back("127.0.0.1");
   return out;
 }
 
+// A unicast locator at `address` on the well-known discovery ports (port 0: Fast DDS announces
+// to those of participant ids 0..maxInitialPeersRange-1).
 Locator_t unicast_peer(const std::string& address) {
   Locator_t l;
   l.kind = LOCATOR_KIND_UDPv4;
@@ -277,8 +284,13 @@ void make_transports(dds::DomainParticipantQos& qos, const Discovery& d, uint32_
   set_transports(qos, shared_memory, std::move(udp));
   builtin.initialPeersList.clear();
   if (d.range == DiscoveryRange::kLocalhost) {
-    // No multicast locator: an explicit unicast one (any address: every interface's, on this
-    // participant id's well-known port) keeps Fast DDS from adding its default multicast one.
+    // No multicast locator: explicit unicast ones (each interface's address, on this
+    // participant id's well-known ports) keep Fast DDS from adding its default multicast one.
+    // Data too goes to each interface's address: with Fast DDS's own unicast locators here, a
+    // participant that started after its static peer never sent it data
+    // (tests/graph/discovery_netns_test.sh, static_peers_talker_later). Receivers keep up to 4
+    // unicast locators of a participant by default; 8 here, for hosts with more interfaces.
+    qos.allocation().locators.max_unicast_locators = 8;
     builtin.metatrafficMulticastLocatorList.clear();
     builtin.metatrafficUnicastLocatorList.clear();
     qos.wire_protocol().default_unicast_locator_list.clear();

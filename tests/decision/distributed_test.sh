@@ -12,6 +12,7 @@
 #      learner"). (The actors' own count of transitions sent with no learner matched misses
 #      those sent while DDS still matched the killed learner, until its lease expired.)
 #    - the run ends when the learner has its environment steps (exit 0).
+#    Each check looks only at what the log says after the fault.
 # 2. Two hosts (skipped, exit 77, where network namespaces cannot be made): the learner in one
 #    network namespace, both actors in another, joined by a veth pair whose addresses exist only
 #    inside them, discovery by ROS_STATIC_PEERS with the range LOCALHOST (each side names the
@@ -31,7 +32,12 @@ veth_a=idt${tag}a veth_b=idt${tag}b
 addr_a=198.18.16.1 addr_b=198.18.16.2
 pids=()
 cleanup() {
-  for p in "${pids[@]}"; do pkill -KILL -P "$p" 2>/dev/null; kill -KILL "$p" 2>/dev/null; done
+  local kids
+  for p in "${pids[@]}"; do  # the launcher first (it would respawn its children), then them
+    kids=$(pgrep -P "$p")
+    kill -KILL "$p" 2>/dev/null
+    for k in $kids; do kill -KILL "$k" 2>/dev/null; done
+  done
   wait 2>/dev/null
   ip netns del "$ns_a" 2>/dev/null
   ip netns del "$ns_b" 2>/dev/null
@@ -43,17 +49,20 @@ fail() {
   for f in "$work"/*.log; do [[ -f $f ]] && { echo "--- $f"; grep -v "route\]" "$f" | tail -25; }; done
   exit 1
 }
-# until LOG PATTERN [COUNT [SECONDS]]: waits for COUNT lines of LOG matching PATTERN (grep -E)
+# until_logged LOG PATTERN [COUNT [SECONDS]]: waits for COUNT lines of LOG matching PATTERN
+# (grep -E) after line $from (set by `mark`: what a fault causes, not what came before it)
+from=0
 until_logged() {
   local log=$1 pattern=$2 count=${3:-1} seconds=${4:-120}
   for _ in $(seq $((seconds * 10))); do
-    [[ $(grep -cE -- "$pattern" "$log" 2>/dev/null) -ge $count ]] && return 0
+    [[ $(tail -n +$((from + 1)) "$log" 2>/dev/null | grep -cE -- "$pattern") -ge $count ]] && return 0
     sleep 0.1
   done
   return 1
 }
-container_pid() {  # the pid of `iahrl container ... NAME` (one of the launcher's children)
-  pgrep -f -- "container $bringup $1( |$)" | head -1
+mark() { from=$(wc -l <"$1"); }
+container_pid() {  # the pid of the launcher's child `iahrl container ... NAME`
+  pgrep -P "$launcher" -f -- "container $bringup $1( |$)" | head -1
 }
 # the short settings: few warm-up transitions, frequent checkpoints and parameter messages
 sets=(--set "decision.checkpoint=$work/d.ckpt" --set "decision.policy_file=$work/d.policy"
@@ -63,24 +72,27 @@ sets=(--set "decision.checkpoint=$work/d.ckpt" --set "decision.policy_file=$work
 # --- 1. faults ---------------------------------------------------------------------------
 log=$work/faults.log
 ROS_DOMAIN_ID=$domain ROS_LOCALHOST_ONLY=1 "$iahrl" launch "$bringup" \
-  --set /decision.train_steps=40000 "${sets[@]}" >"$log" 2>&1 &
+  --set /decision.train_steps=60000 "${sets[@]}" >"$log" 2>&1 &
 launcher=$!
 pids+=("$launcher")
 until_logged "$log" '\[learner\].* joined' 2 || fail "the two actors did not join the learner"
 until_logged "$log" '\[learner\].*checkpoint .* at' 1 || fail "no checkpoint"
 actor=$(container_pid actor_1)
 [[ -n $actor ]] || fail "no actor_1 process"
+mark "$log"
 kill -KILL "$actor"
 echo "killed actor_1 (pid $actor)"
 until_logged "$log" "starting container 'actor_1' again" 1 30 || fail "actor_1 was not restarted"
-until_logged "$log" '\[learner\].* joined' 3 60 || fail "the restarted actor did not join"
+until_logged "$log" '\[learner\].* joined' 1 60 || fail "the restarted actor did not join"
 until_logged "$log" '\[actor_1\].*policy version [1-9][0-9]* from' 1 60 ||
   fail "the restarted actor did not take the learner's newest parameters"
 echo "ok: actor_1 restarted and rejoined ($(grep -oE '\[actor_1\].*policy version [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+$'))"
 
-until_logged "$log" '\[learner\].*checkpoint .* at' 3 60 || fail "no checkpoint after the actor's restart"
+mark "$log"
+until_logged "$log" '\[learner\].*checkpoint .* at' 2 60 || fail "no checkpoint after the actor's restart"
 learner=$(container_pid learner)
 [[ -n $learner ]] || fail "no learner process"
+mark "$log"
 kill -KILL "$learner"
 echo "killed the learner (pid $learner)"
 until_logged "$log" "starting container 'learner' again" 1 30 || fail "the learner was not restarted"
@@ -91,6 +103,8 @@ until_logged "$log" '\[learner\].* transitions lost \(' 1 60 ||
 until_logged "$log" '\[actor_[01]\].*policy version [0-9]+ from .*\(a new learner\)' 2 60 ||
   fail "the actors did not take the restarted learner's parameters"
 echo "ok: the learner restarted from its checkpoint; $(grep -oE 'transitions lost \([^)]*\)' "$log" | tail -1)"
+for _ in $(seq 3000); do kill -0 "$launcher" 2>/dev/null || break; sleep 0.1; done
+kill -0 "$launcher" 2>/dev/null && fail "the launch did not end within 300 s of the faults"
 wait "$launcher"
 rc=$?
 [[ $rc -eq 0 ]] || fail "the launch exited $rc"

@@ -107,4 +107,31 @@ TEST_F(SumoBridgeComponent, ResetsWithTheNextSeedAfterAnEpisodeEnds) {
   EXPECT_EQ(s[6].stamp().step(), 6u) << "step indices run on";
 }
 
+// abort mode: a last step left unanswered for command_timeout_s starts the next episode.
+TEST_F(SumoBridgeComponent, AnUnansweredLastStepStartsTheNextEpisodeAfterTheTimeoutInAbortMode) {
+  auto& steps = inbox<msg::StepResult>("/sim/step");
+  auto& ego = inbox<msg::EgoState>("/sim/ego");
+  auto cmd = publisher<msg::ControlCommand>("/control/command");
+  load("sim::SumoBridge", "sim",
+       "{task: four_way, seed: 40, spawn_count: 0, max_steps: 3, on_command_timeout: abort, "
+       "command_timeout_s: 0.5}");
+  ASSERT_TRUE(wait_matched(cmd));
+  msg::ControlCommand c;
+  c.brake(1.0);
+  for (uint64_t n = 0; n < 3; ++n) {
+    ASSERT_TRUE(ego.wait(n + 1));
+    c.stamp(ego.samples()[n].stamp());
+    cmd.publish(c);
+  }
+  ASSERT_TRUE(steps.wait(4));
+  EXPECT_TRUE(steps.samples()[3].done()) << "the episode's last step, left unanswered";
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(steps.size(), 4u) << "the next episode waits for the last step's command";
+  ASSERT_TRUE(steps.wait(5, 5s)) << "and starts once command_timeout_s has passed";
+  const auto s = steps.samples();
+  EXPECT_EQ(s[4].stamp().episode(), 1u);
+  EXPECT_EQ(s[4].episode_steps(), 0u);
+  EXPECT_FALSE(s[4].done());
+}
+
 }  // namespace

@@ -121,12 +121,12 @@ def main():
         base = None
         for name, bringup, sets in configs:
             tag = re.sub(r"\W+", "_", name)
-            w0, c0, _ = train(iahrl, bringup, sets, a.short, work, tag + "_short")
+            w0, c0, m0 = train(iahrl, bringup, sets, a.short, work, tag + "_short")
             w1, c1, m = train(iahrl, bringup, sets, a.long, work, tag + "_long")
-            rate = (int(m.group(1)) - a.short) / (w1 - w0)
+            steps = int(m.group(1)) - int(m0.group(1))  # as counted (the learner's may run over)
+            rate = steps / (w1 - w0)
             base = base or rate
-            print("| %s | %.0f | %.2f | %.2f | %s | %s |" % (name, rate, rate / base,
-                                                          (c1 - c0) / (int(m.group(1)) - a.short) * 1000,
+            print("| %s | %.0f | %.2f | %.2f | %s | %s |" % (name, rate, rate / base, (c1 - c0) / steps * 1000,
                                                           m.group(2), m.group(5) or "—"), flush=True)
 
         # one actor's transitions, recorded
