@@ -15,6 +15,7 @@
    has every replayed transition (the player's reliable writer keeps 10 samples: a learner that
    falls further behind loses the older ones, counted as lost); the table gives the offered
    transitions/s and the actors (at one actor's measured rate) that stands for.
+   The learner is the distributed bringup's own (`iahrl container FILE learner`).
 
 Prints two tables; loopback only, a DDS domain of its own (ROS_DOMAIN_ID, default 64); the runs
 live in a temporary directory, removed at the end.
@@ -61,22 +62,20 @@ def train(iahrl, bringup, sets, steps, work, tag):
     return wall, cpu, m
 
 
-def replay(iahrl, bag, rate, precision, work, src):
-    """The learner alone, fed the recorded transitions `rate` times faster than recorded."""
-    yaml = os.path.join(work, "learner_%s.yaml" % precision)
-    with open(yaml, "w") as f:
-        f.write("containers:\n  - name: learner\n    components:\n"
-                "      - plugin: decision::AttentionSac\n        name: decision\n"
-                "        params_file: %s/components/decision/params.yaml\n"
-                "        params: {role: learner, policy: iahrl, mode: train, actions: 2, train_steps: 0,\n"
-                "                 checkpoint: %s/replay.ckpt, checkpoint_every: 0, resume: false,\n"
-                "                 sac: {precision: %s}}\n" % (src, work, precision))
+def replay(iahrl, bag, rate, precision, work, bringup):
+    """The distributed bringup's learner container alone, fed the recorded transitions `rate`
+    times faster than recorded."""
     for leftover in ("replay.ckpt", "replay.ckpt.actors"):
         if os.path.exists(os.path.join(work, leftover)):
             os.remove(os.path.join(work, leftover))
     log = os.path.join(work, "replay_%s_%g.log" % (precision, rate))
     with open(log, "w") as out:
-        learner = subprocess.Popen([iahrl, "launch", yaml], stdout=out, stderr=subprocess.STDOUT)
+        learner = subprocess.Popen([iahrl, "container", bringup, "learner",
+                                    "--set", "/decision.train_steps=0", "--set", "/decision.checkpoint_every=0",
+                                    "--set", "/decision.resume=false", "--set", "/decision.sac.precision=" + precision,
+                                    "--set", "/decision.checkpoint=%s/replay.ckpt" % work,
+                                    "--set", "/decision.policy_file=%s/replay.policy" % work],
+                                   stdout=out, stderr=subprocess.STDOUT)
         t0 = time.monotonic()
         subprocess.call([iahrl, "bag", "play", bag, "--rate", str(rate), "--no-clock", "--delay", "2"],
                         stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
@@ -153,7 +152,7 @@ def main():
         print("|---|---:|---:|---:|---:|---:|---|")
         for precision in a.precisions.split(","):
             for rate in [float(r) for r in a.rates.split(",")]:
-                played, taken, updates = replay(iahrl, bag, rate, precision, work, src)
+                played, taken, updates = replay(iahrl, bag, rate, precision, work, dist)
                 # the learner counts the serial numbers before the first recorded one as lost too
                 lost = count - taken
                 print("| %s | %g | %.0f | %.1f | %d | %d | %s |" % (
