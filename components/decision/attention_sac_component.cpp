@@ -72,6 +72,7 @@ class AttentionSac {
         checkpoint_every_(ctx.param<int64_t>("checkpoint_every", 500)),
         snapshot_every_(ctx.param<int64_t>("snapshot_every", 0)),
         updates_per_transition_(ctx.param<int64_t>("sac.updates_per_transition", 1)),
+        intra_option_stride_(ctx.param<int64_t>("sac.intra_option_stride", 0)),
         train_steps_(ctx.param<int64_t>("train_steps", 0)),
         resume_(ctx.param<bool>("resume", true)),
         save_replay_(ctx.param<bool>("checkpoint_replay", true)),
@@ -107,6 +108,12 @@ class AttentionSac {
     if (targets != "bootstrap" && targets != "monte_carlo")
       throw GraphError("sac.targets must be bootstrap or monte_carlo (got '" + targets + "')");
     monte_carlo_ = targets == "monte_carlo";
+    if (intra_option_stride_ < 0)
+      throw GraphError("sac.intra_option_stride must be >= 0 (0: one transition per option)");
+    if (intra_option_stride_ > 0 && monte_carlo_)
+      throw GraphError(
+          "sac.intra_option_stride needs sac.targets bootstrap (Monte Carlo targets chain one "
+          "transition per option)");
     c.lr = ctx.param<double>("sac.lr", 3e-5);
     c.lr_alpha = ctx.param<double>("sac.lr_alpha", c.lr);
     c.batch = ctx.param<int64_t>("sac.batch", c.batch);
@@ -269,6 +276,7 @@ class AttentionSac {
     if (pending_) {
       const uint64_t j = k - pending_->t - 1;  // reward of step k is for the transition k-1 -> k
       pending_->reward += std::pow(cfg.gamma, static_cast<double>(j)) * step_->reward();
+      if (intra_option_stride_ > 0) pending_->rewards.push_back(step_->reward());
       const uint64_t ran = k - pending_->t;
       if (static_cast<int64_t>(ran) >= cfg.horizon_steps || step_->done()) {
         core::Transition t = std::move(pending_->s);
@@ -280,6 +288,8 @@ class AttentionSac {
         t.reward = pending_->reward;
         t.steps = static_cast<double>(ran);
         t.done = step_->done() && step_->reason() != msg::StepResult_Constants::REASON_TIMEOUT;
+        std::vector<core::Transition> intra =
+            train ? intra_option(t) : std::vector<core::Transition>{};
         pending_.reset();
         // An episode's last step: the decision is published first and the updates follow it,
         // so the controller's answer (on which the bridge resets SUMO) is not held up by them.
@@ -288,6 +298,9 @@ class AttentionSac {
             after_publish.push_back(std::move(t));
           else
             deliver(std::move(t));
+          // the option's later starts are learnt after the decision is out (the next choice is
+          // made by the policy updated on the option's own transition, as without them)
+          for (core::Transition& u : intra) after_publish.push_back(std::move(u));
         } else if (train) {
           // Monte Carlo targets: the episode's transitions wait for its end, then each carries
           // its discounted return to the end (G_t = r_t + gamma^k_t G_t+1) and no bootstrap.
@@ -312,8 +325,12 @@ class AttentionSac {
     }();
     if (!pending_ && !step_->done()) {
       const int z = sac_->sample(p, !train);
-      pending_ = Pending{obs, z, k, 0.0};
+      pending_ = Pending{obs, z, k, 0.0, {}, {}};
       ++high_level_steps_;
+    } else if (pending_ && train && intra_option_stride_ > 0 && !step_->done() &&
+               (k - pending_->t) % static_cast<uint64_t>(intra_option_stride_) == 0) {
+      pending_->starts.push_back(
+          {static_cast<std::size_t>(k - pending_->t), obs});  // a later start of the same option
     }
     const int z = pending_ ? pending_->z : chosen_;
     chosen_ = z;
@@ -668,7 +685,17 @@ class AttentionSac {
     int z;
     uint64_t t;
     double reward;
+    // sac.intra_option_stride: the option's low-level rewards, and its later starts (steps
+    // into the option, the observation there)
+    std::vector<double> rewards;
+    std::vector<core::OptionStart> starts;
   };
+
+  // sac.intra_option_stride: the finished option `t` seen from each of its later starts.
+  std::vector<core::Transition> intra_option(const core::Transition& t) {
+    return core::intra_option(t, pending_->rewards, std::move(pending_->starts),
+                              sac_->config().gamma);
+  }
 
   struct Actor {             // learner: what it has had of one actor (by the actor's writer GID)
     uint64_t next = 0;       // the sequence number expected next
@@ -679,7 +706,8 @@ class AttentionSac {
   std::string policy_kind_, mode_, role_, checkpoint_, policy_file_;
   int actions_, vehicles_, points_;
   double scale_;
-  int64_t checkpoint_every_, snapshot_every_, updates_per_transition_, train_steps_;
+  int64_t checkpoint_every_, snapshot_every_, updates_per_transition_, intra_option_stride_,
+      train_steps_;
   bool resume_, save_replay_;
   int64_t publish_every_, transition_depth_;
   iahrl::graph::Publisher<msg::Decision> pub_;

@@ -351,5 +351,56 @@ TEST(Sac, MonteCarloTargetsAreTheDiscountedReturnsToTheEpisodesEnd) {
   for (const Transition& t : ep) EXPECT_TRUE(t.done);
 }
 
+TEST(Sac, IntraOptionTransitionsRunFromEachLaterStartToTheOptionsEnd) {
+  Transition option;
+  option.ego = {9.0};
+  option.ego2 = {1.0, 2.0};
+  option.veh2 = {3.0};
+  option.mask2 = {1.0};
+  option.flat2 = {4.0, 5.0};
+  option.action = 1;
+  option.steps = 10;
+  option.done = true;
+  std::vector<double> rewards(10);
+  for (std::size_t j = 0; j < rewards.size(); ++j) rewards[j] = 0.1 * static_cast<double>(j) - 0.3;
+  std::vector<OptionStart> starts(2);
+  starts[0].offset = 3;
+  starts[0].obs.ego = {7.0};
+  starts[1].offset = 9;
+  starts[1].obs.ego = {8.0};
+  const double gamma = 0.99;
+  const std::vector<Transition> out = intra_option(option, rewards, starts, gamma);
+  ASSERT_EQ(out.size(), 2u);
+  for (std::size_t s = 0; s < 2; ++s) {
+    double expected = 0;
+    for (std::size_t j = starts[s].offset; j < 10; ++j)
+      expected += std::pow(gamma, static_cast<double>(j - starts[s].offset)) * rewards[j];
+    EXPECT_NEAR(out[s].reward, expected, 1e-12);
+    EXPECT_EQ(out[s].steps, static_cast<double>(10 - starts[s].offset));
+    EXPECT_EQ(out[s].ego, starts[s].obs.ego);  // s: the start's own observation
+    EXPECT_EQ(out[s].ego2, option.ego2);       // s': the option's
+    EXPECT_EQ(out[s].veh2, option.veh2);
+    EXPECT_EQ(out[s].mask2, option.mask2);
+    EXPECT_EQ(out[s].flat2, option.flat2);
+    EXPECT_EQ(out[s].action, 1);
+    EXPECT_TRUE(out[s].done);
+  }
+  // the last start's transition is one step: its reward is the option's last
+  EXPECT_NEAR(out[1].reward, rewards[9], 1e-12);
+  // the discounted rewards split at a start: the option's reward = head + gamma^i * the start's
+  double whole = 0, head = 0;
+  for (std::size_t j = 0; j < 10; ++j) {
+    whole += std::pow(gamma, static_cast<double>(j)) * rewards[j];
+    if (j < 3) head += std::pow(gamma, static_cast<double>(j)) * rewards[j];
+  }
+  EXPECT_NEAR(whole, head + std::pow(gamma, 3) * out[0].reward, 1e-12);
+  // a start at the option's own beginning or after its end is refused
+  std::vector<OptionStart> bad(1);
+  bad[0].offset = 0;
+  EXPECT_THROW(intra_option(option, rewards, bad, gamma), std::invalid_argument);
+  bad[0].offset = 10;
+  EXPECT_THROW(intra_option(option, rewards, bad, gamma), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace iahrl::decision

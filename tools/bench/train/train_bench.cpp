@@ -8,7 +8,7 @@
 // DDS Security (a keystore made for the run; Enforce, everything encrypted and signed), and the
 // ratio: what security costs where samples cross processes.
 //
-//   iahrl_bench_train [--updates N] [--steps N] [--task T] [--security]
+//   iahrl_bench_train [--updates N] [--steps N] [--task T] [--security]   (--steps 0: no graph)
 
 #include <algorithm>
 #include <chrono>
@@ -196,5 +196,6 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
 
+  if (steps <= 0) return 0;  // --steps 0: the updates alone
   return train_table(task, steps, false);
 }
