@@ -72,7 +72,7 @@ class AttentionSac {
         checkpoint_every_(ctx.param<int64_t>("checkpoint_every", 500)),
         snapshot_every_(ctx.param<int64_t>("snapshot_every", 0)),
         updates_per_transition_(ctx.param<int64_t>("sac.updates_per_transition", 1)),
-        intra_option_stride_(ctx.param<int64_t>("sac.intra_option_stride", 0)),
+        intra_option_stride_(ctx.param<int64_t>("sac.intra_option_stride", 5)),
         train_steps_(ctx.param<int64_t>("train_steps", 0)),
         resume_(ctx.param<bool>("resume", true)),
         save_replay_(ctx.param<bool>("checkpoint_replay", true)),
@@ -112,8 +112,8 @@ class AttentionSac {
       throw GraphError("sac.intra_option_stride must be >= 0 (0: one transition per option)");
     if (intra_option_stride_ > 0 && monte_carlo_)
       throw GraphError(
-          "sac.intra_option_stride needs sac.targets bootstrap (Monte Carlo targets chain one "
-          "transition per option)");
+          "sac.targets monte_carlo chains one transition per option: it needs "
+          "sac.intra_option_stride: 0 (the default is 5)");
     c.lr = ctx.param<double>("sac.lr", 3e-5);
     c.lr_alpha = ctx.param<double>("sac.lr_alpha", c.lr);
     c.batch = ctx.param<int64_t>("sac.batch", c.batch);
@@ -123,7 +123,7 @@ class AttentionSac {
     c.alpha0 = ctx.param<double>("sac.alpha0", c.alpha0);
     c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
     try {
-      c.precision = core::parse_precision(ctx.param<std::string>("sac.precision", "float64"));
+      c.precision = core::parse_precision(ctx.param<std::string>("sac.precision", "float32"));
     } catch (const std::invalid_argument& e) {
       throw GraphError(std::string("sac.") + e.what());
     }

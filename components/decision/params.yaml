@@ -27,9 +27,10 @@ decision:
       replay: 50000
       warmup: 256            # transitions before the first update
       updates_per_transition: 1   # SAC updates after each high-level transition (update-to-data ratio)
-      intra_option_stride: 0      # >0: every this many steps into an option, one more transition from there
+      intra_option_stride: 5      # >0: every this many steps into an option, one more transition from there
                                   # to the option's end (same behaviour, shorter duration); 0: one per option
+                                  # (the paper's; README, Results: 5 measured against 0)
       tau: 0.005             # Polyak
       alpha0: 0.4            # initial temperature
       target_entropy_ratio: 0.6   # of log n
-      precision: float64     # the networks' arithmetic: float64 | float32 (parameters, Adam and checkpoints stay float64)
+      precision: float32     # the networks' arithmetic: float32 | float64 (parameters, Adam and checkpoints stay float64)

@@ -274,7 +274,9 @@ class Runner {
     layout_.actions = static_cast<int>(pipe_->action_count());
     if (cfg_.observe_points > 0) layout_.points = static_cast<int>(cfg_.observe_points);
     if (o.policy == "file") {
-      agent_ = core::make_agent(o.kind, layout_, o.hidden, core::SacConfig{});
+      core::SacConfig acting;  // the evaluation graph's arithmetic (decision params.yaml)
+      acting.precision = core::Precision::kFloat32;
+      agent_ = core::make_agent(o.kind, layout_, o.hidden, acting);
       agent_->load(o.policy_file);  // throws with the file named
     }
     if (!o.record.empty()) {
