@@ -96,15 +96,28 @@ def run_name(task, method, seed, variant=""):
     return "%s_%s%s_s%d" % (task, method, "_" + variant if variant else "", seed)
 
 
-def graph_sets(a):
-    """The call's --set overrides as `iahrl launch` arguments."""
+def variant_of(method, a):
+    """The variant a method's runs are named and kept under. The evaluation-only methods (random,
+    always-k, sumo, oracle) see only the task's sim.* parameters, so a variant that sets none
+    (a learner's settings, distributed actors) leaves them as they are: they share the plain runs."""
+    if method in LEARNING or any(kv.startswith("sim.") for kv in a.set):
+        return a.variant
+    return ""
+
+
+def graph_sets(a, method):
+    """The call's --set overrides as `iahrl launch` arguments (none for a method they leave as it
+    is: variant_of)."""
+    if a.variant and not variant_of(method, a):
+        return []
     return [x for kv in a.set for x in ("--set", kv)]
 
 
 def run(iahrl, task, method, seed, a):
     """Trains (learning methods) and evaluates one (task, method, seed); reuses a finished run whose
     settings match. Returns the run's record (settings and metrics)."""
-    name = run_name(task, method, seed, a.variant)
+    variant = variant_of(method, a)
+    name = run_name(task, method, seed, variant)
     exp = os.path.join(a.build, "experiments")
     out = os.path.join(exp, "runs", name)
     os.makedirs(out, exist_ok=True)
@@ -117,8 +130,8 @@ def run(iahrl, task, method, seed, a):
                        os.path.join(exp, name + ".policy") if method in LEARNING else ""),
             # the random policies' draws: seed s + 1, so seed 0 is the evaluation bringup's own seed 1
             "decision_seed": seed + 1 if method in ("random", "h_random") else seed}
-    if a.variant:  # only then, so records kept before the keys existed still match
-        want.update(variant=a.variant, sets=list(a.set))
+    if variant:  # only then, so records kept before the keys existed still match
+        want.update(variant=variant, sets=list(a.set))
     if a.actors and method in LEARNING and not shipped:
         want.update(actors=a.actors)
     record = load_json(os.path.join(out, "run.json"))
@@ -136,7 +149,7 @@ def run(iahrl, task, method, seed, a):
         policy = "oracle" if method == "oracle" else "fixed:" + method[7:]
         rollout = os.path.join(a.build, "bin", "iahrl_rollout")
         rc = launch([rollout, "--task", task, "--policy", policy, "--episodes", str(episodes), "--seed", "1000000",
-                     "--method", method, "--out", out, "--stem", "result"] + rollout_sets(a),
+                     "--method", method, "--out", out, "--stem", "result"] + rollout_sets(a, method),
                     "eval  " + name, episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
@@ -156,7 +169,7 @@ def run(iahrl, task, method, seed, a):
                      "--set", "sim.seed=%d" % (seed * 100000), "--set", "decision.train_steps=%d" % a.steps]
         rc = launch([iahrl, "launch"] + train +
                     ["--set", "decision.checkpoint=" + ckpt, "--set", "decision.policy_file=" + policy,
-                     "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a),
+                     "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a, method),
                     "train " + name, a.steps, "steps", os.path.join(out, "train.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("training %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "train.log")))
@@ -166,7 +179,7 @@ def run(iahrl, task, method, seed, a):
     elif method in ("random", "h_random"):
         sets = ["--set", "decision.seed=%d" % want["decision_seed"]]
     rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "metrics.episodes=%d" % a.episodes,
-                 "--set", "metrics.output_dir=" + out, "--set", "metrics.file_stem=result"] + sets + graph_sets(a),
+                 "--set", "metrics.output_dir=" + out, "--set", "metrics.file_stem=result"] + sets + graph_sets(a, method),
                 "eval  " + name, a.episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
     if rc != 0:
         sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
@@ -193,7 +206,7 @@ def greedy_curve(iahrl, task, method, name, policy, out, a):
         rc = launch([iahrl, "launch", "bringup/%s_%s.yaml" % (task, method), "--set", "decision.checkpoint=" + snap,
                      "--set", "sim.seed=7000000", "--set", "metrics.episodes=%d" % a.curve_episodes,
                      "--set", "metrics.output_dir=" + cdir, "--set", "metrics.file_stem=step%d" % steps] +
-                    graph_sets(a),
+                    graph_sets(a, method),
                     "curve %s@%d" % (name, steps), a.curve_episodes, "episodes",
                     os.path.join(cdir + ".log"), lambda s, r: None)
         r = load_json(os.path.join(cdir, "step%d.json" % steps))
@@ -246,10 +259,12 @@ def record_name(record):
     return run_name(record["task"], record["method"], record["seed"], record.get("variant", ""))
 
 
-def rollout_sets(a):
+def rollout_sets(a, method):
     """The --set overrides iahrl_rollout takes (the task's sim parameters, without the component
     prefix); any other component's parameter has no in-process counterpart there."""
     out = []
+    if not variant_of(method, a):
+        return out
     for kv in a.set:
         key, _, value = kv.partition("=")
         if not key.startswith("sim."):
@@ -266,7 +281,7 @@ def finished_runs(a, task):
     root = os.path.join(a.build, "experiments", "runs")
     for method in methods_of(task):
         for seed in range(1000):
-            name = run_name(task, method, seed, a.variant)
+            name = run_name(task, method, seed, variant_of(method, a))
             episodes = a.oracle_episodes if method == "oracle" else a.episodes
 
             def fits(record, steps):

@@ -67,4 +67,19 @@ with tempfile.TemporaryDirectory() as tmp:
           sorted(os.listdir(os.path.join(a.results, "runs"))) ==
           ["three_way_always_0_s0.json", "three_way_iahrl_s0_150000.json",
            "three_way_iahrl_s0_600000.json", "three_way_oracle_s0.json"])
+    # A learner's variant names its learning runs; the evaluation-only methods, which it leaves as
+    # they are, are the plain runs, unless the variant sets a sim.* (task) parameter.
+    a.variant, a.set = "intra5", ["decision.sac.intra_option_stride=5"]
+    ex.keep(dict(base, method="iahrl", steps=150000, SR=0.85, variant="intra5", sets=a.set), a)
+    rows = ex.finished_runs(a, "three_way")
+    check("a learner's variant: its own learning runs",
+          [r["SR"] for r in rows["iahrl"]] == [0.85])
+    check("a learner's variant: the plain baselines",
+          sorted(rows) == ["always_0", "iahrl", "oracle"])
+    check("a learner's variant sends no --set to a baseline",
+          ex.graph_sets(a, "always_0") == [] and ex.rollout_sets(a, "oracle") == [] and
+          ex.graph_sets(a, "iahrl") == ["--set", "decision.sac.intra_option_stride=5"])
+    a.variant, a.set = "ignore1", ["sim.ignore_foe_prob=1"]
+    check("a task variant: baselines of its own", ex.variant_of("always_0", a) == "ignore1" and
+          "always_0" not in ex.finished_runs(a, "three_way"))
 sys.exit(1 if failed else 0)
