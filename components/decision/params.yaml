@@ -26,7 +26,7 @@ decision:
       batch: 128
       replay: 50000
       warmup: 256            # transitions before the first update
-      updates_per_transition: 1   # SAC updates after each high-level transition (update-to-data ratio)
+      updates_per_transition: 1   # SAC updates after each transition, intra-option ones too (update-to-data ratio)
       intra_option_stride: 5      # >0: every this many steps into an option, one more transition from there
                                   # to the option's end (same behaviour, shorter duration); 0: one per option
                                   # (the paper's; README, Results: 5 measured against 0)
