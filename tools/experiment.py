@@ -97,10 +97,11 @@ def run_name(task, method, seed, variant=""):
 
 
 def variant_of(method, a):
-    """The variant a method's runs are named and kept under. The evaluation-only methods (random,
-    always-k, sumo, oracle) see only the task's sim.* parameters, so a variant that sets none
-    (a learner's settings, distributed actors) leaves them as they are: they share the plain runs."""
-    if method in LEARNING or any(kv.startswith("sim.") for kv in a.set):
+    """The variant a method's runs are named and kept under. A variant that sets only the learned
+    high level's parameters (decision.*: a learner's settings) or none (distributed actors) leaves
+    the evaluation-only methods (random, always-k, sumo, oracle) as they are: they share the plain
+    runs. Any other setting (the task, the predictor, the planner, the controller) is theirs too."""
+    if method in LEARNING or not all(kv.startswith("decision.") for kv in a.set):
         return a.variant
     return ""
 

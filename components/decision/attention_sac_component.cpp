@@ -276,7 +276,10 @@ class AttentionSac {
     if (pending_) {
       const uint64_t j = k - pending_->t - 1;  // reward of step k is for the transition k-1 -> k
       pending_->reward += std::pow(cfg.gamma, static_cast<double>(j)) * step_->reward();
-      if (intra_option_stride_ > 0) pending_->rewards.push_back(step_->reward());
+      if (intra_option_stride_ > 0) {  // by index: a step StepSync dropped leaves a 0 reward
+        if (pending_->rewards.size() <= j) pending_->rewards.resize(j + 1, 0.0);
+        pending_->rewards[j] = step_->reward();
+      }
       const uint64_t ran = k - pending_->t;
       if (static_cast<int64_t>(ran) >= cfg.horizon_steps || step_->done()) {
         core::Transition t = std::move(pending_->s);

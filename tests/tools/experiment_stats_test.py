@@ -82,4 +82,6 @@ with tempfile.TemporaryDirectory() as tmp:
     a.variant, a.set = "ignore1", ["sim.ignore_foe_prob=1"]
     check("a task variant: baselines of its own", ex.variant_of("always_0", a) == "ignore1" and
           "always_0" not in ex.finished_runs(a, "three_way"))
+    a.variant, a.set = "sigma0.5", ["predictor.noise_sigma_m=0.5"]
+    check("a predictor variant: baselines of its own", ex.variant_of("h_random", a) == "sigma0.5")
 sys.exit(1 if failed else 0)
