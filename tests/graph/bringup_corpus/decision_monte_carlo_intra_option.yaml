@@ -1,7 +1,6 @@
 # Monte Carlo targets chain one transition per option, so they refuse the default intra-option
-# transitions with an error that says what to set; nothing runs.
-# expect-exit: 2
-# expect-output: sac.targets monte_carlo chains one transition per option: it needs sac.intra_option_stride: 0
+# transitions with a problem that says what to set.
+# expect: decision_monte_carlo_intra_option.yaml:7:9: component 'decision' (decision::AttentionSac): sac.targets monte_carlo chains one transition per option: it needs sac.intra_option_stride: 0
 containers:
   - name: train
     components:
