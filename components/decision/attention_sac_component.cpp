@@ -617,13 +617,17 @@ class AttentionSac {
   // whose first line does not match the checkpoint loaded (a crash between the two writes, a
   // file from another run) is ignored with a warning, and each actor's first transition then
   // sets where it stands without counting steps or losses.
+  // <checkpoint>.actors holds the actors' state at this checkpoint and at the one before: it is
+  // written before the checkpoint, so a learner killed between the two writes resumes from the
+  // previous checkpoint and still finds that checkpoint's record.
   std::string actors_file() const { return checkpoint_ + ".actors"; }
-  void save_actors() const {
-    std::string text = "checkpoint " + std::to_string(sac_->updates()) + " " +
-                       std::to_string(sac_->env_steps) + "\n";
+  void save_actors() {
+    std::string record = "checkpoint " + std::to_string(sac_->updates()) + " " +
+                         std::to_string(sac_->env_steps) + "\n";
     for (const auto& [gid, a] : actors_)
-      text += gid + " " + std::to_string(a.next) + " " + std::to_string(a.env_steps) + "\n";
-    iahrl::graph::write_file_atomic(actors_file(), text);
+      record += gid + " " + std::to_string(a.next) + " " + std::to_string(a.env_steps) + "\n";
+    iahrl::graph::write_file_atomic(actors_file(), record + actors_record_);
+    actors_record_ = std::move(record);
   }
   void load_actors() {
     std::error_code ec;
@@ -632,17 +636,28 @@ class AttentionSac {
       why = "it is missing";
     } else {
       std::istringstream in(iahrl::graph::read_file(actors_file()));
-      std::string word;
-      int64_t updates = -1, steps = -1;
-      in >> word >> updates >> steps;
-      if (word != "checkpoint" || updates != sac_->updates() || steps != sac_->env_steps) {
-        why = "it does not belong to this checkpoint";
-      } else {
-        std::string gid;
+      std::string line;
+      bool mine = false, found = false;
+      while (std::getline(in, line)) {
+        std::istringstream words(line);
+        std::string word;
+        words >> word;
+        if (word == "checkpoint") {
+          int64_t updates = -1, steps = -1;
+          words >> updates >> steps;
+          mine = !found && updates == sac_->updates() && steps == sac_->env_steps;
+          found = found || mine;
+          if (mine) actors_record_ = line + "\n";
+          continue;
+        }
         Actor a;
-        while (in >> gid >> a.next >> a.env_steps) actors_[gid] = a;
-        return;
+        if (mine && (words >> a.next >> a.env_steps)) {
+          actors_[word] = a;
+          actors_record_ += line + "\n";
+        }
       }
+      if (found) return;
+      why = "it does not belong to this checkpoint";
     }
     ctx_.log().warn(actors_file(), ": ", why,
                     "; each actor's next transition is taken as where "
@@ -726,6 +741,7 @@ class AttentionSac {
   // learner
   std::map<std::string, Actor> actors_;
   bool baseline_ = false;  // resumed without a matching <checkpoint>.actors (load_actors)
+  std::string actors_record_;  // the last checkpoint's record in <checkpoint>.actors
   uint64_t received_ = 0, lost_ = 0;
   int64_t published_at_ = 0, snapshot_at_ = 0;
   msg::StepStamp last_stamp_{};  // of the newest transition learnt

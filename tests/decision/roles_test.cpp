@@ -125,6 +125,45 @@ TEST_F(DecisionRoles, TheLearnerLearnsFromTransitionsAndCountsWhatIsLost) {
       << lines();
 }
 
+// A learner killed after writing <checkpoint>.actors and before its checkpoint resumes from the
+// checkpoint before, and <checkpoint>.actors still holds that one's record: the actors it knew
+// are counted on, not taken afresh as where they stand.
+TEST_F(DecisionRoles, ARestartedLearnerFindsTheActorsOfTheCheckpointBefore) {
+  const auto learner = [this] {
+    load("decision::AttentionSac", "learner",
+         "{role: learner, policy: iahrl, mode: train, actions: 2, checkpoint_every: 1, "
+         "checkpoint: " +
+             (dir_ / "l.ckpt").string() + ", sac: {warmup: 4, batch: 4}}");
+  };
+  {
+    auto pub = publisher<msg::Transition>("/decision/transitions",
+                                          iahrl::graph::Qos::ros_default().keep_last(100));
+    learner();
+    ASSERT_TRUE(wait_matched(pub));
+    for (uint64_t s : {0, 1, 2, 3}) pub.publish(transition(s));
+    ASSERT_TRUE(logged("learner", {"at 1 updates", "from 1 actors"})) << lines();
+    fs::copy_file(dir_ / "l.ckpt", dir_ / "l.ckpt.1");
+    pub.publish(transition(4));
+    ASSERT_TRUE(logged("learner", {"at 2 updates", "from 1 actors"})) << lines();
+  }
+  start({});  // the learner "killed": its checkpoint as it was before the last one
+  fs::copy_file(dir_ / "l.ckpt.1", dir_ / "l.ckpt", fs::copy_options::overwrite_existing);
+  iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> opts;
+  opts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
+  opts.copy = true;
+  log_ = &inbox<rcl_interfaces::msg::Log>("/rosout", opts);
+  auto pub = publisher<msg::Transition>("/decision/transitions",
+                                        iahrl::graph::Qos::ros_default().keep_last(100));
+  learner();
+  ASSERT_TRUE(logged("learner", {"loaded", "(1 updates"})) << lines();
+  ASSERT_TRUE(wait_matched(pub));
+  pub.publish(transition(0));  // a new actor (another writer)
+  EXPECT_TRUE(logged("learner", {"at 2 updates", "from 2 actors"}))
+      << "the actor of the checkpoint before, and the new one" << lines();
+  for (const auto& l : log_->samples())
+    EXPECT_EQ(l.msg().find("does not belong to this checkpoint"), std::string::npos) << l.msg();
+}
+
 TEST_F(DecisionRoles, AnActorTakesTheLearnersPolicyAndRejectsAWrongSize) {
   auto& params = inbox<msg::PolicyParameters>("/decision/parameters",
                                               {iahrl::graph::Qos::latched(), {}, true});
