@@ -740,7 +740,7 @@ class AttentionSac {
   std::chrono::steady_clock::time_point undelivered_logged_{};
   // learner
   std::map<std::string, Actor> actors_;
-  bool baseline_ = false;  // resumed without a matching <checkpoint>.actors (load_actors)
+  bool baseline_ = false;      // resumed without a matching <checkpoint>.actors (load_actors)
   std::string actors_record_;  // the last checkpoint's record in <checkpoint>.actors
   uint64_t received_ = 0, lost_ = 0;
   int64_t published_at_ = 0, snapshot_at_ = 0;
