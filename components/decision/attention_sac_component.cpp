@@ -123,7 +123,8 @@ class AttentionSac {
     c.alpha0 = ctx.param<double>("sac.alpha0", c.alpha0);
     c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
     try {
-      c.precision = core::parse_precision(ctx.param<std::string>("sac.precision", "float32"));
+      c.precision =
+          core::parse_precision(ctx.param<std::string>("sac.precision", core::kGraphPrecision));
     } catch (const std::invalid_argument& e) {
       throw GraphError(std::string("sac.") + e.what());
     }
@@ -274,12 +275,11 @@ class AttentionSac {
     }
     std::vector<core::Transition> after_publish;  // learnt once this step's decision is out
     if (pending_) {
-      const uint64_t j = k - pending_->t - 1;  // reward of step k is for the transition k-1 -> k
-      pending_->reward += std::pow(cfg.gamma, static_cast<double>(j)) * step_->reward();
-      if (intra_option_stride_ > 0) {  // by index: a step StepSync dropped leaves a 0 reward
-        if (pending_->rewards.size() <= j) pending_->rewards.resize(j + 1, 0.0);
-        pending_->rewards[j] = step_->reward();
-      }
+      // The reward of step k is for the transition k-1 -> k; kept by index, so a step StepSync
+      // dropped leaves a 0 reward and does not shift the others.
+      const uint64_t j = k - pending_->t - 1;
+      if (pending_->rewards.size() <= j) pending_->rewards.resize(j + 1, 0.0);
+      pending_->rewards[j] = step_->reward();
       const uint64_t ran = k - pending_->t;
       if (static_cast<int64_t>(ran) >= cfg.horizon_steps || step_->done()) {
         core::Transition t = std::move(pending_->s);
@@ -288,11 +288,12 @@ class AttentionSac {
         t.mask2 = obs.mask;
         t.flat2 = obs.flat;
         t.action = pending_->z;
-        t.reward = pending_->reward;
+        t.reward = core::discounted_sum(pending_->rewards, 0, cfg.gamma);
         t.steps = static_cast<double>(ran);
         t.done = step_->done() && step_->reason() != msg::StepResult_Constants::REASON_TIMEOUT;
         std::vector<core::Transition> intra =
-            train ? intra_option(t) : std::vector<core::Transition>{};
+            train ? core::intra_option(t, pending_->rewards, std::move(pending_->starts), cfg.gamma)
+                  : std::vector<core::Transition>{};
         pending_.reset();
         // An episode's last step: the decision is published first and the updates follow it,
         // so the controller's answer (on which the bridge resets SUMO) is not held up by them.
@@ -328,7 +329,7 @@ class AttentionSac {
     }();
     if (!pending_ && !step_->done()) {
       const int z = sac_->sample(p, !train);
-      pending_ = Pending{obs, z, k, 0.0, {}, {}};
+      pending_ = Pending{obs, z, k, {}, {}};
       ++high_level_steps_;
     } else if (pending_ && train && intra_option_stride_ > 0 && !step_->done() &&
                (k - pending_->t) % static_cast<uint64_t>(intra_option_stride_) == 0) {
@@ -702,18 +703,10 @@ class AttentionSac {
     core::Transition s;
     int z;
     uint64_t t;
-    double reward;
-    // sac.intra_option_stride: the option's low-level rewards, and its later starts (steps
-    // into the option, the observation there)
-    std::vector<double> rewards;
+    std::vector<double> rewards;  // the option's low-level rewards so far
+    // sac.intra_option_stride: its later starts (steps into the option, the observation there)
     std::vector<core::OptionStart> starts;
   };
-
-  // sac.intra_option_stride: the finished option `t` seen from each of its later starts.
-  std::vector<core::Transition> intra_option(const core::Transition& t) {
-    return core::intra_option(t, pending_->rewards, std::move(pending_->starts),
-                              sac_->config().gamma);
-  }
 
   struct Actor {             // learner: what it has had of one actor (by the actor's writer GID)
     uint64_t next = 0;       // the sequence number expected next

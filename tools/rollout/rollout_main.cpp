@@ -274,8 +274,8 @@ class Runner {
     layout_.actions = static_cast<int>(pipe_->action_count());
     if (cfg_.observe_points > 0) layout_.points = static_cast<int>(cfg_.observe_points);
     if (o.policy == "file") {
-      core::SacConfig acting;  // the evaluation graph's arithmetic (decision params.yaml)
-      acting.precision = core::Precision::kFloat32;
+      core::SacConfig acting;  // the evaluation graph's arithmetic
+      acting.precision = core::parse_precision(core::kGraphPrecision);
       agent_ = core::make_agent(o.kind, layout_, o.hidden, acting);
       agent_->load(o.policy_file);  // throws with the file named
     }

@@ -35,6 +35,9 @@ struct ObsBatch {
 // checkpoints are float64 either way (a checkpoint loads into a net of either precision).
 enum class Precision { kFloat64, kFloat32 };
 Precision parse_precision(const std::string& name);  // "float64" | "float32"; throws otherwise
+// The graphs' arithmetic where `sac.precision` is not set (decision params.yaml), and the
+// in-process evaluation's (iahrl_rollout): float32. Library users (SacConfig) default to float64.
+inline constexpr const char* kGraphPrecision = "float32";
 
 class Net {
  public:

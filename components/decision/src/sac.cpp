@@ -88,6 +88,13 @@ void to_monte_carlo(std::vector<Transition>& episode, double gamma) {
   }
 }
 
+double discounted_sum(const std::vector<double>& rewards, std::size_t from, double gamma) {
+  double sum = 0, discount = 1;
+  for (std::size_t j = from; j < rewards.size(); ++j, discount *= gamma)
+    sum += discount * rewards[j];
+  return sum;
+}
+
 std::vector<Transition> intra_option(const Transition& option, const std::vector<double>& rewards,
                                      std::vector<OptionStart> starts, double gamma) {
   std::vector<Transition> out;
@@ -96,16 +103,13 @@ std::vector<Transition> intra_option(const Transition& option, const std::vector
     if (start.offset == 0 || start.offset >= rewards.size())
       throw std::invalid_argument("intra_option: a start " + std::to_string(start.offset) +
                                   " steps into an option of " + std::to_string(rewards.size()));
-    double reward = 0, discount = 1;
-    for (std::size_t j = start.offset; j < rewards.size(); ++j, discount *= gamma)
-      reward += discount * rewards[j];
     Transition t = std::move(start.obs);
     t.ego2 = option.ego2;
     t.veh2 = option.veh2;
     t.mask2 = option.mask2;
     t.flat2 = option.flat2;
     t.action = option.action;
-    t.reward = reward;
+    t.reward = discounted_sum(rewards, start.offset, gamma);
     t.steps = static_cast<double>(rewards.size() - start.offset);
     t.done = option.done;
     out.push_back(std::move(t));

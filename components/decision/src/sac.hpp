@@ -123,6 +123,8 @@ void to_monte_carlo(std::vector<Transition>& episode, double gamma);
 // the same s', so each is an SMDP transition of that shorter duration: reward
 // sum_{j>=i} gamma^(j-i) r_j, steps k - i, the option's s' and done. Their starts are states the
 // behaviour actually ran through, so they are as off-policy as the option's own transition.
+// sum_{j>=from} gamma^(j-from) rewards[j]: an option's reward from `from` steps into it.
+double discounted_sum(const std::vector<double>& rewards, std::size_t from, double gamma);
 struct OptionStart {
   std::size_t offset = 0;
   Transition obs;  // s only
