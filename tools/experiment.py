@@ -108,8 +108,8 @@ def variant_of(method, a):
 
 def graph_sets(a, method):
     """The call's --set overrides as `iahrl launch` arguments (none for a method they leave as it
-    is: variant_of)."""
-    if a.variant and not variant_of(method, a):
+    is: variant_of; --set needs --variant)."""
+    if not variant_of(method, a):
         return []
     return [x for kv in a.set for x in ("--set", kv)]
 
