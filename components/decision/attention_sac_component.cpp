@@ -613,14 +613,12 @@ class AttentionSac {
   }
 
   // learner: which actor transitions the checkpoint holds, so that a restarted learner counts
-  // what it never learnt (<checkpoint>.actors: a first line "checkpoint <updates> <env_steps>",
-  // then one "gid next_sequence env_steps" line per actor). Written before the checkpoint: a file
-  // whose first line does not match the checkpoint loaded (a crash between the two writes, a
-  // file from another run) is ignored with a warning, and each actor's first transition then
-  // sets where it stands without counting steps or losses.
-  // <checkpoint>.actors holds the actors' state at this checkpoint and at the one before: it is
-  // written before the checkpoint, so a learner killed between the two writes resumes from the
-  // previous checkpoint and still finds that checkpoint's record.
+  // what it never learnt. <checkpoint>.actors holds two records, this checkpoint's and the one
+  // before's, each a line "checkpoint <updates> <env_steps>" and one "gid next_sequence
+  // env_steps" line per actor. It is written before the checkpoint, so a learner killed between
+  // the two writes resumes from the checkpoint before and still finds its record. A file with no
+  // record of the checkpoint loaded (a file from another run) is ignored with a warning, and each
+  // actor's first transition then sets where it stands without counting steps or losses.
   std::string actors_file() const { return checkpoint_ + ".actors"; }
   void save_actors() {
     std::string record = "checkpoint " + std::to_string(sac_->updates()) + " " +

@@ -394,6 +394,8 @@ TEST(Sac, IntraOptionTransitionsRunFromEachLaterStartToTheOptionsEnd) {
     if (j < 3) head += std::pow(gamma, static_cast<double>(j)) * rewards[j];
   }
   EXPECT_NEAR(whole, head + std::pow(gamma, 3) * out[0].reward, 1e-12);
+  EXPECT_NEAR(discounted_sum(rewards, 0, gamma), whole, 1e-12);  // the option's own reward
+  EXPECT_EQ(discounted_sum(rewards, 10, gamma), 0.0);            // nothing after its end
   // a start at the option's own beginning or after its end is refused
   std::vector<OptionStart> bad(1);
   bad[0].offset = 0;

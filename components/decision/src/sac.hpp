@@ -117,14 +117,15 @@ class DiscreteSac {
 // each transition terminal, so the critic's target is that return with no bootstrap.
 void to_monte_carlo(std::vector<Transition>& episode, double gamma);
 
+// sum_{j>=from} gamma^(j-from) rewards[j]: an option's reward from `from` steps into it.
+double discounted_sum(const std::vector<double>& rewards, std::size_t from, double gamma);
+
 // Intra-option transitions: a finished option (`option`: s, the behaviour, s', done; `rewards`:
 // its low-level rewards r_0..r_{k-1}) seen from a later start, the observation `start.obs` taken
 // i = start.offset steps into it (0 < i < k). The same behaviour then ran k - i more steps to
 // the same s', so each is an SMDP transition of that shorter duration: reward
 // sum_{j>=i} gamma^(j-i) r_j, steps k - i, the option's s' and done. Their starts are states the
 // behaviour actually ran through, so they are as off-policy as the option's own transition.
-// sum_{j>=from} gamma^(j-from) rewards[j]: an option's reward from `from` steps into it.
-double discounted_sum(const std::vector<double>& rewards, std::size_t from, double gamma);
 struct OptionStart {
   std::size_t offset = 0;
   Transition obs;  // s only
