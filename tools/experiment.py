@@ -384,8 +384,8 @@ def method_stats(runs, iahrl_sr):
     st["paired_dSR"], st["paired_p"] = None, None
     if iahrl_sr is not None and eps:
         diff, pv, k = paired_test(iahrl_sr, per_episode(runs, "success"))
-        if k:
-            st["paired_dSR"], st["paired_p"] = diff, pv
+        if k:  # rounded off float noise, so an exact half rounds alike here and from the CSV
+            st["paired_dSR"], st["paired_p"] = round(diff, 10), pv
     return st
 
 
