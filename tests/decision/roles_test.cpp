@@ -29,6 +29,10 @@ class DecisionRoles : public iahrl::testing::ComponentHarness {
            ("iahrl_roles_" + std::to_string(::getpid()) + "_" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
+    watch_log();
+  }
+  // Collects /rosout (again after start(), which drops the harness's inboxes).
+  void watch_log() {
     iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> opts;
     opts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
     opts.copy = true;
@@ -148,10 +152,7 @@ TEST_F(DecisionRoles, ARestartedLearnerFindsTheActorsOfTheCheckpointBefore) {
   }
   start({});  // the learner "killed": its checkpoint as it was before the last one
   fs::copy_file(dir_ / "l.ckpt.1", dir_ / "l.ckpt", fs::copy_options::overwrite_existing);
-  iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> opts;
-  opts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
-  opts.copy = true;
-  log_ = &inbox<rcl_interfaces::msg::Log>("/rosout", opts);
+  watch_log();
   auto pub = publisher<msg::Transition>("/decision/transitions",
                                         iahrl::graph::Qos::ros_default().keep_last(100));
   learner();
