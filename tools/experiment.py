@@ -17,7 +17,7 @@ so a later checkout reports it, and skips it, without the build directory. A stu
 changes the graph with --set COMPONENT.PARAM=VALUE (every training and evaluation graph of the
 call) under a --variant name of its own, which every run name and file of the call carries
 (<task>_<method>_<variant>_s<seed>), so the variants of a sweep never share a checkpoint. --actors N
-trains with N actor containers and one learner (the variant actors<N>; bringup/train/*_distributed.yaml). Each call rewrites results/<task>.csv (method, AR, AS, SR, CR as fractions,
+trains with N actor containers and one learner (the variant actors<N>; bringup/train/*_distributed.yaml). Each call rewrites (in --tables, default --results) results/<task>.csv (method, AR, AS, SR, CR as fractions,
 their standard deviation over seeds, the seed count), results/<task>_runs.csv (one row per run)
 and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
@@ -539,7 +539,11 @@ def main():
     p.add_argument("--actors", type=int, default=0,
                    help="train with N actor containers and one learner (bringup/train/<task>_<method>_"
                         "distributed.yaml); 0: one container. The runs are a variant of their own (actors<N>)")
-    p.add_argument("--results", default="results")
+    p.add_argument("--results", default="results",
+                   help="the results folder: its runs/ keeps every finished run's record")
+    p.add_argument("--tables", default="",
+                   help="where the call writes the tables and figures (default: --results); a lever's "
+                        "variant can keep its own (e.g. results/levers/utd12) beside the shared runs")
     p.add_argument("--build", default="build")
     a = p.parse_args()
     if a.actors < 0:
@@ -560,6 +564,7 @@ def main():
     iahrl = os.path.join(a.build, "bin", "iahrl")
     if not a.report and not os.access(iahrl, os.X_OK):
         sys.exit("%s not found: build first (tools/quickstart.sh test, or cmake --build build)" % iahrl)
+    tables = a.tables or a.results
     tasks = TASKS if a.all else [a.task]
     for task in tasks:
         methods = methods_of(task) if (a.all or not a.method) else [a.method]
@@ -574,9 +579,9 @@ def main():
         for records in rows.values():
             for record in records:
                 keep(record, a)
-        write_task(a.results, task, rows, learning_curves(a, task, rows))
-        print(open(os.path.join(a.results, task + ".md")).read())
-    write_summary(a.results)
+        write_task(tables, task, rows, learning_curves(a, task, rows))
+        print(open(os.path.join(tables, task + ".md")).read())
+    write_summary(tables)
 
 
 if __name__ == "__main__":

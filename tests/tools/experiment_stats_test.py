@@ -51,7 +51,8 @@ import tempfile
 with tempfile.TemporaryDirectory() as tmp:
     a = argparse.Namespace(build=os.path.join(tmp, "build"), results=os.path.join(tmp, "results"),
                            steps=600000, episodes=200, oracle_episodes=100, variant="", set=[])
-    base = {"task": "three_way", "seed": 0, "episodes": 200, "SR": 0.8}
+    base = {"task": "three_way", "seed": 0, "episodes": 200, "SR": 0.8, "CR": 0.2, "AR": 40.0,
+            "AS": 170.0, "policy": ""}
     ex.keep(dict(base, method="iahrl", steps=600000, SR=0.83), a)
     ex.keep(dict(base, method="iahrl", steps=150000, SR=0.75), a)
     ex.keep(dict(base, method="always_0", steps=0), a)
@@ -84,4 +85,15 @@ with tempfile.TemporaryDirectory() as tmp:
           "always_0" not in ex.finished_runs(a, "three_way"))
     a.variant, a.set = "sigma0.5", ["predictor.noise_sigma_m=0.5"]
     check("a predictor variant: baselines of its own", ex.variant_of("h_random", a) == "sigma0.5")
+    # --report --tables: the tables and figures go where it says, the shared runs stay where they are.
+    import subprocess
+    tables = os.path.join(tmp, "levers", "v")
+    out = subprocess.run([sys.executable, os.path.join(os.path.dirname(ex.__file__), "experiment.py"),
+                          "--task", "three_way", "--report", "--results", a.results, "--tables", tables,
+                          "--build", a.build], capture_output=True, text=True)
+    check("--tables: the report is written there (%s)" % out.stderr.strip()[-200:],
+          out.returncode == 0 and os.path.exists(os.path.join(tables, "three_way.md")) and
+          os.path.exists(os.path.join(tables, "three_way.csv")))
+    check("--tables: nothing is written beside the runs",
+          not os.path.exists(os.path.join(a.results, "three_way.md")))
 sys.exit(1 if failed else 0)
