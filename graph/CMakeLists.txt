@@ -6,10 +6,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(zstd REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(lz4 REQUIRED IMPORTED_TARGET liblz4)
 
-# Atomic whole-file writes, DDS-free so the component cores can link it too.
-add_library(iahrl_files STATIC src/atomic_file.cpp)
+# Atomic whole-file writes and CRC-32, DDS-free so the component cores can link it too.
+add_library(iahrl_files STATIC src/atomic_file.cpp src/crc32.cpp)
 target_include_directories(iahrl_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(iahrl_files PRIVATE iahrl_warnings)
+target_link_libraries(iahrl_files PRIVATE ZLIB::ZLIB iahrl_warnings)
 set_target_properties(iahrl_files PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(iahrl_graph SHARED

@@ -30,11 +30,10 @@
 #include <string>
 #include <utility>
 
-#include <zlib.h>
-
 #include "iahrl/driving/checked.hpp"
 #include "iahrl/graph/atomic_file.hpp"
 #include "iahrl/graph/component.hpp"
+#include "iahrl/graph/crc32.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/step_sync.hpp"
 #include "iahrl_msgs/msg/behaviors.hpp"
@@ -166,7 +165,8 @@ class AttentionSac {
     }
     if (ctx.describing()) return;
     sac_ = core::make_agent(policy_kind_, layout(), hidden, c);
-    signature_crc_ = crc_of(sac_->policy().signature());
+    const std::string signature = sac_->policy().signature();
+    signature_crc_ = iahrl::graph::crc32_of(std::as_bytes(std::span(signature)));
     if (role_ != "local" &&
         sac_->policy().params().size() > msg::PolicyParameters_Constants::MAX_PARAMETERS)
       throw GraphError("the " + policy_kind_ + " policy has " +
@@ -407,12 +407,6 @@ class AttentionSac {
 
   // --- distributed roles --------------------------------------------------------------------
 
-  static uint64_t crc_of(std::span<const std::byte> bytes) {
-    return crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
-                 static_cast<uInt>(bytes.size()));
-  }
-  static uint64_t crc_of(const std::string& text) { return crc_of(std::as_bytes(std::span(text))); }
-
   // The numbers of one state in each tensor of a Transition message.
   struct Counts {
     std::size_t ego, veh, mask, flat;
@@ -576,7 +570,8 @@ class AttentionSac {
     m->signature_crc32(signature_crc_);
     m->count(static_cast<uint64_t>(v.size()));
     std::copy_n(v.data(), v.size(), m->values().begin());
-    m->values_crc32(crc_of(std::as_bytes(std::span(v.data(), static_cast<std::size_t>(v.size())))));
+    m->values_crc32(iahrl::graph::crc32_of(
+        std::as_bytes(std::span(v.data(), static_cast<std::size_t>(v.size())))));
     params_pub_.publish(std::move(m));
     published_at_ = sac_->updates();
   }
@@ -590,7 +585,7 @@ class AttentionSac {
       return "the wrong size: " + std::to_string(p.count()) + " values, this policy has " +
              std::to_string(size);
     const auto values = std::as_bytes(std::span(p.values()).first(static_cast<std::size_t>(size)));
-    if (crc_of(values) != p.values_crc32())
+    if (iahrl::graph::crc32_of(values) != p.values_crc32())
       return "a bad checksum (version " + std::to_string(p.version()) + ")";
     return std::nullopt;
   }

@@ -8,8 +8,9 @@
 #include <filesystem>
 
 #include <lz4frame.h>
-#include <zlib.h>
 #include <zstd.h>
+
+#include "iahrl/graph/crc32.hpp"
 
 namespace iahrl::graph::mcap {
 
@@ -144,8 +145,7 @@ std::string decompress(const std::string& name, const uint8_t* in, std::size_t s
 }
 
 uint32_t crc(uint32_t seed, const void* data, std::size_t size) {
-  return static_cast<uint32_t>(
-      crc32(seed, static_cast<const Bytef*>(data), static_cast<uInt>(size)));
+  return crc32_of({static_cast<const std::byte*>(data), size}, seed);
 }
 
 // --- decoding -------------------------------------------------------------------------------

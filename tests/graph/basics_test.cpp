@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -16,6 +17,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "iahrl/graph/atomic_file.hpp"
+#include "iahrl/graph/crc32.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/executor.hpp"
 #include "iahrl/graph/loader.hpp"
@@ -286,4 +288,14 @@ TEST(AtomicFile, WritesReplacesAndKeepsTheOldFileOnFailure) {
   EXPECT_THROW(iahrl::graph::write_file_atomic(dir / "missing" / "f", "x"), std::runtime_error);
   EXPECT_EQ(read(), "second") << "the earlier file is intact";
   std::filesystem::remove_all(dir);
+}
+
+TEST(Crc32, IsTheStandardCrcAndContinuesFromASeed) {
+  const std::string_view check = "123456789";  // the CRC catalogue's check input
+  const auto bytes = std::as_bytes(std::span(check));
+  EXPECT_EQ(iahrl::graph::crc32_of(bytes), 0xCBF43926u);
+  EXPECT_EQ(iahrl::graph::crc32_of({}), 0u);
+  EXPECT_EQ(iahrl::graph::crc32_of(bytes.subspan(4), iahrl::graph::crc32_of(bytes.first(4))),
+            0xCBF43926u)
+      << "a CRC fed in two pieces equals the CRC of the whole";
 }

@@ -1,7 +1,6 @@
 #include "sac.hpp"
 
 #include <malloc.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +11,7 @@
 #include <string_view>
 
 #include "iahrl/graph/atomic_file.hpp"
+#include "iahrl/graph/crc32.hpp"
 
 namespace iahrl::decision {
 
@@ -392,9 +392,7 @@ void DiscreteSac::save_policy(const std::string& path) const {
 namespace {
 
 void write_with_crc(const std::string& path, Out& o) {
-  const uint32_t crc = static_cast<uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(o.b.data()), static_cast<uInt>(o.b.size())));
-  o.pod(crc);
+  o.pod(iahrl::graph::crc32_of(std::as_bytes(std::span(o.b))));
   try {
     iahrl::graph::write_file_atomic(path, std::string_view(o.b.data(), o.b.size()));
   } catch (const std::runtime_error& e) {
@@ -418,9 +416,7 @@ void DiscreteSac::load(const std::string& path) {
     throw std::runtime_error("checkpoint " + path + ": not an iahrl SAC checkpoint or policy file");
   uint32_t stored;
   std::memcpy(&stored, b.data() + b.size() - 4, 4);
-  const uint32_t crc = static_cast<uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(b.data()), static_cast<uInt>(b.size() - 4)));
-  if (crc != stored)
+  if (iahrl::graph::crc32_of(std::as_bytes(std::span(b).first(b.size() - 4))) != stored)
     throw std::runtime_error("checkpoint " + path + ": checksum mismatch (corrupt)");
   In in{b, sizeof kMagic, path};
   if (const auto v = in.pod<uint32_t>(); v != kVersion)
