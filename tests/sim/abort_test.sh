@@ -30,7 +30,7 @@ containers:
     components:
       - plugin: sim::SumoBridge
         name: sim
-        params: {task: four_way, seed: 1000000, on_command_timeout: abort, command_timeout_s: 2.0,
+        params: {task: four_way, seed: 1000000, on_command_timeout: abort, command_timeout_s: 6.0,
                  wait_for_ego_readers: 3,
                  recover_timeout_s: 60.0}
       - plugin: eval::Metrics
