@@ -1,12 +1,15 @@
 // control::PidController: follows the selected behaviour's full-rate trajectory. For each step
 // the framework's StepSync hands it the ego state and the decision of that step together
 // (lockstep: matching stamps), and it publishes the command for that step. Gains in params.yaml.
+// The speed loop's integrator and derivative start afresh at each episode's start (a new episode,
+// or its start offered again: driving::EpisodeStarts).
 
 #include <cmath>
 #include <optional>
 #include <string>
 
 #include "iahrl/driving/checked.hpp"
+#include "iahrl/driving/episode_start.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl/graph/step_sync.hpp"
@@ -24,7 +27,10 @@ namespace msg = iahrl_msgs::msg;
 class PidController {
  public:
   explicit PidController(Context& ctx)
-      : ctx_(ctx), ctl_(read(ctx)), pub_(ctx.publisher<msg::ControlCommand>("control/command")) {
+      : ctx_(ctx),
+        ctl_(read(ctx)),
+        pub_(ctx.publisher<msg::ControlCommand>("control/command")),
+        starts_(ctx) {
     step_s_ = ctx.param<double>("step_s", 0.1);
     // The gains and the lookahead may change while running (`ros2 param set /controller
     // speed.kp 0.8`); the rest is read once.
@@ -80,6 +86,7 @@ class PidController {
   }
 
   void act(const msg::EgoState& e, const msg::Decision& d) {
+    if (starts_.is_start(e.stamp())) ctl_.reset();  // also a start offered again
     const auto& b = d.behavior();
     const auto n = static_cast<long>(b.point_count());
     traj_.x.assign(b.x_m().begin(), b.x_m().begin() + n);
@@ -104,6 +111,7 @@ class PidController {
   Context& ctx_;
   iahrl::control::TrackingController ctl_;
   iahrl::graph::Publisher<msg::ControlCommand> pub_;
+  iahrl::driving::EpisodeStarts starts_;
   double step_s_ = 0.1;
   iahrl::control::Trajectory traj_;  // buffers reused every step
   iahrl::driving::EgoKinematics ego_;

@@ -2,13 +2,15 @@
 // H-RANDOM (a uniformly random behaviour every H steps) baselines, and `fixed` (always the
 // behaviour `action`: what one low-level behaviour does on its own). For every step's
 // /imagination/behaviors it publishes /decision/behavior with the chosen behaviour, uniform
-// probabilities and no attention. Seeded: the draws of episode e come from (seed, e).
+// probabilities and no attention. Seeded: the draws of episode e come from (seed, e), counted
+// from the episode's start (driving::EpisodeStarts: a start offered again starts them again).
 
 #include <optional>
 #include <random>
 #include <string>
 
 #include "iahrl/driving/checked.hpp"
+#include "iahrl/driving/episode_start.hpp"
 #include "iahrl/graph/component.hpp"
 #include "iahrl/graph/errors.hpp"
 #include "iahrl_msgs/msg/behaviors.hpp"
@@ -39,7 +41,8 @@ class RandomPolicy {
         horizon_(ctx.param<int64_t>("horizon_steps", 30)),
         seed_(static_cast<uint64_t>(ctx.param<int64_t>("seed", 0))),
         action_(ctx.param<int64_t>("action", 0)),
-        pub_(ctx.publisher<msg::Decision>("decision/behavior")) {
+        pub_(ctx.publisher<msg::Decision>("decision/behavior")),
+        starts_(ctx) {
     if (action_ < 0) throw GraphError("action must be >= 0");
     if (horizon_ < 1) throw GraphError("horizon_steps must be >= 1");
     iahrl::graph::SubscriptionOptions<msg::Behaviors> opts;
@@ -56,9 +59,13 @@ class RandomPolicy {
     const uint64_t step = b.stamp().step(), episode = b.stamp().episode();
     if (last_step_ && *last_step_ == step) return;
     last_step_ = step;
-    if (!episode_ || *episode_ != episode) {
+    const bool again = episode_ && *episode_ == episode && step != episode_start_ &&
+                       starts_.is_start(b.stamp());  // the start offered once more
+    if (!episode_ || *episode_ != episode || again) {
+      if (again) high_level_step_ = high_level_at_start_;  // the first offer's draw is undone
       episode_ = episode;
       episode_start_ = step;
+      high_level_at_start_ = high_level_step_;
       rng_.seed(seed_ * 0x9E3779B97F4A7C15ULL + episode);
     }
     const uint64_t in_episode = step - episode_start_;
@@ -91,9 +98,10 @@ class RandomPolicy {
   uint64_t seed_;
   int64_t action_;
   iahrl::graph::Publisher<msg::Decision> pub_;
+  iahrl::driving::EpisodeStarts starts_;
   std::mt19937_64 rng_;
   std::optional<uint64_t> last_step_, episode_;
-  uint64_t episode_start_ = 0, chosen_ = 0, high_level_step_ = 0;
+  uint64_t episode_start_ = 0, chosen_ = 0, high_level_step_ = 0, high_level_at_start_ = 0;
 };
 
 }  // namespace decision

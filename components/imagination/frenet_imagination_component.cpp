@@ -162,6 +162,9 @@ class FrenetImagination {
         std::clamp<uint32_t>(task_->action_count(), 1, msg::Behaviors_Constants::CAPACITY);
     const bool lane_change = task_->target_lane() >= 0;
     if (lane_change && (!target_episode_ || *target_episode_ != episode)) return false;
+    // An episode's start (the task's step; also a start offered again, driving::EpisodeStarts)
+    // plans from the ego's state, not from the cycle before it.
+    if (ego.stamp().step() == task_->stamp().step()) previous_.fill(std::nullopt);
 
     const double kappa = std::tan(ego.steer_rad()) / std::max(0.1, ego.wheelbase_m());
     core::PlanInput in;

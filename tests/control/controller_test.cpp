@@ -13,6 +13,7 @@
 #include "iahrl_msgs/msg/control_command.hpp"
 #include "iahrl_msgs/msg/decision.hpp"
 #include "iahrl_msgs/msg/ego_state.hpp"
+#include "iahrl_msgs/msg/task_info.hpp"
 #include "tracking_controller.hpp"
 
 namespace iahrl::control {
@@ -213,6 +214,56 @@ TEST_F(PidControllerComponent, RejectsAnOversizedBehaviour) {
   ego_pub.publish(e);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(commands.size(), 0u);
+}
+
+// An episode's start offered again (sim::SumoBridge after an unanswered start: the same episode,
+// a new step, its /sim/task published again first) starts the speed loop afresh: the same inputs
+// give the same command as at the first offer, not one with a step of integrated error in it.
+TEST_F(PidControllerComponent, AStartOfferedAgainStartsTheSpeedLoopAfresh) {
+  load("control::PidController", "controller",
+       "{speed: {kp: 0.5, ki: 2.0, kd: 0.0}, lookahead_min_m: 3.0, lookahead_time_s: 0.6}");
+  auto& commands = inbox<iahrl_msgs::msg::ControlCommand>("/control/command");
+  auto task_pub = publisher<iahrl_msgs::msg::TaskInfo>("/sim/task", graph::Qos::latched());
+  auto ego_pub = publisher<iahrl_msgs::msg::EgoState>("/sim/ego");
+  auto dec_pub = publisher<iahrl_msgs::msg::Decision>("/decision/behavior");
+  ASSERT_TRUE(wait_matched(task_pub));
+  ASSERT_TRUE(wait_matched(ego_pub));
+  ASSERT_TRUE(wait_matched(dec_pub));
+  iahrl_msgs::msg::Decision d;
+  auto& b = d.behavior();
+  b.point_count(50);
+  b.dt_s(0.1);
+  for (int i = 0; i < 50; ++i) {
+    b.x_m()[i] = i * 0.8;
+    b.speed_mps()[i] = 8.0;
+  }
+  auto step = [&](uint64_t k, bool start) {
+    if (start) {
+      iahrl_msgs::msg::TaskInfo t;
+      t.stamp().step(k);
+      t.target_lane(-1);
+      task_pub.publish(t);
+      std::this_thread::sleep_for(200ms);  // the bridge publishes the task before the step
+    }
+    iahrl_msgs::msg::EgoState e;
+    e.stamp().step(k);
+    e.speed_mps(7.8);  // 0.2 m/s below the reference: inside the integral's zone
+    ego_pub.publish(e);
+    d.stamp().step(k);
+    dec_pub.publish(d);
+  };
+  step(10, true);
+  ASSERT_TRUE(commands.wait(1));
+  step(11, false);  // a step into the episode: the integral has grown
+  ASSERT_TRUE(commands.wait(2));
+  step(12, true);  // the start offered again
+  ASSERT_TRUE(commands.wait(3));
+  const auto c = commands.samples();
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_GT(c[1].throttle(), c[0].throttle()) << "the integral acts within an episode";
+  EXPECT_EQ(c[2].throttle(), c[0].throttle()) << "a start offered again resets it";
+  EXPECT_EQ(c[2].brake(), c[0].brake());
+  EXPECT_EQ(c[2].steering_rad(), c[0].steering_rad());
 }
 
 // A malformed peer (Cyclone DDS, another vendor) publishes on /sim/ego beside the simulator:

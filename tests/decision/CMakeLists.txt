@@ -16,3 +16,5 @@ iahrl_add_isolated_test(decision_distributed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh $<TARGET_FILE:iahrl> ${PROJECT_SOURCE_DIR}
   TIMEOUT 400)
 set_tests_properties(decision_distributed PROPERTIES SKIP_RETURN_CODE 77)
+# decision::RandomPolicy in the harness: a start offered again draws as a fresh start does.
+iahrl_add_gtest(decision_random_policy_test SOURCES random_policy_test.cpp LIBS iahrl_test_support TIMEOUT 120)

@@ -23,8 +23,8 @@ export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-97} ROS_LOCALHOST_ONLY=1
 episodes=6
 
 # command_timeout_s is 6 s so that the respawned container has loaded every component before the
-# next episode starts: under ASan its load took 2 s, and a start offered again is not yet the same
-# episode for components that handled the first offer (README, the known limit).
+# next episode starts (under ASan its load took 2 s). A start offered to a partly loaded stack is
+# offered again, and drives the same episode (driving::EpisodeStarts); 6 s keeps that rare.
 bringup() {  # $1: output directory of the metrics
   cat <<YAML
 localhost_only: true
