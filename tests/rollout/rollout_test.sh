@@ -26,10 +26,17 @@ lines() { grep -oE 'episode [0-9]+ \(seed [0-9]+\): [a-z_]+ after [0-9]+ steps, 
 
 compare() {  # name, rollout args, launch args
   local name=$1 rargs=$2 largs=$3
+  local rc=0
   # shellcheck disable=SC2086
-  "$build/bin/iahrl_rollout" $rargs >"$work/$name.rollout" 2>&1
+  "$build/bin/iahrl_rollout" $rargs >"$work/$name.rollout" 2>&1 || rc=$?
+  if [[ $rc -ne 0 ]]; then
+    echo "FAIL: $name: iahrl_rollout exited $rc"; tail -20 "$work/$name.rollout"; exit 1
+  fi
   # shellcheck disable=SC2086
-  "$build/bin/iahrl" launch $largs --set metrics.output_dir="$work/$name" >"$work/$name.graph" 2>&1
+  "$build/bin/iahrl" launch $largs --set metrics.output_dir="$work/$name" >"$work/$name.graph" 2>&1 || rc=$?
+  if [[ $rc -ne 0 ]]; then
+    echo "FAIL: $name: the graph's launch exited $rc"; tail -20 "$work/$name.graph"; exit 1
+  fi
   lines "$work/$name.rollout" >"$work/$name.a"
   lines "$work/$name.graph" >"$work/$name.b"
   if [[ ! -s $work/$name.a ]] || ! diff "$work/$name.a" "$work/$name.b"; then
