@@ -122,8 +122,8 @@ class AttentionSac {
     c.alpha0 = ctx.param<double>("sac.alpha0", c.alpha0);
     c.target_entropy_ratio = ctx.param<double>("sac.target_entropy_ratio", c.target_entropy_ratio);
     try {
-      c.precision =
-          core::parse_precision(ctx.param<std::string>("sac.precision", core::kGraphPrecision));
+      c.precision = core::parse_precision(
+          ctx.param<std::string>("sac.precision", core::precision_name(core::kGraphPrecision)));
     } catch (const std::invalid_argument& e) {
       throw GraphError(std::string("sac.") + e.what());
     }

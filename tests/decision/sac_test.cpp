@@ -115,6 +115,8 @@ TEST(Nets, Float32MatchesFloat64) {
   auto m64 = make_mlp_net(24, 32, 3, 7), m32 = make_mlp_net(24, 32, 3, 7, Precision::kFloat32);
   float32_matches_float64(*m64, *m32, random_batch(16, 3, 1, 1, 24, 22));
   EXPECT_EQ(parse_precision("float32"), Precision::kFloat32);
+  for (Precision p : {Precision::kFloat64, Precision::kFloat32})
+    EXPECT_EQ(parse_precision(precision_name(p)), p);
   EXPECT_THROW(parse_precision("half"), std::invalid_argument);
 }
 
@@ -245,9 +247,7 @@ TEST_P(SacPrecision, SolvesAChainMdp) {
 
 INSTANTIATE_TEST_SUITE_P(Both, SacPrecision,
                          ::testing::Values(Precision::kFloat64, Precision::kFloat32),
-                         [](const auto& info) {
-                           return info.param == Precision::kFloat64 ? "float64" : "float32";
-                         });
+                         [](const auto& info) { return precision_name(info.param); });
 
 TEST(Sac, SamplingGivenProbabilitiesIsActing) {
   // Two agents with the same seed: one acts from the state, the other samples from the

@@ -275,7 +275,7 @@ class Runner {
     if (cfg_.observe_points > 0) layout_.points = static_cast<int>(cfg_.observe_points);
     if (o.policy == "file") {
       core::SacConfig acting;  // the evaluation graph's arithmetic
-      acting.precision = core::parse_precision(core::kGraphPrecision);
+      acting.precision = core::kGraphPrecision;
       agent_ = core::make_agent(o.kind, layout_, o.hidden, acting);
       agent_->load(o.policy_file);  // throws with the file named
     }

@@ -361,4 +361,6 @@ Precision parse_precision(const std::string& name) {
   throw std::invalid_argument("precision must be float64 or float32 (got '" + name + "')");
 }
 
+const char* precision_name(Precision p) { return p == Precision::kFloat32 ? "float32" : "float64"; }
+
 }  // namespace iahrl::decision

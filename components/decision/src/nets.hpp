@@ -35,9 +35,10 @@ struct ObsBatch {
 // checkpoints are float64 either way (a checkpoint loads into a net of either precision).
 enum class Precision { kFloat64, kFloat32 };
 Precision parse_precision(const std::string& name);  // "float64" | "float32"; throws otherwise
+const char* precision_name(Precision p);             // the name parse_precision reads
 // The graphs' arithmetic where `sac.precision` is not set (decision params.yaml), and the
 // in-process evaluation's (iahrl_rollout): float32. Library users (SacConfig) default to float64.
-inline constexpr const char* kGraphPrecision = "float32";
+inline constexpr Precision kGraphPrecision = Precision::kFloat32;
 
 class Net {
  public:
