@@ -153,6 +153,20 @@ TEST(TrackingController, ReconfigureValidatesAndKeepsTheState) {
 
 class PidControllerComponent : public testing::ComponentHarness {};
 
+// A decision for `step` whose behaviour runs straight along +x at 8 m/s.
+iahrl_msgs::msg::Decision straight_at_8(uint64_t step) {
+  iahrl_msgs::msg::Decision d;
+  d.stamp().step(step);
+  auto& b = d.behavior();
+  b.point_count(50);
+  b.dt_s(0.1);
+  for (int i = 0; i < 50; ++i) {
+    b.x_m()[i] = i * 0.8;
+    b.speed_mps()[i] = 8.0;
+  }
+  return d;
+}
+
 TEST_F(PidControllerComponent, AnswersEachStepOnceWhenEgoAndDecisionMatch) {
   load("control::PidController", "controller",
        "{speed: {kp: 1.0, ki: 0.1, kd: 0.0}, lookahead_min_m: 3.0, lookahead_time_s: 0.6}");
@@ -168,18 +182,7 @@ TEST_F(PidControllerComponent, AnswersEachStepOnceWhenEgoAndDecisionMatch) {
     e.y_m(0.5);
     ego_pub.publish(e);
   };
-  auto send_decision = [&](uint64_t step) {
-    iahrl_msgs::msg::Decision d;
-    d.stamp().step(step);
-    auto& b = d.behavior();
-    b.point_count(50);
-    b.dt_s(0.1);
-    for (int i = 0; i < 50; ++i) {
-      b.x_m()[i] = i * 0.8;
-      b.speed_mps()[i] = 8.0;
-    }
-    dec_pub.publish(d);
-  };
+  auto send_decision = [&](uint64_t step) { dec_pub.publish(straight_at_8(step)); };
   send_ego(0);
   std::this_thread::sleep_for(200ms);
   EXPECT_EQ(commands.size(), 0u) << "no behaviour for step 0 yet";
@@ -229,14 +232,6 @@ TEST_F(PidControllerComponent, AStartOfferedAgainStartsTheSpeedLoopAfresh) {
   ASSERT_TRUE(wait_matched(task_pub));
   ASSERT_TRUE(wait_matched(ego_pub));
   ASSERT_TRUE(wait_matched(dec_pub));
-  iahrl_msgs::msg::Decision d;
-  auto& b = d.behavior();
-  b.point_count(50);
-  b.dt_s(0.1);
-  for (int i = 0; i < 50; ++i) {
-    b.x_m()[i] = i * 0.8;
-    b.speed_mps()[i] = 8.0;
-  }
   auto step = [&](uint64_t k, bool start) {
     if (start) {
       iahrl_msgs::msg::TaskInfo t;
@@ -249,8 +244,7 @@ TEST_F(PidControllerComponent, AStartOfferedAgainStartsTheSpeedLoopAfresh) {
     e.stamp().step(k);
     e.speed_mps(7.8);  // 0.2 m/s below the reference: inside the integral's zone
     ego_pub.publish(e);
-    d.stamp().step(k);
-    dec_pub.publish(d);
+    dec_pub.publish(straight_at_8(k));
   };
   step(10, true);
   ASSERT_TRUE(commands.wait(1));
@@ -316,16 +310,7 @@ TEST_F(PidControllerComponent, AMalformedPeerNeitherStopsNorChangesTheCommands) 
         std::this_thread::sleep_for(20ms);
       }
       ego_pub.publish(e);
-      iahrl_msgs::msg::Decision d;
-      d.stamp().step(step);
-      auto& b = d.behavior();
-      b.point_count(50);
-      b.dt_s(0.1);
-      for (int i = 0; i < 50; ++i) {
-        b.x_m()[i] = i * 0.8;
-        b.speed_mps()[i] = 8.0;
-      }
-      dec_pub.publish(d);
+      dec_pub.publish(straight_at_8(step));
       EXPECT_TRUE(commands.wait(step + 1)) << "no command for step " << step;
     }
     std::this_thread::sleep_for(200ms);
