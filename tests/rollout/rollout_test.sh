@@ -24,19 +24,22 @@ trap 'rm -rf "$work"' EXIT
 cd "$src"
 lines() { grep -oE 'episode [0-9]+ \(seed [0-9]+\): [a-z_]+ after [0-9]+ steps, return [-0-9.e+]+' "$1"; }
 
+# Runs "$@" into the log $1; a non-zero exit fails the test with its status and the log's tail.
+logged() {
+  local log=$1 rc=0
+  shift
+  "$@" >"$log" 2>&1 || rc=$?
+  if [[ $rc -ne 0 ]]; then
+    echo "FAIL: ${*:1:2} exited $rc"; tail -20 "$log"; exit 1
+  fi
+}
+
 compare() {  # name, rollout args, launch args
   local name=$1 rargs=$2 largs=$3
-  local rc=0
   # shellcheck disable=SC2086
-  "$build/bin/iahrl_rollout" $rargs >"$work/$name.rollout" 2>&1 || rc=$?
-  if [[ $rc -ne 0 ]]; then
-    echo "FAIL: $name: iahrl_rollout exited $rc"; tail -20 "$work/$name.rollout"; exit 1
-  fi
+  logged "$work/$name.rollout" "$build/bin/iahrl_rollout" $rargs
   # shellcheck disable=SC2086
-  "$build/bin/iahrl" launch $largs --set metrics.output_dir="$work/$name" >"$work/$name.graph" 2>&1 || rc=$?
-  if [[ $rc -ne 0 ]]; then
-    echo "FAIL: $name: the graph's launch exited $rc"; tail -20 "$work/$name.graph"; exit 1
-  fi
+  logged "$work/$name.graph" "$build/bin/iahrl" launch $largs --set metrics.output_dir="$work/$name"
   lines "$work/$name.rollout" >"$work/$name.a"
   lines "$work/$name.graph" >"$work/$name.b"
   if [[ ! -s $work/$name.a ]] || ! diff "$work/$name.a" "$work/$name.b"; then
