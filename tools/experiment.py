@@ -37,11 +37,16 @@ import sys
 import time
 
 TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
-METHODS = ["random", "h_random", "always_0", "always_1", "always_2", "sumo", "hctrl", "iahrl", "oracle"]
+METHODS = ["random", "h_random", "always_0", "always_1", "always_2", "sumo", "hctrl", "iahrl", "oracle",
+           "oracle_frozen"]
 LEARNING = {"iahrl", "hctrl"}
 # Scripted and privileged high levels on the in-process stack (build/bin/iahrl_rollout, which
 # drives exactly the graph's episodes; tests/rollout): deterministic, one run each.
-ROLLOUT = {"always_0", "always_1", "always_2", "oracle"}
+ROLLOUT = {"always_0", "always_1", "always_2", "oracle", "oracle_frozen"}
+# The privileged high levels: oracle re-simulates every behaviour with the episode's own future;
+# oracle_frozen with the future frozen at each decision (iahrl_rollout --future frozen: no later
+# insertions, no speed noise), what the current state alone predicts.
+ORACLES = {"oracle", "oracle_frozen"}
 DETERMINISTIC = ROLLOUT | {"sumo"}
 ACTIONS = {"lane_change": 3}  # behaviours per task (2 elsewhere)
 
@@ -123,7 +128,7 @@ def run(iahrl, task, method, seed, a):
     out = os.path.join(exp, "runs", name)
     os.makedirs(out, exist_ok=True)
     shipped = a.shipped_seed0 and seed == 0 and method in LEARNING
-    episodes = a.oracle_episodes if method == "oracle" else a.episodes
+    episodes = a.oracle_episodes if method in ORACLES else a.episodes
     want = {"task": task, "method": method, "seed": seed, "episodes": episodes,
             "curve_every": a.curve_every if method in LEARNING and not shipped else 0,
             "steps": a.steps if method in LEARNING and not shipped else 0,
@@ -147,10 +152,11 @@ def run(iahrl, task, method, seed, a):
     sets = []
     t0 = time.time()
     if method in ROLLOUT:
-        policy = "oracle" if method == "oracle" else "fixed:" + method[7:]
+        policy = "oracle" if method in ORACLES else "fixed:" + method[7:]
+        future = ["--future", "frozen"] if method == "oracle_frozen" else []
         rollout = os.path.join(a.build, "bin", "iahrl_rollout")
         rc = launch([rollout, "--task", task, "--policy", policy, "--episodes", str(episodes), "--seed", "1000000",
-                     "--method", method, "--out", out, "--stem", "result"] + rollout_sets(a, method),
+                     "--method", method, "--out", out, "--stem", "result"] + future + rollout_sets(a, method),
                     "eval  " + name, episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
@@ -283,7 +289,7 @@ def finished_runs(a, task):
     for method in methods_of(task):
         for seed in range(1000):
             name = run_name(task, method, seed, variant_of(method, a))
-            episodes = a.oracle_episodes if method == "oracle" else a.episodes
+            episodes = a.oracle_episodes if method in ORACLES else a.episodes
 
             def fits(record, steps):
                 return record is not None and record.get("episodes") == episodes and \
@@ -413,8 +419,9 @@ def write_task(results_dir, task, rows, curves):
                 "the per-episode means across seeds]; AS: mean [95% interval]; ± the standard deviation over seeds. "
                 "Paired: IAHRL's success rate minus the method's on the same episodes, with the p-value of a "
                 "two-sided sign-flip permutation test. oracle is privileged (it re-simulates every behaviour) and "
-                "bounds what a high level can win; it runs the first of the others' episodes only (its episodes "
-                "column).\n\n")
+                "bounds what a high level can win; oracle_frozen re-simulates every behaviour on the traffic "
+                "frozen at the decision (no later insertions, no speed noise): what the current state alone "
+                "allows. Both run the first of the others' episodes only (their episodes column).\n\n")
         f.write("| method | AR | AS | SR | CR | seeds | episodes | paired ΔSR (p) |\n"
                 "|---|---:|---:|---:|---:|---:|---:|---:|\n")
         for method, st in stats.items():
@@ -443,8 +450,8 @@ def write_task(results_dir, task, rows, curves):
             axes[0].plot(xs, [p[1] for p in c], marker="o", label=label)
             axes[1].plot(xs, [p[4] for p in c], marker="o", label=label)
         for m, sr in curves["baselines"].items():
-            if m.startswith("always_") or m in ("oracle", "h_random"):
-                axes[0].axhline(sr, linestyle="--", linewidth=1, color="grey" if m != "oracle" else "black")
+            if m.startswith("always_") or m in ORACLES or m == "h_random":
+                axes[0].axhline(sr, linestyle="--", linewidth=1, color="black" if m in ORACLES else "grey")
                 axes[0].annotate(m + " (evaluation episodes)", (0, sr), fontsize=7, va="bottom")
         axes[0].set_ylabel("success rate (greedy, calibration episodes)")
         axes[0].set_ylim(0, 1.02)

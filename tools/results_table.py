@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Prints the results table (Markdown) from results/<task>.csv, written by tools/experiment.py, with
 the paper's success / collision rates beside ours. Learning methods show the mean and standard
-deviation over their seeds. always_k (behaviour k throughout) and the privileged oracle have no
-counterpart in the paper.
+deviation over their seeds. always_k (behaviour k throughout) and the privileged oracles (oracle: the episode's own future;
+oracle_frozen: the traffic frozen at each decision) have no counterpart in the paper.
 
     tools/results_table.py [RESULTS_DIR]     (default: results)
 """
@@ -11,7 +11,8 @@ import os
 import sys
 
 TASKS = ["three_way", "four_way", "five_way", "roundabout", "lane_change"]
-METHODS = ["random", "h_random", "always_0", "always_1", "always_2", "sumo", "hctrl", "iahrl", "oracle"]
+METHODS = ["random", "h_random", "always_0", "always_1", "always_2", "sumo", "hctrl", "iahrl", "oracle",
+           "oracle_frozen"]
 # SR / CR in the paper (CARLA); "sumo" stands for the paper's CARLA autopilot.
 PAPER = {
     "random": [(0.57, 0.01), (0.65, 0.06), (0.54, 0.03), (0.02, 0.05), (0.47, 0.53)],

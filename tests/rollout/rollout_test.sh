@@ -13,7 +13,11 @@
 #     policy to the records (the oracle's choices, and the paired advantage of each behaviour),
 #     each policy file drives an episode, and a file that is not a record is refused;
 #  4. --explain accounts for every collision of always-go (one line each, the shares) and does not
-#     change the episodes.
+#     change the episodes;
+#  5. --future frozen: the branches' frozen traffic never leaks into the committed run (labelling
+#     always-go's decisions with frozen branches leaves its episodes as they were), the frozen
+#     oracle records one row per decision, each its best, and a policy it does not apply to is
+#     refused.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -113,3 +117,26 @@ if [[ $explained -ne $collided || $summary != "$collided" ]]; then
   echo "FAIL: $collided collisions, $explained explained, summary says ${summary:-nothing}"; exit 1
 fi
 echo "ok: --explain accounts for the $collided collisions of always-go"
+
+# 5. --future frozen
+"$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 --seed 1000000 \
+  --future frozen --record "$work/go_frozen.csv" >"$work/go_frozen" 2>&1
+if ! diff <(lines "$work/go") <(lines "$work/go_frozen"); then
+  echo "FAIL: labelling always-go's decisions with frozen branches changed its episodes"; exit 1
+fi
+"$build/bin/iahrl_rollout" --task four_way --policy oracle --future frozen --episodes 4 \
+  --seed 1000000 --record "$work/oracle_frozen.csv" >"$work/oracle_frozen" 2>&1
+decisions=$(sed -nE 's/.*, ([0-9]+) oracle decisions\).*/\1/p' "$work/oracle_frozen")
+rows=$(($(wc -l <"$work/oracle_frozen.csv") - 1))
+episodes=$(lines "$work/oracle_frozen" | wc -l)
+if [[ -z $decisions || $rows -ne $decisions || $episodes -ne 4 ]]; then
+  echo "FAIL: the frozen oracle: $episodes episodes, ${decisions:-?} decisions, $rows rows"; exit 1
+fi
+awk -F, 'NR > 1 && $4 != $5 { bad = 1 } END { exit bad }' "$work/oracle_frozen.csv" ||
+  { echo "FAIL: a frozen oracle row whose choice is not its best"; exit 1; }
+rc=0
+"$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --future frozen >"$work/bad" 2>&1 || rc=$?
+if [[ $rc -ne 2 ]] || ! grep -q "only with --policy oracle or --record" "$work/bad"; then
+  echo "FAIL: --future frozen without the oracle or --record was not refused (exit $rc)"; cat "$work/bad"; exit 1
+fi
+echo "ok: frozen branches leave the committed episodes as they are; $rows frozen oracle decisions"

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -98,6 +100,32 @@ TEST(SumoEnv, SameSeedSameEpisodeBitForBit) {
   EXPECT_FALSE(a == b) << "another seed, another episode";
   SumoEnv other(config_for("four_way"));
   EXPECT_TRUE(run(other, 11, 300, 6.0) == a) << "a fresh environment too";
+}
+
+// freeze_traffic() (the oracle's --future frozen): the inflow inserts vehicles into an episode,
+// and after a freeze nobody enters any more until the next reset.
+TEST(SumoEnv, FrozenTrafficAdmitsNobodyUntilTheNextReset) {
+  SumoEnv env(config_for("roundabout"));
+  ASSERT_GT(env.config().task.inflow_vph, 0);
+  EXPECT_THROW(env.freeze_traffic(), std::logic_error) << "no episode yet";
+  const Actuation stand{0.0, 1.0, 0.0};
+  // Vehicles seen within 300 steps of step 10 that were not there at step 10.
+  auto entered = [&](bool freeze) {
+    env.reset(5);
+    for (int i = 0; i < 10; ++i) env.step(stand);
+    if (freeze) env.freeze_traffic();
+    EXPECT_EQ(env.traffic_frozen(), freeze);
+    std::set<std::string> before, after;
+    for (const auto& o : env.objects()) before.insert(o.sumo_id);
+    for (int i = 0; i < 300 && !env.step(stand).done; ++i)
+      for (const auto& o : env.objects())
+        if (!before.contains(o.sumo_id)) after.insert(o.sumo_id);
+    return after.size();
+  };
+  EXPECT_GT(entered(false), 0u) << "the inflow inserts vehicles";
+  EXPECT_EQ(entered(true), 0u) << "a newcomer was observed after the freeze";
+  env.reset(5);
+  EXPECT_FALSE(env.traffic_frozen()) << "reset ends the freeze";
 }
 
 TEST(SumoEnv, RewardsOnScriptedRuns) {

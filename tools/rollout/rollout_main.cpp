@@ -22,6 +22,11 @@
 // `--objective discounted` ranks the branches by the discounted return sum gamma^t r_t instead,
 // what the learned high level maximises: how good the best choice under the training objective
 // is, with perfect foresight.
+// `--future frozen` takes the foresight away: every branch runs, from the decision on, on the
+// traffic present at the decision driven without noise (sim::SumoEnv::freeze_traffic: no later
+// insertions, no speed noise), and the chosen behaviour is then run on the real traffic. The gap
+// between this oracle and the exact one (`--future exact`, the default) is what the traffic's
+// random future is worth to a choice; the rest of the oracle's gain is in the current state.
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
@@ -68,7 +73,8 @@ namespace core = iahrl::decision;
       "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
       "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
       "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
-      "         [--gamma G (0.99)] [--out DIR] [--stem NAME] [--method NAME]\n"
+      "         [--gamma G (0.99)] [--future exact|frozen (exact)]\n"
+      "         [--out DIR] [--stem NAME] [--method NAME]\n"
       "         [--set key=value]...\n",
       problem.c_str());
   std::exit(2);
@@ -82,6 +88,7 @@ struct Options {
   uint64_t seed = 1000000, decision_seed = 1;
   int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
   std::string objective = "metrics";
+  std::string future = "exact";
   double gamma = 0.99;
   std::map<std::string, std::string> sets;
 };
@@ -119,6 +126,8 @@ Options parse(int argc, char** argv) {
       o.objective = value();
     } else if (a == "--gamma") {
       o.gamma = std::strtod(value().c_str(), nullptr);
+    } else if (a == "--future") {
+      o.future = value();
     } else if (a == "--continue") {
       o.continuation = integer();
     } else if (a == "--out") {
@@ -178,6 +187,10 @@ Options parse(int argc, char** argv) {
   if (o.objective != "metrics" && o.objective != "discounted")
     usage("--objective must be metrics or discounted (got '" + o.objective + "')");
   if (!(o.gamma > 0 && o.gamma <= 1)) usage("--gamma must be in (0, 1]");
+  if (o.future != "exact" && o.future != "frozen")
+    usage("--future must be exact or frozen (got '" + o.future + "')");
+  if (o.future == "frozen" && o.policy != "oracle" && o.record.empty())
+    usage("--future frozen changes the oracle's branches: only with --policy oracle or --record");
   if (o.method.empty())
     o.method = o.policy == "fixed"  ? "always_" + std::to_string(o.fixed)
                : o.policy == "file" ? o.kind
@@ -373,6 +386,7 @@ class Runner {
                       double& ret, uint64_t& steps) {
     const uint32_t n = pipe_->action_count();
     const bool oracle = o_.policy == "oracle";
+    const bool frozen = o_.future == "frozen";
     const auto c = static_cast<uint32_t>(o_.continuation);
     std::vector<uint32_t> committed;
     double base = 0;               // the return at the current decision
@@ -383,7 +397,8 @@ class Runner {
       std::optional<core::Transition> obs;  // captured by the first branch re-simulated
       for (uint32_t k = 0; k < n; ++k) {
         // (the last behaviour is re-simulated when no branch has captured the observation yet)
-        const bool reuse = k == c && cached && !(needs_observation() && !obs && k + 1 == n);
+        const bool reuse =
+            !frozen && k == c && cached && !(needs_observation() && !obs && k + 1 == n);
         branches.push_back(reuse ? cached->shifted(std::pow(o_.gamma, o_.horizon))
                                  : run_branch(seed, first_step, committed, k,
                                               obs || !needs_observation() ? nullptr : &obs));
@@ -396,6 +411,13 @@ class Runner {
       }
       const uint32_t z = oracle ? best : choose(rng, [&] { return *obs; });
       if (record_.is_open()) write_record(seed, committed.size(), *obs, z, best, keys);
+      if (frozen) {  // the branches saw a frozen future: the choice runs on the real one
+        if (commit(seed, first_step, committed, z, out, ret, steps)) return;
+        committed.push_back(z);
+        ++chosen_[z];
+        base = pipe_->env().episode_return();
+        continue;
+      }
       const Branch& taken = branches[z];
       if (taken.ended()) {
         out = taken.final_outcome;
@@ -514,20 +536,44 @@ class Runner {
     record_ << '\n';
   }
 
+  // Resets the pipeline to the episode's start and replays the committed choices, H steps each.
+  void replay(uint64_t seed, uint64_t first_step, const std::vector<uint32_t>& committed) {
+    Pipeline& p = *pipe_;
+    p.reset(seed, first_step);
+    for (uint32_t a : committed)
+      for (int64_t i = 0; i < o_.horizon; ++i)
+        if (p.step(a).done)
+          throw std::logic_error(
+              "the oracle's replay ended where the committed run did not: "
+              "the episode is not reproducible from its seed");
+  }
+
+  // --future frozen: behaviour z from the decision for H steps on the real traffic. Returns true
+  // when the episode ended there (its outcome, return and steps in out, ret, steps).
+  bool commit(uint64_t seed, uint64_t first_step, const std::vector<uint32_t>& committed,
+              uint32_t z, StepOutcome& out, double& ret, uint64_t& steps) {
+    Pipeline& p = *pipe_;
+    replay(seed, first_step, committed);
+    for (int64_t i = 0; i < o_.horizon; ++i) {
+      out = p.step(z);
+      if (out.done) {
+        ret = p.env().episode_return();
+        steps = p.env().episode_steps();
+        return true;
+      }
+    }
+    return false;
+  }
+
   // `obs`: when given, receives the observation at the decision (after the replay).
   Branch run_branch(uint64_t seed, uint64_t first_step, const std::vector<uint32_t>& committed,
                     uint32_t k, std::optional<core::Transition>* obs = nullptr) {
     Pipeline& p = *pipe_;
-    p.reset(seed, first_step);
+    replay(seed, first_step, committed);
     const auto h = static_cast<uint64_t>(o_.horizon);
     StepOutcome out;
-    for (uint32_t a : committed)
-      for (uint64_t i = 0; i < h; ++i)
-        if (out = p.step(a); out.done)
-          throw std::logic_error(
-              "the oracle's replay ended where the committed run did not: "
-              "the episode is not reproducible from its seed");
     if (obs) *obs = observation();
+    if (o_.future == "frozen") p.env().freeze_traffic();
     Branch b;
     b.k = k;
     const auto c = static_cast<uint32_t>(o_.continuation);

@@ -73,6 +73,8 @@ class SumoApi {
   virtual void set_speed_mode(const std::string& id, int mode) = 0;
   virtual void set_lane_change_mode(const std::string& id, int mode) = 0;
   virtual void change_lane(const std::string& id, int lane, double duration_s) = 0;
+  // The driver's imperfection (the Krauss model's sigma) of one vehicle: 0 drives without noise.
+  virtual void set_imperfection(const std::string& id, double sigma) = 0;
   virtual std::vector<std::string> arrived() = 0;
   virtual std::vector<CollisionEvent> collisions() = 0;
 };

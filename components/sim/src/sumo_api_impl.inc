@@ -158,6 +158,9 @@ class Impl final : public iahrl::sim::SumoApi {
   void change_lane(const std::string& id, int lane, double duration_s) override {
     guard("changeLane", id, [&] { api::Vehicle::changeLane(id, lane, duration_s); });
   }
+  void set_imperfection(const std::string& id, double sigma) override {
+    guard("setImperfection", id, [&] { api::Vehicle::setImperfection(id, sigma); });
+  }
   std::vector<std::string> arrived() override {
     return guard("arrived", "", [] { return api::Simulation::getArrivedIDList(); });
   }

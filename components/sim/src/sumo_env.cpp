@@ -433,9 +433,22 @@ void SumoEnv::reset(uint64_t seed) {
   episode_return_ = 0;
   bg_collisions_ = 0;
   flow_ids_.clear();
+  frozen_ = false;
+  frozen_ids_.clear();
   sim_time_ = api_->time();
   episode_live_ = true;
   observe();
+}
+
+void SumoEnv::freeze_traffic() {
+  if (!episode_live_) throw std::logic_error("SumoEnv::freeze_traffic() outside an episode");
+  Clock c{timing_.in_sumo};
+  frozen_ = true;
+  frozen_ids_.clear();
+  for (const std::string& id : api_->vehicle_ids()) {
+    frozen_ids_.insert(id);
+    if (id != "ego") api_->set_imperfection(id, 0.0);
+  }
 }
 
 void SumoEnv::observe() {
@@ -509,6 +522,9 @@ StepOutcome SumoEnv::step(const Actuation& u) {
         if (std::find(ids.begin(), ids.end(), id) != ids.end()) api_->remove_vehicle(id);
       }
     }
+    if (frozen_)  // SUMO inserts at the end of a step: the newcomer has moved nobody yet
+      for (const std::string& id : api_->vehicle_ids())
+        if (!frozen_ids_.contains(id)) api_->remove_vehicle(id);
     if (!model && !ego_arrived) {
       const VehicleReading r = api_->read("ego");
       const double yaw = nav_deg_to_yaw(r.angle_deg);

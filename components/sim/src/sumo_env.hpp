@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "sim_core.hpp"
@@ -114,6 +115,15 @@ class SumoEnv {
   void reset(uint64_t seed);
   // Advances one step with the ego's actuation (ignored with ego_driver = sumo).
   StepOutcome step(const Actuation& u);
+  // From now to the episode's end the background is the traffic present now, driven without
+  // noise: every background vehicle's imperfection (sigma) is set to 0, and a vehicle entering
+  // later is removed in the step it enters, before anyone observes it. What remains random in an
+  // episode (the inflow's insertions, the drivers' speed noise) is gone, so the rest of the
+  // episode is the current state's deterministic continuation under SUMO's driver models: a
+  // probe of what the current state alone says about the future (the oracle's `--future
+  // frozen`), not a task. reset() ends it.
+  void freeze_traffic();
+  bool traffic_frozen() const noexcept { return frozen_; }
 
   const EnvConfig& config() const noexcept { return cfg_; }
   const TaskDescription& task() const noexcept { return task_; }
@@ -159,6 +169,8 @@ class SumoEnv {
   double sim_time_ = 0;
   uint64_t bg_collisions_ = 0;
   std::unordered_map<std::string, uint64_t> flow_ids_;  // entered vehicles' ObjectObservation ids
+  bool frozen_ = false;                                 // freeze_traffic()
+  std::unordered_set<std::string> frozen_ids_;          // the vehicles present at the freeze
   bool episode_live_ = false;
   StepTiming timing_;
 };
