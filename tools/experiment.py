@@ -283,11 +283,12 @@ def rollout_sets(a, method):
 
 def finished_runs(a, task):
     """Every finished run of the task with the current settings, by method: under
-    build/experiments/runs, else the copy kept under <results>/runs."""
+    build/experiments/runs, else the copy kept under <results>/runs; with --seeds N, seeds 0..N-1
+    only (a variant trained with more seeds elsewhere does not change this call's tables)."""
     rows = {}
     root = os.path.join(a.build, "experiments", "runs")
     for method in methods_of(task):
-        for seed in range(1000):
+        for seed in range(a.seeds or 1000):
             name = run_name(task, method, seed, variant_of(method, a))
             episodes = a.oracle_episodes if method in ORACLES else a.episodes
 
@@ -521,8 +522,10 @@ def main():
     p.add_argument("--task", choices=TASKS)
     p.add_argument("--method", choices=METHODS)
     p.add_argument("--all", action="store_true", help="every task x method")
-    p.add_argument("--seeds", type=int, default=1,
-                   help="seeds 0..N-1 per learning and random method (sumo is deterministic: one run)")
+    p.add_argument("--seeds", type=int, default=None,
+                   help="seeds 0..N-1 per learning and random method (sumo is deterministic: one run); the "
+                        "tables then report seeds 0..N-1 only. Default: seed 0, and the tables report every "
+                        "finished seed")
     p.add_argument("--steps", type=int, default=150000, help="training steps per seed")
     p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per run")
     p.add_argument("--oracle-episodes", type=int, default=100,
@@ -559,7 +562,7 @@ def main():
         a.variant = (a.variant + "." if a.variant else "") + "actors%d" % a.actors
     if not a.all and not a.task:
         p.error("--task (with --method, or all methods) or --all")
-    if a.seeds < 1:
+    if a.seeds is not None and a.seeds < 1:
         p.error("--seeds must be >= 1")
     if a.set and not a.variant:
         p.error("--set changes the graph: name the variant with --variant, so its runs are kept apart")
@@ -578,7 +581,7 @@ def main():
         if a.method and a.method not in methods_of(task):
             p.error("%s has no method %s" % (task, a.method))
         for method in methods if not a.report else []:
-            for seed in range(1 if method in DETERMINISTIC else a.seeds):
+            for seed in range(1 if method in DETERMINISTIC else a.seeds or 1):
                 run(iahrl, task, method, seed, a)
         rows = finished_runs(a, task)
         if not rows:

@@ -50,20 +50,31 @@ import argparse
 import tempfile
 with tempfile.TemporaryDirectory() as tmp:
     a = argparse.Namespace(build=os.path.join(tmp, "build"), results=os.path.join(tmp, "results"),
-                           steps=600000, episodes=200, oracle_episodes=100, variant="", set=[])
+                           steps=600000, episodes=200, oracle_episodes=100, variant="", set=[],
+                           seeds=None)
     base = {"task": "three_way", "seed": 0, "episodes": 200, "SR": 0.8, "CR": 0.2, "AR": 40.0,
             "AS": 170.0, "policy": ""}
     ex.keep(dict(base, method="iahrl", steps=600000, SR=0.83), a)
     ex.keep(dict(base, method="iahrl", steps=150000, SR=0.75), a)
     ex.keep(dict(base, method="always_0", steps=0), a)
     ex.keep(dict(base, method="oracle", steps=0, episodes=100), a)
+    ex.keep(dict(base, method="oracle_frozen", steps=0, episodes=100), a)
     rows = ex.finished_runs(a, "three_way")
     check("kept runs are found without a build directory",
-          sorted(rows) == ["always_0", "iahrl", "oracle"])
+          sorted(rows) == ["always_0", "iahrl", "oracle", "oracle_frozen"])
+    os.remove(os.path.join(a.results, "runs", "three_way_oracle_frozen_s0.json"))
     check("the run of the budget asked for", [r["SR"] for r in rows["iahrl"]] == [0.83])
     a.steps = 150000
     check("and the other budget's run beside it",
           [r["SR"] for r in ex.finished_runs(a, "three_way")["iahrl"]] == [0.75])
+    ex.keep(dict(base, method="iahrl", steps=150000, seed=1, SR=0.7), a)
+    check("every finished seed, by default",
+          [r["SR"] for r in ex.finished_runs(a, "three_way")["iahrl"]] == [0.75, 0.7])
+    a.seeds = 1
+    check("--seeds N: seeds 0..N-1 only",
+          [r["SR"] for r in ex.finished_runs(a, "three_way")["iahrl"]] == [0.75])
+    a.seeds = None
+    os.remove(os.path.join(a.results, "runs", "three_way_iahrl_s1_150000.json"))
     check("file names carry a learning run's budget",
           sorted(os.listdir(os.path.join(a.results, "runs"))) ==
           ["three_way_always_0_s0.json", "three_way_iahrl_s0_150000.json",
