@@ -72,6 +72,7 @@ class AttentionSac {
         snapshot_every_(ctx.param<int64_t>("snapshot_every", 0)),
         updates_per_transition_(ctx.param<int64_t>("sac.updates_per_transition", 1)),
         intra_option_stride_(ctx.param<int64_t>("sac.intra_option_stride", 5)),
+        collision_penalty_(ctx.param<double>("sac.extra_collision_penalty", 0.0)),
         train_steps_(ctx.param<int64_t>("train_steps", 0)),
         resume_(ctx.param<bool>("resume", true)),
         save_replay_(ctx.param<bool>("checkpoint_replay", true)),
@@ -109,6 +110,8 @@ class AttentionSac {
     monte_carlo_ = targets == "monte_carlo";
     if (intra_option_stride_ < 0)
       throw GraphError("sac.intra_option_stride must be >= 0 (0: one transition per option)");
+    if (!(collision_penalty_ >= 0 && collision_penalty_ <= 1e6))
+      throw GraphError("sac.extra_collision_penalty must be in [0, 1e6] (0: the task's reward)");
     if (intra_option_stride_ > 0 && monte_carlo_)
       throw GraphError(
           "sac.targets monte_carlo chains one transition per option: it needs "
@@ -279,7 +282,9 @@ class AttentionSac {
       // dropped leaves a 0 reward and does not shift the others.
       const uint64_t j = k - pending_->t - 1;
       if (pending_->rewards.size() <= j) pending_->rewards.resize(j + 1, 0.0);
-      pending_->rewards[j] = step_->reward();
+      // The reward learnt from: the task's, less the extra collision penalty at a collision (the
+      // reported reward, the metrics' return, stays the task's).
+      pending_->rewards[j] = step_->reward() - (step_->collision() ? collision_penalty_ : 0.0);
       const uint64_t ran = k - pending_->t;
       if (static_cast<int64_t>(ran) >= cfg.horizon_steps || step_->done()) {
         core::Transition t = std::move(pending_->s);
@@ -710,8 +715,9 @@ class AttentionSac {
   std::string policy_kind_, mode_, role_, checkpoint_, policy_file_;
   int actions_, vehicles_, points_;
   double scale_;
-  int64_t checkpoint_every_, snapshot_every_, updates_per_transition_, intra_option_stride_,
-      train_steps_;
+  int64_t checkpoint_every_, snapshot_every_, updates_per_transition_, intra_option_stride_;
+  double collision_penalty_;  // sac.extra_collision_penalty
+  int64_t train_steps_;
   bool resume_, save_replay_;
   int64_t publish_every_, transition_depth_;
   iahrl::graph::Publisher<msg::Decision> pub_;

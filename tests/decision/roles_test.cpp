@@ -2,7 +2,8 @@
 // /decision/transitions (counting the gaps of each actor's sequence, rejecting another layout),
 // publishes its policy on /decision/parameters (transient local, every publish_every updates),
 // and an actor takes the learner's parameters and rejects, naming the publisher, a message of
-// the wrong size, with a bad checksum or of another network.
+// the wrong size, with a bad checksum or of another network. And what an actor learns from: the
+// task's reward less sac.extra_collision_penalty at a collision.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,8 +11,13 @@
 #include <thread>
 
 #include "iahrl/testing/harness.hpp"
+#include "iahrl_msgs/msg/behaviors.hpp"
+#include "iahrl_msgs/msg/decision.hpp"
 #include "iahrl_msgs/msg/decision_stats.hpp"
+#include "iahrl_msgs/msg/ego_state.hpp"
 #include "iahrl_msgs/msg/policy_parameters.hpp"
+#include "iahrl_msgs/msg/predicted_objects.hpp"
+#include "iahrl_msgs/msg/step_result.hpp"
 #include "iahrl_msgs/msg/transition.hpp"
 #include "rcl_interfaces/msg/log.hpp"
 
@@ -203,6 +209,66 @@ TEST_F(DecisionRoles, AnActorRejectsAnotherNetwork) {
   ASSERT_TRUE(params.wait(1));
   load_actor("actor", "hctrl");  // an MLP: the learner's parameters are not its own
   EXPECT_TRUE(logged("actor", {"from publisher", "parameters of another network"})) << lines();
+}
+
+// An episode of three steps that ends in a collision: the option's transition carries
+// r_1 + gamma (r_2 - penalty), the reward the task gave less the extra collision penalty at the
+// collision step, and is terminal. By default (no penalty) it is the task's reward as it came.
+TEST_F(DecisionRoles, AnActorLearnsTheTaskRewardLessTheCollisionPenalty) {
+  for (const double penalty : {8.0, 0.0}) {
+    const std::string name = penalty > 0 ? "actor" : "actor_paper";
+    auto& transitions = inbox<msg::Transition>("/decision/transitions");
+    auto& decisions = inbox<msg::Decision>("/decision/behavior");
+    load("decision::AttentionSac", name,
+         "{role: actor, policy: iahrl, mode: train, actions: 2, sac: {gamma: 0.5, "
+         "intra_option_stride: 0" +
+             (penalty > 0 ? ", extra_collision_penalty: " + std::to_string(penalty) : "") + "}}");
+    auto behaviors = publisher<msg::Behaviors>("/imagination/behaviors");
+    auto predictions = publisher<msg::PredictedObjects>("/perception/predictions");
+    auto steps = publisher<msg::StepResult>("/sim/step");
+    auto egos = publisher<msg::EgoState>("/sim/ego");
+    ASSERT_TRUE(wait_matched(behaviors) && wait_matched(predictions) && wait_matched(steps) &&
+                wait_matched(egos));
+    const double rewards[3] = {0.0, 0.5, -2.0};  // step 2: the task's lambda_c 2 at a collision
+    for (uint64_t k = 0; k < 3; ++k) {
+      msg::StepStamp stamp;
+      stamp.step(k);
+      stamp.episode(1);
+      msg::Behaviors b{};
+      b.stamp(stamp);
+      b.count(2);
+      msg::PredictedObjects p{};
+      p.stamp(stamp);
+      msg::StepResult r{};
+      r.stamp(stamp);
+      r.episode_steps(static_cast<uint32_t>(k));
+      r.reward(rewards[k]);
+      if (k == 2) {
+        r.done(true);
+        r.collision(true);
+        r.reason(msg::StepResult_Constants::REASON_COLLISION);
+      }
+      msg::EgoState e{};
+      e.stamp(stamp);
+      e.length_m(4.5);
+      behaviors.publish(b);
+      predictions.publish(p);
+      steps.publish(r);
+      egos.publish(e);
+      ASSERT_TRUE(decisions.wait(k + 1)) << "no decision for step " << k << lines();
+    }
+    ASSERT_TRUE(transitions.wait(1)) << lines();
+    const msg::Transition t = transitions.samples()[0];
+    EXPECT_DOUBLE_EQ(t.reward(), 0.5 + 0.5 * (-2.0 - penalty)) << "penalty " << penalty;
+    EXPECT_EQ(t.done(), 1u);
+    EXPECT_EQ(t.steps(), 2.0);
+    start({});  // the next round: a fresh graph and fresh inboxes
+    watch_log();
+  }
+  EXPECT_THROW(load("decision::AttentionSac", "bad",
+                    "{role: actor, policy: iahrl, mode: train, actions: 2, sac: "
+                    "{extra_collision_penalty: -1.0}}"),
+               std::exception);
 }
 
 }  // namespace

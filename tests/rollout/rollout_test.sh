@@ -16,8 +16,8 @@
 #     change the episodes;
 #  5. --future frozen: the branches' frozen traffic never leaks into the committed run (labelling
 #     always-go's decisions with frozen branches leaves its episodes as they were), the frozen
-#     oracle records one row per decision, each its best, and a policy it does not apply to is
-#     refused.
+#     oracle records one row per decision, on traffic without randomness it drives exactly the
+#     exact oracle's episodes, and a policy it does not apply to is refused.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -119,24 +119,32 @@ fi
 echo "ok: --explain accounts for the $collided collisions of always-go"
 
 # 5. --future frozen
-"$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 --seed 1000000 \
-  --future frozen --record "$work/go_frozen.csv" >"$work/go_frozen" 2>&1
+logged "$work/go_frozen" "$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 \
+  --seed 1000000 --future frozen --record "$work/go_frozen.csv"
 if ! diff <(lines "$work/go") <(lines "$work/go_frozen"); then
   echo "FAIL: labelling always-go's decisions with frozen branches changed its episodes"; exit 1
 fi
-"$build/bin/iahrl_rollout" --task four_way --policy oracle --future frozen --episodes 4 \
-  --seed 1000000 --record "$work/oracle_frozen.csv" >"$work/oracle_frozen" 2>&1
+logged "$work/oracle_frozen" "$build/bin/iahrl_rollout" --task four_way --policy oracle \
+  --future frozen --episodes 4 --seed 1000000 --record "$work/oracle_frozen.csv"
 decisions=$(sed -nE 's/.*, ([0-9]+) oracle decisions\).*/\1/p' "$work/oracle_frozen")
 rows=$(($(wc -l <"$work/oracle_frozen.csv") - 1))
 episodes=$(lines "$work/oracle_frozen" | wc -l)
 if [[ -z $decisions || $rows -ne $decisions || $episodes -ne 4 ]]; then
   echo "FAIL: the frozen oracle: $episodes episodes, ${decisions:-?} decisions, $rows rows"; exit 1
 fi
-awk -F, 'NR > 1 && $4 != $5 { bad = 1 } END { exit bad }' "$work/oracle_frozen.csv" ||
-  { echo "FAIL: a frozen oracle row whose choice is not its best"; exit 1; }
+# With traffic that is deterministic already (no speed noise, no inflow; every foe ignored) a
+# freeze changes nothing: the frozen oracle's branches, choices and committed episodes are the
+# exact oracle's (its outcome, steps and return come from the run on the real traffic).
+for future in exact frozen; do
+  logged "$work/det_$future" "$build/bin/iahrl_rollout" --task four_way --policy oracle \
+    --future $future --episodes 4 --seed 1000000 --set sigma=0 --set inflow_vph=0
+done
+if ! diff <(lines "$work/det_exact") <(lines "$work/det_frozen"); then
+  echo "FAIL: on deterministic traffic the frozen oracle differs from the exact one"; exit 1
+fi
 rc=0
 "$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --future frozen >"$work/bad" 2>&1 || rc=$?
 if [[ $rc -ne 2 ]] || ! grep -q "only with --policy oracle or --record" "$work/bad"; then
   echo "FAIL: --future frozen without the oracle or --record was not refused (exit $rc)"; cat "$work/bad"; exit 1
 fi
-echo "ok: frozen branches leave the committed episodes as they are; $rows frozen oracle decisions"
+echo "ok: frozen branches leave the committed episodes as they are, equal the exact oracle's on deterministic traffic; $rows frozen oracle decisions"

@@ -24,9 +24,12 @@
 // is, with perfect foresight.
 // `--future frozen` takes the foresight away: every branch runs, from the decision on, on the
 // traffic present at the decision driven without noise (sim::SumoEnv::freeze_traffic: no later
-// insertions, no speed noise), and the chosen behaviour is then run on the real traffic. The gap
-// between this oracle and the exact one (`--future exact`, the default) is what the traffic's
-// random future is worth to a choice; the rest of the oracle's gain is in the current state.
+// insertions, no speed noise), and the chosen behaviour is then run on the real traffic. Each
+// branch is judged on that one noise-free future, so the gap to the exact oracle (`--future
+// exact`, the default) bounds from above what foresight of the random future is worth, and this
+// oracle's gain over a constant behaviour bounds from below what the current state allows (a
+// planner averaging over sampled futures could do better). Deterministic with ignore_foe_prob 0
+// or 1 (the default 1): SUMO draws the other values' ignore decisions at random.
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,

@@ -510,8 +510,14 @@ StepOutcome SumoEnv::step(const Actuation& u) {
     }
     api_->step();
     for (const std::string& a : api_->arrived()) ego_arrived = ego_arrived || a == "ego";
-    // SUMO's own check: the ego's collisions count; background pairs are removed.
+    if (frozen_)  // SUMO inserts at the end of a step: the newcomer has moved nobody yet
+      for (const std::string& id : api_->vehicle_ids())
+        if (!frozen_ids_.contains(id)) api_->remove_vehicle(id);
+    // SUMO's own check: the ego's collisions count; background pairs are removed. After a
+    // freeze a newcomer's (SUMO also checks at insertion) does not count: it was never there.
     for (const CollisionEvent& e : api_->collisions()) {
+      if (frozen_ && (!frozen_ids_.contains(e.collider) || !frozen_ids_.contains(e.victim)))
+        continue;
       if (e.collider == "ego" || e.victim == "ego") {
         out.overlap = true;
         continue;
@@ -522,9 +528,6 @@ StepOutcome SumoEnv::step(const Actuation& u) {
         if (std::find(ids.begin(), ids.end(), id) != ids.end()) api_->remove_vehicle(id);
       }
     }
-    if (frozen_)  // SUMO inserts at the end of a step: the newcomer has moved nobody yet
-      for (const std::string& id : api_->vehicle_ids())
-        if (!frozen_ids_.contains(id)) api_->remove_vehicle(id);
     if (!model && !ego_arrived) {
       const VehicleReading r = api_->read("ego");
       const double yaw = nav_deg_to_yaw(r.angle_deg);

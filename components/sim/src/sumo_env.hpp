@@ -119,9 +119,10 @@ class SumoEnv {
   // noise: every background vehicle's imperfection (sigma) is set to 0, and a vehicle entering
   // later is removed in the step it enters, before anyone observes it. What remains random in an
   // episode (the inflow's insertions, the drivers' speed noise) is gone, so the rest of the
-  // episode is the current state's deterministic continuation under SUMO's driver models: a
-  // probe of what the current state alone says about the future (the oracle's `--future
-  // frozen`), not a task. reset() ends it.
+  // episode is the current state's continuation under SUMO's driver models (deterministic with
+  // ignore_foe_prob 0 or 1): a probe of what the current state alone says about the future (the
+  // oracle's `--future frozen`), not a task. A newcomer's collision is not counted. reset() ends
+  // it.
   void freeze_traffic();
   bool traffic_frozen() const noexcept { return frozen_; }
 
