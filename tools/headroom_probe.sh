@@ -5,18 +5,23 @@
 # of each behaviour, network seeds 0 1 2) and evaluates each fit, always-go and the oracle with
 # 4 s and 6 s of foresight on the calibration seeds (7000000..., never the evaluation seeds).
 #
-#   tools/headroom_probe.sh TASK [RECORD_EPISODES (300)] [EVAL_EPISODES (100)]
+#   tools/headroom_probe.sh TASK [RECORD_EPISODES (300)] [EVAL_EPISODES (100)] [FUTURE (exact)]
 #
-# Work files in build/headroom/TASK/ (records are reused when present). ~20-40 min per task on
+# FUTURE frozen: the oracle without foresight (iahrl_rollout --future frozen) labels the records
+# and is the oracle evaluated (to the end, with 4 s and 6 s of foresight); every label is then a
+# function of the state at its decision. Work files in build/headroom/TASK/ (TASK_frozen/ with
+# FUTURE frozen; records are reused when present). ~20-40 min per task on
 # two cores. README's "Where the headroom is" comes from it.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
-task=${1:?usage: tools/headroom_probe.sh TASK [RECORD_EPISODES] [EVAL_EPISODES]}
+task=${1:?usage: tools/headroom_probe.sh TASK [RECORD_EPISODES] [EVAL_EPISODES] [FUTURE]}
 records=${2:-300}
 episodes=${3:-100}
+future=${4:-exact}
+[[ $future == exact || $future == frozen ]] || { echo "FUTURE must be exact or frozen" >&2; exit 2; }
 bin=${IAHRL_BUILD_DIR:-build}/bin
-dir=${IAHRL_BUILD_DIR:-build}/headroom/$task
+dir=${IAHRL_BUILD_DIR:-build}/headroom/$task$([[ $future == frozen ]] && echo _frozen)
 mkdir -p "$dir"
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 [[ -x $bin/iahrl_rollout && -x $bin/iahrl_clone_policy ]] || { echo "build first: tools/quickstart.sh test" >&2; exit 1; }
@@ -24,7 +29,7 @@ export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 record() {  # name, policy
   [[ -s $dir/$1.csv ]] && return
   "$bin/iahrl_rollout" --task "$task" --policy "$2" --episodes "$records" --seed 5000000 \
-    --record "$dir/$1.tmp" >"$dir/$1.log" 2>&1
+    --future "$future" --record "$dir/$1.tmp" >"$dir/$1.log" 2>&1
   mv "$dir/$1.tmp" "$dir/$1.csv"
 }
 record go fixed:0 &
@@ -41,8 +46,9 @@ evaluate() {  # label, rollout args...
 echo "| $task | AR | AS | SR | CR |"
 echo "|---|---:|---:|---:|---:|"
 evaluate "always-go" --policy fixed:0
-evaluate "oracle, 4 s foresight" --policy oracle --lookahead 10
-evaluate "oracle, 6 s foresight" --policy oracle --lookahead 30
+[[ $future == frozen ]] && evaluate "oracle without foresight" --policy oracle --future frozen
+evaluate "oracle ($future), 4 s foresight" --policy oracle --future "$future" --lookahead 10
+evaluate "oracle ($future), 6 s foresight" --policy oracle --future "$future" --lookahead 30
 for fit in choice advantage; do
   for seed in 0 1 2; do
     "$bin/iahrl_clone_policy" --fit "$fit" --seed "$seed" --data "$dir/go.csv" --data "$dir/oracle.csv" \

@@ -30,6 +30,9 @@ decision:
       intra_option_stride: 5      # >0: every this many steps into an option, one more transition from there
                                   # to the option's end (same behaviour, shorter duration); 0: one per option
                                   # (the paper's; README, Results: 5 measured against 0)
+      extra_collision_penalty: 0.0  # subtracted from the reward learnt from at a collision, on top of the task's
+                                  # lambda_c (2); the reported reward stays the task's. 0: the paper's reward;
+                                  # 8 (10 in all): README, Results, Levers (lc10)
       tau: 0.005             # Polyak
       alpha0: 0.4            # initial temperature
       target_entropy_ratio: 0.6   # of log n
