@@ -42,11 +42,11 @@ METHODS = ["random", "h_random", "always_0", "always_1", "always_2", "sumo", "hc
 LEARNING = {"iahrl", "hctrl"}
 # Scripted and privileged high levels on the in-process stack (build/bin/iahrl_rollout, which
 # drives exactly the graph's episodes; tests/rollout): deterministic, one run each.
-ROLLOUT = {"always_0", "always_1", "always_2", "oracle", "oracle_frozen"}
 # The privileged high levels: oracle re-simulates every behaviour with the episode's own future;
 # oracle_frozen with the future frozen at each decision (iahrl_rollout --future frozen: no later
 # insertions, no speed noise), what the current state alone predicts.
 ORACLES = {"oracle", "oracle_frozen"}
+ROLLOUT = {"always_0", "always_1", "always_2"} | ORACLES
 DETERMINISTIC = ROLLOUT | {"sumo"}
 ACTIONS = {"lane_change": 3}  # behaviours per task (2 elsewhere)
 
@@ -97,6 +97,12 @@ def load_json(path):
         return None
 
 
+def episodes_of(method, a):
+    """Evaluation episodes of a method's run: the oracles re-simulate every decision and run the
+    first --oracle-episodes of the others' episodes."""
+    return a.oracle_episodes if method in ORACLES else a.episodes
+
+
 def run_name(task, method, seed, variant=""):
     return "%s_%s%s_s%d" % (task, method, "_" + variant if variant else "", seed)
 
@@ -128,7 +134,7 @@ def run(iahrl, task, method, seed, a):
     out = os.path.join(exp, "runs", name)
     os.makedirs(out, exist_ok=True)
     shipped = a.shipped_seed0 and seed == 0 and method in LEARNING
-    episodes = a.oracle_episodes if method in ORACLES else a.episodes
+    episodes = episodes_of(method, a)
     want = {"task": task, "method": method, "seed": seed, "episodes": episodes,
             "curve_every": a.curve_every if method in LEARNING and not shipped else 0,
             "steps": a.steps if method in LEARNING and not shipped else 0,
@@ -290,7 +296,7 @@ def finished_runs(a, task):
     for method in methods_of(task):
         for seed in range(a.seeds or 1000):
             name = run_name(task, method, seed, variant_of(method, a))
-            episodes = a.oracle_episodes if method in ORACLES else a.episodes
+            episodes = episodes_of(method, a)
 
             def fits(record, steps):
                 return record is not None and record.get("episodes") == episodes and \

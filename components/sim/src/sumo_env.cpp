@@ -433,7 +433,6 @@ void SumoEnv::reset(uint64_t seed) {
   episode_return_ = 0;
   bg_collisions_ = 0;
   flow_ids_.clear();
-  frozen_ = false;
   frozen_ids_.clear();
   sim_time_ = api_->time();
   episode_live_ = true;
@@ -443,7 +442,6 @@ void SumoEnv::reset(uint64_t seed) {
 void SumoEnv::freeze_traffic() {
   if (!episode_live_) throw std::logic_error("SumoEnv::freeze_traffic() outside an episode");
   Clock c{timing_.in_sumo};
-  frozen_ = true;
   frozen_ids_.clear();
   for (const std::string& id : api_->vehicle_ids()) {
     frozen_ids_.insert(id);
@@ -510,13 +508,14 @@ StepOutcome SumoEnv::step(const Actuation& u) {
     }
     api_->step();
     for (const std::string& a : api_->arrived()) ego_arrived = ego_arrived || a == "ego";
-    if (frozen_)  // SUMO inserts at the end of a step: the newcomer has moved nobody yet
+    if (traffic_frozen())  // SUMO inserts at the end of a step: the newcomer has moved nobody yet
       for (const std::string& id : api_->vehicle_ids())
         if (!frozen_ids_.contains(id)) api_->remove_vehicle(id);
     // SUMO's own check: the ego's collisions count; background pairs are removed. After a
     // freeze a newcomer's (SUMO also checks at insertion) does not count: it was never there.
     for (const CollisionEvent& e : api_->collisions()) {
-      if (frozen_ && (!frozen_ids_.contains(e.collider) || !frozen_ids_.contains(e.victim)))
+      if (traffic_frozen() &&
+          (!frozen_ids_.contains(e.collider) || !frozen_ids_.contains(e.victim)))
         continue;
       if (e.collider == "ego" || e.victim == "ego") {
         out.overlap = true;

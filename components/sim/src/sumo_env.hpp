@@ -124,7 +124,7 @@ class SumoEnv {
   // oracle's `--future frozen`), not a task. A newcomer's collision is not counted. reset() ends
   // it.
   void freeze_traffic();
-  bool traffic_frozen() const noexcept { return frozen_; }
+  bool traffic_frozen() const noexcept { return !frozen_ids_.empty(); }
 
   const EnvConfig& config() const noexcept { return cfg_; }
   const TaskDescription& task() const noexcept { return task_; }
@@ -170,8 +170,7 @@ class SumoEnv {
   double sim_time_ = 0;
   uint64_t bg_collisions_ = 0;
   std::unordered_map<std::string, uint64_t> flow_ids_;  // entered vehicles' ObjectObservation ids
-  bool frozen_ = false;                                 // freeze_traffic()
-  std::unordered_set<std::string> frozen_ids_;          // the vehicles present at the freeze
+  std::unordered_set<std::string> frozen_ids_;  // freeze_traffic(): the vehicles present then
   bool episode_live_ = false;
   StepTiming timing_;
 };
