@@ -280,9 +280,14 @@ def rollout_sets(a, method):
         return out
     for kv in a.set:
         key, _, value = kv.partition("=")
+        if key.startswith("decision."):  # the learner's: no scripted method or oracle has one
+            continue
+        if key == "predictor.paths" and value in ("lanes", "routes"):
+            out += ["--set", "follow_routes=%d" % (value == "routes")]
+            continue
         if not key.startswith("sim."):
             sys.exit("--set %s: the scripted and oracle methods run in process (iahrl_rollout), which "
-                     "takes only sim.* task parameters" % kv)
+                     "takes sim.* task parameters and predictor.paths only" % kv)
         out += ["--set", key[len("sim."):] + "=" + value]
     return out
 
@@ -543,7 +548,8 @@ def main():
                    help="learning curve: calibration episodes per point (seeds 7000000...)")
     p.add_argument("--shipped-seed0", action="store_true",
                    help="seed 0 of iahrl/hctrl evaluates the shipped bringup/policies file (trained by "
-                        "bringup/train/<task>_<method>.yaml: seed 0, 150K steps) instead of training again")
+                        "bringup/train/<task>_<method>.yaml: seed 0, 150K steps, with the results table's --set "
+                        "(README, Results)) instead of training again")
     p.add_argument("--force", action="store_true", help="redo runs that are already finished")
     p.add_argument("--report", action="store_true",
                    help="run nothing: rewrite the tables and plots from the finished runs")

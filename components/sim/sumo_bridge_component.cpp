@@ -445,6 +445,11 @@ class SumoBridge {
         o.accel_mps2(objs[i].accel);
         o.length_m(objs[i].box.length);
         o.width_m(objs[i].box.width);
+        static_assert(iahrl::sim::kMaxNextLanes == msg::ObjectState_Constants::MAX_NEXT_LANES);
+        uint64_t known = 0;
+        for (std::size_t k = 0; k < iahrl::sim::kMaxNextLanes && objs[i].next_lanes[k] >= 0; ++k)
+          o.next_lanes()[known++] = objs[i].next_lanes[k];
+        o.next_lane_count(known);
       }
       auto t = publish_objects_stage_.time();
       objects_pub_.publish(std::move(s));

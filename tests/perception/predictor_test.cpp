@@ -182,6 +182,68 @@ TEST(Predictor, RelevanceOnTheFourWayJunction) {
   EXPECT_FALSE(p.relevant_lane(lane("S_in_0"))) << "a route lane: only vehicles ahead count";
 }
 
+// A fork: lane 0 runs east to x = 50, then lane 1 goes on east and lane 2 turns north. The ego's
+// route is lane 3, crossing lane 2 at y = 60 and far from lane 1.
+std::vector<driving::LaneInfo> fork() {
+  std::vector<driving::LaneInfo> m{straight_lane(0, 0, 50), straight_lane(0, 50, 200),
+                                   straight_lane(0), straight_lane(60, 20, 80)};
+  m[2].centre = driving::Polyline::from_points({50, 50}, {0, 100});
+  m[0].successors = {1, 2};
+  return m;
+}
+
+TEST(Predictor, FollowsAVehiclesRouteWhereItNamesOneElseTheStraightestLane) {
+  PredictorConfig c;
+  c.points = 6;
+  c.dt_s = 0.5;
+  Vehicle v{7, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8};  // 4 m per point
+  v.next_lanes[0] = 2;
+  for (const bool routes : {false, true}) {
+    c.follow_routes = routes;
+    Predictor p(c);
+    p.set_map(fork());
+    p.set_route({3});
+    const Prediction a = p.predict_one(v);
+    for (int i = 3; i < 6; ++i) {  // past the fork: 52, 56, 60 m along
+      const double past = 4.0 * i - 10;
+      EXPECT_NEAR(a.x[i], routes ? 50 : 50 + past, 1e-9) << "routes " << routes << ", point " << i;
+      EXPECT_NEAR(a.y[i], routes ? past : 0, 1e-9) << "routes " << routes << ", point " << i;
+    }
+  }
+  c.follow_routes = true;
+  Predictor p(c);
+  p.set_map(fork());
+  p.set_route({3});
+  Vehicle odd = v;
+  odd.next_lanes[0] = 3;  // not a successor of lane 0: ignored, the straightest lane instead
+  EXPECT_NEAR(p.predict_one(odd).y[5], 0, 1e-9);
+  odd.next_lanes[0] = 99;  // no such lane
+  EXPECT_NEAR(p.predict_one(odd).y[5], 0, 1e-9);
+}
+
+TEST(Predictor, AVehicleWhoseRouteStaysAwayFromTheEgosIsNotRelevant) {
+  Vehicle straight_on{7, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8}, turning = straight_on,
+                                                         unknown = straight_on;
+  straight_on.next_lanes[0] = 1;
+  turning.id = 8;
+  turning.next_lanes[0] = 2;
+  unknown.id = 9;
+  for (const bool routes : {false, true}) {
+    PredictorConfig c;
+    c.follow_routes = routes;
+    Predictor p(c);
+    p.set_map(fork());
+    p.set_route({3});
+    std::vector<uint64_t> ids;
+    for (const Prediction& x : p.predict(50, 60, {straight_on, turning, unknown}, 0))
+      if (x.valid) ids.push_back(x.id);
+    // by its lane every vehicle on lane 0 counts (it leads to lane 2, which crosses the route);
+    // by its route the one going straight on does not, the one that names none still does
+    EXPECT_EQ(ids, routes ? std::vector<uint64_t>({8, 9}) : std::vector<uint64_t>({7, 8, 9}))
+        << "routes " << routes;
+  }
+}
+
 // The component: LaneMap + TaskInfo (latched), then ego and objects of one step.
 class PredictorComponent : public testing::ComponentHarness {};
 

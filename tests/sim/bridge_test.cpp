@@ -75,6 +75,19 @@ TEST_F(SumoBridgeComponent, StepsOnlyOnTheCommandOfTheCurrentStep) {
   }
   EXPECT_EQ(m.lanes()[static_cast<std::size_t>(t.route_lanes()[1])].internal(), true)
       << "the route crosses the junction on an internal lane";
+  // Each vehicle's next lanes: known on its way to the junction, each a lane of the map.
+  const msg::ObjectArray o = objects.samples()[0];
+  std::size_t named = 0;
+  for (uint64_t i = 0; i < o.count(); ++i) {
+    const auto& v = o.objects()[i];
+    ASSERT_LE(v.next_lane_count(), msg::ObjectState_Constants::MAX_NEXT_LANES);
+    named += v.next_lane_count() > 0;
+    for (uint64_t k = 0; k < v.next_lane_count(); ++k) {
+      EXPECT_GE(v.next_lanes()[k], 0);
+      EXPECT_LT(static_cast<std::size_t>(v.next_lanes()[k]), m.lanes().size());
+    }
+  }
+  EXPECT_EQ(named, o.count()) << "every vehicle starts before the junction";
 }
 
 TEST_F(SumoBridgeComponent, ResetsWithTheNextSeedAfterAnEpisodeEnds) {

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <algorithm>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -126,6 +128,67 @@ TEST(SumoEnv, FrozenTrafficAdmitsNobodyUntilTheNextReset) {
   EXPECT_EQ(entered(true), 0u) << "a newcomer was observed after the freeze";
   env.reset(5);
   EXPECT_FALSE(env.traffic_frozen()) << "reset ends the freeze";
+}
+
+// Every vehicle's next lanes are the ones it then drives: the lanes of one step's names, each a
+// successor of the one before, and the roads it is seen on later come in the order they name.
+TEST(SumoEnv, NextLanesAreTheLanesAVehicleThenDrives) {
+  for (const char* task : {"roundabout", "four_way"}) {
+    SumoEnv env(config_for(task));
+    env.reset(3);
+    const Actuation stand{0.0, 1.0, 0.0};
+    for (int i = 0; i < 5; ++i) env.step(stand);
+    const auto& lanes = env.lanes();
+    // the roads (non-internal edges) each vehicle is expected on, from its lane at step 5
+    std::map<std::string, std::vector<std::string>> expected;
+    std::size_t named = 0;
+    for (const auto& o : env.objects()) {
+      ASSERT_GE(o.lane_index, 0) << task << ": " << o.sumo_id;
+      std::vector<std::string> roads;
+      int64_t previous = o.lane_index;
+      bool ended = false;
+      for (int64_t l : o.next_lanes) {
+        if (l < 0) {
+          ended = true;
+          continue;
+        }
+        EXPECT_FALSE(ended) << task << ": " << o.sumo_id << ": a known lane after an unknown one";
+        const auto& succ = lanes[static_cast<std::size_t>(previous)].successors;
+        EXPECT_NE(std::find(succ.begin(), succ.end(), l), succ.end())
+            << task << ": " << o.sumo_id << ": lane " << lanes[static_cast<std::size_t>(l)].id
+            << " does not follow " << lanes[static_cast<std::size_t>(previous)].id;
+        if (!lanes[static_cast<std::size_t>(l)].internal)
+          roads.push_back(lanes[static_cast<std::size_t>(l)].edge);
+        previous = l;
+      }
+      named += o.next_lanes[0] >= 0;
+      expected[o.sumo_id] = roads;
+    }
+    EXPECT_GT(named, 2u) << task << ": hardly any vehicle names its next lanes";
+    // drive on and read the roads each vehicle is seen on after its step-5 road
+    std::map<std::string, std::vector<std::string>> seen;
+    std::map<std::string, std::string> last;
+    for (const auto& o : env.objects())
+      last[o.sumo_id] = lanes[static_cast<std::size_t>(o.lane_index)].edge;
+    for (int i = 0; i < 200 && !env.step(stand).done; ++i) {
+      for (const auto& o : env.objects()) {
+        if (!expected.contains(o.sumo_id) || o.lane_index < 0) continue;
+        const auto& l = lanes[static_cast<std::size_t>(o.lane_index)];
+        if (l.internal || l.edge == last[o.sumo_id]) continue;
+        last[o.sumo_id] = l.edge;
+        seen[o.sumo_id].push_back(l.edge);
+      }
+    }
+    std::size_t compared = 0;
+    for (const auto& [id, roads] : seen) {
+      const auto& want = expected[id];
+      const std::size_t n = std::min(roads.size(), want.size());
+      compared += n;
+      for (std::size_t k = 0; k < n; ++k)
+        EXPECT_EQ(roads[k], want[k]) << task << ": " << id << ", road " << k << " after step 5";
+    }
+    EXPECT_GT(compared, 4u) << task << ": too few roads driven to compare";
+  }
 }
 
 TEST(SumoEnv, RewardsOnScriptedRuns) {

@@ -62,6 +62,8 @@ std::optional<std::string> check(const msg::ObjectArray& m) {
                             {"length_m", o.length_m()},
                             {"width_m", o.width_m()}})))
       return p;
+    if (o.next_lane_count() > msg::ObjectState_Constants::MAX_NEXT_LANES)
+      return "objects[" + std::to_string(i) + "]: next_lane_count over capacity";
   }
   return std::nullopt;
 }

@@ -58,6 +58,7 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
     if (li >= 0 && static_cast<std::size_t>(li) < lanes_.size()) route_.push_back(li);
   const std::size_t n = lanes_.size();
   on_route_.assign(n, 0);
+  near_.assign(n, 0);
   conflicting_.assign(n, 0);
   if (route_.empty()) return;
   for (int64_t li : route_) on_route_[static_cast<std::size_t>(li)] = 1;
@@ -65,7 +66,7 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
   if (target_lane >= 0 && static_cast<std::size_t>(target_lane) < n)
     reference.push_back(target_lane);
   // lanes whose centreline comes close to a route lane's
-  std::vector<char> near(n, 0);
+  std::vector<char>& near = near_;
   for (std::size_t i = 0; i < n; ++i) {
     if (on_route_[i]) continue;
     for (int64_t r : reference) {
@@ -112,6 +113,31 @@ bool Predictor::relevant_lane(int64_t lane) const {
          conflicting_[static_cast<std::size_t>(lane)];
 }
 
+bool Predictor::follows(int64_t from, int64_t to) const {
+  if (from < 0 || to < 0 || static_cast<std::size_t>(from) >= lanes_.size() ||
+      static_cast<std::size_t>(to) >= lanes_.size())
+    return false;
+  const auto& s = lanes_[static_cast<std::size_t>(from)].successors;
+  return std::find(s.begin(), s.end(), to) != s.end();
+}
+
+bool Predictor::relevant(const Vehicle& v) const {
+  if (!cfg_.follow_routes || near_.size() != lanes_.size() ||
+      !follows(v.lane_index, v.next_lanes[0]))
+    return relevant_lane(v.lane_index);
+  auto close = [&](int64_t l, bool route_counts) {
+    const auto i = static_cast<std::size_t>(l);
+    return !on_route_[i] ? near_[i] != 0 : route_counts;
+  };
+  if (close(v.lane_index, false)) return true;
+  int64_t previous = v.lane_index;
+  for (std::size_t k = 0; k < 4 && follows(previous, v.next_lanes[k]); ++k) {
+    if (close(v.next_lanes[k], true)) return true;
+    previous = v.next_lanes[k];
+  }
+  return false;
+}
+
 Prediction Predictor::predict_one(const Vehicle& v) const {
   Prediction p;
   p.id = v.id;
@@ -133,6 +159,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
     const double needed = v.speed * cfg_.dt_s * static_cast<double>(k) +
                           std::max(0.0, v.accel) * std::pow(cfg_.dt_s * static_cast<double>(k), 2) +
                           10;
+    bool on_its_route = cfg_.follow_routes;  // until a next lane is missing or not a successor
     for (int hops = 0; hops < 8 && lane >= 0; ++hops) {
       const auto& l = lanes_[static_cast<std::size_t>(lane)];
       cx.insert(cx.end(), l.centre.x.begin(), l.centre.x.end());
@@ -140,6 +167,12 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
       if (hops == 0) s0 = std::max(0.0, driving::project(l.centre, v.x, v.y).s);
       covered += l.centre.length() - (hops == 0 ? s0 : 0.0);
       if (covered > needed || l.successors.empty() || l.centre.empty()) break;
+      if (on_its_route && static_cast<std::size_t>(hops) < v.next_lanes.size() &&
+          follows(lane, v.next_lanes[static_cast<std::size_t>(hops)])) {
+        lane = v.next_lanes[static_cast<std::size_t>(hops)];
+        continue;
+      }
+      on_its_route = false;
       // the successor whose first segment turns least
       const double end_heading = std::atan2(l.centre.y.back() - l.centre.y[l.centre.y.size() - 2],
                                             l.centre.x.back() - l.centre.x[l.centre.x.size() - 2]);
@@ -200,7 +233,7 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
   for (const Vehicle& v : vehicles) {
     const double dist = std::hypot(v.x - ego_x, v.y - ego_y);
     if (dist > cfg_.range_m) continue;
-    bool relevant = relevant_lane(v.lane_index);
+    bool relevant = this->relevant(v);
     if (!relevant && v.lane_index >= 0 &&
         static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
         on_route_[static_cast<std::size_t>(v.lane_index)])

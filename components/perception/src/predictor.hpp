@@ -7,7 +7,14 @@
 // Relevant: vehicles on lanes that conflict with the ego's route (a lane, or one it leads to
 // within three lanes, whose centreline comes within the two half widths of a route lane's:
 // crossing, merging, adjacent and oncoming lanes), and vehicles ahead of the ego on the route.
+//
+// With `follow_routes` a vehicle that names its next lanes (Vehicle::next_lanes: its route, which
+// the simulator knows; a privileged input, as a perfect reading of turn signals would be) is
+// followed along them instead of the straightest successors, and it is relevant when its lane or
+// one of its next four comes near the ego's route. A vehicle that names none is treated as above;
+// a next lane that is not a successor of the one before ends what is followed.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,7 +30,8 @@ struct PredictorConfig {
   bool constant_accel = false;  // else constant speed
   double noise_sigma_m = 0.0;   // i.i.d. Gaussian noise on every predicted x and y
   uint64_t noise_seed = 0;
-  double range_m = 100.0;  // farther vehicles are ignored
+  double range_m = 100.0;      // farther vehicles are ignored
+  bool follow_routes = false;  // follow Vehicle::next_lanes where given (see above)
   std::string validate() const;
 };
 
@@ -33,6 +41,14 @@ struct Vehicle {
   double x = 0, y = 0, yaw = 0;  // centre of the footprint
   double speed = 0, accel = 0;
   double length = 0, width = 0;
+  // The lanes its route takes after lane_index, -1 after the last known (all -1: unknown).
+  static constexpr std::size_t kMaxNextLanes = 8;
+  std::array<int64_t, kMaxNextLanes> next_lanes = unknown_lanes();
+  static constexpr std::array<int64_t, kMaxNextLanes> unknown_lanes() {
+    std::array<int64_t, kMaxNextLanes> a{};
+    a.fill(-1);
+    return a;
+  }
 };
 
 struct Prediction {
@@ -66,7 +82,9 @@ class Predictor {
   PredictorConfig cfg_;
   std::vector<driving::LaneInfo> lanes_;
   std::vector<int64_t> route_;
-  std::vector<char> on_route_, conflicting_;
+  std::vector<char> on_route_, near_, conflicting_;
+  bool relevant(const Vehicle& v) const;  // by its lane, or by its next lanes (follow_routes)
+  bool follows(int64_t from, int64_t to) const;  // `to` is a successor of `from`
   driving::Polyline route_line_;
 };
 

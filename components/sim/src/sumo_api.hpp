@@ -67,6 +67,9 @@ class SumoApi {
                            int lane, double pos, double speed) = 0;
   virtual void remove_vehicle(const std::string& id) = 0;
   virtual std::vector<std::string> vehicle_ids() = 0;
+  virtual std::vector<std::string> vehicle_route(const std::string& id) = 0;  // its edges
+  // The index in its route of the edge it is on, or of the last one it left (inside a junction).
+  virtual int vehicle_route_index(const std::string& id) = 0;
   virtual VehicleReading read(const std::string& id) = 0;
   virtual void move_to_xy(const std::string& id, double x, double y, double angle_deg) = 0;
   virtual void set_speed(const std::string& id, double speed) = 0;

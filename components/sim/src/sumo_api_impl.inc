@@ -127,6 +127,12 @@ class Impl final : public iahrl::sim::SumoApi {
   std::vector<std::string> vehicle_ids() override {
     return guard("vehicle ids", "", [] { return api::Vehicle::getIDList(); });
   }
+  std::vector<std::string> vehicle_route(const std::string& id) override {
+    return guard("route", id, [&] { return api::Vehicle::getRoute(id); });
+  }
+  int vehicle_route_index(const std::string& id) override {
+    return guard("route index", id, [&] { return api::Vehicle::getRouteIndex(id); });
+  }
   VehicleReading read(const std::string& id) override {
     return guard("read", id, [&] {
       VehicleReading r;

@@ -161,6 +161,42 @@ int64_t SumoEnv::lane_index(const std::string& id) const {
   return it == lane_of_.end() ? -1 : it->second;
 }
 
+bool SumoEnv::leads_to(int64_t lane, const std::string& edge, int depth) const {
+  const LaneInfo& l = lanes_[static_cast<std::size_t>(lane)];
+  if (!l.internal) return l.edge == edge;
+  if (depth > 4) return false;  // a junction has at most a few internal lanes in a row
+  for (int64_t s : l.successors)
+    if (leads_to(s, edge, depth + 1)) return true;
+  return false;
+}
+
+std::array<int64_t, kMaxNextLanes> SumoEnv::next_lanes(const std::string& id, int64_t lane) {
+  std::array<int64_t, kMaxNextLanes> out = ObjectObservation::unknown_lanes();
+  if (lane < 0) return out;
+  auto it = routes_.find(id);
+  if (it == routes_.end()) it = routes_.emplace(id, api_->vehicle_route(id)).first;
+  const std::vector<std::string>& route = it->second;
+  const int index = api_->vehicle_route_index(id);
+  if (index < 0 || static_cast<std::size_t>(index) >= route.size()) return out;
+  // From the lane it is on, the successor that leads to the route's next edge, and so on.
+  std::size_t pos = static_cast<std::size_t>(index);
+  int64_t current = lane;
+  for (std::size_t k = 0; k < out.size() && pos + 1 < route.size(); ++k) {
+    int64_t next = -1;
+    for (int64_t s : lanes_[static_cast<std::size_t>(current)].successors) {
+      if (leads_to(s, route[pos + 1])) {
+        next = s;
+        break;
+      }
+    }
+    if (next < 0) break;
+    out[k] = next;
+    current = next;
+    if (!lanes_[static_cast<std::size_t>(next)].internal) ++pos;
+  }
+  return out;
+}
+
 void SumoEnv::read_map() {
   std::vector<std::string> ids = api_->lane_ids();
   std::sort(ids.begin(), ids.end());
@@ -434,6 +470,7 @@ void SumoEnv::reset(uint64_t seed) {
   bg_collisions_ = 0;
   flow_ids_.clear();
   frozen_ids_.clear();
+  routes_.clear();
   sim_time_ = api_->time();
   episode_live_ = true;
   observe();
@@ -469,6 +506,10 @@ void SumoEnv::observe() {
     }
     o.lane_index = lane_index(r.lane);
     o.lane_s = r.lane_pos;
+    {
+      Clock c{timing_.in_sumo};
+      o.next_lanes = next_lanes(id, o.lane_index);
+    }
     const double yaw = nav_deg_to_yaw(r.angle_deg);
     o.box = Box{r.front.x - 0.5 * r.length * std::cos(yaw),
                 r.front.y - 0.5 * r.length * std::sin(yaw), yaw, r.length, r.width};

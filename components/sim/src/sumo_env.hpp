@@ -10,6 +10,7 @@
 // the same route (the SUMO baseline). Background vehicles are SUMO vehicles whose junction model
 // ignores right of way with a probability. Everything is seeded: one seed, one episode.
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -71,6 +72,9 @@ struct TaskDescription {
   int64_t target_lane = -1;  // LaneMap index
 };
 
+// How many of a vehicle's next lanes an observation names (iahrl_msgs/ObjectState's next_lanes).
+inline constexpr std::size_t kMaxNextLanes = 8;
+
 struct ObjectObservation {
   uint64_t id = 0;
   std::string sumo_id;
@@ -79,6 +83,15 @@ struct ObjectObservation {
   Box box;  // centre and footprint
   double speed = 0;
   double accel = 0;
+  // The lanes its route takes after lane_index, in order (internal lanes included), -1 after the
+  // last one known. Its intention, read from SUMO: privileged (a perception stack infers it from
+  // turn signals and lane choice), used only by a predictor set to follow routes.
+  std::array<int64_t, kMaxNextLanes> next_lanes = unknown_lanes();
+  static constexpr std::array<int64_t, kMaxNextLanes> unknown_lanes() {
+    std::array<int64_t, kMaxNextLanes> a{};
+    a.fill(-1);
+    return a;
+  }
 };
 
 struct EgoObservation {
@@ -147,6 +160,8 @@ class SumoEnv {
   void spawn(std::mt19937_64& rng);
   void observe();
   int64_t lane_index(const std::string& id) const;
+  std::array<int64_t, kMaxNextLanes> next_lanes(const std::string& id, int64_t lane);
+  bool leads_to(int64_t lane, const std::string& edge, int depth = 0) const;
   Box ego_box(const EgoKinematics& k) const;
 
   EnvConfig cfg_;
@@ -171,6 +186,8 @@ class SumoEnv {
   uint64_t bg_collisions_ = 0;
   std::unordered_map<std::string, uint64_t> flow_ids_;  // entered vehicles' ObjectObservation ids
   std::unordered_set<std::string> frozen_ids_;  // freeze_traffic(): the vehicles present then
+  std::unordered_map<std::string, std::vector<std::string>>
+      routes_;  // vehicles' edges, per episode
   bool episode_live_ = false;
   StepTiming timing_;
 };
