@@ -241,6 +241,14 @@ TEST(Predictor, AVehicleWhoseRouteStaysAwayFromTheEgosIsNotRelevant) {
     // by its route the one going straight on does not, the one that names none still does
     EXPECT_EQ(ids, routes ? std::vector<uint64_t>({8, 9}) : std::vector<uint64_t>({7, 8, 9}))
         << "routes " << routes;
+    // On the ego's own route (lanes 0 and 1) only a vehicle ahead of it counts, routes or not.
+    p.set_route({0, 1});
+    Vehicle behind{1, 0, 10, 0, 0, 8.0, 0, 4.5, 1.8}, ahead{2, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8};
+    behind.next_lanes[0] = ahead.next_lanes[0] = 1;
+    ids.clear();
+    for (const Prediction& x : p.predict(25, 0, {behind, ahead}, 0))
+      if (x.valid) ids.push_back(x.id);
+    EXPECT_EQ(ids, std::vector<uint64_t>({2})) << "routes " << routes;
   }
 }
 

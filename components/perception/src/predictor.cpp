@@ -125,6 +125,8 @@ bool Predictor::relevant(const Vehicle& v) const {
   if (!cfg_.follow_routes || near_.size() != lanes_.size() ||
       !follows(v.lane_index, v.next_lanes[0]))
     return relevant_lane(v.lane_index);
+  // on a route lane: relevant when ahead of the ego (predict()), as without routes
+  if (on_route_[static_cast<std::size_t>(v.lane_index)]) return false;
   auto close = [&](int64_t l, bool route_counts) {
     const auto i = static_cast<std::size_t>(l);
     return !on_route_[i] ? near_[i] != 0 : route_counts;
