@@ -282,8 +282,8 @@ def rollout_sets(a, method):
         key, _, value = kv.partition("=")
         if key.startswith("decision."):  # the learner's: no scripted method or oracle has one
             continue
-        if key == "predictor.paths" and value in ("lanes", "routes"):
-            out += ["--set", "follow_routes=%d" % (value == "routes")]
+        if key == "predictor.paths":
+            out += ["--set", "paths=" + value]
             continue
         if not key.startswith("sim."):
             sys.exit("--set %s: the scripted and oracle methods run in process (iahrl_rollout), which "

@@ -8,4 +8,4 @@ predictor:
     noise_sigma_m: 0.0       # Gaussian noise on every predicted x and y (the robustness study)
     noise_seed: 0            # noise of step k is drawn from (noise_seed, k)
     range_m: 100.0           # farther vehicles are ignored
-    paths: lanes             # lanes | routes: follow each vehicle's next lanes (privileged; README)
+    paths: lanes             # lanes | routes (privileged) | signals: what vehicles are followed along (README)

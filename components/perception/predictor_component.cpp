@@ -43,10 +43,9 @@ core::PredictorConfig read(Context& ctx) {
   c.noise_sigma_m = ctx.param<double>("noise_sigma_m", c.noise_sigma_m);  // live: see below
   c.noise_seed = static_cast<uint64_t>(ctx.param<int64_t>("noise_seed", 0));
   c.range_m = ctx.param<double>("range_m", c.range_m);
-  const std::string paths = ctx.param<std::string>("paths", "lanes");
-  if (paths != "lanes" && paths != "routes")
-    throw GraphError("paths must be lanes or routes (got '" + paths + "')");
-  c.follow_routes = paths == "routes";
+  const std::string paths = ctx.param<std::string>("paths", core::to_string(c.paths));
+  if (!core::paths_of(paths, c.paths))
+    throw GraphError("paths must be lanes, routes or signals (got '" + paths + "')");
   if (const std::string p = c.validate(); !p.empty()) throw GraphError(p);
   return c;
 }
@@ -110,9 +109,11 @@ class Predictor {
       const auto& o = objects.objects()[i];
       vehicles_.push_back({o.id(), o.lane_index(), o.x_m(), o.y_m(), o.yaw_rad(), o.speed_mps(),
                            o.accel_mps2(), o.length_m(), o.width_m()});
-      static_assert(core::Vehicle::kMaxNextLanes == msg::ObjectState_Constants::MAX_NEXT_LANES);
-      const uint64_t known = std::min<uint64_t>(o.next_lane_count(), core::Vehicle::kMaxNextLanes);
+      static_assert(iahrl::driving::kMaxNextLanes == msg::ObjectState_Constants::MAX_NEXT_LANES);
+      const uint64_t known = std::min<uint64_t>(o.next_lane_count(), iahrl::driving::kMaxNextLanes);
       std::copy_n(o.next_lanes().begin(), known, vehicles_.back().next_lanes.begin());
+      // checked on receipt: one of TURN_SIGNAL_*, the values of driving::TurnSignal
+      vehicles_.back().turn_signal = static_cast<iahrl::driving::TurnSignal>(o.turn_signal());
     }
     // the ego's footprint centre, from the rear axle (overhangs taken equal: EgoState has no
     // overhang)

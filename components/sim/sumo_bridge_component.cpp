@@ -445,11 +445,19 @@ class SumoBridge {
         o.accel_mps2(objs[i].accel);
         o.length_m(objs[i].box.length);
         o.width_m(objs[i].box.width);
-        static_assert(iahrl::sim::kMaxNextLanes == msg::ObjectState_Constants::MAX_NEXT_LANES);
+        static_assert(iahrl::driving::kMaxNextLanes == msg::ObjectState_Constants::MAX_NEXT_LANES);
         uint64_t known = 0;
-        for (std::size_t k = 0; k < iahrl::sim::kMaxNextLanes && objs[i].next_lanes[k] >= 0; ++k)
+        for (std::size_t k = 0; k < iahrl::driving::kMaxNextLanes && objs[i].next_lanes[k] >= 0;
+             ++k)
           o.next_lanes()[known++] = objs[i].next_lanes[k];
         o.next_lane_count(known);
+        static_assert(static_cast<uint8_t>(iahrl::driving::TurnSignal::kLeft) ==
+                          msg::ObjectState_Constants::TURN_SIGNAL_LEFT &&
+                      static_cast<uint8_t>(iahrl::driving::TurnSignal::kRight) ==
+                          msg::ObjectState_Constants::TURN_SIGNAL_RIGHT &&
+                      static_cast<uint8_t>(iahrl::driving::TurnSignal::kBoth) ==
+                          msg::ObjectState_Constants::TURN_SIGNAL_BOTH);
+        o.turn_signal(static_cast<uint64_t>(objs[i].turn_signal));
       }
       auto t = publish_objects_stage_.time();
       objects_pub_.publish(std::move(s));

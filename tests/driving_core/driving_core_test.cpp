@@ -137,6 +137,7 @@ TEST(LaneMap, RoundTripsEveryField) {
   a.speed_limit = 13.89;
   a.centre = Polyline::from_points({0, 3, 3}, {0, 0, 4});
   a.successors = {1, 2};
+  a.turns = {Turn::kPartLeft, Turn::kTurnaround};
   LaneInfo b;
   b.id = "e2_0";
   b.centre = Polyline::from_points({5, 6}, {1, 1});
@@ -151,6 +152,8 @@ TEST(LaneMap, RoundTripsEveryField) {
   EXPECT_DOUBLE_EQ(back[0].width, 3.2);
   EXPECT_DOUBLE_EQ(back[0].speed_limit, 13.89);
   EXPECT_EQ(back[0].successors, (std::vector<int64_t>{1, 2}));
+  EXPECT_EQ(back[0].turns, (std::vector<Turn>{Turn::kPartLeft, Turn::kTurnaround}));
+  EXPECT_TRUE(back[1].turns.empty()) << "no turns named: none made up";
   EXPECT_EQ(back[0].centre.x, a.centre.x);
   EXPECT_EQ(back[0].centre.y, a.centre.y);
   EXPECT_DOUBLE_EQ(back[0].centre.length(), 7.0) << "arc length rebuilt from the points";
@@ -180,6 +183,11 @@ TEST(Checks, EveryDrivingMessageIsCheckedForCountsAndFiniteNumbers) {
   EXPECT_EQ(check(objects), "objects[1]: y_m is not finite");
   objects.count(1);
   EXPECT_EQ(check(objects), std::nullopt) << "only the first count objects are read";
+  objects.objects()[0].turn_signal(iahrl_msgs::msg::ObjectState_Constants::TURN_SIGNAL_BOTH);
+  EXPECT_EQ(check(objects), std::nullopt);
+  objects.objects()[0].turn_signal(4);
+  EXPECT_EQ(check(objects), "objects[0]: turn_signal 4 is none of TURN_SIGNAL_*");
+  objects.objects()[0].turn_signal(0);
 
   iahrl_msgs::msg::PredictedObjects pred{};
   pred.count(1);
@@ -246,6 +254,13 @@ TEST(Checks, DecisionsReferencesMapsAndTasks) {
   map.lanes()[1].successors({-1});
   EXPECT_EQ(check(map), "lanes[1]: successors[0] = -1 is no lane");
   map.lanes()[1].successors({});
+  map.lanes()[0].successor_turns({iahrl_msgs::msg::Lane_Constants::TURN_LEFT});
+  EXPECT_EQ(check(map), std::nullopt);
+  map.lanes()[0].successor_turns({7});
+  EXPECT_EQ(check(map), "lanes[0]: successor_turns[0] = 7 is none of TURN_*");
+  map.lanes()[0].successor_turns({1, 1});
+  EXPECT_EQ(check(map), "lanes[0]: successor_turns: 2 for 1 successors");
+  map.lanes()[0].successor_turns({});
   map.lanes()[1].centerline()[1].x(nan);
   EXPECT_EQ(check(map), "lanes[1]: centerline[1] is not finite");
 

@@ -1,1 +1,1 @@
-iahrl_add_gtest(predictor_test SOURCES predictor_test.cpp LIBS iahrl_perception_core iahrl_sim iahrl_test_support TIMEOUT 120)
+iahrl_add_gtest(predictor_test SOURCES predictor_test.cpp LIBS iahrl_perception_core iahrl_sim iahrl_driving_msgs iahrl_test_support TIMEOUT 120)

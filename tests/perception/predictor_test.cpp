@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
+#include "iahrl/driving/lane_map.hpp"
 #include "iahrl/testing/harness.hpp"
 #include "iahrl_msgs/msg/ego_state.hpp"
 #include "iahrl_msgs/msg/lane_map.hpp"
@@ -182,6 +184,66 @@ TEST(Predictor, RelevanceOnTheFourWayJunction) {
   EXPECT_FALSE(p.relevant_lane(lane("S_in_0"))) << "a route lane: only vehicles ahead count";
 }
 
+// SUMO's drivers signal the turn their route takes at the junction ahead. At every fork a vehicle
+// approaches within 20 m of the junction (farther out SUMO may not have set the indicator yet),
+// its route's next lane (the simulator's, privileged) is one of those the map's turns give to the
+// signalled side, and where that is one lane the signals name it (but for a few late or stale
+// indicators at the roundabout's exits: 3 of 935 on this seed). Where it is several (the
+// five-way's right and partly right turns both signal right) the indicator cannot tell them apart.
+TEST(Predictor, TheSignalsOfSumosDriversNameTheTurnTheirRoutesTake) {
+  using driving::Turn;
+  using driving::TurnSignal;
+  auto allows = [](TurnSignal s, Turn t) {
+    if (s == TurnSignal::kLeft)
+      return t == Turn::kLeft || t == Turn::kPartLeft || t == Turn::kTurnaround;
+    if (s == TurnSignal::kRight) return t == Turn::kRight || t == Turn::kPartRight;
+    return t == Turn::kStraight;
+  };
+  for (const char* task : {"three_way", "four_way", "five_way", "roundabout"}) {
+    sim::EnvConfig cfg;
+    cfg.task = sim::find_task(task).value();
+    sim::SumoEnv env(cfg);
+    env.reset(3);
+    PredictorConfig c;
+    c.paths = PredictorConfig::Paths::kSignals;
+    Predictor p(c);
+    p.set_map(env.lanes());
+    p.set_route(env.task().route_lanes);
+    const sim::Actuation stand{0.0, 1.0, 0.0};
+    std::size_t near = 0, allowed = 0, single = 0, single_named = 0, named = 0;
+    for (int i = 0; i < 300 && !env.step(stand).done; ++i) {
+      for (const sim::ObjectObservation& o : env.objects()) {
+        if (o.lane_index < 0 || o.next_lanes[0] < 0) continue;
+        const auto& l = env.lanes()[static_cast<std::size_t>(o.lane_index)];
+        if (l.internal || l.successors.size() < 2 || l.centre.length() - o.lane_s >= 20) continue;
+        ASSERT_EQ(l.turns.size(), l.successors.size()) << task << ": " << l.id;
+        std::vector<int64_t> ways;
+        for (std::size_t k = 0; k < l.successors.size(); ++k)
+          if (allows(o.turn_signal, l.turns[k])) ways.push_back(l.successors[k]);
+        Vehicle v;
+        v.lane_index = o.lane_index;
+        v.turn_signal = o.turn_signal;
+        const bool same = p.signalled_lanes(v)[0] == o.next_lanes[0];
+        ++near;
+        named += same;
+        allowed += std::find(ways.begin(), ways.end(), o.next_lanes[0]) != ways.end();
+        if (ways.size() == 1) {
+          ++single;
+          single_named += same;
+        }
+      }
+    }
+    std::printf(
+        "%s: %zu fork approaches within 20 m; the route's lane is signalled at %zu, the "
+        "signal allows one lane at %zu (named at %zu), the lane followed is the route's "
+        "at %zu\n",
+        task, near, allowed, single, single_named, named);
+    EXPECT_GT(near, 20u) << task;
+    EXPECT_GE(static_cast<double>(allowed), 0.95 * static_cast<double>(near)) << task;
+    EXPECT_GE(static_cast<double>(single_named), 0.99 * static_cast<double>(single)) << task;
+  }
+}
+
 // A fork: lane 0 runs east to x = 50, then lane 1 goes on east and lane 2 turns north. The ego's
 // route is lane 3, crossing lane 2 at y = 60 and far from lane 1.
 std::vector<driving::LaneInfo> fork() {
@@ -199,7 +261,7 @@ TEST(Predictor, FollowsAVehiclesRouteWhereItNamesOneElseTheStraightestLane) {
   Vehicle v{7, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8};  // 4 m per point
   v.next_lanes[0] = 2;
   for (const bool routes : {false, true}) {
-    c.follow_routes = routes;
+    c.paths = routes ? PredictorConfig::Paths::kRoutes : PredictorConfig::Paths::kLanes;
     Predictor p(c);
     p.set_map(fork());
     p.set_route({3});
@@ -210,7 +272,7 @@ TEST(Predictor, FollowsAVehiclesRouteWhereItNamesOneElseTheStraightestLane) {
       EXPECT_NEAR(a.y[i], routes ? past : 0, 1e-9) << "routes " << routes << ", point " << i;
     }
   }
-  c.follow_routes = true;
+  c.paths = PredictorConfig::Paths::kRoutes;
   Predictor p(c);
   p.set_map(fork());
   p.set_route({3});
@@ -230,7 +292,7 @@ TEST(Predictor, AVehicleWhoseRouteStaysAwayFromTheEgosIsNotRelevant) {
   unknown.id = 9;
   for (const bool routes : {false, true}) {
     PredictorConfig c;
-    c.follow_routes = routes;
+    c.paths = routes ? PredictorConfig::Paths::kRoutes : PredictorConfig::Paths::kLanes;
     Predictor p(c);
     p.set_map(fork());
     p.set_route({3});
@@ -250,6 +312,140 @@ TEST(Predictor, AVehicleWhoseRouteStaysAwayFromTheEgosIsNotRelevant) {
       if (x.valid) ids.push_back(x.id);
     EXPECT_EQ(ids, std::vector<uint64_t>({2})) << "routes " << routes;
   }
+}
+
+// A junction's three ways on: lane 0 runs east to x = 50, then lane 1 goes on east, lane 2 turns
+// north and lane 3 south; each is followed by a lane of its own (4, 5, 6), and lane 5 forks again
+// (to 7 straight on, 8 to the left). The ego's route, lane 9, crosses lane 2 at y = 60.
+std::vector<driving::LaneInfo> junction() {
+  std::vector<driving::LaneInfo> m{straight_lane(0, 0, 50)};
+  auto line = [&](std::vector<double> x, std::vector<double> y) {
+    driving::LaneInfo l = straight_lane(0);
+    l.centre = driving::Polyline::from_points(x, y);
+    m.push_back(l);
+  };
+  line({50, 120}, {0, 0});      // 1 east
+  line({50, 50}, {0, 30});      // 2 north
+  line({50, 50}, {0, -30});     // 3 south
+  line({120, 200}, {0, 0});     // 4
+  line({50, 50}, {30, 100});    // 5
+  line({50, 50}, {-30, -100});  // 6
+  line({50, 50}, {100, 200});   // 7 north on
+  line({50, 0}, {100, 100});    // 8 west
+  line({20, 80}, {60, 60});     // 9 the route
+  m[0].successors = {1, 2, 3};
+  m[1].successors = {4};
+  m[2].successors = {5};
+  m[3].successors = {6};
+  m[5].successors = {7, 8};
+  return m;
+}
+
+TEST(Predictor, TheTurnSignalNamesTheTurnAtTheNextJunctionOnly) {
+  PredictorConfig c;
+  c.paths = PredictorConfig::Paths::kSignals;
+  Predictor p(c);
+  p.set_map(junction());
+  p.set_route({9});
+  Vehicle v{7, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8};
+  auto path = [&](driving::TurnSignal s) {
+    v.turn_signal = s;
+    const driving::NextLanes n = p.signalled_lanes(v);
+    std::vector<int64_t> out;
+    for (int64_t l : n)
+      if (l >= 0) out.push_back(l);
+    return out;
+  };
+  // the signal decides the junction ahead; the later fork is taken straight on (7, not 8)
+  EXPECT_EQ(path(driving::TurnSignal::kLeft), (std::vector<int64_t>{2, 5, 7}));
+  EXPECT_EQ(path(driving::TurnSignal::kRight), (std::vector<int64_t>{3, 6}));
+  EXPECT_EQ(path(driving::TurnSignal::kNone), (std::vector<int64_t>{1, 4}));
+  EXPECT_EQ(path(driving::TurnSignal::kBoth), (std::vector<int64_t>{1, 4})) << "hazard lights";
+  // With the map's turns the names decide, not the geometry; of two turns the signal allows, the
+  // one that meets the ego's route (lane 2 leads to lane 5, which crosses it).
+  std::vector<driving::LaneInfo> named = junction();
+  named[0].turns = {driving::Turn::kRight, driving::Turn::kPartRight, driving::Turn::kStraight};
+  p.set_map(named);
+  EXPECT_EQ(path(driving::TurnSignal::kRight).front(), 2);
+  EXPECT_EQ(path(driving::TurnSignal::kNone).front(), 3);
+  EXPECT_EQ(path(driving::TurnSignal::kLeft).front(), 2) << "no left turn named: the geometry";
+  // inside a junction the signal shows the turn being made: the fork after it goes straight
+  std::vector<driving::LaneInfo> inside = junction();
+  inside[5].internal = true;
+  p.set_map(inside);
+  v.lane_index = 5;
+  v.x = 50;
+  v.y = 40;
+  EXPECT_EQ(path(driving::TurnSignal::kLeft), (std::vector<int64_t>{7}));
+  v.lane_index = 99;  // not on the map: nothing known
+  EXPECT_TRUE(path(driving::TurnSignal::kLeft).empty());
+  // the prediction follows the signalled lane: 4 m per point, the fork 10 m ahead
+  v = Vehicle{7, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8};
+  v.turn_signal = driving::TurnSignal::kLeft;
+  p.set_map(junction());
+  const Prediction a = p.predict_one(v);
+  EXPECT_NEAR(a.x[5], 50, 1e-9);
+  EXPECT_NEAR(a.y[5], 4.0 * 5 - 10, 1e-9);
+}
+
+TEST(Predictor, WithSignalsAVehicleIsRelevantWhenTheSignalledPathComesNearTheRoute) {
+  Vehicle left{7, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8}, right = left, none = left;
+  left.turn_signal = driving::TurnSignal::kLeft;
+  right.id = 8;
+  right.turn_signal = driving::TurnSignal::kRight;
+  none.id = 9;
+  for (const auto paths : {PredictorConfig::Paths::kLanes, PredictorConfig::Paths::kSignals}) {
+    PredictorConfig c;
+    c.paths = paths;
+    Predictor p(c);
+    p.set_map(junction());
+    p.set_route({9});
+    std::vector<uint64_t> ids;
+    for (const Prediction& x : p.predict(50, 60, {left, right, none}, 0))
+      if (x.valid) ids.push_back(x.id);
+    // by its lane every vehicle on lane 0 counts (it leads to lane 5, which crosses the route);
+    // by its signals only the one turning left, towards lane 5
+    EXPECT_EQ(ids, paths == PredictorConfig::Paths::kSignals ? std::vector<uint64_t>({7})
+                                                             : std::vector<uint64_t>({7, 8, 9}))
+        << to_string(paths);
+  }
+}
+
+TEST(Predictor, PathsByName) {
+  for (const auto p : {PredictorConfig::Paths::kLanes, PredictorConfig::Paths::kRoutes,
+                       PredictorConfig::Paths::kSignals}) {
+    PredictorConfig::Paths q = PredictorConfig::Paths::kLanes;
+    ASSERT_TRUE(paths_of(to_string(p), q));
+    EXPECT_EQ(q, p);
+  }
+  PredictorConfig::Paths q = PredictorConfig::Paths::kRoutes;
+  EXPECT_FALSE(paths_of("blinkers", q));
+  EXPECT_EQ(q, PredictorConfig::Paths::kRoutes) << "unchanged";
+}
+
+TEST(Predictor, ANewMapKeepsTheRouteAndTheTargetLane) {
+  Predictor p(PredictorConfig{});
+  p.set_map(junction());
+  p.set_route({9}, 1);
+  const bool target_near = p.relevant_lane(0);
+  p.set_map(junction());
+  EXPECT_TRUE(p.ready());
+  EXPECT_EQ(p.relevant_lane(0), target_near);
+  EXPECT_TRUE(p.relevant_lane(0)) << "lane 0 leads to lane 5, which crosses the route";
+  EXPECT_FALSE(p.relevant_lane(9)) << "the route itself";
+  // the target lane counts after the new map as before it: lane 1 meets the target lane 4 and
+  // nothing of the route (lane 6)
+  Predictor q(PredictorConfig{});
+  q.set_map(junction());
+  q.set_route({6}, 4);
+  const bool before = q.relevant_lane(1);
+  q.set_map(junction());
+  EXPECT_EQ(q.relevant_lane(1), before);
+  EXPECT_TRUE(before) << "lane 1 leads to the target lane 4";
+  Predictor untargeted(PredictorConfig{});
+  untargeted.set_map(junction());
+  untargeted.set_route({6});
+  EXPECT_FALSE(untargeted.relevant_lane(1)) << "relevant through the target lane only";
 }
 
 // The component: LaneMap + TaskInfo (latched), then ego and objects of one step.
@@ -309,6 +505,57 @@ TEST_F(PredictorComponent, PublishesTheNearestRelevantWithAMask) {
   EXPECT_NEAR(s.objects()[0].x_m()[3], 40 + 4 * 3.0, 1e-9);
   EXPECT_EQ(s.objects()[1].object_id(), 6u);
   EXPECT_EQ(s.objects()[2].valid(), 0u) << "padding";
+}
+
+TEST_F(PredictorComponent, FollowsTheTurnSignalsWithPathsSignals) {
+  auto& preds = inbox<iahrl_msgs::msg::PredictedObjects>("/perception/predictions");
+  auto map_pub = publisher<iahrl_msgs::msg::LaneMap>("/sim/map", graph::Qos::latched());
+  auto task_pub = publisher<iahrl_msgs::msg::TaskInfo>("/sim/task", graph::Qos::latched());
+  auto ego_pub = publisher<iahrl_msgs::msg::EgoState>("/sim/ego");
+  auto obj_pub = publisher<iahrl_msgs::msg::ObjectArray>("/sim/objects");
+  load("perception::Predictor", "predictor", "{max_vehicles: 3, paths: signals}");
+  ASSERT_TRUE(wait_matched(ego_pub));
+  ASSERT_TRUE(wait_matched(obj_pub));
+  ASSERT_TRUE(wait_matched(map_pub));
+  map_pub.publish(driving::lanes_to_msg(junction()));
+  iahrl_msgs::msg::TaskInfo task;
+  task.route_lanes({9});
+  task.target_lane(-1);
+  task_pub.publish(task);
+  std::this_thread::sleep_for(200ms);
+  iahrl_msgs::msg::ObjectArray objs;
+  objs.count(3);
+  const uint64_t signals[] = {iahrl_msgs::msg::ObjectState_Constants::TURN_SIGNAL_NONE,
+                              iahrl_msgs::msg::ObjectState_Constants::TURN_SIGNAL_LEFT,
+                              iahrl_msgs::msg::ObjectState_Constants::TURN_SIGNAL_RIGHT};
+  for (uint64_t i = 0; i < 3; ++i) {
+    auto& o = objs.objects()[i];
+    o.id(7 + i);
+    o.lane_index(0);
+    o.x_m(40 - static_cast<double>(i));
+    o.speed_mps(8);
+    o.length_m(4.5);
+    o.width_m(1.8);
+    o.turn_signal(signals[i]);
+  }
+  obj_pub.publish(objs);
+  iahrl_msgs::msg::EgoState ego;
+  ego.x_m(50);
+  ego.y_m(60);
+  ego_pub.publish(ego);
+  ASSERT_TRUE(preds.wait(1));
+  const auto s = preds.samples()[0];
+  ASSERT_EQ(s.count(), 3u);
+  EXPECT_EQ(s.objects()[0].object_id(), 8u) << "the one signalling left, towards the route";
+  EXPECT_EQ(s.objects()[0].valid(), 1u);
+  const uint64_t last = s.objects()[0].point_count() - 1;
+  EXPECT_NEAR(s.objects()[0].x_m()[last], 50, 1e-6) << "past the junction, on the lane north";
+  EXPECT_GT(s.objects()[0].y_m()[last], 0);
+  EXPECT_EQ(s.objects()[1].valid(), 0u) << "straight on and to the right: not relevant";
+}
+
+TEST_F(PredictorComponent, RefusesPathsItDoesNotKnow) {
+  EXPECT_THROW(load("perception::Predictor", "predictor", "{paths: blinkers}"), std::exception);
 }
 
 }  // namespace

@@ -81,6 +81,7 @@ TEST_F(SumoBridgeComponent, StepsOnlyOnTheCommandOfTheCurrentStep) {
   for (uint64_t i = 0; i < o.count(); ++i) {
     const auto& v = o.objects()[i];
     ASSERT_LE(v.next_lane_count(), msg::ObjectState_Constants::MAX_NEXT_LANES);
+    EXPECT_LE(v.turn_signal(), msg::ObjectState_Constants::TURN_SIGNAL_BOTH);
     named += v.next_lane_count() > 0;
     for (uint64_t k = 0; k < v.next_lane_count(); ++k) {
       EXPECT_GE(v.next_lanes()[k], 0);

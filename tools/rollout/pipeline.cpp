@@ -120,8 +120,8 @@ const std::vector<imagination::Behaviour>& Pipeline::behaviours() {
     const sim::ObjectObservation& o = env_.objects()[i];
     vehicles.push_back({o.id, o.lane_index, o.box.cx, o.box.cy, o.box.yaw, o.speed, o.accel,
                         o.box.length, o.box.width});
-    static_assert(perception::Vehicle::kMaxNextLanes == sim::kMaxNextLanes);
     vehicles.back().next_lanes = o.next_lanes;
+    vehicles.back().turn_signal = o.turn_signal;
   }
   predictions_ = predictor_.predict(ego.kin.x + off * std::cos(ego.kin.yaw),
                                     ego.kin.y + off * std::sin(ego.kin.yaw), vehicles, step_);

@@ -34,10 +34,10 @@
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
 // spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D, constant_accel=0|1,
-// follow_routes=0|1 (the predictor follows the vehicles' routes, perception/README.md); and
-// observe_points=N, a probe of the observation: the high level sees N points of each imagined
-// behaviour and predicted vehicle while the imagination plans as before (a second predictor with N
-// points feeds only the observation). Prints one line per episode in the bridge's words and the
+// paths=lanes|routes|signals (what the predictor follows the vehicles along, perception/README.md);
+// and observe_points=N, a probe of the observation: the high level sees N points of each imagined
+// behaviour and predicted vehicle while the imagination plans as before (a second predictor with
+// N points feeds only the observation). Prints one line per episode in the bridge's words and the
 // metrics table; writes <out>/<stem>.{json,csv,md}.
 
 #include <array>
@@ -205,6 +205,11 @@ Options parse(int argc, char** argv) {
 
 void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
   for (const auto& [k, v] : sets) {
+    if (k == "paths") {  // the predictor's paths, by name
+      if (!iahrl::perception::paths_of(v, c.predictor.paths))
+        usage("--set paths: lanes, routes or signals, not " + v);
+      continue;
+    }
     char* end = nullptr;
     const double x = std::strtod(v.c_str(), &end);
     if (v.empty() || *end != '\0') usage("--set " + k + ": not a number: " + v);
@@ -232,8 +237,6 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
       c.env.safe_distance_m = x;
     else if (k == "constant_accel")  // the predictor's motion model (0: constant speed)
       c.predictor.constant_accel = x != 0;
-    else if (k == "follow_routes")  // the predictor's paths (0: lanes, 1: routes)
-      c.predictor.follow_routes = x != 0;
     else if (k == "observe_points") {  // a probe: a longer observation, the same plans
       c.observe_points = static_cast<int64_t>(x);
       c.planner.imagined_points = static_cast<int64_t>(x);

@@ -64,6 +64,9 @@ std::optional<std::string> check(const msg::ObjectArray& m) {
       return p;
     if (o.next_lane_count() > msg::ObjectState_Constants::MAX_NEXT_LANES)
       return "objects[" + std::to_string(i) + "]: next_lane_count over capacity";
+    if (o.turn_signal() > msg::ObjectState_Constants::TURN_SIGNAL_BOTH)
+      return "objects[" + std::to_string(i) + "]: turn_signal " + std::to_string(o.turn_signal()) +
+             " is none of TURN_SIGNAL_*";
   }
   return std::nullopt;
 }
@@ -158,6 +161,13 @@ std::optional<std::string> check(const msg::LaneMap& m) {
       if (s < 0 || static_cast<uint64_t>(s) >= lanes.size())
         p = "successors[" + std::to_string(k) + "] = " + std::to_string(s) + " is no lane";
     }
+    if (!p && !l.successor_turns().empty() && l.successor_turns().size() != l.successors().size())
+      p = "successor_turns: " + std::to_string(l.successor_turns().size()) + " for " +
+          std::to_string(l.successors().size()) + " successors";
+    for (std::size_t k = 0; !p && k < l.successor_turns().size(); ++k)
+      if (l.successor_turns()[k] > msg::Lane_Constants::TURN_TURNAROUND)
+        p = "successor_turns[" + std::to_string(k) +
+            "] = " + std::to_string(l.successor_turns()[k]) + " is none of TURN_*";
     if (p) return at("lanes", i, p);
   }
   return std::nullopt;

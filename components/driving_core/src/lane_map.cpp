@@ -4,6 +4,14 @@
 
 namespace iahrl::driving {
 
+static_assert(
+    static_cast<uint8_t>(Turn::kStraight) == iahrl_msgs::msg::Lane_Constants::TURN_STRAIGHT &&
+    static_cast<uint8_t>(Turn::kLeft) == iahrl_msgs::msg::Lane_Constants::TURN_LEFT &&
+    static_cast<uint8_t>(Turn::kPartLeft) == iahrl_msgs::msg::Lane_Constants::TURN_PARTLEFT &&
+    static_cast<uint8_t>(Turn::kRight) == iahrl_msgs::msg::Lane_Constants::TURN_RIGHT &&
+    static_cast<uint8_t>(Turn::kPartRight) == iahrl_msgs::msg::Lane_Constants::TURN_PARTRIGHT &&
+    static_cast<uint8_t>(Turn::kTurnaround) == iahrl_msgs::msg::Lane_Constants::TURN_TURNAROUND);
+
 std::vector<LaneInfo> lanes_from_msg(const iahrl_msgs::msg::LaneMap& map) {
   std::vector<LaneInfo> lanes;
   lanes.reserve(map.lanes().size());
@@ -23,6 +31,8 @@ std::vector<LaneInfo> lanes_from_msg(const iahrl_msgs::msg::LaneMap& map) {
     }
     li.centre = Polyline::from_points(x, y);
     li.successors = l.successors();
+    // checked on receipt: one per successor, each a TURN_* value
+    for (uint8_t t : l.successor_turns()) li.turns.push_back(static_cast<Turn>(t));
     lanes.push_back(std::move(li));
   }
   return lanes;
@@ -44,6 +54,7 @@ iahrl_msgs::msg::LaneMap lanes_to_msg(const std::vector<LaneInfo>& lanes) {
       lane.centerline().push_back(p);
     }
     lane.successors(l.successors);
+    for (Turn t : l.turns) lane.successor_turns().push_back(static_cast<uint8_t>(t));
     map.lanes().push_back(std::move(lane));
   }
   return map;

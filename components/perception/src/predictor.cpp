@@ -20,6 +20,29 @@ std::string PredictorConfig::validate() const {
   return s;
 }
 
+const char* to_string(PredictorConfig::Paths p) {
+  switch (p) {
+    case PredictorConfig::Paths::kLanes:
+      return "lanes";
+    case PredictorConfig::Paths::kRoutes:
+      return "routes";
+    case PredictorConfig::Paths::kSignals:
+      return "signals";
+  }
+  return "?";
+}
+
+bool paths_of(const std::string& name, PredictorConfig::Paths& out) {
+  for (auto p : {PredictorConfig::Paths::kLanes, PredictorConfig::Paths::kRoutes,
+                 PredictorConfig::Paths::kSignals}) {
+    if (name == to_string(p)) {
+      out = p;
+      return true;
+    }
+  }
+  return false;
+}
+
 Predictor::Predictor(const PredictorConfig& config) : cfg_(config) {}
 
 std::string Predictor::set_noise_sigma(double sigma_m) {
@@ -30,7 +53,8 @@ std::string Predictor::set_noise_sigma(double sigma_m) {
 
 void Predictor::set_map(std::vector<driving::LaneInfo> lanes) {
   lanes_ = std::move(lanes);
-  if (!route_.empty()) set_route(route_);
+  // set_route() clears the route before it reads its argument: pass copies
+  if (!route_.empty()) set_route(std::vector<int64_t>(route_), target_lane_);
 }
 
 namespace {
@@ -54,6 +78,7 @@ double centreline_distance(const driving::Polyline& a, const driving::Polyline& 
 
 void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t target_lane) {
   route_.clear();
+  target_lane_ = target_lane;
   for (int64_t li : route_lanes)
     if (li >= 0 && static_cast<std::size_t>(li) < lanes_.size()) route_.push_back(li);
   const std::size_t n = lanes_.size();
@@ -66,18 +91,17 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
   if (target_lane >= 0 && static_cast<std::size_t>(target_lane) < n)
     reference.push_back(target_lane);
   // lanes whose centreline comes close to a route lane's
-  std::vector<char>& near = near_;
   for (std::size_t i = 0; i < n; ++i) {
     if (on_route_[i]) continue;
     for (int64_t r : reference) {
       if (static_cast<std::size_t>(r) == i) {
-        near[i] = 1;
+        near_[i] = 1;
         break;
       }
       const auto& a = lanes_[i];
       const auto& b = lanes_[static_cast<std::size_t>(r)];
       if (centreline_distance(a.centre, b.centre) < (a.width + b.width) / 2 + 0.1) {
-        near[i] = 1;
+        near_[i] = 1;
         break;
       }
     }
@@ -89,7 +113,7 @@ void Predictor::set_route(const std::vector<int64_t>& route_lanes, int64_t targe
     for (int depth = 0; depth <= 3 && !conflicting_[i] && !frontier.empty(); ++depth) {
       std::vector<int64_t> next;
       for (int64_t l : frontier) {
-        if (near[static_cast<std::size_t>(l)] ||
+        if (near_[static_cast<std::size_t>(l)] ||
             (depth > 0 && on_route_[static_cast<std::size_t>(l)])) {
           conflicting_[i] = 1;
           break;
@@ -121,9 +145,81 @@ bool Predictor::follows(int64_t from, int64_t to) const {
   return std::find(s.begin(), s.end(), to) != s.end();
 }
 
+int64_t Predictor::successor(int64_t lane, int side) const {
+  const auto& l = lanes_[static_cast<std::size_t>(lane)];
+  if (l.centre.empty()) return -1;
+  const double end_heading = std::atan2(l.centre.y.back() - l.centre.y[l.centre.y.size() - 2],
+                                        l.centre.x.back() - l.centre.x[l.centre.x.size() - 2]);
+  int64_t best = -1;
+  double best_score = 1e9;
+  for (int64_t s : l.successors) {
+    const auto& c = lanes_[static_cast<std::size_t>(s)].centre;
+    if (c.empty()) continue;
+    const double h = std::atan2(c.y.back() - c.y.front(), c.x.back() - c.x.front());
+    const double turn = driving::wrap_angle(h - end_heading);  // positive: to the left
+    const double score = side == 0 ? std::abs(turn) : -side * turn;
+    if (score < best_score - 1e-12) {
+      best_score = score;
+      best = s;
+    }
+  }
+  return best;
+}
+
+int64_t Predictor::signalled_successor(int64_t lane, driving::TurnSignal signal) const {
+  using driving::Turn;
+  using driving::TurnSignal;
+  const auto& l = lanes_[static_cast<std::size_t>(lane)];
+  const int side = signal == TurnSignal::kLeft ? 1 : signal == TurnSignal::kRight ? -1 : 0;
+  if (l.turns.size() != l.successors.size()) return successor(lane, side);  // by the geometry
+  auto signalled = [&](Turn t) {
+    switch (signal) {
+      case TurnSignal::kLeft:
+        return t == Turn::kLeft || t == Turn::kPartLeft || t == Turn::kTurnaround;
+      case TurnSignal::kRight:
+        return t == Turn::kRight || t == Turn::kPartRight;
+      default:  // no signal, or the hazard lights
+        return t == Turn::kStraight;
+    }
+  };
+  int64_t first = -1;
+  for (std::size_t i = 0; i < l.successors.size(); ++i) {
+    if (!signalled(l.turns[i])) continue;
+    const auto s = static_cast<std::size_t>(l.successors[i]);
+    // Of several (a five-way's right and partly right turns), the indicator does not tell which:
+    // the one that meets the ego's route, so that the vehicle stays in the imagination's checks.
+    if (s < conflicting_.size() && (conflicting_[s] || on_route_[s])) return l.successors[i];
+    if (first < 0) first = l.successors[i];
+  }
+  return first >= 0 ? first : successor(lane, side);  // none signalled: by the geometry
+}
+
+driving::NextLanes Predictor::signalled_lanes(const Vehicle& v) const {
+  driving::NextLanes out = driving::unknown_next_lanes();
+  if (v.lane_index < 0 || static_cast<std::size_t>(v.lane_index) >= lanes_.size()) return out;
+  // The signal names the turn at the junction the vehicle's lane ends at (a normal lane's
+  // successors all lie across one). Inside a junction it shows the choice already made there.
+  const bool at_junction = !lanes_[static_cast<std::size_t>(v.lane_index)].internal;
+  int64_t lane = v.lane_index;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const int64_t next =
+        k == 0 && at_junction ? signalled_successor(lane, v.turn_signal) : successor(lane, 0);
+    if (next < 0) break;
+    out[k] = next;
+    lane = next;
+  }
+  return out;
+}
+
+Vehicle Predictor::with_path(const Vehicle& v) const {
+  if (cfg_.paths != PredictorConfig::Paths::kSignals) return v;
+  Vehicle w = v;
+  w.next_lanes = signalled_lanes(v);
+  return w;
+}
+
 bool Predictor::relevant(const Vehicle& v) const {
-  if (!cfg_.follow_routes || near_.size() != lanes_.size() ||
-      !follows(v.lane_index, v.next_lanes[0]))
+  if (!following() || near_.size() != lanes_.size() || !follows(v.lane_index, v.next_lanes[0]))
     return relevant_lane(v.lane_index);
   // on a route lane: relevant when ahead of the ego (predict()), as without routes
   if (on_route_[static_cast<std::size_t>(v.lane_index)]) return false;
@@ -140,7 +236,9 @@ bool Predictor::relevant(const Vehicle& v) const {
   return false;
 }
 
-Prediction Predictor::predict_one(const Vehicle& v) const {
+Prediction Predictor::predict_one(const Vehicle& v) const { return predict_path(with_path(v)); }
+
+Prediction Predictor::predict_path(const Vehicle& v) const {
   Prediction p;
   p.id = v.id;
   p.valid = true;
@@ -161,7 +259,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
     const double needed = v.speed * cfg_.dt_s * static_cast<double>(k) +
                           std::max(0.0, v.accel) * std::pow(cfg_.dt_s * static_cast<double>(k), 2) +
                           10;
-    bool on_its_route = cfg_.follow_routes;  // until a next lane is missing or not a successor
+    bool on_its_route = following();  // until a next lane is missing or not a successor
     for (int hops = 0; hops < 8 && lane >= 0; ++hops) {
       const auto& l = lanes_[static_cast<std::size_t>(lane)];
       cx.insert(cx.end(), l.centre.x.begin(), l.centre.x.end());
@@ -175,22 +273,7 @@ Prediction Predictor::predict_one(const Vehicle& v) const {
         continue;
       }
       on_its_route = false;
-      // the successor whose first segment turns least
-      const double end_heading = std::atan2(l.centre.y.back() - l.centre.y[l.centre.y.size() - 2],
-                                            l.centre.x.back() - l.centre.x[l.centre.x.size() - 2]);
-      int64_t best = -1;
-      double best_turn = 1e9;
-      for (int64_t s : l.successors) {
-        const auto& c = lanes_[static_cast<std::size_t>(s)].centre;
-        if (c.empty()) continue;
-        const double h = std::atan2(c.y.back() - c.y.front(), c.x.back() - c.x.front());
-        const double turn = std::abs(driving::wrap_angle(h - end_heading));
-        if (turn < best_turn - 1e-12) {
-          best_turn = turn;
-          best = s;
-        }
-      }
-      lane = best;
+      lane = successor(lane, 0);
     }
     chain = driving::Polyline::from_points(cx, cy);
   }
@@ -231,10 +314,12 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
                                            const std::vector<Vehicle>& vehicles,
                                            uint64_t step) const {
   const double ego_s = route_line_.empty() ? 0.0 : driving::project(route_line_, ego_x, ego_y).s;
+  std::vector<Vehicle> in_range;  // with the paths they are followed along
+  for (const Vehicle& v : vehicles)
+    if (std::hypot(v.x - ego_x, v.y - ego_y) <= cfg_.range_m) in_range.push_back(with_path(v));
   std::vector<std::pair<double, const Vehicle*>> chosen;
-  for (const Vehicle& v : vehicles) {
+  for (const Vehicle& v : in_range) {
     const double dist = std::hypot(v.x - ego_x, v.y - ego_y);
-    if (dist > cfg_.range_m) continue;
     bool relevant = this->relevant(v);
     if (!relevant && v.lane_index >= 0 &&
         static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
@@ -254,7 +339,7 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
     return std::sqrt(-2 * std::log(u1)) * std::cos(2 * driving::kPi * u2);
   };
   for (std::size_t i = 0; i < chosen.size() && i < m; ++i) {
-    Prediction p = predict_one(*chosen[i].second);
+    Prediction p = predict_path(*chosen[i].second);
     if (cfg_.noise_sigma_m > 0) {
       for (std::size_t j = 0; j < p.x.size(); ++j) {
         p.x[j] += cfg_.noise_sigma_m * gaussian();

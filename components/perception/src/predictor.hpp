@@ -8,11 +8,21 @@
 // within three lanes, whose centreline comes within the two half widths of a route lane's:
 // crossing, merging, adjacent and oncoming lanes), and vehicles ahead of the ego on the route.
 //
-// With `follow_routes` a vehicle that names its next lanes (Vehicle::next_lanes: its route, which
-// the simulator knows; a privileged input, as a perfect reading of turn signals would be) is
-// followed along them instead of the straightest successors, and it is relevant when its lane or
-// one of its next four comes near the ego's route. A vehicle that names none is treated as above;
-// a next lane that is not a successor of the one before ends what is followed.
+// The paths a vehicle is followed along (PredictorConfig::paths):
+// - lanes (the default): its lane, then the straightest successor at every fork;
+// - routes: the next lanes it names (Vehicle::next_lanes: its route, which the simulator knows; a
+//   privileged input), then as lanes; a next lane that is not a successor of the one before ends
+//   what is followed, and a vehicle that names none is treated as with lanes;
+// - signals: the next lanes its turn indicators say (Vehicle::turn_signal, what a camera sees):
+//   at the junction its lane ends at, a successor the map's turns (LaneInfo::turns) give to the
+//   signalled side (left: left, partly left or turning round; right: right or partly right; no
+//   signal or the hazard lights: straight on), preferring one that meets the ego's route where
+//   the signal allows several; by the geometry (the successor that turns most to the signalled
+//   side, the straightest without a signal) where the map has no turns or none matches. After
+//   that junction, the straightest. A vehicle already inside a junction has made that junction's
+//   choice (its indicator still shows it), so the signal names nothing further.
+// With routes or signals a vehicle is relevant when its lane or one of the next four it follows
+// comes near the ego's route, or when its lane is on the route and it is ahead of the ego.
 
 #include <array>
 #include <cstdint>
@@ -30,10 +40,15 @@ struct PredictorConfig {
   bool constant_accel = false;  // else constant speed
   double noise_sigma_m = 0.0;   // i.i.d. Gaussian noise on every predicted x and y
   uint64_t noise_seed = 0;
-  double range_m = 100.0;      // farther vehicles are ignored
-  bool follow_routes = false;  // follow Vehicle::next_lanes where given (see above)
+  double range_m = 100.0;  // farther vehicles are ignored
+  enum class Paths { kLanes, kRoutes, kSignals };
+  Paths paths = Paths::kLanes;  // what a vehicle is followed along (see above)
   std::string validate() const;
 };
+
+// "lanes", "routes", "signals"; paths_of returns false for any other name.
+const char* to_string(PredictorConfig::Paths p);
+bool paths_of(const std::string& name, PredictorConfig::Paths& out);
 
 struct Vehicle {
   uint64_t id = 0;
@@ -41,14 +56,9 @@ struct Vehicle {
   double x = 0, y = 0, yaw = 0;  // centre of the footprint
   double speed = 0, accel = 0;
   double length = 0, width = 0;
-  // The lanes its route takes after lane_index, -1 after the last known (all -1: unknown).
-  static constexpr std::size_t kMaxNextLanes = 8;
-  std::array<int64_t, kMaxNextLanes> next_lanes = unknown_lanes();
-  static constexpr std::array<int64_t, kMaxNextLanes> unknown_lanes() {
-    std::array<int64_t, kMaxNextLanes> a{};
-    a.fill(-1);
-    return a;
-  }
+  // The lanes its route takes after lane_index (paths: routes).
+  driving::NextLanes next_lanes = driving::unknown_next_lanes();
+  driving::TurnSignal turn_signal = driving::TurnSignal::kNone;  // (paths: signals)
 };
 
 struct Prediction {
@@ -75,16 +85,29 @@ class Predictor {
   // the noise (same step and seed, same noise).
   std::vector<Prediction> predict(double ego_x, double ego_y, const std::vector<Vehicle>& vehicles,
                                   uint64_t step) const;
-  // One vehicle's prediction along its lane (no noise).
+  // One vehicle's prediction along its path (no noise).
   Prediction predict_one(const Vehicle& v) const;
+  // The next lanes its turn indicators say (paths: signals, above), from its lane and the map.
+  driving::NextLanes signalled_lanes(const Vehicle& v) const;
 
  private:
   PredictorConfig cfg_;
   std::vector<driving::LaneInfo> lanes_;
   std::vector<int64_t> route_;
+  int64_t target_lane_ = -1;
   std::vector<char> on_route_, near_, conflicting_;
-  bool relevant(const Vehicle& v) const;  // by its lane, or by its next lanes (follow_routes)
-  bool follows(int64_t from, int64_t to) const;  // `to` is a successor of `from`
+  bool following() const noexcept { return cfg_.paths != PredictorConfig::Paths::kLanes; }
+  // v with the next lanes it is followed along: with signals, those its indicators say.
+  Vehicle with_path(const Vehicle& v) const;
+  bool relevant(const Vehicle& v) const;  // by its lane, or by its next lanes (routes, signals)
+  Prediction predict_path(const Vehicle& v) const;  // along v.next_lanes with routes or signals
+  bool follows(int64_t from, int64_t to) const;     // `to` is a successor of `from`
+  // The successor of `lane` whose first segment turns least (side 0), most to the left (+1) or
+  // most to the right (-1); -1 when it has none.
+  int64_t successor(int64_t lane, int side) const;
+  // The successor of a lane ending at a junction that a turn signal names (above); by the map's
+  // turns where it has them, else by the geometry.
+  int64_t signalled_successor(int64_t lane, driving::TurnSignal signal) const;
   driving::Polyline route_line_;
 };
 

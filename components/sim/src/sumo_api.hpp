@@ -20,6 +20,7 @@ struct XY {
 struct LaneLink {
   std::string to_lane;   // the lane reached after the junction
   std::string internal;  // the first internal lane on the way (empty when none)
+  char direction = '?';  // SUMO's: s(traight), l/L (partly) left, r/R, t(urnaround), ...
 };
 
 struct CollisionEvent {
@@ -37,7 +38,11 @@ struct VehicleReading {
   double width = 0;
   std::string lane;  // empty inside nowhere (not yet inserted)
   double lane_pos = 0;
+  int signals = 0;  // TraCI's bit set: kBlinkerRight, kBlinkerLeft, the brake light, ...
 };
+// TraCI's VEH_SIGNAL_BLINKER_RIGHT and _LEFT (the hazard lights set both).
+inline constexpr int kBlinkerRight = 1 << 0;
+inline constexpr int kBlinkerLeft = 1 << 1;
 
 class SumoApi {
  public:

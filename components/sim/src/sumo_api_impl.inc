@@ -91,7 +91,8 @@ class Impl final : public iahrl::sim::SumoApi {
     return guard("lane links", lane, [&] {
       std::vector<LaneLink> out;
       for (const auto& l : api::Lane::getLinks(lane))
-        out.push_back({l.approachedLane, l.approachedInternal});
+        out.push_back({l.approachedLane, l.approachedInternal,
+                       l.direction.empty() ? '?' : l.direction[0]});
       return out;
     });
   }
@@ -145,6 +146,7 @@ class Impl final : public iahrl::sim::SumoApi {
       r.width = api::Vehicle::getWidth(id);
       r.lane = api::Vehicle::getLaneID(id);
       r.lane_pos = api::Vehicle::getLanePosition(id);
+      r.signals = api::Vehicle::getSignals(id);
       return r;
     });
   }

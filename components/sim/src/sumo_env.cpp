@@ -170,8 +170,8 @@ bool SumoEnv::leads_to(int64_t lane, const std::string& edge, int depth) const {
   return false;
 }
 
-std::array<int64_t, kMaxNextLanes> SumoEnv::next_lanes(const std::string& id, int64_t lane) {
-  std::array<int64_t, kMaxNextLanes> out = ObjectObservation::unknown_lanes();
+driving::NextLanes SumoEnv::next_lanes(const std::string& id, int64_t lane) {
+  driving::NextLanes out = driving::unknown_next_lanes();
   if (lane < 0) return out;
   auto it = routes_.find(id);
   if (it == routes_.end()) it = routes_.emplace(id, api_->vehicle_route(id)).first;
@@ -218,12 +218,32 @@ void SumoEnv::read_map() {
     lane_of_[id] = static_cast<int64_t>(lanes_.size());
     lanes_.push_back(std::move(l));
   }
+  auto turn = [](char d) {
+    switch (d) {
+      case 's':
+        return driving::Turn::kStraight;
+      case 'l':
+        return driving::Turn::kLeft;
+      case 'L':
+        return driving::Turn::kPartLeft;
+      case 'r':
+        return driving::Turn::kRight;
+      case 'R':
+        return driving::Turn::kPartRight;
+      case 't':
+        return driving::Turn::kTurnaround;
+      default:
+        return driving::Turn::kUnknown;
+    }
+  };
   for (auto& l : lanes_) {
     for (const LaneLink& k : api_->lane_links(l.id)) {
       const int64_t next = lane_index(k.internal.empty() ? k.to_lane : k.internal);
       if (next >= 0 &&
-          std::find(l.successors.begin(), l.successors.end(), next) == l.successors.end())
+          std::find(l.successors.begin(), l.successors.end(), next) == l.successors.end()) {
         l.successors.push_back(next);
+        l.turns.push_back(turn(k.direction));
+      }
     }
   }
 }
@@ -515,6 +535,8 @@ void SumoEnv::observe() {
                 r.front.y - 0.5 * r.length * std::sin(yaw), yaw, r.length, r.width};
     o.speed = r.speed;
     o.accel = r.accel;
+    o.turn_signal = static_cast<driving::TurnSignal>((r.signals & kBlinkerRight ? 2 : 0) |
+                                                     (r.signals & kBlinkerLeft ? 1 : 0));
     objects_.push_back(std::move(o));
   }
   std::sort(objects_.begin(), objects_.end(),

@@ -72,9 +72,6 @@ struct TaskDescription {
   int64_t target_lane = -1;  // LaneMap index
 };
 
-// How many of a vehicle's next lanes an observation names (iahrl_msgs/ObjectState's next_lanes).
-inline constexpr std::size_t kMaxNextLanes = 8;
-
 struct ObjectObservation {
   uint64_t id = 0;
   std::string sumo_id;
@@ -83,15 +80,12 @@ struct ObjectObservation {
   Box box;  // centre and footprint
   double speed = 0;
   double accel = 0;
-  // The lanes its route takes after lane_index, in order (internal lanes included), -1 after the
-  // last one known. Its intention, read from SUMO: privileged (a perception stack infers it from
-  // turn signals and lane choice), used only by a predictor set to follow routes.
-  std::array<int64_t, kMaxNextLanes> next_lanes = unknown_lanes();
-  static constexpr std::array<int64_t, kMaxNextLanes> unknown_lanes() {
-    std::array<int64_t, kMaxNextLanes> a{};
-    a.fill(-1);
-    return a;
-  }
+  // The lanes its route takes after lane_index. Its intention, read from SUMO: privileged (a
+  // perception stack infers it), used only by a predictor set to follow routes.
+  driving::NextLanes next_lanes = driving::unknown_next_lanes();
+  // Its turn indicators as SUMO's driver sets them (before a turn at a junction, at a lane change
+  // or a roundabout's exit): what a camera sees, read by a predictor set to follow signals.
+  driving::TurnSignal turn_signal = driving::TurnSignal::kNone;
 };
 
 struct EgoObservation {
@@ -160,7 +154,7 @@ class SumoEnv {
   void spawn(std::mt19937_64& rng);
   void observe();
   int64_t lane_index(const std::string& id) const;
-  std::array<int64_t, kMaxNextLanes> next_lanes(const std::string& id, int64_t lane);
+  driving::NextLanes next_lanes(const std::string& id, int64_t lane);
   bool leads_to(int64_t lane, const std::string& edge, int depth = 0) const;
   Box ego_box(const EgoKinematics& k) const;
 
@@ -186,8 +180,8 @@ class SumoEnv {
   uint64_t bg_collisions_ = 0;
   std::unordered_map<std::string, uint64_t> flow_ids_;  // entered vehicles' ObjectObservation ids
   std::unordered_set<std::string> frozen_ids_;  // freeze_traffic(): the vehicles present then
-  std::unordered_map<std::string, std::vector<std::string>>
-      routes_;  // vehicles' edges, per episode
+  // the vehicles' routes (their edges), read once per vehicle and episode
+  std::unordered_map<std::string, std::vector<std::string>> routes_;
   bool episode_live_ = false;
   StepTiming timing_;
 };

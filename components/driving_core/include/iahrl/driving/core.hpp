@@ -3,6 +3,8 @@
 // kinematic bicycle model, oriented boxes (overlap and gap), polylines (projection, points at an
 // arc length) and the road map's lanes. Messages are converted in lane_map.hpp.
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -120,6 +122,18 @@ void point_at(const Polyline& line, double s, double& x, double& y, double& head
 
 // --- the road map ---------------------------------------------------------------------
 
+// How a connection to a successor lane turns, as the network names it (SUMO's link direction),
+// with the values Lane.TURN_* carries on the wire (lane_map.cpp asserts they agree).
+enum class Turn : uint8_t {
+  kUnknown = 0,
+  kStraight = 1,
+  kLeft = 2,
+  kPartLeft = 3,
+  kRight = 4,
+  kPartRight = 5,
+  kTurnaround = 6
+};
+
 struct LaneInfo {
   std::string id;
   std::string edge;
@@ -128,8 +142,24 @@ struct LaneInfo {
   double speed_limit = 0;
   Polyline centre;
   std::vector<int64_t> successors;
+  std::vector<Turn> turns;  // one per successor, or empty when the map does not say
   bool operator==(const LaneInfo&) const = default;
 };
+
+// A vehicle's next lanes after the one it is on, in order (internal lanes included), -1 after the
+// last one known (all -1: unknown). Its capacity is iahrl_msgs/ObjectState's MAX_NEXT_LANES (the
+// sim bridge and the predictor assert it).
+inline constexpr std::size_t kMaxNextLanes = 8;
+using NextLanes = std::array<int64_t, kMaxNextLanes>;
+constexpr NextLanes unknown_next_lanes() {
+  NextLanes a{};
+  a.fill(-1);
+  return a;
+}
+
+// A vehicle's turn indicators, with the values ObjectState.TURN_SIGNAL_* carries on the wire (the
+// bridge asserts they agree): a bit for each side, both for the hazard lights.
+enum class TurnSignal : uint8_t { kNone = 0, kLeft = 1, kRight = 2, kBoth = 3 };
 
 struct Pose2 {
   double x = 0, y = 0, yaw = 0;
