@@ -56,6 +56,8 @@ iahrl_add_isolated_test(rollout_matches_graph
 # tools/experiment.py's intervals and paired test against values worked out by hand.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME experiment_stats COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/experiment_stats_test.py)
+# tools/compare_variants.py's paired comparison of two variants on hand-made run records.
+add_test(NAME compare_variants COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/compare_variants_test.py)
 # tools/render_episode.py on a recorded episode of the five-way graph: pictures not blank, the
 # vehicle boxes counted by colour, the attended ones magenta, the GIF.
 iahrl_add_isolated_test(render_episode

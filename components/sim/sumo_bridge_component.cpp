@@ -451,7 +451,9 @@ class SumoBridge {
              ++k)
           o.next_lanes()[known++] = objs[i].next_lanes[k];
         o.next_lane_count(known);
-        static_assert(static_cast<uint8_t>(iahrl::driving::TurnSignal::kLeft) ==
+        static_assert(static_cast<uint8_t>(iahrl::driving::TurnSignal::kNone) ==
+                          msg::ObjectState_Constants::TURN_SIGNAL_NONE &&
+                      static_cast<uint8_t>(iahrl::driving::TurnSignal::kLeft) ==
                           msg::ObjectState_Constants::TURN_SIGNAL_LEFT &&
                       static_cast<uint8_t>(iahrl::driving::TurnSignal::kRight) ==
                           msg::ObjectState_Constants::TURN_SIGNAL_RIGHT &&

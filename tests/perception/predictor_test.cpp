@@ -366,9 +366,10 @@ TEST(Predictor, TheTurnSignalNamesTheTurnAtTheNextJunctionOnly) {
   std::vector<driving::LaneInfo> named = junction();
   named[0].turns = {driving::Turn::kRight, driving::Turn::kPartRight, driving::Turn::kStraight};
   p.set_map(named);
-  EXPECT_EQ(path(driving::TurnSignal::kRight).front(), 2);
-  EXPECT_EQ(path(driving::TurnSignal::kNone).front(), 3);
-  EXPECT_EQ(path(driving::TurnSignal::kLeft).front(), 2) << "no left turn named: the geometry";
+  EXPECT_EQ(path(driving::TurnSignal::kRight), (std::vector<int64_t>{2, 5, 7}));
+  EXPECT_EQ(path(driving::TurnSignal::kNone), (std::vector<int64_t>{3, 6}));
+  EXPECT_EQ(path(driving::TurnSignal::kLeft), (std::vector<int64_t>{2, 5, 7}))
+      << "no left turn named: the geometry";
   // inside a junction the signal shows the turn being made: the fork after it goes straight
   std::vector<driving::LaneInfo> inside = junction();
   inside[5].internal = true;
@@ -386,6 +387,29 @@ TEST(Predictor, TheTurnSignalNamesTheTurnAtTheNextJunctionOnly) {
   const Prediction a = p.predict_one(v);
   EXPECT_NEAR(a.x[5], 50, 1e-9);
   EXPECT_NEAR(a.y[5], 4.0 * 5 - 10, 1e-9);
+}
+
+TEST(Predictor, LanesAndRoutesIgnoreTheTurnSignal) {
+  for (const auto paths : {PredictorConfig::Paths::kLanes, PredictorConfig::Paths::kRoutes}) {
+    PredictorConfig c;
+    c.paths = paths;
+    Predictor p(c);
+    p.set_map(junction());
+    p.set_route({9});
+    Vehicle v{7, 0, 40, 0, 0, 8.0, 0, 4.5, 1.8};
+    const auto plain = p.predict(50, 60, {v}, 0);
+    for (const auto s :
+         {driving::TurnSignal::kLeft, driving::TurnSignal::kRight, driving::TurnSignal::kBoth}) {
+      v.turn_signal = s;
+      const auto signalled = p.predict(50, 60, {v}, 0);
+      ASSERT_EQ(signalled.size(), plain.size());
+      for (std::size_t i = 0; i < plain.size(); ++i) {
+        EXPECT_EQ(signalled[i].valid, plain[i].valid) << to_string(paths);
+        EXPECT_EQ(signalled[i].x, plain[i].x) << to_string(paths);
+        EXPECT_EQ(signalled[i].y, plain[i].y) << to_string(paths);
+      }
+    }
+  }
 }
 
 TEST(Predictor, WithSignalsAVehicleIsRelevantWhenTheSignalledPathComesNearTheRoute) {

@@ -53,6 +53,16 @@ TEST_F(SumoBridgeComponent, StepsOnlyOnTheCommandOfTheCurrentStep) {
   EXPECT_EQ(s[0].episode_steps(), 0u);
   EXPECT_EQ(s[20].episode_steps(), 20u);
   EXPECT_NEAR(s[20].reward(), e[20].speed_mps() / 13.89, 1e-9);
+  // The vehicles' turn signals reach the wire: in two seconds some vehicle bound to turn signals.
+  ASSERT_TRUE(objects.wait(21));
+  std::size_t signalling = 0;
+  for (const auto& a : objects.samples()) {
+    for (uint64_t i = 0; i < a.count(); ++i) {
+      EXPECT_LE(a.objects()[i].turn_signal(), msg::ObjectState_Constants::TURN_SIGNAL_BOTH);
+      signalling += a.objects()[i].turn_signal() != msg::ObjectState_Constants::TURN_SIGNAL_NONE;
+    }
+  }
+  EXPECT_GT(signalling, 0u);
 
   // A late joiner gets the task and the map (transient local).
   auto& task = inbox<msg::TaskInfo>("/sim/task", {iahrl::graph::Qos::latched(), {}, false});
@@ -81,7 +91,6 @@ TEST_F(SumoBridgeComponent, StepsOnlyOnTheCommandOfTheCurrentStep) {
   for (uint64_t i = 0; i < o.count(); ++i) {
     const auto& v = o.objects()[i];
     ASSERT_LE(v.next_lane_count(), msg::ObjectState_Constants::MAX_NEXT_LANES);
-    EXPECT_LE(v.turn_signal(), msg::ObjectState_Constants::TURN_SIGNAL_BOTH);
     named += v.next_lane_count() > 0;
     for (uint64_t k = 0; k < v.next_lane_count(); ++k) {
       EXPECT_GE(v.next_lanes()[k], 0);

@@ -5,6 +5,7 @@
 namespace iahrl::driving {
 
 static_assert(
+    static_cast<uint8_t>(Turn::kUnknown) == iahrl_msgs::msg::Lane_Constants::TURN_UNKNOWN &&
     static_cast<uint8_t>(Turn::kStraight) == iahrl_msgs::msg::Lane_Constants::TURN_STRAIGHT &&
     static_cast<uint8_t>(Turn::kLeft) == iahrl_msgs::msg::Lane_Constants::TURN_LEFT &&
     static_cast<uint8_t>(Turn::kPartLeft) == iahrl_msgs::msg::Lane_Constants::TURN_PARTLEFT &&

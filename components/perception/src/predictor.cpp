@@ -52,9 +52,14 @@ std::string Predictor::set_noise_sigma(double sigma_m) {
 }
 
 void Predictor::set_map(std::vector<driving::LaneInfo> lanes) {
+  const bool same_network = lanes.size() == lanes_.size();
   lanes_ = std::move(lanes);
-  // set_route() clears the route before it reads its argument: pass copies
-  if (!route_.empty()) set_route(std::vector<int64_t>(route_), target_lane_);
+  // The same network again keeps the route (its lane indices), another drops it until the next
+  // set_route(); set_route() clears the route before it reads its argument, so pass copies.
+  if (same_network && !route_.empty())
+    set_route(std::vector<int64_t>(route_), target_lane_);
+  else
+    set_route({});
 }
 
 namespace {
@@ -156,7 +161,8 @@ int64_t Predictor::successor(int64_t lane, int side) const {
     const auto& c = lanes_[static_cast<std::size_t>(s)].centre;
     if (c.empty()) continue;
     const double h = std::atan2(c.y.back() - c.y.front(), c.x.back() - c.x.front());
-    const double turn = driving::wrap_angle(h - end_heading);  // positive: to the left
+    const double turn = driving::wrap_angle(h - end_heading);         // positive: to the left
+    if (side != 0 && std::abs(turn) > 0.75 * driving::kPi) continue;  // turning round
     const double score = side == 0 ? std::abs(turn) : -side * turn;
     if (score < best_score - 1e-12) {
       best_score = score;

@@ -102,8 +102,9 @@ class Predictor {
   bool relevant(const Vehicle& v) const;  // by its lane, or by its next lanes (routes, signals)
   Prediction predict_path(const Vehicle& v) const;  // along v.next_lanes with routes or signals
   bool follows(int64_t from, int64_t to) const;     // `to` is a successor of `from`
-  // The successor of `lane` whose first segment turns least (side 0), most to the left (+1) or
-  // most to the right (-1); -1 when it has none.
+  // The successor of `lane` whose centreline (its chord, against the end of `lane`) turns least
+  // (side 0), most to the left (+1) or most to the right (-1), a turn of more than 135° never
+  // counting as the most to one side; -1 when it has none.
   int64_t successor(int64_t lane, int side) const;
   // The successor of a lane ending at a junction that a turn signal names (above); by the map's
   // turns where it has them, else by the geometry.

@@ -40,9 +40,11 @@ struct VehicleReading {
   double lane_pos = 0;
   int signals = 0;  // TraCI's bit set: kBlinkerRight, kBlinkerLeft, the brake light, ...
 };
-// TraCI's VEH_SIGNAL_BLINKER_RIGHT and _LEFT (the hazard lights set both).
+// TraCI's VEH_SIGNAL_BLINKER_RIGHT, _LEFT and _EMERGENCY (SUMO's own hazard lights set the first
+// two, TraCI may set the third).
 inline constexpr int kBlinkerRight = 1 << 0;
 inline constexpr int kBlinkerLeft = 1 << 1;
+inline constexpr int kBlinkerEmergency = 1 << 2;
 
 class SumoApi {
  public:

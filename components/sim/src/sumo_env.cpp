@@ -230,7 +230,8 @@ void SumoEnv::read_map() {
         return driving::Turn::kRight;
       case 'R':
         return driving::Turn::kPartRight;
-      case 't':
+      case 't':  // (and T, left-hand traffic's)
+      case 'T':
         return driving::Turn::kTurnaround;
       default:
         return driving::Turn::kUnknown;
@@ -535,8 +536,14 @@ void SumoEnv::observe() {
                 r.front.y - 0.5 * r.length * std::sin(yaw), yaw, r.length, r.width};
     o.speed = r.speed;
     o.accel = r.accel;
-    o.turn_signal = static_cast<driving::TurnSignal>((r.signals & kBlinkerRight ? 2 : 0) |
-                                                     (r.signals & kBlinkerLeft ? 1 : 0));
+    {
+      const bool left = r.signals & (kBlinkerLeft | kBlinkerEmergency);
+      const bool right = r.signals & (kBlinkerRight | kBlinkerEmergency);
+      o.turn_signal = left && right ? driving::TurnSignal::kBoth
+                      : left        ? driving::TurnSignal::kLeft
+                      : right       ? driving::TurnSignal::kRight
+                                    : driving::TurnSignal::kNone;
+    }
     objects_.push_back(std::move(o));
   }
   std::sort(objects_.begin(), objects_.end(),
