@@ -320,12 +320,18 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
                                            const std::vector<Vehicle>& vehicles,
                                            uint64_t step) const {
   const double ego_s = route_line_.empty() ? 0.0 : driving::project(route_line_, ego_x, ego_y).s;
-  std::vector<Vehicle> in_range;  // with the paths they are followed along
-  for (const Vehicle& v : vehicles)
-    if (std::hypot(v.x - ego_x, v.y - ego_y) <= cfg_.range_m) in_range.push_back(with_path(v));
+  // With signals each vehicle is followed along the lanes its indicator names (with_path); the
+  // copies live here, reserved up front so that the pointers below stay valid. Other paths read
+  // the vehicles as given, with no copy.
+  const bool signals = cfg_.paths == PredictorConfig::Paths::kSignals;
+  std::vector<Vehicle> signalled;
+  if (signals) signalled.reserve(vehicles.size());
   std::vector<std::pair<double, const Vehicle*>> chosen;
-  for (const Vehicle& v : in_range) {
-    const double dist = std::hypot(v.x - ego_x, v.y - ego_y);
+  for (const Vehicle& given : vehicles) {
+    const double dist = std::hypot(given.x - ego_x, given.y - ego_y);
+    if (dist > cfg_.range_m) continue;
+    if (signals) signalled.push_back(with_path(given));
+    const Vehicle& v = signals ? signalled.back() : given;
     bool relevant = this->relevant(v);
     if (!relevant && v.lane_index >= 0 &&
         static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
