@@ -58,6 +58,9 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME experiment_stats COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/experiment_stats_test.py)
 # tools/compare_variants.py's paired comparison of two variants on hand-made run records.
 add_test(NAME compare_variants COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/compare_variants_test.py)
+# tools/experiment.py's record of a training graph's parameters, through `iahrl graph --params`.
+add_test(NAME experiment_params COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/experiment_params_test.py
+         ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # tools/render_episode.py on a recorded episode of the five-way graph: pictures not blank, the
 # vehicle boxes counted by colour, the attended ones magenta, the GIF.
 iahrl_add_isolated_test(render_episode

@@ -13,7 +13,9 @@ once (deterministic). A finished run is kept (build/experiments/runs/<task>_<met
 and reused by later calls with the same settings, so seeds and methods can be added one call at a
 time; --force redoes them, --report only rewrites the tables. Every finished run's record is also
 kept under <results>/runs/ (<task>_<method>_s<seed>[_<steps>].json, committed with the tables),
-so a later checkout reports it, and skips it, without the build directory. A study (tools/study.py)
+so a later checkout reports it, and skips it, without the build directory; a learning run's
+record also keeps every component's parameters in effect in its training graph (`params`, from
+`iahrl graph FILE --params`). A study (tools/study.py)
 changes the graph with --set COMPONENT.PARAM=VALUE (every training and evaluation graph of the
 call) under a --variant name of its own, which every run name and file of the call carries
 (<task>_<method>_<variant>_s<seed>), so the variants of a sweep never share a checkpoint. --actors N
@@ -180,9 +182,10 @@ def run(iahrl, task, method, seed, a):
         else:
             train = ["bringup/train/%s_%s.yaml" % (task, method), "--set", "decision.seed=%d" % seed,
                      "--set", "sim.seed=%d" % (seed * 100000), "--set", "decision.train_steps=%d" % a.steps]
-        rc = launch([iahrl, "launch"] + train +
-                    ["--set", "decision.checkpoint=" + ckpt, "--set", "decision.policy_file=" + policy,
-                     "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a, method),
+        train += ["--set", "decision.checkpoint=" + ckpt, "--set", "decision.policy_file=" + policy,
+                  "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a, method)
+        params = graph_params(iahrl, train, os.path.join(out, "params.yaml"), name)
+        rc = launch([iahrl, "launch"] + train,
                     "train " + name, a.steps, "steps", os.path.join(out, "train.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("training %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "train.log")))
@@ -199,8 +202,36 @@ def run(iahrl, task, method, seed, a):
     record = finish(out, want, t0, a)
     if method in LEARNING and not shipped:
         record["curve"] = curve
+        record["params"] = params
         save(out, record, a)
     return record
+
+
+def graph_params(iahrl, launch_args, path, name):
+    """Every component's parameters in effect in a training graph (`iahrl graph FILE --params`:
+    the components' defaults, the bringup's files and entries, every --set), as {node: {dotted
+    name: value}}, and in `path` as a ROS 2 parameter file. A run's record keeps them, so that what
+    a run trained with stays known when a default changes later."""
+    import yaml  # python3-yaml (tools/deps/debian-packages.txt)
+    proc = subprocess.run([iahrl, "graph", launch_args[0], "--params", path] + launch_args[1:],
+                          capture_output=True, text=True, env=ENV)
+    if proc.returncode != 0:
+        sys.exit("resolving the parameters of %s failed (exit %d): %s" % (name, proc.returncode, proc.stderr.strip()))
+    with open(path) as f:
+        doc = yaml.safe_load(f) or {}
+    out = {}
+    for node, entry in doc.items():
+        flat = {}
+
+        def walk(prefix, m):
+            for k, v in m.items():
+                if isinstance(v, dict):
+                    walk(prefix + k + ".", v)
+                else:
+                    flat[prefix + k] = v
+        walk("", (entry or {}).get("ros__parameters") or {})
+        out[node] = flat
+    return out
 
 
 def greedy_curve(iahrl, task, method, name, policy, out, a):

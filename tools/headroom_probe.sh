@@ -6,11 +6,14 @@
 # 4 s and 6 s of foresight on the calibration seeds (7000000..., never the evaluation seeds).
 #
 #   tools/headroom_probe.sh TASK [RECORD_EPISODES (300)] [EVAL_EPISODES (100)] [FUTURE (exact)]
+#                           [--set KEY=VALUE]...
 #
 # FUTURE frozen: the oracle without foresight (iahrl_rollout --future frozen) labels the records
 # and is the oracle evaluated (to the end, with 4 s and 6 s of foresight); every label is then a
-# function of the state at its decision. Work files in build/headroom/TASK/ (TASK_frozen/ with
-# FUTURE frozen; records are reused when present). ~20-40 min per task on
+# function of the state at its decision. Each --set goes to every iahrl_rollout call (the task
+# and predictor overrides, e.g. --set paths=signals --set observe_points=12). Work files in
+# build/headroom/TASK/ (TASK_frozen/ with FUTURE frozen, and _KEY-VALUE per --set; records are
+# reused when present). ~20-40 min per task on
 # two cores. README's "Where the headroom is" comes from it.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -20,8 +23,17 @@ records=${2:-300}
 episodes=${3:-100}
 future=${4:-exact}
 [[ $future == exact || $future == frozen ]] || { echo "FUTURE must be exact or frozen" >&2; exit 2; }
+shift $(($# < 4 ? $# : 4))
+sets=()
+suffix=
+while (($#)); do
+  [[ $1 == --set && $# -ge 2 && $2 == *=* ]] || { echo "expected --set KEY=VALUE, got '$1'" >&2; exit 2; }
+  sets+=(--set "$2")
+  suffix+=_${2/=/-}
+  shift 2
+done
 bin=${IAHRL_BUILD_DIR:-build}/bin
-dir=${IAHRL_BUILD_DIR:-build}/headroom/$task$([[ $future == frozen ]] && echo _frozen)
+dir=${IAHRL_BUILD_DIR:-build}/headroom/$task$([[ $future == frozen ]] && echo _frozen)$suffix
 mkdir -p "$dir"
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 [[ -x $bin/iahrl_rollout && -x $bin/iahrl_clone_policy ]] || { echo "build first: tools/quickstart.sh test" >&2; exit 1; }
@@ -29,7 +41,7 @@ export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 record() {  # name, policy
   [[ -s $dir/$1.csv ]] && return
   "$bin/iahrl_rollout" --task "$task" --policy "$2" --episodes "$records" --seed 5000000 \
-    --future "$future" --record "$dir/$1.tmp" >"$dir/$1.log" 2>&1
+    --future "$future" "${sets[@]}" --record "$dir/$1.tmp" >"$dir/$1.log" 2>&1
   mv "$dir/$1.tmp" "$dir/$1.csv"
 }
 record go fixed:0 &
@@ -40,7 +52,7 @@ evaluate() {  # label, rollout args...
   local label=$1
   shift
   local row
-  row=$("$bin/iahrl_rollout" --task "$task" --episodes "$episodes" --seed 7000000 "$@" 2>/dev/null | tail -1)
+  row=$("$bin/iahrl_rollout" --task "$task" --episodes "$episodes" --seed 7000000 "${sets[@]}" "$@" 2>/dev/null | tail -1)
   printf '| %s | %s\n' "$label" "$(cut -d'|' -f3- <<<"$row")"
 }
 echo "| $task | AR | AS | SR | CR |"

@@ -1,6 +1,8 @@
 #include "iahrl/graph/bringup.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <deque>
 #include <filesystem>
 #include <ios>
@@ -455,7 +457,11 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
       }
       for (const auto& p : d.problems) check.add_line(p);
       std::vector<std::string> declared;
-      for (const auto& decl : params.declarations()) declared.push_back(decl.name);
+      c.effective.clear();
+      for (const auto& decl : params.declarations()) {
+        declared.push_back(decl.name);
+        c.effective.emplace_back(decl.name, decl.value);
+      }
       for (const auto& name : params.undeclared()) {
         check.add(params.location(name), who + " does not declare parameter '" + name +
                                              "' (it declares: " + join(declared) + ")");
@@ -722,6 +728,101 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
   check_topics(check, b);
   if (!check.problems.empty()) throw BringupError(check.problems);
   return b;
+}
+
+namespace {
+
+// A double as YAML reads it back as a double: the shortest text that round-trips, with a
+// decimal point where it has none (1.0, not 1), and YAML's spelling of infinity and NaN.
+std::string yaml_double(double x) {
+  if (std::isnan(x)) return ".nan";
+  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), x);
+  std::string t(buf, r.ptr);
+  if (t.find_first_of(".e") == std::string::npos) t += ".0";
+  return t;
+}
+
+void emit_value(YAML::Emitter& out, const ParamValue& v) {
+  auto str = [&](const std::string& x) { out << YAML::DoubleQuoted << x; };
+  switch (type_of(v)) {
+    case ParamType::kBool:
+      out << (std::get<bool>(v) ? "true" : "false");
+      break;
+    case ParamType::kInt:
+      out << std::to_string(std::get<int64_t>(v));
+      break;
+    case ParamType::kDouble:
+      out << yaml_double(std::get<double>(v));
+      break;
+    case ParamType::kString:
+      str(std::get<std::string>(v));
+      break;
+    case ParamType::kIntArray:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (int64_t x : std::get<std::vector<int64_t>>(v)) out << std::to_string(x);
+      out << YAML::EndSeq;
+      break;
+    case ParamType::kDoubleArray:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (double x : std::get<std::vector<double>>(v)) out << yaml_double(x);
+      out << YAML::EndSeq;
+      break;
+    case ParamType::kStringArray:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (const std::string& x : std::get<std::vector<std::string>>(v)) str(x);
+      out << YAML::EndSeq;
+      break;
+  }
+}
+
+// A tree of dotted names: leaves hold a value, inner nodes their children in first-seen order.
+struct ParamTree {
+  const ParamValue* value = nullptr;
+  std::vector<std::pair<std::string, ParamTree>> children;
+  ParamTree& child(const std::string& key) {
+    for (auto& [k, t] : children)
+      if (k == key) return t;
+    return children.emplace_back(key, ParamTree{}).second;
+  }
+};
+
+void emit_tree(YAML::Emitter& out, const ParamTree& t) {
+  out << YAML::BeginMap;
+  for (const auto& [key, sub] : t.children) {
+    out << YAML::Key << key << YAML::Value;
+    if (sub.value)
+      emit_value(out, *sub.value);
+    else
+      emit_tree(out, sub);
+  }
+  out << YAML::EndMap;
+}
+
+}  // namespace
+
+std::string to_param_file(const Bringup& b) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  for (const ContainerSpec& cs : b.containers) {
+    for (const ComponentSpec& c : cs.components) {
+      ParamTree tree;
+      for (const auto& [name, value] : c.effective) {
+        ParamTree* t = &tree;
+        std::size_t from = 0;
+        for (std::size_t dot; (dot = name.find('.', from)) != std::string::npos; from = dot + 1)
+          t = &t->child(name.substr(from, dot - from));
+        t->child(name.substr(from)).value = &value;
+      }
+      out << YAML::Key << node_fqn(c.ns, c.name) << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "ros__parameters" << YAML::Value;
+      emit_tree(out, tree);
+      out << YAML::EndMap;
+    }
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 std::string to_dot(const Bringup& b) {

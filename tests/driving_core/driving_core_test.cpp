@@ -128,6 +128,22 @@ TEST(EndReasons, WireValuesMapToTheEnumAndItsNames) {
   EXPECT_THROW(end_reason_of(255), std::invalid_argument);
 }
 
+TEST(TurnSignals, EachIndicatorAllowsItsSideTheHazardLightsStraightOn) {
+  using T = Turn;
+  const std::vector<T> all{T::kUnknown, T::kStraight,  T::kLeft,      T::kPartLeft,
+                           T::kRight,   T::kPartRight, T::kTurnaround};
+  auto allowed = [&](TurnSignal s) {
+    std::vector<T> out;
+    for (T t : all)
+      if (signal_allows(s, t)) out.push_back(t);
+    return out;
+  };
+  EXPECT_EQ(allowed(TurnSignal::kLeft), (std::vector<T>{T::kLeft, T::kPartLeft, T::kTurnaround}));
+  EXPECT_EQ(allowed(TurnSignal::kRight), (std::vector<T>{T::kRight, T::kPartRight}));
+  EXPECT_EQ(allowed(TurnSignal::kNone), (std::vector<T>{T::kStraight}));
+  EXPECT_EQ(allowed(TurnSignal::kBoth), (std::vector<T>{T::kStraight})) << "hazard lights";
+}
+
 TEST(LaneMap, RoundTripsEveryField) {
   LaneInfo a;
   a.id = "e1_0";

@@ -1,5 +1,5 @@
 iahrl_add_gtest(graph_basics_test SOURCES basics_test.cpp LIBS yaml-cpp iahrl_files)
-iahrl_add_gtest(graph_bringup_test SOURCES bringup_test.cpp)
+iahrl_add_gtest(graph_bringup_test SOURCES bringup_test.cpp LIBS yaml-cpp)
 iahrl_add_gtest(graph_shm_files_test SOURCES shm_files_test.cpp)
 target_compile_definitions(graph_bringup_test PRIVATE
   IAHRL_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bringup_corpus"

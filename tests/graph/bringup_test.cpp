@@ -9,6 +9,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "iahrl/graph/bringup.hpp"
 #include "iahrl/graph/errors.hpp"
@@ -272,6 +273,65 @@ TEST(Bringup, ParameterFilesFollowTheRos2Format) {
   EXPECT_EQ(p.require<int64_t>("count"), 9);  // inline params override the file
   EXPECT_NE(p.location("rate_hz").find("p.yaml:6:14"), std::string::npos) << p.location("rate_hz");
   fs::remove_all(dir);
+}
+
+// `iahrl graph FILE --params`: every declared parameter with its value in effect (defaults,
+// files, entries, overrides), written as a ROS 2 parameter file that, read back as every
+// component's params_file, gives each parameter the same value and type.
+TEST(Bringup, EffectiveParametersRoundTripThroughAParameterFile) {
+  const std::string file = std::string(IAHRL_SOURCE_DIR) + "/bringup/train/three_way_iahrl.yaml";
+  const Bringup b =
+      load_bringup(file, {parse_override("decision.sac.gamma=0.995")}, PluginIndex::load_default());
+  const ComponentSpec* decision = nullptr;
+  for (const ComponentSpec& c : b.containers[0].components)
+    if (c.name == "decision") decision = &c;
+  ASSERT_NE(decision, nullptr);
+  auto value = [&](const std::string& name) -> const ParamValue* {
+    for (const auto& [n, v] : decision->effective)
+      if (n == name) return &v;
+    return nullptr;
+  };
+  ASSERT_NE(value("sac.gamma"), nullptr);
+  EXPECT_EQ(*value("sac.gamma"), ParamValue(0.995)) << "the override";
+  ASSERT_NE(value("sac.batch"), nullptr) << "a default no file sets";
+  EXPECT_EQ(type_of(*value("sac.batch")), ParamType::kInt);
+  ASSERT_NE(value("policy"), nullptr);
+  EXPECT_EQ(*value("policy"), ParamValue(std::string("iahrl"))) << "the entry's params";
+
+  const std::string dump = to_param_file(b);
+  EXPECT_NE(dump.find("/decision:\n  ros__parameters:\n"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("    sac:\n"), std::string::npos) << "dotted names nest\n" << dump;
+  EXPECT_NE(dump.find("gamma: 0.995\n"), std::string::npos) << dump;
+
+  const fs::path dir = fs::temp_directory_path() / ("iahrl_params_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "all.yaml") << dump;
+  // The same graph with every component's parameters from the dump alone.
+  YAML::Node root = YAML::LoadFile(file);
+  for (YAML::Node container : root["containers"]) {
+    for (YAML::Node c : container["components"]) {
+      c.remove("params");
+      c["params_file"] = (dir / "all.yaml").string();
+    }
+  }
+  std::ofstream(dir / "graph.yaml") << YAML::Dump(root) << "\n";
+  const Bringup again =
+      load_bringup((dir / "graph.yaml").string(), {}, PluginIndex::load_default());
+  fs::remove_all(dir);
+  ASSERT_EQ(again.containers.size(), b.containers.size());
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < b.containers.size(); ++i) {
+    ASSERT_EQ(again.containers[i].components.size(), b.containers[i].components.size());
+    for (std::size_t j = 0; j < b.containers[i].components.size(); ++j) {
+      const auto& want = b.containers[i].components[j].effective;
+      const auto& got = again.containers[i].components[j].effective;
+      EXPECT_FALSE(want.empty()) << b.containers[i].components[j].name;
+      EXPECT_EQ(got, want) << b.containers[i].components[j].name;
+      compared += want.size();
+    }
+  }
+  EXPECT_GT(compared, 100u);
+  EXPECT_EQ(to_param_file(again), dump);
 }
 
 }  // namespace

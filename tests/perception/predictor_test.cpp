@@ -191,14 +191,6 @@ TEST(Predictor, RelevanceOnTheFourWayJunction) {
 // indicators at the roundabout's exits: 3 of 935 on this seed). Where it is several (the
 // five-way's right and partly right turns both signal right) the indicator cannot tell them apart.
 TEST(Predictor, TheSignalsOfSumosDriversNameTheTurnTheirRoutesTake) {
-  using driving::Turn;
-  using driving::TurnSignal;
-  auto allows = [](TurnSignal s, Turn t) {
-    if (s == TurnSignal::kLeft)
-      return t == Turn::kLeft || t == Turn::kPartLeft || t == Turn::kTurnaround;
-    if (s == TurnSignal::kRight) return t == Turn::kRight || t == Turn::kPartRight;
-    return t == Turn::kStraight;
-  };
   for (const char* task : {"three_way", "four_way", "five_way", "roundabout"}) {
     sim::EnvConfig cfg;
     cfg.task = sim::find_task(task).value();
@@ -219,7 +211,7 @@ TEST(Predictor, TheSignalsOfSumosDriversNameTheTurnTheirRoutesTake) {
         ASSERT_EQ(l.turns.size(), l.successors.size()) << task << ": " << l.id;
         std::vector<int64_t> ways;
         for (std::size_t k = 0; k < l.successors.size(); ++k)
-          if (allows(o.turn_signal, l.turns[k])) ways.push_back(l.successors[k]);
+          if (driving::signal_allows(o.turn_signal, l.turns[k])) ways.push_back(l.successors[k]);
         Vehicle v;
         v.lane_index = o.lane_index;
         v.turn_signal = o.turn_signal;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ constexpr const char* kUsage = R"(usage: iahrl <command> ...
                                                  the first container)
   graph FILE --check [--set ...]                 validate a bringup, start nothing
   graph FILE --dot [OUT] [--set ...]             write the graph for Graphviz (stdout or OUT)
+  graph FILE --params [OUT] [--set ...]          every component's parameters in effect, as a
+                                                 ROS 2 parameter file (ros2 param dump's format)
   container FILE NAME [--set ...]                run one container of a bringup in this process
   plugins                                        list the component classes this build provides
   node list [--wait S]                           nodes on the domain (ours and ROS 2's)
@@ -137,15 +140,18 @@ int run(int argc, char** argv) {
   };
   if (cmd == "launch" && a.positional.size() == 1)
     return cli::launch(a.positional[0], a.sets, text_of("--record"));
-  if (cmd == "graph" && a.positional.size() >= 1 && (has(a, "--check") || has(a, "--dot"))) {
+  if (cmd == "graph" && a.positional.size() >= 1 &&
+      (has(a, "--check") || has(a, "--dot") || has(a, "--params"))) {
     const auto index = graph::PluginIndex::load_default();
     const graph::Bringup b = graph::load_bringup(a.positional[0], overrides(a), index);
-    if (has(a, "--dot")) {
-      const std::string dot = graph::to_dot(b);
+    if (has(a, "--dot") || has(a, "--params")) {
+      const std::string text = has(a, "--dot") ? graph::to_dot(b) : graph::to_param_file(b);
       if (a.positional.size() == 2) {
-        std::ofstream(a.positional[1]) << dot;
+        std::ofstream f(a.positional[1]);
+        f << text;
+        if (!f.flush()) throw std::runtime_error("cannot write " + a.positional[1]);
       } else {
-        std::fputs(dot.c_str(), stdout);
+        std::fputs(text.c_str(), stdout);
       }
       return 0;
     }

@@ -37,8 +37,10 @@
 // paths=lanes|routes|signals (what the predictor follows the vehicles along, perception/README.md);
 // and observe_points=N, a probe of the observation: the high level sees N points of each imagined
 // behaviour and predicted vehicle while the imagination plans as before (a second predictor with
-// N points feeds only the observation). Prints one line per episode in the bridge's words and the
-// metrics table; writes <out>/<stem>.{json,csv,md}.
+// N points feeds only the observation); check_points=N, its converse: the imagination checks its
+// behaviours against predictions of N points while the observation keeps the predictor's own
+// number; max_vehicles=M, the predictor's number of vehicles (checked and observed). Prints one
+// line per episode in the bridge's words and the metrics table; writes <out>/<stem>.{json,csv,md}.
 
 #include <array>
 #include <chrono>
@@ -237,7 +239,12 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
       c.env.safe_distance_m = x;
     else if (k == "constant_accel")  // the predictor's motion model (0: constant speed)
       c.predictor.constant_accel = x != 0;
-    else if (k == "observe_points") {  // a probe: a longer observation, the same plans
+    else if (k == "max_vehicles")  // the predictor's m: checked and observed
+      c.predictor.max_vehicles = static_cast<int64_t>(x);
+    else if (k == "check_points") {  // a probe: longer collision checks, the same observation
+      if (c.observe_points == 0) c.observe_points = c.predictor.points;
+      c.predictor.points = static_cast<int64_t>(x);
+    } else if (k == "observe_points") {  // a probe: a longer observation, the same plans
       c.observe_points = static_cast<int64_t>(x);
       c.planner.imagined_points = static_cast<int64_t>(x);
     } else
@@ -295,6 +302,7 @@ class Runner {
       usage("--continue out of range");
     layout_.actions = static_cast<int>(pipe_->action_count());
     if (cfg_.observe_points > 0) layout_.points = static_cast<int>(cfg_.observe_points);
+    layout_.vehicles = static_cast<int>(cfg_.predictor.max_vehicles);
     if (o.policy == "file") {
       core::SacConfig acting;  // the evaluation graph's arithmetic
       acting.precision = core::kGraphPrecision;

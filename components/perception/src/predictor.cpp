@@ -173,24 +173,13 @@ int64_t Predictor::successor(int64_t lane, int side) const {
 }
 
 int64_t Predictor::signalled_successor(int64_t lane, driving::TurnSignal signal) const {
-  using driving::Turn;
   using driving::TurnSignal;
   const auto& l = lanes_[static_cast<std::size_t>(lane)];
   const int side = signal == TurnSignal::kLeft ? 1 : signal == TurnSignal::kRight ? -1 : 0;
   if (l.turns.size() != l.successors.size()) return successor(lane, side);  // by the geometry
-  auto signalled = [&](Turn t) {
-    switch (signal) {
-      case TurnSignal::kLeft:
-        return t == Turn::kLeft || t == Turn::kPartLeft || t == Turn::kTurnaround;
-      case TurnSignal::kRight:
-        return t == Turn::kRight || t == Turn::kPartRight;
-      default:  // no signal, or the hazard lights
-        return t == Turn::kStraight;
-    }
-  };
   int64_t first = -1;
   for (std::size_t i = 0; i < l.successors.size(); ++i) {
-    if (!signalled(l.turns[i])) continue;
+    if (!driving::signal_allows(signal, l.turns[i])) continue;
     const auto s = static_cast<std::size_t>(l.successors[i]);
     // Of several (a five-way's right and partly right turns), the indicator does not tell which:
     // the one that meets the ego's route, so that the vehicle stays in the imagination's checks.

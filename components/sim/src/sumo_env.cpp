@@ -88,6 +88,28 @@ std::size_t pick(std::mt19937_64& rng, std::size_t n) {
   return static_cast<std::size_t>(rng() % n);
 }
 
+// A connection's turn from SUMO's link direction letter (libsumo's getLinks): s, l, L (partly
+// left), r, R (partly right), t (a turnaround; T in left-hand networks); anything else unknown.
+driving::Turn turn_of(char direction) {
+  switch (direction) {
+    case 's':
+      return driving::Turn::kStraight;
+    case 'l':
+      return driving::Turn::kLeft;
+    case 'L':
+      return driving::Turn::kPartLeft;
+    case 'r':
+      return driving::Turn::kRight;
+    case 'R':
+      return driving::Turn::kPartRight;
+    case 't':
+    case 'T':
+      return driving::Turn::kTurnaround;
+    default:
+      return driving::Turn::kUnknown;
+  }
+}
+
 }  // namespace
 
 struct SumoEnv::Clock {
@@ -218,32 +240,13 @@ void SumoEnv::read_map() {
     lane_of_[id] = static_cast<int64_t>(lanes_.size());
     lanes_.push_back(std::move(l));
   }
-  auto turn = [](char d) {
-    switch (d) {
-      case 's':
-        return driving::Turn::kStraight;
-      case 'l':
-        return driving::Turn::kLeft;
-      case 'L':
-        return driving::Turn::kPartLeft;
-      case 'r':
-        return driving::Turn::kRight;
-      case 'R':
-        return driving::Turn::kPartRight;
-      case 't':  // (and T, left-hand traffic's)
-      case 'T':
-        return driving::Turn::kTurnaround;
-      default:
-        return driving::Turn::kUnknown;
-    }
-  };
   for (auto& l : lanes_) {
     for (const LaneLink& k : api_->lane_links(l.id)) {
       const int64_t next = lane_index(k.internal.empty() ? k.to_lane : k.internal);
       if (next >= 0 &&
           std::find(l.successors.begin(), l.successors.end(), next) == l.successors.end()) {
         l.successors.push_back(next);
-        l.turns.push_back(turn(k.direction));
+        l.turns.push_back(turn_of(k.direction));
       }
     }
   }

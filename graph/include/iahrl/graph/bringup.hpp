@@ -53,6 +53,10 @@ struct ComponentSpec {
   Remaps remaps;
   std::string location;           // "file:line:col" of the entry
   int replica = 0, replicas = 1;  // which copy of its container (`replicas`), of how many
+  // Every parameter the component declares, in its order, with the value in effect: the
+  // component's default unless the params file, the entry or an override sets it (filled by
+  // load_bringup's describe pass; what `iahrl graph FILE --params` prints).
+  std::vector<std::pair<std::string, ParamValue>> effective;
 };
 
 struct ContainerSpec {
@@ -117,6 +121,12 @@ Override parse_override(const std::string& text);
 // topics whose type differs between endpoints. Throws BringupError listing every problem.
 Bringup load_bringup(const std::string& file, const std::vector<Override>& overrides,
                      const PluginIndex& index);
+
+// Every component's effective parameters (ComponentSpec::effective) as a ROS 2 parameter file,
+// the format `ros2 param dump` writes and params_file reads: one entry per node's fully qualified
+// name, `ros__parameters` under it, a dotted name as nested maps; strings double-quoted and
+// doubles with a decimal point, so that reading the file back gives every value its type.
+std::string to_param_file(const Bringup& bringup);
 
 // Graphviz: components as boxes (clustered by container), topics as ellipses, edges writer ->
 // topic -> reader.

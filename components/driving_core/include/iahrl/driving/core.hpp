@@ -161,6 +161,20 @@ constexpr NextLanes unknown_next_lanes() {
 // bridge asserts they agree): a bit for each side, both for the hazard lights.
 enum class TurnSignal : uint8_t { kNone = 0, kLeft = 1, kRight = 2, kBoth = 3 };
 
+// Whether a driver showing `signal` may take a connection that turns `turn`: left (also partly
+// left and a turnaround) for the left indicator, right or partly right for the right one, straight
+// on without a signal or with the hazard lights (they say nothing about the turn).
+constexpr bool signal_allows(TurnSignal signal, Turn turn) {
+  switch (signal) {
+    case TurnSignal::kLeft:
+      return turn == Turn::kLeft || turn == Turn::kPartLeft || turn == Turn::kTurnaround;
+    case TurnSignal::kRight:
+      return turn == Turn::kRight || turn == Turn::kPartRight;
+    default:
+      return turn == Turn::kStraight;
+  }
+}
+
 struct Pose2 {
   double x = 0, y = 0, yaw = 0;
   bool operator==(const Pose2&) const = default;

@@ -1,0 +1,49 @@
+#!/usr/bin/env python3
+"""tools/experiment.py's record of a training graph's parameters (graph_params, from `iahrl graph
+FILE --params`): every component's, the defaults as well as what the bringup and --set give.
+
+    experiment_params_test.py BUILD_DIR SOURCE_DIR
+"""
+import importlib.util
+import os
+import sys
+import tempfile
+
+build, source = sys.argv[1], sys.argv[2]
+spec = importlib.util.spec_from_file_location("experiment", os.path.join(source, "tools", "experiment.py"))
+ex = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ex)
+failed = []
+
+
+def check(name, ok):
+    print(("ok: " if ok else "FAIL: ") + name)
+    if not ok:
+        failed.append(name)
+
+
+iahrl = os.path.join(build, "bin", "iahrl")
+train = os.path.join(source, "bringup", "train", "three_way_iahrl.yaml")
+with tempfile.TemporaryDirectory() as tmp:
+    path = os.path.join(tmp, "params.yaml")
+    p = ex.graph_params(iahrl, [train, "--set", "decision.sac.gamma=0.995", "--set", "predictor.paths=signals",
+                                "--set", "decision.train_steps=1000"], path, "test")
+    check("the parameter file is written", os.path.getsize(path) > 0)
+    check("one entry per component", sorted(p) == ["/controller", "/decision", "/imagination", "/predictor",
+                                                   "/route", "/sim"])
+    d = p.get("/decision", {})
+    check("an override", d.get("sac.gamma") == 0.995 and d.get("train_steps") == 1000)
+    check("a default nobody sets, with its type", d.get("sac.batch") == 128 and isinstance(d.get("sac.batch"), int))
+    check("a float default stays a float", isinstance(d.get("sac.tau"), float))
+    check("the bringup's entry", d.get("policy") == "iahrl" and d.get("mode") == "train")
+    check("another component's override", p.get("/predictor", {}).get("paths") == "signals")
+    check("the task's", p.get("/sim", {}).get("task") == "three_way")
+    # A graph that does not load ends the call with the reason, not with a record that lacks it.
+    try:
+        ex.graph_params(iahrl, [train, "--set", "decision.sac.nonsense=1"], path, "bad")
+        check("an undeclared parameter ends the call", False)
+    except SystemExit as e:
+        check("an undeclared parameter ends the call, naming it", "nonsense" in str(e))
+
+if failed:
+    sys.exit("%d failed: %s" % (len(failed), ", ".join(failed)))
