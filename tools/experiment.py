@@ -224,11 +224,11 @@ def graph_params(iahrl, launch_args, path, name):
         flat = {}
 
         def walk(prefix, m):
-            for k, v in m.items():
+            for k, v in m.items():  # str(): a name such as `on` or `1` is a YAML 1.1 bool or int
                 if isinstance(v, dict):
-                    walk(prefix + k + ".", v)
+                    walk(prefix + str(k) + ".", v)
                 else:
-                    flat[prefix + k] = v
+                    flat[prefix + str(k)] = v
         walk("", (entry or {}).get("ros__parameters") or {})
         out[node] = flat
     return out

@@ -18,12 +18,18 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
-task=${1:?usage: tools/headroom_probe.sh TASK [RECORD_EPISODES] [EVAL_EPISODES] [FUTURE]}
-records=${2:-300}
-episodes=${3:-100}
-future=${4:-exact}
+positional=()  # up to the first --set
+while (($#)) && [[ $1 != --set ]]; do
+  positional+=("$1")
+  shift
+done
+((${#positional[@]} >= 1 && ${#positional[@]} <= 4)) ||
+  { echo "usage: tools/headroom_probe.sh TASK [RECORD_EPISODES] [EVAL_EPISODES] [FUTURE] [--set KEY=VALUE]..." >&2; exit 2; }
+task=${positional[0]}
+records=${positional[1]:-300}
+episodes=${positional[2]:-100}
+future=${positional[3]:-exact}
 [[ $future == exact || $future == frozen ]] || { echo "FUTURE must be exact or frozen" >&2; exit 2; }
-shift $(($# < 4 ? $# : 4))
 sets=()
 suffix=
 while (($#)); do

@@ -459,6 +459,14 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
       std::vector<std::string> declared;
       c.effective.clear();
       for (const auto& decl : params.declarations()) {
+        // A parameter read twice is declared twice; the last declaration is the one in effect
+        // (Parameters::declaration), at the place of the first.
+        auto same = std::find_if(c.effective.begin(), c.effective.end(),
+                                 [&](const auto& e) { return e.first == decl.name; });
+        if (same != c.effective.end()) {
+          same->second = decl.value;
+          continue;
+        }
         declared.push_back(decl.name);
         c.effective.emplace_back(decl.name, decl.value);
       }
@@ -732,15 +740,19 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
 
 namespace {
 
-// A double as YAML reads it back as a double: the shortest text that round-trips, with a
-// decimal point where it has none (1.0, not 1), and YAML's spelling of infinity and NaN.
+// A double as YAML reads it back as a double, in YAML 1.1 (PyYAML) as in 1.2: the shortest text
+// that round-trips, with a decimal point in the mantissa where it has none (1.0, not 1; 3.0e-04,
+// not 3e-04, which YAML 1.1 reads as a string), and YAML's spelling of infinity and NaN.
 std::string yaml_double(double x) {
   if (std::isnan(x)) return ".nan";
   if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof(buf), x);
   std::string t(buf, r.ptr);
-  if (t.find_first_of(".e") == std::string::npos) t += ".0";
+  if (t.find('.') == std::string::npos) {
+    const std::size_t e = t.find('e');
+    t.insert(e == std::string::npos ? t.size() : e, ".0");
+  }
   return t;
 }
 
@@ -808,14 +820,23 @@ std::string to_param_file(const Bringup& b) {
   for (const ContainerSpec& cs : b.containers) {
     for (const ComponentSpec& c : cs.components) {
       ParamTree tree;
+      const std::string fqn = node_fqn(c.ns, c.name);
+      auto unwritable = [&](const std::string& name) {
+        return GraphError("to_param_file: " + fqn + "'s parameter '" + name +
+                          "' has a value and parameters under it; a parameter file holds one");
+      };
       for (const auto& [name, value] : c.effective) {
         ParamTree* t = &tree;
         std::size_t from = 0;
-        for (std::size_t dot; (dot = name.find('.', from)) != std::string::npos; from = dot + 1)
+        for (std::size_t dot; (dot = name.find('.', from)) != std::string::npos; from = dot + 1) {
           t = &t->child(name.substr(from, dot - from));
-        t->child(name.substr(from)).value = &value;
+          if (t->value) throw unwritable(name.substr(0, dot));
+        }
+        t = &t->child(name.substr(from));
+        if (!t->children.empty()) throw unwritable(name);
+        t->value = &value;
       }
-      out << YAML::Key << node_fqn(c.ns, c.name) << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << fqn << YAML::Value << YAML::BeginMap;
       out << YAML::Key << "ros__parameters" << YAML::Value;
       emit_tree(out, tree);
       out << YAML::EndMap;

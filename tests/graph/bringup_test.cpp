@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <regex>
 #include <string>
@@ -273,6 +274,56 @@ TEST(Bringup, ParameterFilesFollowTheRos2Format) {
   EXPECT_EQ(p.require<int64_t>("count"), 9);  // inline params override the file
   EXPECT_NE(p.location("rate_hz").find("p.yaml:6:14"), std::string::npos) << p.location("rate_hz");
   fs::remove_all(dir);
+}
+
+// Every kind of value as the parameter file writes it: doubles with a point in the mantissa (YAML
+// 1.1 readers such as PyYAML read 3e-04 as a string), YAML's infinities and NaN, strings quoted
+// (a string "1" or "true" stays a string), arrays in flow style, dotted names nested; a name with
+// a value and parameters under it is refused, in either order.
+TEST(Bringup, ParameterFilesWriteEveryValueSoThatItReadsBackWithItsType) {
+  const double inf = std::numeric_limits<double>::infinity();
+  ComponentSpec c;
+  c.name = "n";
+  c.effective = {{"one", 1.0},
+                 {"small", 3e-4},
+                 {"big", 1e20},
+                 {"negative_zero", -0.0},
+                 {"nan", std::numeric_limits<double>::quiet_NaN()},
+                 {"inf", inf},
+                 {"minus_inf", -inf},
+                 {"number_text", std::string("1")},
+                 {"bool_text", std::string("true")},
+                 {"empty_text", std::string()},
+                 {"no_ints", std::vector<int64_t>{}},
+                 {"doubles", std::vector<double>{1.0, 2.5e-5}},
+                 {"texts", std::vector<std::string>{"a b", "2"}},
+                 {"flag", true},
+                 {"count", int64_t{-7}},
+                 {"group.x", int64_t{3}},
+                 {"group.y", 0.5}};
+  Bringup b;
+  b.containers.emplace_back().components.push_back(c);
+  const std::string text = to_param_file(b);
+  for (const char* want :
+       {"/n:\n  ros__parameters:\n", "    one: 1.0\n", "    small: 3.0e-04\n", "    big: 1.0e+20\n",
+        "    negative_zero: -0.0\n", "    nan: .nan\n", "    inf: .inf\n", "    minus_inf: -.inf\n",
+        "    number_text: \"1\"\n", "    bool_text: \"true\"\n", "    empty_text: \"\"\n",
+        "    no_ints: []\n", "    doubles: [1.0, 2.5e-05]\n", "    texts: [\"a b\", \"2\"]\n",
+        "    flag: true\n", "    count: -7\n", "    group:\n      x: 3\n      y: 0.5\n"})
+    EXPECT_NE(text.find(want), std::string::npos) << "no '" << want << "' in\n" << text;
+  const YAML::Node p = YAML::Load(text)["/n"]["ros__parameters"];
+  EXPECT_EQ(p["small"].as<double>(), 3e-4);
+  EXPECT_EQ(p["big"].as<double>(), 1e20);
+  EXPECT_EQ(p["doubles"][1].as<double>(), 2.5e-5);
+  EXPECT_EQ(p["group"]["y"].as<double>(), 0.5);
+
+  const std::vector<std::vector<std::string>> orders = {{"a", "a.b"}, {"a.b", "a"}};
+  for (const auto& pair : orders) {
+    c.effective = {{pair[0], int64_t{1}}, {pair[1], int64_t{2}}};
+    Bringup conflict;
+    conflict.containers.emplace_back().components.push_back(c);
+    EXPECT_THROW(to_param_file(conflict), GraphError) << pair[0] << " then " << pair[1];
+  }
 }
 
 // `iahrl graph FILE --params`: every declared parameter with its value in effect (defaults,

@@ -35,6 +35,8 @@ with tempfile.TemporaryDirectory() as tmp:
     check("an override", d.get("sac.gamma") == 0.995 and d.get("train_steps") == 1000)
     check("a default nobody sets, with its type", d.get("sac.batch") == 128 and isinstance(d.get("sac.batch"), int))
     check("a float default stays a float", isinstance(d.get("sac.tau"), float))
+    check("a float written with an exponent stays a float (YAML 1.1)",
+          isinstance(d.get("sac.lr"), float) and d.get("sac.lr") == 0.0003)
     check("the bringup's entry", d.get("policy") == "iahrl" and d.get("mode") == "train")
     check("another component's override", p.get("/predictor", {}).get("paths") == "signals")
     check("the task's", p.get("/sim", {}).get("task") == "three_way")

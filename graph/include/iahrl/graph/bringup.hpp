@@ -53,9 +53,10 @@ struct ComponentSpec {
   Remaps remaps;
   std::string location;           // "file:line:col" of the entry
   int replica = 0, replicas = 1;  // which copy of its container (`replicas`), of how many
-  // Every parameter the component declares, in its order, with the value in effect: the
-  // component's default unless the params file, the entry or an override sets it (filled by
-  // load_bringup's describe pass; what `iahrl graph FILE --params` prints).
+  // Every parameter the component declares when constructed, in its order, with the value in
+  // effect: the component's default unless the params file, the entry or an override sets it
+  // (filled by load_bringup's describing construction, so a parameter a component reads only
+  // later, in a callback, is not among them; what `iahrl graph FILE --params` prints).
   std::vector<std::pair<std::string, ParamValue>> effective;
 };
 
@@ -125,7 +126,9 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
 // Every component's effective parameters (ComponentSpec::effective) as a ROS 2 parameter file,
 // the format `ros2 param dump` writes and params_file reads: one entry per node's fully qualified
 // name, `ros__parameters` under it, a dotted name as nested maps; strings double-quoted and
-// doubles with a decimal point, so that reading the file back gives every value its type.
+// doubles with a decimal point, so that reading the file back gives every value its type. Throws
+// GraphError for a parameter with both a value and parameters under it (a.b beside a), which a
+// parameter file cannot hold.
 std::string to_param_file(const Bringup& bringup);
 
 // Graphviz: components as boxes (clustered by container), topics as ellipses, edges writer ->
