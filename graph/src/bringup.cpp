@@ -789,25 +789,30 @@ void emit_value(YAML::Emitter& out, const ParamValue& v) {
   }
 }
 
-// A tree of dotted names: leaves hold a value, inner nodes their children in first-seen order.
+// A tree of dotted names: leaves hold a value, inner nodes their children in first-seen order
+// (keys[i] names children[i]; a vector of the incomplete type itself, which std::vector allows).
 struct ParamTree {
   const ParamValue* value = nullptr;
-  std::vector<std::pair<std::string, ParamTree>> children;
-  ParamTree& child(const std::string& key) {
-    for (auto& [k, t] : children)
-      if (k == key) return t;
-    return children.emplace_back(key, ParamTree{}).second;
-  }
+  std::vector<std::string> keys;
+  std::vector<ParamTree> children;
+  ParamTree& child(const std::string& key);
 };
+
+ParamTree& ParamTree::child(const std::string& key) {
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    if (keys[i] == key) return children[i];
+  keys.push_back(key);
+  return children.emplace_back();
+}
 
 void emit_tree(YAML::Emitter& out, const ParamTree& t) {
   out << YAML::BeginMap;
-  for (const auto& [key, sub] : t.children) {
-    out << YAML::Key << key << YAML::Value;
-    if (sub.value)
-      emit_value(out, *sub.value);
+  for (std::size_t i = 0; i < t.keys.size(); ++i) {
+    out << YAML::Key << t.keys[i] << YAML::Value;
+    if (t.children[i].value)
+      emit_value(out, *t.children[i].value);
     else
-      emit_tree(out, sub);
+      emit_tree(out, t.children[i]);
   }
   out << YAML::EndMap;
 }
