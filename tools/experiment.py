@@ -323,6 +323,12 @@ def rollout_sets(a, method):
     return out
 
 
+def seeds_to_run(method, a):
+    """The seeds a call trains and evaluates: --first-seed..--seeds-1 (seed 0 only by default); a
+    deterministic method has seed 0 alone, so a call from a later first seed runs none of it."""
+    return range(a.first_seed, 1 if method in DETERMINISTIC else a.seeds or 1)
+
+
 def finished_runs(a, task):
     """Every finished run of the task with the current settings, by method: under
     build/experiments/runs, else the copy kept under <results>/runs; with --seeds N, seeds 0..N-1
@@ -568,6 +574,9 @@ def main():
                    help="seeds 0..N-1 per learning and random method (sumo is deterministic: one run); the "
                         "tables then report seeds 0..N-1 only. Default: seed 0, and the tables report every "
                         "finished seed")
+    p.add_argument("--first-seed", type=int, default=0,
+                   help="run seeds K..N-1 of --seeds N only (the tables still report every finished seed of "
+                        "0..N-1): two calls with disjoint seeds share the cores without training one seed twice")
     p.add_argument("--steps", type=int, default=150000, help="training steps per seed")
     p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per run")
     p.add_argument("--oracle-episodes", type=int, default=100,
@@ -607,6 +616,8 @@ def main():
         p.error("--task (with --method, or all methods) or --all")
     if a.seeds is not None and a.seeds < 1:
         p.error("--seeds must be >= 1")
+    if a.first_seed < 0 or (a.first_seed and (a.seeds is None or a.first_seed >= a.seeds)):
+        p.error("--first-seed K needs --seeds N with 0 <= K < N")
     if a.set and not a.variant:
         p.error("--set changes the graph: name the variant with --variant, so its runs are kept apart")
     if a.variant and not re.fullmatch(r"[A-Za-z0-9.]+", a.variant):
@@ -624,7 +635,7 @@ def main():
         if a.method and a.method not in methods_of(task):
             p.error("%s has no method %s" % (task, a.method))
         for method in methods if not a.report else []:
-            for seed in range(1 if method in DETERMINISTIC else a.seeds or 1):
+            for seed in seeds_to_run(method, a):
                 run(iahrl, task, method, seed, a)
         rows = finished_runs(a, task)
         if not rows:

@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""tools/experiment.py's record of a training graph's parameters (graph_params, from `iahrl graph
-FILE --params`): every component's, the defaults as well as what the bringup and --set give.
+"""tools/experiment.py's bookkeeping of runs: the record of a training graph's parameters
+(graph_params, from `iahrl graph FILE --params`: every component's, the defaults as well as what
+the bringup and --set give) and the seeds a call runs.
 
     experiment_params_test.py BUILD_DIR SOURCE_DIR
 """
+import argparse
 import importlib.util
 import os
 import sys
@@ -46,6 +48,16 @@ with tempfile.TemporaryDirectory() as tmp:
         check("an undeclared parameter ends the call", False)
     except SystemExit as e:
         check("an undeclared parameter ends the call, naming it", "nonsense" in str(e))
+
+# --seeds N --first-seed K: the seeds K..N-1 of a learning or random method, none of a
+# deterministic one past seed 0 (two calls with disjoint seeds share the cores).
+calls = {"": (None, 0), "--seeds 3": (3, 0), "--seeds 3 --first-seed 2": (3, 2)}
+runs = {(c, m): list(ex.seeds_to_run(m, argparse.Namespace(seeds=n, first_seed=k)))
+        for c, (n, k) in calls.items() for m in ("iahrl", "always_0")}
+check("the seeds a call runs", runs == {("", "iahrl"): [0], ("", "always_0"): [0],
+                                        ("--seeds 3", "iahrl"): [0, 1, 2], ("--seeds 3", "always_0"): [0],
+                                        ("--seeds 3 --first-seed 2", "iahrl"): [2],
+                                        ("--seeds 3 --first-seed 2", "always_0"): []})
 
 if failed:
     sys.exit("%d failed: %s" % (len(failed), ", ".join(failed)))
