@@ -15,7 +15,8 @@ time; --force redoes them, --report only rewrites the tables. Every finished run
 kept under <results>/runs/ (<task>_<method>_s<seed>[_<steps>].json, committed with the tables),
 so a later checkout reports it, and skips it, without the build directory; a learning run's
 record also keeps every component's parameters in effect in its training graph (`params`, from
-`iahrl graph FILE --params`). A study (tools/study.py)
+`iahrl graph FILE --params`), and a call trains such a run again when a parameter it shares with
+the record now has another value (a changed default), saying which. A study (tools/study.py)
 changes the graph with --set COMPONENT.PARAM=VALUE (every training and evaluation graph of the
 call) under a --variant name of its own, which every run name and file of the call carries
 (<task>_<method>_<variant>_s<seed>), so the variants of a sweep never share a checkpoint. --actors N
@@ -154,7 +155,10 @@ def run(iahrl, task, method, seed, a):
         record = kept  # finished in an earlier checkout: results/.../runs keeps every record
     if record and method in LEARNING:
         record.setdefault("decision_seed", record.get("seed"))  # runs kept before the key existed
-    if not a.force and record and all(record.get(k) == v for k, v in want.items()):
+    train = training_args(task, method, seed, name, exp, a) if method in LEARNING and not shipped else None
+    params = graph_params(iahrl, train, os.path.join(out, "params.yaml"), name) if train else None
+    if not a.force and record and all(record.get(k) == v for k, v in want.items()) and \
+            same_params(name, record.get("params"), params):
         sys.stderr.write("%-32s cached (%s)\n" % (name, os.path.join(out, "run.json")))
         return record
     sets = []
@@ -169,22 +173,8 @@ def run(iahrl, task, method, seed, a):
         if rc != 0:
             sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
         return finish(out, want, t0, a)
-    if method in LEARNING and not shipped:
-        ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
-        if a.actors:
-            # N actor containers and one learner (bringup/train/<task>_<method>_distributed.yaml):
-            # actor i drives the seeds s*100000 + i, + N, ... and samples with decision seed s + i;
-            # the learner (replica 0 of 1) has decision seed s and counts the steps of all.
-            train = ["bringup/train/%s_%s_distributed.yaml" % (task, method), "--set", "actor.replicas=%d" % a.actors,
-                     "--set", "decision.seed=$(replica + %d)" % seed,
-                     "--set", "sim.seed=$(replica + %d)" % (seed * 100000),
-                     "--set", "/decision.train_steps=%d" % a.steps]
-        else:
-            train = ["bringup/train/%s_%s.yaml" % (task, method), "--set", "decision.seed=%d" % seed,
-                     "--set", "sim.seed=%d" % (seed * 100000), "--set", "decision.train_steps=%d" % a.steps]
-        train += ["--set", "decision.checkpoint=" + ckpt, "--set", "decision.policy_file=" + policy,
-                  "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a, method)
-        params = graph_params(iahrl, train, os.path.join(out, "params.yaml"), name)
+    if train:
+        policy = os.path.join(exp, name + ".policy")
         rc = launch([iahrl, "launch"] + train,
                     "train " + name, a.steps, "steps", os.path.join(out, "train.log"), lambda s, r: None)
         if rc != 0:
@@ -205,6 +195,53 @@ def run(iahrl, task, method, seed, a):
         record["params"] = params
         save(out, record, a)
     return record
+
+
+def training_args(task, method, seed, name, exp, a):
+    """`iahrl launch` arguments that train one seed of a learning method."""
+    ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
+    if a.actors:
+        # N actor containers and one learner (bringup/train/<task>_<method>_distributed.yaml):
+        # actor i drives the seeds s*100000 + i, + N, ... and samples with decision seed s + i;
+        # the learner (replica 0 of 1) has decision seed s and counts the steps of all.
+        train = ["bringup/train/%s_%s_distributed.yaml" % (task, method), "--set", "actor.replicas=%d" % a.actors,
+                 "--set", "decision.seed=$(replica + %d)" % seed,
+                 "--set", "sim.seed=$(replica + %d)" % (seed * 100000),
+                 "--set", "/decision.train_steps=%d" % a.steps]
+    else:
+        train = ["bringup/train/%s_%s.yaml" % (task, method), "--set", "decision.seed=%d" % seed,
+                 "--set", "sim.seed=%d" % (seed * 100000), "--set", "decision.train_steps=%d" % a.steps]
+    return train + ["--set", "decision.checkpoint=" + ckpt, "--set", "decision.policy_file=" + policy,
+                    "--set", "decision.snapshot_every=%d" % a.curve_every] + graph_sets(a, method)
+
+
+# Parameters that name a run's own files (under the build directory it ran in): not settings.
+RUN_FILES = {"checkpoint", "policy_file", "output_dir"}
+
+
+def param_changes(kept, now):
+    """The parameters whose value in effect differs between a kept run's training graph and this
+    call's, as "node name: kept -> now". Only parameters both know count (one added since, or
+    dropped, has no kept value to compare) and not the run's own files (RUN_FILES)."""
+    out = []
+    for node in sorted(set(kept) & set(now)):
+        for key in sorted(set(kept[node]) & set(now[node])):
+            if key.split(".")[-1] not in RUN_FILES and kept[node][key] != now[node][key]:
+                out.append("%s %s: %r -> %r" % (node, key, kept[node][key], now[node][key]))
+    return out
+
+
+def same_params(name, kept, now):
+    """Whether a finished learning run trained with the parameters this call would train with
+    (records kept before the runs kept their parameters match on their settings alone); a
+    mismatch (a default changed since) is reported and the run redone."""
+    if kept is None or now is None:
+        return True
+    changes = param_changes(kept, now)
+    if changes:
+        sys.stderr.write("%s: its record was trained with other parameters than this call's (a default "
+                         "changed since?), so it is trained again: %s\n" % (name, "; ".join(changes)))
+    return not changes
 
 
 def graph_params(iahrl, launch_args, path, name):

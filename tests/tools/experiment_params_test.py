@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """tools/experiment.py's bookkeeping of runs: the record of a training graph's parameters
 (graph_params, from `iahrl graph FILE --params`: every component's, the defaults as well as what
-the bringup and --set give) and the seeds a call runs.
+the bringup and --set give), the seeds a call runs, and when a kept run's parameters let a call
+reuse it.
 
     experiment_params_test.py BUILD_DIR SOURCE_DIR
 """
@@ -58,6 +59,17 @@ check("the seeds a call runs", runs == {("", "iahrl"): [0], ("", "always_0"): [0
                                         ("--seeds 3", "iahrl"): [0, 1, 2], ("--seeds 3", "always_0"): [0],
                                         ("--seeds 3 --first-seed 2", "iahrl"): [2],
                                         ("--seeds 3 --first-seed 2", "always_0"): []})
+
+# A kept run is reused only if the parameters both graphs know have the same values; the run's
+# own files (checkpoint, policy) and parameters added or dropped since do not count.
+kept = {"/decision": {"sac.gamma": 0.99, "checkpoint": "build/a.ckpt", "old": 1}, "/sim": {"task": "three_way"}}
+same = {"/decision": {"sac.gamma": 0.99, "checkpoint": "build-dev/a.ckpt", "new": 2}, "/sim": {"task": "three_way"},
+        "/extra": {"x": 1}}
+changed = {"/decision": {"sac.gamma": 0.995, "checkpoint": "build/a.ckpt"}, "/sim": {"task": "three_way"}}
+check("the same parameters, other run files", ex.param_changes(kept, same) == [] and ex.same_params("r", kept, same))
+check("a changed default is named", ex.param_changes(kept, changed) == ["/decision sac.gamma: 0.99 -> 0.995"] and
+      not ex.same_params("r", kept, changed))
+check("a record kept before the runs kept parameters matches on its settings", ex.same_params("r", None, changed))
 
 if failed:
     sys.exit("%d failed: %s" % (len(failed), ", ".join(failed)))
