@@ -9,7 +9,7 @@ run records tools/experiment.py keeps (<results>/runs/<task>_<method>[_<variant>
 
 Each side is DIR:VARIANT (an empty variant: the plain runs); --b-method compares another method
 on side B (e.g. the frozen oracle against always-go under one variant). For a learned method every seed's
-run at --steps (default 150000) is read; the per-episode success is averaged over the seeds, as
+run at --steps (default 150000; side B at --b-steps where given) is read; the per-episode success is averaged over the seeds, as
 tools/experiment.py's tables do, and B - A is tested with the same two-sided sign-flip
 permutation test. Prints SR (and the spread over seeds) for both sides, the paired difference
 with its p-value and the number of episodes both sides ran.
@@ -50,13 +50,15 @@ def main():
     p.add_argument("--seeds", type=int, default=1, help="seeds 0..N-1 on both sides")
     p.add_argument("--b-seeds", type=int, help="side B's seeds (default: --seeds)")
     p.add_argument("--steps", type=int, default=150000, help="training steps of a learned method's runs")
+    p.add_argument("--b-steps", type=int, help="side B's training steps (default: --steps), e.g. a longer "
+                                                "training against the paper's budget")
     a = p.parse_args()
     b_method = a.b_method or a.method
     b_seeds = a.b_seeds if a.b_seeds is not None else a.seeds
     if a.seeds < 1 or b_seeds < 1:
         sys.exit("--seeds and --b-seeds must be at least 1")
     sides = {"A": load(a.a, a.task, a.method, a.seeds, a.steps),
-             "B": load(a.b, a.task, b_method, b_seeds, a.steps)}
+             "B": load(a.b, a.task, b_method, b_seeds, a.b_steps or a.steps)}
     names = {"A": "%s %s" % (a.method, a.a), "B": "%s %s" % (b_method, a.b)}
     for k, runs in sides.items():
         srs = [r["SR"] for r in runs]

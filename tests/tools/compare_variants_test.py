@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """tools/compare_variants.py on hand-made run records: the per-episode means over seeds, the
-paired difference B - A over the episodes both sides ran, another method on side B, and the error
-for a missing record."""
+paired difference B - A over the episodes both sides ran, another method or training budget on
+side B, and the error for a missing record."""
 import json
 import os
 import subprocess
@@ -60,6 +60,10 @@ with tempfile.TemporaryDirectory() as d:
     rc, out = run("--task", "four_way", "--method", "always_0", "--b-method", "oracle_frozen",
                   "--a", b + ":y", "--b", b + ":y")
     check("--b-method", rc == 0 and "over 4 episodes: +0.500" in out and "oracle_frozen" in out, out)
+    # a longer training on side B: its records at --b-steps
+    record(os.path.join(b, "four_way_iahrl_y_s0_600000.json"), [1, 1, 1, 1])
+    rc, out = run("--task", "four_way", "--method", "iahrl", "--a", b + ":y", "--b", b + ":y", "--b-steps", "600000")
+    check("--b-steps", rc == 0 and "over 4 episodes: +0.250" in out, out)
     rc, out = run("--task", "four_way", "--method", "iahrl", "--seeds", "3", "--a", a + ":x",
                   "--b", b + ":y")
     check("a missing seed is an error naming the record",
