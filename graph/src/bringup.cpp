@@ -1,7 +1,6 @@
 #include "iahrl/graph/bringup.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <deque>
 #include <filesystem>
@@ -458,15 +457,7 @@ void describe(Checker& check, Bringup& b, PluginLoader& loader) {
       for (const auto& p : d.problems) check.add_line(p);
       std::vector<std::string> declared;
       c.effective.clear();
-      for (const auto& decl : params.declarations()) {
-        // A parameter read twice is declared twice; the last declaration is the one in effect
-        // (Parameters::declaration), at the place of the first.
-        auto same = std::find_if(c.effective.begin(), c.effective.end(),
-                                 [&](const auto& e) { return e.first == decl.name; });
-        if (same != c.effective.end()) {
-          same->second = decl.value;
-          continue;
-        }
+      for (const auto& decl : params.declarations()) {  // each once, the last read's value
         declared.push_back(decl.name);
         c.effective.emplace_back(decl.name, decl.value);
       }
@@ -740,20 +731,13 @@ Bringup load_bringup(const std::string& file, const std::vector<Override>& overr
 
 namespace {
 
-// A double as YAML reads it back as a double, in YAML 1.1 (PyYAML) as in 1.2: the shortest text
-// that round-trips, with a decimal point in the mantissa where it has none (1.0, not 1; 3.0e-04,
-// not 3e-04, which YAML 1.1 reads as a string), and YAML's spelling of infinity and NaN.
+// A double as YAML reads it back as a double, in YAML 1.1 (PyYAML) as in 1.2: format_double's
+// text (the shortest that round-trips, always with a point: 1.0, not 1; 3.0e-05, not 3e-05,
+// which YAML 1.1 reads as a string), and YAML's spelling of infinity and NaN.
 std::string yaml_double(double x) {
   if (std::isnan(x)) return ".nan";
   if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), x);
-  std::string t(buf, r.ptr);
-  if (t.find('.') == std::string::npos) {
-    const std::size_t e = t.find('e');
-    t.insert(e == std::string::npos ? t.size() : e, ".0");
-  }
-  return t;
+  return format_double(x);
 }
 
 void emit_value(YAML::Emitter& out, const ParamValue& v) {

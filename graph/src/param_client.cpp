@@ -241,20 +241,12 @@ ParamValue parse_param_value(const std::string& text) {
 
 std::string to_string(const ParamValue& v) {
   std::ostringstream s;
-  auto num = [&](double d) {
-    std::ostringstream t;
-    t.precision(17);
-    t << d;
-    std::string x = t.str();
-    if (x.find_first_of(".eEn") == std::string::npos) x += ".0";
-    return x;
-  };
   std::visit(
       [&](const auto& x) {
         using T = std::decay_t<decltype(x)>;
         if constexpr (std::is_same_v<T, bool>) s << (x ? "true" : "false");
         if constexpr (std::is_same_v<T, int64_t>) s << x;
-        if constexpr (std::is_same_v<T, double>) s << num(x);
+        if constexpr (std::is_same_v<T, double>) s << format_double(x);
         if constexpr (std::is_same_v<T, std::string>) s << x;
         if constexpr (std::is_same_v<T, std::vector<int64_t>> ||
                       std::is_same_v<T, std::vector<double>> ||
@@ -263,7 +255,7 @@ std::string to_string(const ParamValue& v) {
           for (std::size_t i = 0; i < x.size(); ++i) {
             if (i) s << ", ";
             if constexpr (std::is_same_v<T, std::vector<double>>) {
-              s << num(x[i]);
+              s << format_double(x[i]);
             } else {
               s << x[i];
             }

@@ -276,9 +276,7 @@ struct ParameterServer::Impl {
 
   std::vector<std::string> names() const {
     std::vector<std::string> out;
-    for (const ParamDeclaration& d : params->declarations()) {
-      if (std::find(out.begin(), out.end(), d.name) == out.end()) out.push_back(d.name);
-    }
+    for (const ParamDeclaration& d : params->declarations()) out.push_back(d.name);
     std::sort(out.begin(), out.end());
     return out;
   }

@@ -1,6 +1,9 @@
 #include "iahrl/graph/params.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <map>
 #include <utility>
 
@@ -9,6 +12,25 @@
 #include "iahrl/graph/errors.hpp"
 
 namespace iahrl::graph {
+
+std::string format_double(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  // The shortest round-trip digits in scientific form tell the decimal exponent.
+  auto r = std::to_chars(buf, buf + sizeof(buf), x, std::chars_format::scientific);
+  std::string t(buf, r.ptr);
+  const std::size_t e = t.find('e');
+  const int exponent = std::atoi(t.c_str() + e + 1);
+  if (exponent >= -4 && exponent < 16) {
+    r = std::to_chars(buf, buf + sizeof(buf), x, std::chars_format::fixed);
+    t.assign(buf, r.ptr);
+    if (t.find('.') == std::string::npos) t += ".0";
+    return t;
+  }
+  if (t.find('.') == std::string::npos) t.insert(e, ".0");
+  return t;
+}
 
 const char* to_string(ParamType t) noexcept {
   switch (t) {
@@ -39,6 +61,17 @@ struct Parameters::Impl {
   };
   std::map<std::string, Value> values;
   std::vector<ParamDeclaration> declarations;
+
+  // A parameter read twice is declared once: the last read's declaration, in the first's place
+  // (a parameter made live stays live).
+  ParamDeclaration& declare(ParamDeclaration d) {
+    auto it = std::find_if(declarations.begin(), declarations.end(),
+                           [&](const ParamDeclaration& x) { return x.name == d.name; });
+    if (it == declarations.end()) return declarations.emplace_back(std::move(d));
+    if (!d.apply) d.apply = std::move(it->apply);
+    *it = std::move(d);
+    return *it;
+  }
 };
 
 Parameters::Parameters() : impl_(std::make_unique<Impl>()) {}
@@ -95,8 +128,8 @@ const std::vector<ParamDeclaration>& Parameters::declarations() const {
 
 const ParamDeclaration* Parameters::declaration(const std::string& name) const {
   const auto& d = impl_->declarations;
-  auto it = std::find_if(d.rbegin(), d.rend(), [&](const auto& x) { return x.name == name; });
-  return it == d.rend() ? nullptr : &*it;
+  auto it = std::find_if(d.begin(), d.end(), [&](const auto& x) { return x.name == name; });
+  return it == d.end() ? nullptr : &*it;
 }
 
 ParamDeclaration* Parameters::mutable_declaration(const std::string& name) {
@@ -272,8 +305,8 @@ ParamValue as_value(const T& v) {
 
 template <class T>
 T Parameters::require(const std::string& name) {
-  impl_->declarations.push_back(
-      {name, type_of<T>(), true, as_value(T{}), std::is_same_v<T, int>, nullptr});
+  ParamDeclaration& decl =
+      impl_->declare({name, type_of<T>(), true, as_value(T{}), std::is_same_v<T, int>, nullptr});
   auto it = impl_->values.find(name);
   if (it == impl_->values.end()) {
     throw ParameterError("parameter '" + name + "' (" + to_string(type_of<T>()) +
@@ -284,13 +317,13 @@ T Parameters::require(const std::string& name) {
     throw ParameterError("parameter '" + name + "' must be of type " + to_string(type_of<T>()) +
                          ", got '" + YAML::Dump(it->second.node) + "'");
   }
-  impl_->declarations.back().value = as_value(out);
+  decl.value = as_value(out);
   return out;
 }
 
 template <class T>
 T Parameters::get_or(const std::string& name, const T& fallback) {
-  impl_->declarations.push_back(
+  ParamDeclaration& decl = impl_->declare(
       {name, type_of<T>(), false, as_value(fallback), std::is_same_v<T, int>, nullptr});
   auto it = impl_->values.find(name);
   if (it == impl_->values.end()) return fallback;
@@ -299,7 +332,7 @@ T Parameters::get_or(const std::string& name, const T& fallback) {
     throw ParameterError("parameter '" + name + "' must be of type " + to_string(type_of<T>()) +
                          ", got '" + YAML::Dump(it->second.node) + "'");
   }
-  impl_->declarations.back().value = as_value(out);
+  decl.value = as_value(out);
   return out;
 }
 

@@ -4,14 +4,20 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
+#include <utility>
+#include <variant>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -89,6 +95,45 @@ TEST(Parameters, FlattensNestedMapsAndReportsUndeclaredNames) {
   ASSERT_EQ(p.declarations().size(), 2u);
   EXPECT_TRUE(p.declarations()[0].required);
   EXPECT_FALSE(p.declarations()[1].required);
+}
+
+// A parameter read twice is declared once, in its first place, with the last read's default
+// and value; a live parameter stays live when read again.
+TEST(Parameters, AParameterReadTwiceIsDeclaredOnceWithTheLastRead) {
+  Parameters p = iahrl::testing::parameters("{rate: 5}");
+  EXPECT_EQ(p.get_or<double>("gain", 1.0), 1.0);
+  EXPECT_EQ(p.get_or<int64_t>("rate", 1), 5);
+  p.make_live("gain", [](const ParamValue&) { return std::optional<std::string>(); });
+  EXPECT_EQ(p.get_or<double>("gain", 2.0), 2.0);
+  ASSERT_EQ(p.declarations().size(), 2u);
+  EXPECT_EQ(p.declarations()[0].name, "gain");
+  EXPECT_EQ(std::get<double>(p.declarations()[0].value), 2.0);
+  EXPECT_TRUE(p.declarations()[0].apply);
+  EXPECT_EQ(p.declaration("gain"), &p.declarations()[0]);
+  EXPECT_EQ(p.declarations()[1].name, "rate");
+}
+
+// Doubles as Python's repr (what rclpy's `ros2 param get` prints), always with a point so that a
+// YAML 1.1 reader takes them for floats; each reads back to the same double.
+TEST(Parameters, FormatsDoublesAsPythonReprWithAPoint) {
+  const std::vector<std::pair<double, std::string>> cases = {
+      {0.1, "0.1"},
+      {20.0, "20.0"},
+      {-0.5, "-0.5"},
+      {0.0, "0.0"},
+      {-0.0, "-0.0"},
+      {3e-4, "0.0003"},
+      {3e-5, "3.0e-05"},
+      {1.5e-7, "1.5e-07"},
+      {1e16, "1.0e+16"},
+      {1234567890123456.0, "1234567890123456.0"},
+      {2.0 / 3.0, "0.6666666666666666"}};
+  for (const auto& [x, want] : cases) {
+    EXPECT_EQ(format_double(x), want);
+    EXPECT_EQ(std::strtod(format_double(x).c_str(), nullptr), x) << want;
+  }
+  EXPECT_EQ(format_double(std::numeric_limits<double>::quiet_NaN()), "nan");
+  EXPECT_EQ(format_double(-std::numeric_limits<double>::infinity()), "-inf");
 }
 
 TEST(Executor, SerialisesTasksOfOneGroupAndRunsGroupsInParallel) {

@@ -277,7 +277,7 @@ TEST(Bringup, ParameterFilesFollowTheRos2Format) {
 }
 
 // Every kind of value as the parameter file writes it: doubles with a point in the mantissa (YAML
-// 1.1 readers such as PyYAML read 3e-04 as a string), YAML's infinities and NaN, strings quoted
+// 1.1 readers such as PyYAML read 3e-05 as a string), YAML's infinities and NaN, strings quoted
 // (a string "1" or "true" stays a string), arrays in flow style, dotted names nested; a name with
 // a value and parameters under it is refused, in either order.
 TEST(Bringup, ParameterFilesWriteEveryValueSoThatItReadsBackWithItsType) {
@@ -286,6 +286,7 @@ TEST(Bringup, ParameterFilesWriteEveryValueSoThatItReadsBackWithItsType) {
   c.name = "n";
   c.effective = {{"one", 1.0},
                  {"small", 3e-4},
+                 {"tiny", 3e-5},
                  {"big", 1e20},
                  {"negative_zero", -0.0},
                  {"nan", std::numeric_limits<double>::quiet_NaN()},
@@ -305,14 +306,16 @@ TEST(Bringup, ParameterFilesWriteEveryValueSoThatItReadsBackWithItsType) {
   b.containers.emplace_back().components.push_back(c);
   const std::string text = to_param_file(b);
   for (const char* want :
-       {"/n:\n  ros__parameters:\n", "    one: 1.0\n", "    small: 3.0e-04\n", "    big: 1.0e+20\n",
-        "    negative_zero: -0.0\n", "    nan: .nan\n", "    inf: .inf\n", "    minus_inf: -.inf\n",
-        "    number_text: \"1\"\n", "    bool_text: \"true\"\n", "    empty_text: \"\"\n",
-        "    no_ints: []\n", "    doubles: [1.0, 2.5e-05]\n", "    texts: [\"a b\", \"2\"]\n",
-        "    flag: true\n", "    count: -7\n", "    group:\n      x: 3\n      y: 0.5\n"})
+       {"/n:\n  ros__parameters:\n", "    one: 1.0\n", "    small: 0.0003\n", "    tiny: 3.0e-05\n",
+        "    big: 1.0e+20\n", "    negative_zero: -0.0\n", "    nan: .nan\n", "    inf: .inf\n",
+        "    minus_inf: -.inf\n", "    number_text: \"1\"\n", "    bool_text: \"true\"\n",
+        "    empty_text: \"\"\n", "    no_ints: []\n", "    doubles: [1.0, 2.5e-05]\n",
+        "    texts: [\"a b\", \"2\"]\n", "    flag: true\n", "    count: -7\n",
+        "    group:\n      x: 3\n      y: 0.5\n"})
     EXPECT_NE(text.find(want), std::string::npos) << "no '" << want << "' in\n" << text;
   const YAML::Node p = YAML::Load(text)["/n"]["ros__parameters"];
   EXPECT_EQ(p["small"].as<double>(), 3e-4);
+  EXPECT_EQ(p["tiny"].as<double>(), 3e-5);
   EXPECT_EQ(p["big"].as<double>(), 1e20);
   EXPECT_EQ(p["doubles"][1].as<double>(), 2.5e-5);
   EXPECT_EQ(p["group"]["y"].as<double>(), 0.5);

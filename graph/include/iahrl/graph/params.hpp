@@ -36,6 +36,13 @@ using ParamValue = std::variant<bool, int64_t, double, std::string, std::vector<
                                 std::vector<double>, std::vector<std::string>>;
 ParamType type_of(const ParamValue& v) noexcept;
 
+// A finite double as Python's repr writes it: the shortest digits that read back to the same
+// value, fixed-point for exponents -4..15 ("0.0003", "20.0"), else scientific ("3.0e-05"); always
+// with a point, so a parameter file's reader (YAML 1.1 too) takes it for a float and `param get`
+// prints what rclpy would. NaN and infinities: "nan", "inf", "-inf" (a YAML writer spells them
+// itself).
+std::string format_double(double x);
+
 // Applies a new value of a live parameter; returns why it refuses the value, or nothing.
 using ParamApplier = std::function<std::optional<std::string>(const ParamValue&)>;
 
@@ -76,8 +83,10 @@ class Parameters {
   template <class T>
   T get_or(const std::string& name, const T& fallback);
 
+  // Every declared parameter once, in the order first declared; a parameter read again keeps
+  // the last read's declaration (its type, default and value).
   const std::vector<ParamDeclaration>& declarations() const;
-  // The declaration of `name` (the last, if declared twice), or null.
+  // The declaration of `name`, or null.
   const ParamDeclaration* declaration(const std::string& name) const;
   // Makes the declared parameter `name` live: `apply` gets every value set from outside.
   void make_live(const std::string& name, ParamApplier apply);
