@@ -199,7 +199,10 @@ def run(iahrl, task, method, seed, a):
 
 def training_args(task, method, seed, name, exp, a):
     """`iahrl launch` arguments that train one seed of a learning method."""
-    ckpt, policy = os.path.join(exp, name + ".ckpt"), os.path.join(exp, name + ".policy")
+    # The checkpoint carries the budget: a training resumes from its own (a killed run), never from
+    # a finished run of another budget under the same name (which would end a shorter one at once).
+    ckpt = os.path.join(exp, "%s_%d.ckpt" % (name, a.steps))
+    policy = os.path.join(exp, name + ".policy")
     if a.actors:
         # N actor containers and one learner (bringup/train/<task>_<method>_distributed.yaml):
         # actor i drives the seeds s*100000 + i, + N, ... and samples with decision seed s + i;
