@@ -156,11 +156,18 @@ def run(iahrl, task, method, seed, a):
     if record and method in LEARNING:
         record.setdefault("decision_seed", record.get("seed"))  # runs kept before the key existed
     train = training_args(task, method, seed, name, exp, a) if method in LEARNING and not shipped else None
-    params = graph_params(iahrl, train, os.path.join(out, "params.yaml"), name) if train else None
+    # The parameter file goes beside the run only when it trains (another budget of the same name
+    # may be training in this folder now).
+    params_file = os.path.join(out, "params.yaml.%d" % os.getpid())
+    params = graph_params(iahrl, train, params_file, name) if train else None
     if not a.force and record and all(record.get(k) == v for k, v in want.items()) and \
             same_params(name, record.get("params"), params):
+        if train:
+            os.remove(params_file)
         sys.stderr.write("%-32s cached (%s)\n" % (name, os.path.join(out, "run.json")))
         return record
+    if train:
+        os.replace(params_file, os.path.join(out, "params.yaml"))
     sets = []
     t0 = time.time()
     if method in ROLLOUT:
