@@ -8,9 +8,10 @@ run records tools/experiment.py keeps (<results>/runs/<task>_<method>[_<variant>
         --a results/runs:cp8 --b results/levers/runs:signals
 
 Each side is DIR:VARIANT (an empty variant: the plain runs); --b-method compares another method
-on side B (e.g. the frozen oracle against always-go under one variant). For a learned method every seed's
-run at --steps (default 150000; side B at --b-steps where given) is read; the per-episode success is averaged over the seeds, as
-tools/experiment.py's tables do, and B - A is tested with the same two-sided sign-flip
+on side B (e.g. the frozen oracle against always-go under one variant). For a learned method
+every seed's run at --steps (default 150000; side B at --b-steps where given) is read; the
+per-episode success is averaged over the seeds, as tools/experiment.py's tables do, and B - A is
+tested with the same two-sided sign-flip
 permutation test. Prints SR (and the spread over seeds) for both sides, the paired difference
 with its p-value and the number of episodes both sides ran.
 """

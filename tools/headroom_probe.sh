@@ -13,9 +13,9 @@
 # function of the state at its decision. Each --set goes to every iahrl_rollout call (the task
 # and predictor overrides, e.g. --set paths=signals --set observe_points=12). Work files in
 # build/headroom/TASK/ (TASK_frozen/ with FUTURE frozen, and _KEY-VALUE per --set; the records of
-# RECORD_EPISODES episodes, go_N.csv and oracle_N.csv, are reused when present, and always-go's and the oracles' rows by every probe whose settings differ
-# from theirs in observe_points alone). ~20-40 min per task on
-# two cores. README's "Where the headroom is" comes from it.
+# RECORD_EPISODES episodes, go_N.csv and oracle_N.csv, are reused when present, and always-go's
+# and the oracles' rows by every probe whose settings differ from theirs in observe_points
+# alone). ~20-40 min per task on two cores. README's "Where the headroom is" comes from it.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
@@ -42,10 +42,11 @@ while (($#)); do
   shift 2
 done
 bin=${IAHRL_BUILD_DIR:-build}/bin
-dir=${IAHRL_BUILD_DIR:-build}/headroom/$task$([[ $future == frozen ]] && echo _frozen)$suffix
+work=${IAHRL_BUILD_DIR:-build}/headroom/$task$([[ $future == frozen ]] && echo _frozen)
+dir=$work$suffix
 # Always-go's and the oracles' rows do not read the observation: kept under the settings without
 # it, so a probe of another observation (observe_points) reuses them.
-rows=${IAHRL_BUILD_DIR:-build}/headroom/$task$([[ $future == frozen ]] && echo _frozen)$base_suffix/rows_$episodes
+rows=$work$base_suffix/rows_$episodes
 mkdir -p "$dir" "$rows"
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 [[ -x $bin/iahrl_rollout && -x $bin/iahrl_clone_policy ]] || { echo "build first: tools/quickstart.sh test" >&2; exit 1; }
