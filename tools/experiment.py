@@ -350,6 +350,17 @@ def record_name(record):
     return run_name(record["task"], record["method"], record["seed"], record.get("variant", ""))
 
 
+# The predictor's parameters iahrl_rollout takes, by their names there.
+ROLLOUT_PREDICTOR_KEYS = {
+    "predictor.paths": "paths",
+    "predictor.model": "model",
+    "predictor.accel_mps2": "follow_accel_mps2",
+    "predictor.decel_mps2": "follow_decel_mps2",
+    "predictor.headway_s": "follow_headway_s",
+    "predictor.min_gap_m": "follow_min_gap_m",
+}
+
+
 def rollout_sets(a, method):
     """The --set overrides iahrl_rollout takes (the task's sim parameters, without the component
     prefix); any other component's parameter has no in-process counterpart there."""
@@ -360,12 +371,13 @@ def rollout_sets(a, method):
         key, _, value = kv.partition("=")
         if key.startswith("decision."):  # the learner's: no scripted method or oracle has one
             continue
-        if key == "predictor.paths":
-            out += ["--set", "paths=" + value]
+        if key in ROLLOUT_PREDICTOR_KEYS:
+            out += ["--set", ROLLOUT_PREDICTOR_KEYS[key] + "=" + value]
             continue
         if not key.startswith("sim."):
             sys.exit("--set %s: the scripted and oracle methods run in process (iahrl_rollout), which "
-                     "takes sim.* task parameters and predictor.paths only" % kv)
+                     "takes sim.* task parameters and the predictor's %s only"
+                     % (kv, ", ".join(sorted(ROLLOUT_PREDICTOR_KEYS))))
         out += ["--set", key[len("sim."):] + "=" + value]
     return out
 

@@ -36,10 +36,14 @@ core::PredictorConfig read(Context& ctx) {
   c.max_vehicles = ctx.param<int64_t>("max_vehicles", c.max_vehicles);
   c.points = ctx.param<int64_t>("points", c.points);
   c.dt_s = ctx.param<double>("dt_s", c.dt_s);
-  const std::string model = ctx.param<std::string>("model", "constant_speed");
-  if (model != "constant_speed" && model != "constant_accel")
-    throw GraphError("model must be constant_speed or constant_accel (got '" + model + "')");
-  c.constant_accel = model == "constant_accel";
+  const std::string model = ctx.param<std::string>("model", core::to_string(c.model));
+  if (!core::model_of(model, c.model))
+    throw GraphError("model must be constant_speed, constant_accel or car_following (got '" +
+                     model + "')");
+  c.accel_mps2 = ctx.param<double>("accel_mps2", c.accel_mps2);
+  c.decel_mps2 = ctx.param<double>("decel_mps2", c.decel_mps2);
+  c.headway_s = ctx.param<double>("headway_s", c.headway_s);
+  c.min_gap_m = ctx.param<double>("min_gap_m", c.min_gap_m);
   c.noise_sigma_m = ctx.param<double>("noise_sigma_m", c.noise_sigma_m);  // live: see below
   c.noise_seed = static_cast<uint64_t>(ctx.param<int64_t>("noise_seed", 0));
   c.range_m = ctx.param<double>("range_m", c.range_m);

@@ -54,7 +54,7 @@ TEST(Predictor, StraightLaneConstantSpeedAndAcceleration) {
     EXPECT_NEAR(a.y[i], 0, 1e-12);
     EXPECT_NEAR(a.speed[i], 8.0, 1e-12);
   }
-  c.constant_accel = true;
+  c.model = PredictorConfig::Model::kConstantAccel;
   Predictor q(c);
   q.set_map({straight_lane(0)});
   q.set_route({0});
@@ -439,6 +439,109 @@ TEST(Predictor, PathsByName) {
   EXPECT_EQ(q, PredictorConfig::Paths::kRoutes) << "unchanged";
 }
 
+TEST(Predictor, ModelsByName) {
+  for (const auto m :
+       {PredictorConfig::Model::kConstantSpeed, PredictorConfig::Model::kConstantAccel,
+        PredictorConfig::Model::kCarFollowing}) {
+    PredictorConfig::Model q = PredictorConfig::Model::kConstantSpeed;
+    ASSERT_TRUE(model_of(to_string(m), q));
+    EXPECT_EQ(q, m);
+  }
+  PredictorConfig::Model q = PredictorConfig::Model::kCarFollowing;
+  EXPECT_FALSE(model_of("idm", q));
+  EXPECT_EQ(q, PredictorConfig::Model::kCarFollowing) << "unchanged";
+  PredictorConfig c;
+  c.accel_mps2 = 0;
+  c.headway_s = -1;
+  EXPECT_NE(c.validate().find("accel_mps2"), std::string::npos);
+  EXPECT_NE(c.validate().find("headway_s"), std::string::npos);
+}
+
+// car_following on a straight 200-m lane limited to `limit` (m/s), then a 50-m lane limited to
+// `next_limit`.
+Predictor car_following(double limit, double next_limit, int points = 11) {
+  PredictorConfig c;
+  c.model = PredictorConfig::Model::kCarFollowing;
+  c.points = points;
+  c.dt_s = 0.5;
+  Predictor p(c);
+  driving::LaneInfo a = straight_lane(0), b = straight_lane(0, 200, 250);
+  a.speed_limit = limit;
+  b.speed_limit = next_limit;
+  a.successors = {1};
+  p.set_map({a, b});
+  p.set_route({0, 1});
+  return p;
+}
+
+TEST(Predictor, CarFollowingSpeedsUpToTheLimitOrCruises) {
+  const Predictor p = car_following(12, 12);
+  // speeding up (accel above the cruising threshold): at accel_mps2 = 2 until the limit
+  const Prediction up = p.predict_one({1, 0, 10, 0, 0, 6.0, 1.5, 4.5, 1.8});
+  for (int i = 0; i < 11; ++i)
+    EXPECT_NEAR(up.speed[i], std::min(12.0, 6.0 + 2.0 * 0.5 * i), 1e-9) << i;
+  EXPECT_NEAR(up.x[2], 10 + 6.0 * 1.0 + 0.5 * 2.0 * 1.0, 1e-6);
+  // cruising below the limit: the speed it wants, kept
+  const Prediction cruise = p.predict_one({1, 0, 10, 0, 0, 6.0, 0.2, 4.5, 1.8});
+  for (int i = 0; i < 11; ++i) {
+    EXPECT_NEAR(cruise.speed[i], 6.0, 1e-9);
+    EXPECT_NEAR(cruise.x[i], 10 + 6.0 * 0.5 * i, 1e-6);
+  }
+}
+
+TEST(Predictor, CarFollowingEntersASlowerLaneAtItsLimit) {
+  const Predictor p = car_following(14, 5);
+  // 170 m along at the limit, 30 m before the slow lane: brakes at decel_mps2 = 3 to meet it
+  const Prediction v = p.predict_one({1, 0, 170, 0, 0, 14.0, 0.0, 4.5, 1.8});
+  bool braked = false;
+  for (int i = 1; i < 11; ++i) {
+    EXPECT_LE(v.speed[i], v.speed[i - 1] + 1e-9) << i;
+    braked = braked || v.speed[i] < 13.9;
+    if (v.x[i] >= 200) EXPECT_LE(v.speed[i], 5.0 + 0.6) << "in the slow lane at " << v.x[i];
+    const double room = 200 - v.x[i];
+    if (room > 0)
+      EXPECT_LE(v.speed[i], std::sqrt(25 + 2 * 3.0 * room) + 0.6) << "within braking reach";
+  }
+  EXPECT_TRUE(braked);
+}
+
+TEST(Predictor, CarFollowingKeepsBehindASlowerVehicleWithTheFollowerFirst) {
+  const Predictor p = car_following(14, 14, 13);
+  const std::vector<Vehicle> vehicles = {
+      {1, 0, 60, 0, 0, 12.0, 0.0, 4.5, 1.8},  // following, 30 m behind
+      {2, 0, 90, 0, 0, 3.0, 0.0, 4.5, 1.8},   // cruising at 3 m/s ahead
+  };
+  // the ego far behind on the route: both are ahead of it, the nearer (the follower) first
+  const auto out = p.predict(0, 0, vehicles, 0);
+  ASSERT_TRUE(out[0].valid && out[1].valid);
+  ASSERT_EQ(out[0].id, 1u);
+  ASSERT_EQ(out[1].id, 2u);
+  const double min_gap = PredictorConfig{}.min_gap_m;
+  for (std::size_t i = 0; i < out[0].x.size(); ++i) {
+    EXPECT_NEAR(out[1].x[i], 90 + 3.0 * 0.5 * static_cast<double>(i), 1e-6) << "the leader cruises";
+    EXPECT_GE(out[0].speed[i], 0.0);
+    if (i > 0) EXPECT_GE(out[0].x[i], out[0].x[i - 1] - 1e-9) << "never backwards";
+    EXPECT_LE(out[0].x[i], out[1].x[i] - 4.5 - min_gap + 0.5) << "keeps behind it, at " << i;
+  }
+  EXPECT_NEAR(out[0].speed.back(), 3.0, 1.0) << "at the leader's speed by 6 s";
+  // alone, the same vehicle drives through where the slower one is
+  const auto alone = p.predict(0, 0, {vehicles[0]}, 0);
+  EXPECT_GT(alone[0].x.back(), out[1].x.back());
+  // a vehicle at a standstill heads for the limit (what holds it is a vehicle ahead)
+  const Prediction start = p.predict_one({3, 0, 10, 0, 0, 0.0, 0.0, 4.5, 1.8});
+  EXPECT_NEAR(start.speed[4], 4.0, 1e-9);
+}
+
+TEST(Predictor, CarFollowingIgnoresAVehicleCrossingThePath) {
+  const Predictor p = car_following(14, 14);
+  // a stopped vehicle 20 m ahead across the lane (heading +90 degrees): not a leader
+  const std::vector<Vehicle> vehicles = {{1, 0, 60, 0, 0, 10.0, 0.0, 4.5, 1.8},
+                                         {2, 0, 80, 0, driving::kPi / 2, 0.0, 0.0, 4.5, 1.8}};
+  const auto out = p.predict(0, 0, vehicles, 0);
+  ASSERT_EQ(out[0].id, 1u);
+  EXPECT_NEAR(out[0].x.back(), 60 + 10.0 * 5.0, 1e-6) << "cruising on at 10 m/s";
+}
+
 TEST(Predictor, ANewMapKeepsTheRouteAndTheTargetLane) {
   Predictor p(PredictorConfig{});
   p.set_map(junction());
@@ -572,6 +675,12 @@ TEST_F(PredictorComponent, FollowsTheTurnSignalsWithPathsSignals) {
 
 TEST_F(PredictorComponent, RefusesPathsItDoesNotKnow) {
   EXPECT_THROW(load("perception::Predictor", "predictor", "{paths: blinkers}"), std::exception);
+}
+
+TEST_F(PredictorComponent, RefusesAModelItDoesNotKnowOrABadDriver) {
+  EXPECT_THROW(load("perception::Predictor", "predictor", "{model: idm}"), std::exception);
+  EXPECT_THROW(load("perception::Predictor", "predictor", "{model: car_following, decel_mps2: 0}"),
+               std::exception);
 }
 
 }  // namespace

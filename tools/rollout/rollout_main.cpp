@@ -33,15 +33,19 @@
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
-// spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D, constant_accel=0|1,
-// paths=lanes|routes|signals (what the predictor follows the vehicles along, perception/README.md);
-// and observe_points=N, a probe of the observation: the high level sees N points of each imagined
-// behaviour and predicted vehicle while the imagination plans as before (a second predictor with
-// N points feeds only the observation); check_points=N, its converse: the imagination checks its
-// behaviours against predictions of N points while the observation keeps the predictor's own
-// number; max_vehicles=M, the predictor's number of vehicles (checked and observed). Prints one
-// line per episode in the bridge's words and the metrics table; writes <out>/<stem>.{json,csv,md}.
+// spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D,
+// model=constant_speed|constant_accel|car_following (the predictor's motion model) with
+// follow_accel_mps2, follow_decel_mps2, follow_headway_s, follow_min_gap_m (car_following's
+// driver), paths=lanes|routes|signals (what the predictor follows the vehicles along,
+// perception/README.md); and observe_points=N, a probe of the observation: the high level sees N
+// points of each imagined behaviour and predicted vehicle while the imagination plans as before (a
+// second predictor with N points feeds only the observation); check_points=N, its converse: the
+// imagination checks its behaviours against predictions of N points while the observation keeps the
+// predictor's own number; max_vehicles=M, the predictor's number of vehicles (checked and
+// observed). Prints one line per episode in the bridge's words and the metrics table; writes
+// <out>/<stem>.{json,csv,md}.
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -81,7 +85,7 @@ namespace core = iahrl::decision;
       "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
       "         [--gamma G (0.99)] [--future exact|frozen (exact)]\n"
       "         [--out DIR] [--stem NAME] [--method NAME]\n"
-      "         [--set key=value]...\n",
+      "         [--prediction-error] [--set key=value]...\n",
       problem.c_str());
   std::exit(2);
 }
@@ -89,7 +93,7 @@ namespace core = iahrl::decision;
 struct Options {
   std::string task, policy, out, stem, method, policy_file, kind = "iahrl", record;
   int hidden = 64;
-  bool explain = false;
+  bool explain = false, prediction_error = false;
   int64_t episodes = 100;
   uint64_t seed = 1000000, decision_seed = 1;
   int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
@@ -148,6 +152,8 @@ Options parse(int argc, char** argv) {
       o.hidden = static_cast<int>(integer());
     } else if (a == "--explain") {
       o.explain = true;
+    } else if (a == "--prediction-error") {
+      o.prediction_error = true;
     } else if (a == "--record") {
       o.record = value();
     } else if (a == "--set") {
@@ -184,6 +190,8 @@ Options parse(int argc, char** argv) {
   if (o.hidden < 1) usage("--hidden must be >= 1");
   if (o.explain && (o.policy == "oracle" || !o.record.empty()))
     usage("--explain follows one run of the episode: not with the oracle or --record");
+  if (o.prediction_error && (o.policy == "oracle" || !o.record.empty()))
+    usage("--prediction-error follows one run of the episode: not with the oracle or --record");
   if (!o.record.empty() && o.policy == "random")
     usage("--record labels high-level decisions: not with --policy random (a choice every step)");
   if (o.episodes <= 0) usage("--episodes must be > 0");
@@ -212,6 +220,11 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
         usage("--set paths: lanes, routes or signals, not " + v);
       continue;
     }
+    if (k == "model") {  // the predictor's motion model, by name
+      if (!iahrl::perception::model_of(v, c.predictor.model))
+        usage("--set model: constant_speed, constant_accel or car_following, not " + v);
+      continue;
+    }
     char* end = nullptr;
     const double x = std::strtod(v.c_str(), &end);
     if (v.empty() || *end != '\0') usage("--set " + k + ": not a number: " + v);
@@ -237,8 +250,14 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
       c.env.max_steps = static_cast<int>(x);
     else if (k == "safe_distance_m")  // a box gap below this counts as a collision
       c.env.safe_distance_m = x;
-    else if (k == "constant_accel")  // the predictor's motion model (0: constant speed)
-      c.predictor.constant_accel = x != 0;
+    else if (k == "follow_accel_mps2")  // car_following's driver (perception/README.md)
+      c.predictor.accel_mps2 = x;
+    else if (k == "follow_decel_mps2")
+      c.predictor.decel_mps2 = x;
+    else if (k == "follow_headway_s")
+      c.predictor.headway_s = x;
+    else if (k == "follow_min_gap_m")
+      c.predictor.min_gap_m = x;
     else if (k == "max_vehicles")  // the predictor's m: checked and observed
       c.predictor.max_vehicles = static_cast<int64_t>(x);
     else if (k == "check_points") {  // a probe: longer collision checks, the same observation
@@ -348,10 +367,12 @@ class Runner {
         else if (decide)
           chosen = choose(rng, [&] { return observation(); });
         if (decide && o_.explain) remember_decision();
+        if (o_.prediction_error) observe_predictions();
         out = p.step(chosen);
         if (out.done) break;
       }
       if (o_.explain && out.reason == EndReason::kCollision) explain(index, out);
+      if (o_.prediction_error) score_predictions();
       ret = p.env().episode_return();
       steps = p.env().episode_steps();
     }
@@ -510,6 +531,89 @@ class Runner {
         ego.kin.speed, other->speed, lx, ly, heading, predicted.c_str());
   }
 
+  // --prediction-error: the predictions the imagination plans against, every dt_s, kept until
+  // the episode ends, and where every vehicle really was at every step.
+  void observe_predictions() {
+    Pipeline& p = *pipe_;
+    const uint64_t t = p.episode_step();
+    for (const auto& o : p.env().objects()) actual_[o.id][t] = {o.box.cx, o.box.cy, o.speed};
+    const auto stride = static_cast<uint64_t>(
+        std::max<long>(1, std::lround(cfg_.predictor.dt_s / cfg_.env.step_s)));
+    if (t % stride != 0) return;
+    p.behaviours();
+    for (const auto& pr : p.predictions())
+      if (pr.valid) pending_.push_back({t, pr});
+  }
+
+  // Each kept prediction against where its vehicle was at the points' times (a vehicle gone by
+  // then, having left the network, is not scored).
+  void score_predictions() {
+    const double step_s = cfg_.env.step_s;
+    for (const auto& [t, pr] : pending_) {
+      const auto track = actual_.find(pr.id);
+      if (track == actual_.end()) continue;
+      const auto start = track->second.find(t);
+      if (start == track->second.end()) continue;
+      for (std::size_t i = 1; i < pr.x.size(); ++i) {
+        const auto at = t + static_cast<uint64_t>(
+                                std::lround(static_cast<double>(i) * cfg_.predictor.dt_s / step_s));
+        const auto real = track->second.find(at);
+        if (i >= errors_.size()) errors_.resize(i + 1);
+        PointErrors& e = errors_[i];
+        if (real == track->second.end()) {
+          ++e.gone;
+          continue;
+        }
+        const double dx = real->second[0] - pr.x[i], dy = real->second[1] - pr.y[i];
+        const double c = std::cos(pr.yaw[i]), s = std::sin(pr.yaw[i]);
+        e.error.push_back(std::hypot(dx, dy));
+        e.along += std::abs(c * dx + s * dy);
+        e.ahead += c * dx + s * dy;
+        e.across += std::abs(-s * dx + c * dy);
+        if (std::abs(real->second[2] - start->second[2]) > 1.0) {
+          ++e.speed_changed;
+          e.changed_error += e.error.back();
+        }
+      }
+    }
+    pending_.clear();
+    actual_.clear();
+  }
+
+ public:
+  // --prediction-error: per point of the predictions, how far the vehicle really was from it.
+  std::string prediction_report() const {
+    std::string r;
+    char b[320];
+    const auto& pc = cfg_.predictor;
+    std::snprintf(b, sizeof b,
+                  "prediction error (model %s, paths %s; m: mean distance, along/across the "
+                  "predicted heading, ahead: the mean signed along (> 0: farther than predicted); "
+                  "changed: the vehicle's speed changed by > 1 m/s)\n",
+                  iahrl::perception::to_string(pc.model), iahrl::perception::to_string(pc.paths));
+    r += b;
+    for (std::size_t i = 1; i < errors_.size(); ++i) {
+      std::vector<double> e = errors_[i].error;
+      if (e.empty()) continue;
+      std::sort(e.begin(), e.end());
+      double sum = 0;
+      for (double x : e) sum += x;
+      const auto n = static_cast<double>(e.size());
+      const PointErrors& pe = errors_[i];
+      std::snprintf(
+          b, sizeof b,
+          "  t %.1f s: %zu points (%llu gone), mean %.2f m, median %.2f, p90 %.2f, along %.2f "
+          "(ahead %+.2f), across %.2f; changed %.2f of them, mean %.2f m\n",
+          static_cast<double>(i) * pc.dt_s, e.size(), static_cast<unsigned long long>(pe.gone),
+          sum / n, e[e.size() / 2], e[static_cast<std::size_t>(0.9 * (n - 1))], pe.along / n,
+          pe.ahead / n, pe.across / n, static_cast<double>(pe.speed_changed) / n,
+          pe.speed_changed ? pe.changed_error / static_cast<double>(pe.speed_changed) : 0.0);
+      r += b;
+    }
+    return r;
+  }
+
+ private:
   bool needs_observation() const { return record_.is_open() || agent_ != nullptr; }
 
   // The high-level choice of a scripted or learned policy at a decision (fixed, h_random, file);
@@ -625,6 +729,14 @@ class Runner {
   int collisions_ = 0, standstill_ = 0, gap_only_ = 0, ahead_ = 0, behind_ = 0, predicted_ = 0;
   uint64_t decisions_ = 0;
   std::array<uint64_t, 4> chosen_{};
+  struct PointErrors {
+    std::vector<double> error;
+    double along = 0, ahead = 0, across = 0, changed_error = 0;
+    uint64_t gone = 0, speed_changed = 0;
+  };
+  std::vector<PointErrors> errors_;  // by point index
+  std::vector<std::pair<uint64_t, iahrl::perception::Prediction>> pending_;
+  std::map<uint64_t, std::map<uint64_t, std::array<double, 3>>> actual_;  // id: step: x, y, v
 };
 
 }  // namespace
@@ -650,6 +762,7 @@ int main(int argc, char** argv) {
     if (o.policy == "oracle")
       std::fprintf(stderr, "oracle committed%s\n", runner.choices().c_str());
     if (o.explain) std::printf("%s", runner.explanation().c_str());
+    if (o.prediction_error) std::printf("%s", runner.prediction_report().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "iahrl_rollout: %s\n", e.what());
     return 1;

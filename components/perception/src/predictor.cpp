@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -15,6 +17,10 @@ std::string PredictorConfig::validate() const {
   if (!(dt_s > 0)) o << "dt_s must be > 0; ";
   if (!(noise_sigma_m >= 0)) o << "noise_sigma_m must be >= 0; ";
   if (!(range_m > 0)) o << "range_m must be > 0; ";
+  if (!(accel_mps2 > 0)) o << "accel_mps2 must be > 0; ";
+  if (!(decel_mps2 > 0)) o << "decel_mps2 must be > 0; ";
+  if (!(headway_s >= 0)) o << "headway_s must be >= 0; ";
+  if (!(min_gap_m >= 0)) o << "min_gap_m must be >= 0; ";
   std::string s = o.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -37,6 +43,29 @@ bool paths_of(const std::string& name, PredictorConfig::Paths& out) {
                  PredictorConfig::Paths::kSignals}) {
     if (name == to_string(p)) {
       out = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* to_string(PredictorConfig::Model m) {
+  switch (m) {
+    case PredictorConfig::Model::kConstantSpeed:
+      return "constant_speed";
+    case PredictorConfig::Model::kConstantAccel:
+      return "constant_accel";
+    case PredictorConfig::Model::kCarFollowing:
+      return "car_following";
+  }
+  return "?";
+}
+
+bool model_of(const std::string& name, PredictorConfig::Model& out) {
+  for (auto m : {PredictorConfig::Model::kConstantSpeed, PredictorConfig::Model::kConstantAccel,
+                 PredictorConfig::Model::kCarFollowing}) {
+    if (name == to_string(m)) {
+      out = m;
       return true;
     }
   }
@@ -233,7 +262,120 @@ bool Predictor::relevant(const Vehicle& v) const {
 
 Prediction Predictor::predict_one(const Vehicle& v) const { return predict_path(with_path(v)); }
 
-Prediction Predictor::predict_path(const Vehicle& v) const {
+double Predictor::Path::limit_at(double s) const {
+  double limit = lane_limit.empty() ? 0.0 : lane_limit.front();
+  for (std::size_t i = 0; i < lane_start.size() && lane_start[i] <= s; ++i) limit = lane_limit[i];
+  return limit;
+}
+
+Predictor::Path Predictor::path_of(const Vehicle& v) const {
+  // the centreline ahead: the vehicle's lane, then its next lanes or the straightest successors
+  Path path;
+  if (v.lane_index < 0 || static_cast<std::size_t>(v.lane_index) >= lanes_.size()) return path;
+  std::vector<double> cx, cy;
+  int64_t lane = v.lane_index;
+  double covered = 0, start = 0;
+  const double horizon = cfg_.dt_s * static_cast<double>(cfg_.points);
+  const double reach =
+      cfg_.model == PredictorConfig::Model::kCarFollowing
+          ? (v.speed + cfg_.accel_mps2 * horizon) * horizon
+          : v.speed * horizon + (cfg_.model == PredictorConfig::Model::kConstantAccel
+                                     ? std::max(0.0, v.accel)
+                                     : 0.0) *
+                                    horizon * horizon;
+  const double needed = reach + 10;
+  bool on_its_route = following();  // until a next lane is missing or not a successor
+  for (int hops = 0; hops < 8 && lane >= 0; ++hops) {
+    const auto& l = lanes_[static_cast<std::size_t>(lane)];
+    cx.insert(cx.end(), l.centre.x.begin(), l.centre.x.end());
+    cy.insert(cy.end(), l.centre.y.begin(), l.centre.y.end());
+    path.lane_start.push_back(start);
+    path.lane_limit.push_back(l.speed_limit);
+    start += l.centre.length();
+    if (hops == 0) path.s0 = std::max(0.0, driving::project(l.centre, v.x, v.y).s);
+    covered += l.centre.length() - (hops == 0 ? path.s0 : 0.0);
+    if (covered > needed || l.successors.empty() || l.centre.empty()) break;
+    if (on_its_route && static_cast<std::size_t>(hops) < v.next_lanes.size() &&
+        follows(lane, v.next_lanes[static_cast<std::size_t>(hops)])) {
+      lane = v.next_lanes[static_cast<std::size_t>(hops)];
+      continue;
+    }
+    on_its_route = false;
+    lane = successor(lane, 0);
+  }
+  path.chain = driving::Polyline::from_points(cx, cy);
+  return path;
+}
+
+void Predictor::constant_motion(const Vehicle& v, std::vector<double>& d,
+                                std::vector<double>& speed) const {
+  const auto k = static_cast<std::size_t>(cfg_.points);
+  d.assign(k, 0.0);
+  speed.assign(k, v.speed);
+  for (std::size_t i = 0; i < k; ++i) {
+    const double t = cfg_.dt_s * static_cast<double>(i);
+    d[i] = v.speed * t;
+    if (cfg_.model != PredictorConfig::Model::kConstantAccel) continue;
+    if (v.accel < 0 && v.speed + v.accel * t < 0) {
+      d[i] = v.speed * v.speed / (-2 * v.accel);  // stopped before t
+      speed[i] = 0;
+    } else {
+      d[i] = v.speed * t + 0.5 * v.accel * t * t;
+      speed[i] = v.speed + v.accel * t;
+    }
+  }
+}
+
+namespace {
+constexpr double kCruiseAccel = 1.0;  // m/s^2: below it (either way) a vehicle is cruising
+constexpr double kStandstill = 0.5;   // m/s
+constexpr double kMinFactor = 0.0, kMaxFactor = 1.3;  // its speed against the road's
+}  // namespace
+
+void Predictor::follow(const Vehicle& v, const Path& path, const Leader* leader, int sub,
+                       std::vector<double>& d, std::vector<double>& speed) const {
+  const std::size_t n =
+      (static_cast<std::size_t>(cfg_.points) - 1) * static_cast<std::size_t>(sub) + 1;
+  const double h = cfg_.dt_s / sub;
+  const double a = cfg_.accel_mps2, b = cfg_.decel_mps2, tau = cfg_.headway_s;
+  // how much faster than the road it drives: kept through the limits ahead
+  const double limit0 = path.limit_at(path.s0);
+  // (a moving vehicle neither speeding up nor braking now drives at the speed it wants, below the
+  // limit too; one that is, or one at a standstill, heads for the limit at least: what holds a
+  // standing vehicle here is the vehicle ahead, which the safe speed below keeps)
+  const bool cruising = std::abs(v.accel) < kCruiseAccel && v.speed >= kStandstill;
+  const double factor =
+      limit0 > 0 ? std::clamp(v.speed / limit0, cruising ? kMinFactor : 1.0, kMaxFactor) : 1.0;
+  d.assign(n, 0.0);
+  speed.assign(n, v.speed);
+  double s = path.s0, u = v.speed;
+  for (std::size_t i = 1; i < n; ++i) {
+    double target = factor * path.limit_at(s);
+    if (path.lane_limit.empty()) target = u;  // no map: constant speed
+    for (std::size_t j = 0; j < path.lane_start.size(); ++j) {
+      const double ahead = path.lane_start[j] - s;
+      if (ahead <= 0) continue;
+      target =
+          std::min(target, std::sqrt(std::pow(factor * path.lane_limit[j], 2) + 2 * b * ahead));
+    }
+    double next = std::min(u + a * h, target);
+    if (leader) {
+      const double lead_u = (*leader->speed)[i - 1];
+      const double gap =
+          leader->s0 + (*leader->d)[i - 1] - s - (v.length + leader->length) / 2 - cfg_.min_gap_m;
+      const double safe = lead_u + (gap - lead_u * tau) / ((u + lead_u) / (2 * b) + tau);
+      next = std::min(next, safe);
+    }
+    next = std::max({next, u - 2 * b * h, 0.0});  // braking at most twice the comfortable rate
+    s += 0.5 * (u + next) * h;
+    u = next;
+    d[i] = s - path.s0;
+    speed[i] = u;
+  }
+}
+
+Prediction Predictor::sample(const Vehicle& v, const Path& path, const std::vector<double>& d,
+                             const std::vector<double>& speed, std::size_t stride) const {
   Prediction p;
   p.id = v.id;
   p.valid = true;
@@ -244,65 +386,46 @@ Prediction Predictor::predict_path(const Vehicle& v) const {
   p.y.resize(k);
   p.yaw.resize(k);
   p.speed.resize(k);
-  // the centreline ahead: the vehicle's lane, then the straightest successors
-  driving::Polyline chain;
-  double s0 = 0;
-  if (v.lane_index >= 0 && static_cast<std::size_t>(v.lane_index) < lanes_.size()) {
-    std::vector<double> cx, cy;
-    int64_t lane = v.lane_index;
-    double covered = 0;
-    const double needed = v.speed * cfg_.dt_s * static_cast<double>(k) +
-                          std::max(0.0, v.accel) * std::pow(cfg_.dt_s * static_cast<double>(k), 2) +
-                          10;
-    bool on_its_route = following();  // until a next lane is missing or not a successor
-    for (int hops = 0; hops < 8 && lane >= 0; ++hops) {
-      const auto& l = lanes_[static_cast<std::size_t>(lane)];
-      cx.insert(cx.end(), l.centre.x.begin(), l.centre.x.end());
-      cy.insert(cy.end(), l.centre.y.begin(), l.centre.y.end());
-      if (hops == 0) s0 = std::max(0.0, driving::project(l.centre, v.x, v.y).s);
-      covered += l.centre.length() - (hops == 0 ? s0 : 0.0);
-      if (covered > needed || l.successors.empty() || l.centre.empty()) break;
-      if (on_its_route && static_cast<std::size_t>(hops) < v.next_lanes.size() &&
-          follows(lane, v.next_lanes[static_cast<std::size_t>(hops)])) {
-        lane = v.next_lanes[static_cast<std::size_t>(hops)];
-        continue;
-      }
-      on_its_route = false;
-      lane = successor(lane, 0);
-    }
-    chain = driving::Polyline::from_points(cx, cy);
-  }
   for (std::size_t i = 0; i < k; ++i) {
-    const double t = cfg_.dt_s * static_cast<double>(i);
-    double d = v.speed * t, speed = v.speed;
-    if (cfg_.constant_accel) {
-      if (v.accel < 0 && v.speed + v.accel * t < 0) {
-        d = v.speed * v.speed / (-2 * v.accel);  // stopped before t
-        speed = 0;
-      } else {
-        d = v.speed * t + 0.5 * v.accel * t * t;
-        speed = v.speed + v.accel * t;
-      }
-    }
-    if (!chain.empty()) {
+    const double di = d[i * stride];
+    if (!path.chain.empty()) {
       double x, y, h;
-      driving::point_at(chain, s0 + d, x, y, h);
+      driving::point_at(path.chain, path.s0 + di, x, y, h);
       p.x[i] = x;
       p.y[i] = y;
       p.yaw[i] = h;
     } else {
-      p.x[i] = v.x + d * std::cos(v.yaw);
-      p.y[i] = v.y + d * std::sin(v.yaw);
+      p.x[i] = v.x + di * std::cos(v.yaw);
+      p.y[i] = v.y + di * std::sin(v.yaw);
       p.yaw[i] = v.yaw;
     }
-    p.speed[i] = speed;
+    p.speed[i] = speed[i * stride];
   }
-  if (!chain.empty()) {  // the first point is where the vehicle is
+  if (!path.chain.empty()) {  // the first point is where the vehicle is
     p.x[0] = v.x;
     p.y[0] = v.y;
     p.yaw[0] = v.yaw;
   }
   return p;
+}
+
+namespace {
+constexpr double kFollowStep = 0.1;  // car_following's integration step, s
+int follow_substeps(double dt_s) {
+  return std::max(1, static_cast<int>(std::lround(dt_s / kFollowStep)));
+}
+}  // namespace
+
+Prediction Predictor::predict_path(const Vehicle& v) const {
+  const Path path = path_of(v);
+  std::vector<double> d, speed;
+  if (cfg_.model != PredictorConfig::Model::kCarFollowing) {
+    constant_motion(v, d, speed);
+    return sample(v, path, d, speed, 1);
+  }
+  const int sub = follow_substeps(cfg_.dt_s);
+  follow(v, path, nullptr, sub, d, speed);
+  return sample(v, path, d, speed, static_cast<std::size_t>(sub));
 }
 
 std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
@@ -316,11 +439,13 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
   std::vector<Vehicle> signalled;
   if (signals) signalled.reserve(vehicles.size());
   std::vector<std::pair<double, const Vehicle*>> chosen;
+  std::vector<const Vehicle*> in_range;  // car_following: the vehicles that may lead
   for (const Vehicle& given : vehicles) {
     const double dist = std::hypot(given.x - ego_x, given.y - ego_y);
     if (dist > cfg_.range_m) continue;
     if (signals) signalled.push_back(with_path(given));
     const Vehicle& v = signals ? signalled.back() : given;
+    in_range.push_back(&v);
     bool relevant = this->relevant(v);
     if (!relevant && v.lane_index >= 0 &&
         static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
@@ -339,8 +464,61 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
     const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
     return std::sqrt(-2 * std::log(u1)) * std::cos(2 * driving::kPi * u2);
   };
+  const bool car_following = cfg_.model == PredictorConfig::Model::kCarFollowing;
+  const int sub = follow_substeps(cfg_.dt_s);
+  // car_following: every vehicle's path and motion when asked for (a leader's before its
+  // follower's; a leader found again while its own motion is being worked out, a cycle, is
+  // left out)
+  std::vector<std::optional<Path>> paths(car_following ? in_range.size() : 0);
+  std::vector<std::vector<double>> dist(paths.size()), speed(paths.size());
+  std::vector<char> state(paths.size(), 0);  // 0 not yet, 1 in progress, 2 done
+  auto path = [&](std::size_t i) -> const Path& {
+    if (!paths[i]) paths[i] = path_of(*in_range[i]);
+    return *paths[i];
+  };
+  std::function<void(std::size_t)> motion = [&](std::size_t i) {
+    if (state[i] != 0) return;
+    state[i] = 1;
+    const Vehicle& v = *in_range[i];
+    const Path& pv = path(i);
+    const double horizon = cfg_.dt_s * static_cast<double>(cfg_.points);
+    const double reach = (v.speed + cfg_.accel_mps2 * horizon) * horizon + 10;
+    std::optional<std::size_t> lead;
+    double lead_s = 0;
+    for (std::size_t j = 0; j < in_range.size() && !pv.chain.empty(); ++j) {
+      const Vehicle& w = *in_range[j];
+      if (j == i || std::hypot(w.x - v.x, w.y - v.y) > reach) continue;
+      const driving::Projection q = driving::project(pv.chain, w.x, w.y);
+      if (q.s <= pv.s0 || q.distance > 1.5 ||
+          std::abs(driving::wrap_angle(w.yaw - q.heading)) > driving::kPi / 6)
+        continue;
+      if (!lead || q.s < lead_s) {
+        lead = j;
+        lead_s = q.s;
+      }
+    }
+    Leader l;
+    if (lead) {
+      motion(*lead);
+      if (state[*lead] == 2) {
+        l = {lead_s, in_range[*lead]->length, &dist[*lead], &speed[*lead]};
+      } else {
+        lead.reset();
+      }
+    }
+    follow(v, pv, lead ? &l : nullptr, sub, dist[i], speed[i]);
+    state[i] = 2;
+  };
   for (std::size_t i = 0; i < chosen.size() && i < m; ++i) {
-    Prediction p = predict_path(*chosen[i].second);
+    Prediction p;
+    if (car_following) {
+      const auto at = static_cast<std::size_t>(
+          std::find(in_range.begin(), in_range.end(), chosen[i].second) - in_range.begin());
+      motion(at);
+      p = sample(*in_range[at], path(at), dist[at], speed[at], static_cast<std::size_t>(sub));
+    } else {
+      p = predict_path(*chosen[i].second);
+    }
     if (cfg_.noise_sigma_m > 0) {
       for (std::size_t j = 0; j < p.x.size(); ++j) {
         p.x[j] += cfg_.noise_sigma_m * gaussian();

@@ -1,8 +1,20 @@
 #pragma once
 // Trajectory prediction of the surrounding vehicles, without DDS: the m nearest relevant
-// vehicles, each followed along its lane's centreline (through the junction) at constant speed
-// (or constant acceleration), sampled at K+1 points; seeded Gaussian position noise for the
-// robustness study.
+// vehicles, each followed along its lane's centreline (through the junction) at constant speed,
+// constant acceleration or as a driver follows the road (PredictorConfig::Model), sampled at K+1
+// points; seeded Gaussian position noise for the robustness study.
+//
+// The motion along the path (PredictorConfig::model):
+// - constant_speed (the default), constant_accel (never backwards);
+// - car_following: a driver who keeps to the road's speed and to the car ahead. It accelerates
+//   (accel_mps2) towards the speed limit of the lane it is on at each moment, scaled by how much
+//   faster than its present lane's limit it drives now (never below 1, at most 1.3); brakes
+//   (decel_mps2) so as to enter a slower lane (a turn's internal lane) at that lane's speed; and
+//   never drives faster than lets it stop behind the vehicle ahead on its path (Krauss's safe
+//   speed with headway_s and min_gap_m, the leader predicted in the same way). The vehicle ahead
+//   is the nearest vehicle in range whose centre lies within 1.5 m of the path ahead and heads
+//   within 30 degrees of it; the ego is never one (its motion is the choice being made). Speeds
+//   are integrated every 0.1 s.
 //
 // Relevant: vehicles on lanes that conflict with the ego's route (a lane, or one it leads to
 // within three lanes, whose centreline comes within the two half widths of a route lane's:
@@ -34,11 +46,14 @@
 namespace iahrl::perception {
 
 struct PredictorConfig {
-  int64_t max_vehicles = 5;     // m
-  int64_t points = 6;           // K + 1, the first at the current step
-  double dt_s = 0.5;            // spacing of the points
-  bool constant_accel = false;  // else constant speed
-  double noise_sigma_m = 0.0;   // i.i.d. Gaussian noise on every predicted x and y
+  int64_t max_vehicles = 5;  // m
+  int64_t points = 6;        // K + 1, the first at the current step
+  double dt_s = 0.5;         // spacing of the points
+  enum class Model { kConstantSpeed, kConstantAccel, kCarFollowing };
+  Model model = Model::kConstantSpeed;  // the motion along the path (see above)
+  // car_following: the driver's acceleration, comfortable braking, headway and standstill gap
+  double accel_mps2 = 2.0, decel_mps2 = 3.0, headway_s = 1.0, min_gap_m = 2.5;
+  double noise_sigma_m = 0.0;  // i.i.d. Gaussian noise on every predicted x and y
   uint64_t noise_seed = 0;
   double range_m = 100.0;  // farther vehicles are ignored
   enum class Paths { kLanes, kRoutes, kSignals };
@@ -49,6 +64,9 @@ struct PredictorConfig {
 // "lanes", "routes", "signals"; paths_of returns false for any other name.
 const char* to_string(PredictorConfig::Paths p);
 bool paths_of(const std::string& name, PredictorConfig::Paths& out);
+// "constant_speed", "constant_accel", "car_following"; model_of returns false for another name.
+const char* to_string(PredictorConfig::Model m);
+bool model_of(const std::string& name, PredictorConfig::Model& out);
 
 struct Vehicle {
   uint64_t id = 0;
@@ -100,7 +118,29 @@ class Predictor {
   // v with the next lanes it is followed along: with signals, those its indicators say.
   Vehicle with_path(const Vehicle& v) const;
   bool relevant(const Vehicle& v) const;  // by its lane, or by its next lanes (routes, signals)
-  Prediction predict_path(const Vehicle& v) const;  // along v.next_lanes with routes or signals
+  // The centreline a vehicle is followed along (with routes or signals along v.next_lanes), where
+  // it stands on it, and the speed limit from where each of its lanes begins.
+  struct Path {
+    driving::Polyline chain;
+    double s0 = 0;
+    std::vector<double> lane_start, lane_limit;
+    double limit_at(double s) const;
+  };
+  Path path_of(const Vehicle& v) const;
+  // How far along its path the vehicle has gone, and its speed, at each point's time (the
+  // constant models; car_following in predict()).
+  void constant_motion(const Vehicle& v, std::vector<double>& d, std::vector<double>& speed) const;
+  // car_following on a grid of `sub` steps per point: `leader` (or null) with its start on v's
+  // path and its motion on the same grid.
+  struct Leader {
+    double s0 = 0, length = 0;
+    const std::vector<double>*d = nullptr, *speed = nullptr;
+  };
+  void follow(const Vehicle& v, const Path& path, const Leader* leader, int sub,
+              std::vector<double>& d, std::vector<double>& speed) const;
+  Prediction sample(const Vehicle& v, const Path& path, const std::vector<double>& d,
+                    const std::vector<double>& speed, std::size_t stride) const;
+  Prediction predict_path(const Vehicle& v) const;  // one vehicle, no leader
   bool follows(int64_t from, int64_t to) const;     // `to` is a successor of `from`
   // The successor of `lane` whose centreline (its chord, against the end of `lane`) turns least
   // (side 0), most to the left (+1) or most to the right (-1), a turn of more than 135° never
