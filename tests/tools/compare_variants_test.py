@@ -7,15 +7,9 @@ import os
 import subprocess
 import sys
 import tempfile
+from checks import check, finish  # tests/tools/checks.py
 
 tool = os.path.join(os.path.dirname(__file__), "..", "..", "tools", "compare_variants.py")
-failed = []
-
-
-def check(name, ok, detail=""):
-    print(("ok: " if ok else "FAIL: ") + name + ("" if ok else " -- " + detail))
-    if not ok:
-        failed.append(name)
 
 
 def record(path, successes):
@@ -69,5 +63,4 @@ with tempfile.TemporaryDirectory() as d:
     check("a missing seed is an error naming the record",
           rc != 0 and "four_way_iahrl_x_s2_150000.json: no such run record" in out, out)
 
-if failed:
-    sys.exit("%d failed" % len(failed))
+finish()

@@ -11,18 +11,12 @@ import importlib.util
 import os
 import sys
 import tempfile
+from checks import check, finish  # tests/tools/checks.py
 
 build, source = sys.argv[1], sys.argv[2]
 spec = importlib.util.spec_from_file_location("experiment", os.path.join(source, "tools", "experiment.py"))
 ex = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(ex)
-failed = []
-
-
-def check(name, ok):
-    print(("ok: " if ok else "FAIL: ") + name)
-    if not ok:
-        failed.append(name)
 
 
 iahrl = os.path.join(build, "bin", "iahrl")
@@ -71,5 +65,4 @@ check("a changed default is named", ex.param_changes(kept, changed) == ["/decisi
       not ex.same_params("r", kept, changed))
 check("a record kept before the runs kept parameters matches on its settings", ex.same_params("r", None, changed))
 
-if failed:
-    sys.exit("%d failed: %s" % (len(failed), ", ".join(failed)))
+finish()

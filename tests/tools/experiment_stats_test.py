@@ -5,17 +5,12 @@ import importlib.util
 import os
 import sys
 
+from checks import check, finish  # tests/tools/checks.py
+
 spec = importlib.util.spec_from_file_location(
     "experiment", os.path.join(os.path.dirname(__file__), "..", "..", "tools", "experiment.py"))
 ex = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(ex)
-failed = []
-
-
-def check(name, ok):
-    print(("ok: " if ok else "FAIL: ") + name)
-    if not ok:
-        failed.append(name)
 
 
 lo, hi = ex.wilson(0, 200)
@@ -48,6 +43,7 @@ check("only common episodes are paired", n == 50 and diff == 0.0)
 # and runs of two training budgets are kept side by side.
 import argparse
 import tempfile
+
 with tempfile.TemporaryDirectory() as tmp:
     a = argparse.Namespace(build=os.path.join(tmp, "build"), results=os.path.join(tmp, "results"),
                            steps=600000, episodes=200, oracle_episodes=100, variant="", set=[],
@@ -107,4 +103,4 @@ with tempfile.TemporaryDirectory() as tmp:
           os.path.exists(os.path.join(tables, "three_way.csv")))
     check("--tables: nothing is written beside the runs",
           not os.path.exists(os.path.join(a.results, "three_way.md")))
-sys.exit(1 if failed else 0)
+finish()

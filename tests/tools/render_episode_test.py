@@ -15,17 +15,11 @@ import os
 import subprocess
 import sys
 import tempfile
+from checks import check, finish  # tests/tools/checks.py
 
 build, src = sys.argv[1], sys.argv[2]
 iahrl = os.path.join(build, "bin", "iahrl")
 env = dict(os.environ, SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"), IAHRL_BIN=iahrl)
-failures = []
-
-
-def check(ok, what):
-    print(("ok: " if ok else "FAIL: ") + what)
-    if not ok:
-        failures.append(what)
 
 
 def components(mask):
@@ -56,38 +50,38 @@ with tempfile.TemporaryDirectory() as work:
                         "--set", "metrics.episodes=1", "--set", "sim.max_steps=150",
                         "--set", "metrics.output_dir=" + os.path.join(work, "metrics"), "--record", bag],
                        cwd=src, env=env, capture_output=True, text=True, timeout=240)
-    check(r.returncode == 0, "the recorded launch ran (exit %d)" % r.returncode)
+    check("the recorded launch ran (exit %d)" % r.returncode, r.returncode == 0)
     if r.returncode != 0:
         print(r.stdout[-3000:], r.stderr[-3000:])
         sys.exit(1)
     again = subprocess.run([iahrl, "launch", os.path.join(src, "bringup/five_way_iahrl.yaml"), "--record", bag],
                            cwd=src, env=env, capture_output=True, text=True, timeout=60)
-    check(again.returncode != 0 and "exists" in again.stderr, "--record refuses to overwrite a bag")
+    check("--record refuses to overwrite a bag", again.returncode != 0 and "exists" in again.stderr)
 
     echo = subprocess.run([iahrl, "bag", "echo", bag, "--json"], env=env, capture_output=True, text=True,
                           timeout=120)
     lines = [json.loads(x) for x in echo.stdout.splitlines()]
     topics = {m["topic"] for m in lines}
-    check(echo.returncode == 0 and all(m["msg"] is not None for m in lines),
-          "bag echo --json decoded all %d messages" % len(lines))
+    check("bag echo --json decoded all %d messages" % len(lines),
+          echo.returncode == 0 and all(m["msg"] is not None for m in lines))
     for t in ("/sim/map", "/sim/ego", "/sim/objects", "/perception/predictions", "/imagination/behaviors",
               "/decision/behavior", "/sim/step"):
-        check(t in topics, "the recording has " + t)
+        check("the recording has " + t, t in topics)
 
     out = os.path.join(work, "frames")
     r = subprocess.run([sys.executable, os.path.join(src, "tools/render_episode.py"), bag, "--out", out,
                         "--every", "5", "--iahrl", iahrl], env=env, capture_output=True, text=True, timeout=300)
-    check(r.returncode == 0, "render_episode.py ran: " + (r.stdout.strip() or r.stderr.strip()[-500:]))
+    check("render_episode.py ran: " + (r.stdout.strip() or r.stderr.strip()[-500:]), r.returncode == 0)
     if r.returncode != 0:
         sys.exit(1)
     meta = json.load(open(os.path.join(out, "frames.json")))
     frames = meta["frames"]
-    check(len(frames) >= 25, "%d frames rendered" % len(frames))
+    check("%d frames rendered" % len(frames), len(frames) >= 25)
 
     import matplotlib.image as mpimg
     from PIL import Image
     gif = Image.open(os.path.join(out, "episode.gif"))
-    check(getattr(gif, "n_frames", 1) == len(frames), "the GIF has every frame (%d)" % getattr(gif, "n_frames", 1))
+    check("the GIF has every frame (%d)" % getattr(gif, "n_frames", 1), getattr(gif, "n_frames", 1) == len(frames))
 
     def rgb(hexcolour):
         return tuple(int(hexcolour[i:i + 2], 16) for i in (1, 3, 5))
@@ -100,7 +94,7 @@ with tempfile.TemporaryDirectory() as work:
         flat = img.reshape(-1, 3)
         distinct = len({tuple(p) for p in flat[::97]})
         if distinct < 5 or img.std() < 10:
-            check(False, "frame %d is blank (%d colours, std %.1f)" % (f["frame"], distinct, img.std()))
+            check("frame %d is blank (%d colours, std %.1f)" % (f["frame"], distinct, img.std()), False)
             continue
         if any(b["attended"] for b in f["boxes"]):
             magenta_frames += 1
@@ -124,13 +118,13 @@ with tempfile.TemporaryDirectory() as work:
         boxes_seen = [n for n in components(mask) if n >= 40]
         want_magenta = sum(1 for b in inside if b["attended"])
         magenta = [n for n in components([[tuple(px) == attended for px in row] for row in img]) if n >= 40]
-        check(len(boxes_seen) == len(inside) and len(magenta) == want_magenta,
-              "frame %d (step %d): %d vehicle boxes drawn (%d magenta), %d expected (%d attended)" %
-              (f["frame"], step, len(boxes_seen), len(magenta), len(inside), want_magenta))
+        check("frame %d (step %d): %d vehicle boxes drawn (%d magenta), %d expected (%d attended)" %
+              (f["frame"], step, len(boxes_seen), len(magenta), len(inside), want_magenta),
+              len(boxes_seen) == len(inside) and len(magenta) == want_magenta)
         counted += 1
-    check(counted >= 2, "%d frames had well separated vehicles to count" % counted)
-    check(magenta_frames >= 1, "%d frames mark attended vehicles in magenta" % magenta_frames)
+    check("%d frames had well separated vehicles to count" % counted, counted >= 2)
+    check("%d frames mark attended vehicles in magenta" % magenta_frames, magenta_frames >= 1)
     attended_ok = all(len(f["attended"]) <= 3 and all(0 <= w <= 1 for _, w in f["attended"]) for f in frames)
-    check(attended_ok, "at most three attended vehicles per frame, weights in [0, 1]")
+    check("at most three attended vehicles per frame, weights in [0, 1]", attended_ok)
 
-sys.exit(1 if failures else 0)
+finish()

@@ -15,14 +15,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "..", "tools"))
 import attention  # noqa: E402
 import study  # noqa: E402
-
-failures = []
-
-
-def check(ok, what):
-    print(("ok: " if ok else "FAIL: ") + what)
-    if not ok:
-        failures.append(what)
+from checks import check, finish  # noqa: E402 (tests/tools/checks.py)
 
 
 def track(points, valid=1, object_id=0):
@@ -46,12 +39,12 @@ attn = [0.0] * 64
 attn[16 + 0], attn[16 + 1], attn[16 + 2], attn[16 + 3] = 0.1, 0.5, 0.2, 0.9  # behaviour 1's row
 decision = {"chosen": 1, "vehicle_count": 5, "attention": attn, "behavior": behaviour}
 got = attention.compare(decision, preds, {"x_m": 0.0, "y_m": 0.0})
-check(got == (1, 1, 0, 3), "attended, space-time closest, nearest, valid = %s (want (1, 1, 0, 3))" % (got,))
+check("attended, space-time closest, nearest, valid = %s (want (1, 1, 0, 3))" % (got,), got == (1, 1, 0, 3))
 decision["chosen"] = 0  # behaviour 0's row is all zeros: the first valid slot wins the tie
 got = attention.compare(decision, preds, {"x_m": 0.0, "y_m": 0.0})
-check(got is not None and got[1:] == (1, 0, 3), "the other behaviour's row: %s" % (got,))
+check("the other behaviour's row: %s" % (got,), got is not None and got[1:] == (1, 0, 3))
 one = {"count": 2, "objects": [preds["objects"][0], preds["objects"][3]]}
-check(attention.compare(decision, one, {"x_m": 0.0, "y_m": 0.0}) is None, "one valid vehicle: no comparison")
+check("one valid vehicle: no comparison", attention.compare(decision, one, {"x_m": 0.0, "y_m": 0.0}) is None)
 
 with tempfile.TemporaryDirectory() as d:
     class A:
@@ -71,11 +64,11 @@ with tempfile.TemporaryDirectory() as d:
     study.STUDIES["sigma_xy"]["methods"] = ["iahrl"]
     rows = study.report(A, "sigma_xy")
     by = {r["point"]: r for r in rows}
-    check(sorted(by) == [0.0, 0.1], "one row per point with runs: %s" % sorted(by))
-    check(abs(by[0.0]["SR"] - 0.625) < 1e-9 and by[0.0]["seeds"] == 2, "SR mean over seeds %.3f" % by[0.0]["SR"])
-    check(abs(by[0.0]["SR_std"] - 0.1767767) < 1e-6, "SR spread over seeds %.4f" % by[0.0]["SR_std"])
-    check(by[0.0]["paper_SR"] == 0.97 and by[0.1]["paper_SR"] == 0.89, "the paper's IAHRL beside each point")
-    check(os.path.exists(os.path.join(d, "sigma_xy.csv")) and os.path.exists(os.path.join(d, "sigma_xy.md")),
-          "sigma_xy.csv and .md written")
+    check("one row per point with runs: %s" % sorted(by), sorted(by) == [0.0, 0.1])
+    check("SR mean over seeds %.3f" % by[0.0]["SR"], abs(by[0.0]["SR"] - 0.625) < 1e-9 and by[0.0]["seeds"] == 2)
+    check("SR spread over seeds %.4f" % by[0.0]["SR_std"], abs(by[0.0]["SR_std"] - 0.1767767) < 1e-6)
+    check("the paper's IAHRL beside each point", by[0.0]["paper_SR"] == 0.97 and by[0.1]["paper_SR"] == 0.89)
+    check("sigma_xy.csv and .md written",
+          os.path.exists(os.path.join(d, "sigma_xy.csv")) and os.path.exists(os.path.join(d, "sigma_xy.md")))
 
-sys.exit(1 if failures else 0)
+finish()
