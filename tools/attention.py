@@ -33,7 +33,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import render_episode  # noqa: E402  (the picture of one frame)
 
-ENV = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("IAHRL_EXPERIMENT_DOMAIN", str(100 + os.getpid() % 100)),
+ENV = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("IAHRL_EXPERIMENT_DOMAIN", str(100 + os.getpid() % 50)),
            ROS_LOCALHOST_ONLY="1", SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
 READ = ["/sim/map", "/sim/task", "/sim/ego", "/sim/objects", "/sim/step", "/perception/predictions",
         "/imagination/behaviors", "/decision/behavior"]

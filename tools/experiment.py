@@ -26,7 +26,7 @@ and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
 and collision rates per task) (matplotlib, installed by tools/quickstart.sh). Run from
 the repository root; a killed training resumes from its checkpoint. Each call runs its graphs on one DDS domain of
-its own (100 + pid % 100, or IAHRL_EXPERIMENT_DOMAIN), discovery on this host only.
+its own (100 + pid % 50, or IAHRL_EXPERIMENT_DOMAIN; README, "DDS domains"), discovery on this host only.
 """
 import argparse
 import csv
@@ -64,7 +64,7 @@ EPISODE = re.compile(r"episode (\d+) \(seed \d+\): (\w+) after (\d+) steps, retu
 # Every launch of this process on its own DDS domain, discovery on this host only: a graph started
 # beside an experiment on the same domain would otherwise mix its /sim/step and /control/command
 # into the run (seen: "the end of episode 0 was missed").
-ENV = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("IAHRL_EXPERIMENT_DOMAIN", str(100 + os.getpid() % 100)),
+ENV = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("IAHRL_EXPERIMENT_DOMAIN", str(100 + os.getpid() % 50)),
            ROS_LOCALHOST_ONLY="1")
 
 

@@ -17,7 +17,7 @@
    transitions/s and the actors (at one actor's measured rate) that stands for.
    The learner is the distributed bringup's own (`iahrl container FILE learner`).
 
-Prints two tables; loopback only, a DDS domain of its own (ROS_DOMAIN_ID, default 64); the runs
+Prints two tables; loopback only, a DDS domain of its own (ROS_DOMAIN_ID, default 150 + pid % 30); the runs
 live in a temporary directory, removed at the end.
 
     tools/bench/distributed.py [--task three_way] [--method iahrl] [--actors 1,2,4]
@@ -104,7 +104,7 @@ def main():
     a = p.parse_args()
     src = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     iahrl = os.path.abspath(os.path.join(a.build, "bin", "iahrl"))
-    os.environ.setdefault("ROS_DOMAIN_ID", "64")
+    os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 30))
     os.environ["ROS_LOCALHOST_ONLY"] = "1"
     os.chdir(src)
     work = tempfile.mkdtemp(prefix="iahrl_distributed_")

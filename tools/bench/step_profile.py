@@ -61,7 +61,7 @@ def run(task, method, steps, warmup, build, sets=()):
         if container_keys:
             bringup = with_container_keys(bringup, container_keys, tmp)
         env = dict(os.environ, IAHRL_PROFILE_DIR=tmp, ROS_LOCALHOST_ONLY="1",
-                   ROS_DOMAIN_ID=str(120 + os.getpid() % 80), SUMO_HOME="/usr/share/sumo")
+                   ROS_DOMAIN_ID=str(150 + os.getpid() % 30), SUMO_HOME="/usr/share/sumo")
         cmd = [str(build / "bin" / "iahrl"), "launch", str(bringup),
                "--set", f"decision.train_steps={steps}",
                "--set", f"decision.sac.warmup={warmup}",

@@ -9,8 +9,8 @@ set_property(GLOBAL PROPERTY IAHRL_NEXT_TEST_DOMAIN 10)
 
 function(iahrl_next_test_domain out)
   get_property(d GLOBAL PROPERTY IAHRL_NEXT_TEST_DOMAIN)
-  if(d GREATER 230)
-    message(FATAL_ERROR "iahrl: out of DDS domain ids for tests (max 230)")
+  if(d GREATER 99)  # README, "DDS domains": the suite's are 10-99
+    message(FATAL_ERROR "iahrl: out of DDS domain ids for tests (10-99)")
   endif()
   math(EXPR next "${d} + 1")
   set_property(GLOBAL PROPERTY IAHRL_NEXT_TEST_DOMAIN ${next})

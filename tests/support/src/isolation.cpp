@@ -20,7 +20,9 @@ uint32_t test_domain() {
     }
     return static_cast<uint32_t>(d);
   }
-  return 150 + static_cast<uint32_t>(getpid()) % 80;
+  // run by hand, outside ctest: 180-219 (README, "DDS domains": beside no suite, experiment or
+  // benchmark)
+  return 180 + static_cast<uint32_t>(getpid()) % 40;
 }
 
 eprosima::fastdds::dds::DomainParticipantQos loopback_participant_qos(const std::string& name) {

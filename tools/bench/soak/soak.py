@@ -145,7 +145,7 @@ def main():
         iahrl = os.path.join(REPO, 'build', 'bin', 'iahrl')
         cmd = [iahrl, 'launch', a.launch] + [x for s in a.set for x in ('--set', s)]
         env = dict(os.environ, ROS_LOCALHOST_ONLY='1',
-                   ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', str(100 + os.getpid() % 100)))
+                   ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', str(150 + os.getpid() % 30)))
         log = open(a.out + '.log', 'w')
         launcher = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
                                     start_new_session=True)

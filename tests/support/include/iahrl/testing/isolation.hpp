@@ -10,7 +10,8 @@
 namespace iahrl::testing {
 
 // This test's DDS domain id: IAHRL_TEST_DOMAIN (unique per ctest test, set by
-// iahrl_add_isolated_test) or, when run by hand, 150 + pid % 80. Always in [0, 230].
+// iahrl_add_isolated_test) or, when run by hand, 180 + pid % 40 (README, "DDS domains"). Always
+// in [0, 230].
 uint32_t test_domain();
 
 // Fast DDS participant QoS that never leaves the host: no builtin transports; shared memory plus
