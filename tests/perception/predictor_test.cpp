@@ -489,6 +489,12 @@ TEST(Predictor, CarFollowingSpeedsUpToTheLimitOrCruises) {
   }
 }
 
+TEST(Predictor, CarFollowingWithoutSpeedLimitsKeepsTheSpeed) {
+  const Predictor p = car_following(0, 0);  // a map without limits
+  const Prediction v = p.predict_one({1, 0, 10, 0, 0, 7.0, 1.5, 4.5, 1.8});
+  for (int i = 0; i < 11; ++i) EXPECT_NEAR(v.speed[i], 7.0, 1e-9) << i;
+}
+
 TEST(Predictor, CarFollowingEntersASlowerLaneAtItsLimit) {
   const Predictor p = car_following(14, 5);
   // 170 m along at the limit, 30 m before the slow lane: brakes at decel_mps2 = 3 to meet it

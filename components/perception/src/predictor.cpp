@@ -350,11 +350,12 @@ void Predictor::follow(const Vehicle& v, const Path& path, const Leader* leader,
   speed.assign(n, v.speed);
   double s = path.s0, u = v.speed;
   for (std::size_t i = 1; i < n; ++i) {
-    double target = factor * path.limit_at(s);
-    if (path.lane_limit.empty()) target = u;  // no map: constant speed
+    // a lane without a limit (none in the map), or no map: the speed it drives now
+    const double limit = path.limit_at(s);
+    double target = limit > 0 ? factor * limit : v.speed;
     for (std::size_t j = 0; j < path.lane_start.size(); ++j) {
       const double ahead = path.lane_start[j] - s;
-      if (ahead <= 0) continue;
+      if (ahead <= 0 || !(path.lane_limit[j] > 0)) continue;
       target =
           std::min(target, std::sqrt(std::pow(factor * path.lane_limit[j], 2) + 2 * b * ahead));
     }
