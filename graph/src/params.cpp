@@ -22,13 +22,14 @@ std::string format_double(double x) {
   std::string t(buf, r.ptr);
   const std::size_t e = t.find('e');
   const int exponent = std::atoi(t.c_str() + e + 1);
-  if (exponent >= -4 && exponent < 16) {
+  std::size_t mantissa_end = e;
+  if (exponent >= -4 && exponent < 16) {  // as Python's repr: fixed point in this range
     r = std::to_chars(buf, buf + sizeof(buf), x, std::chars_format::fixed);
     t.assign(buf, r.ptr);
-    if (t.find('.') == std::string::npos) t += ".0";
-    return t;
+    mantissa_end = t.size();
   }
-  if (t.find('.') == std::string::npos) t.insert(e, ".0");
+  // a point in the mantissa, so that YAML 1.1 readers (and Python) read a float back
+  if (t.find('.') == std::string::npos) t.insert(mantissa_end, ".0");
   return t;
 }
 
