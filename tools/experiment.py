@@ -350,14 +350,16 @@ def record_name(record):
     return run_name(record["task"], record["method"], record["seed"], record.get("variant", ""))
 
 
-# The predictor's parameters iahrl_rollout takes, by their names there.
-ROLLOUT_PREDICTOR_KEYS = {
+# The predictor's and the imagination's parameters iahrl_rollout takes, by their names there.
+ROLLOUT_KEYS = {
     "predictor.paths": "paths",
     "predictor.model": "model",
     "predictor.accel_mps2": "follow_accel_mps2",
     "predictor.decel_mps2": "follow_decel_mps2",
     "predictor.headway_s": "follow_headway_s",
     "predictor.min_gap_m": "follow_min_gap_m",
+    "imagination.collision_margin_m": "collision_margin_m",
+    "imagination.collision_margin_growth_mps": "collision_margin_growth_mps",
 }
 
 
@@ -371,13 +373,13 @@ def rollout_sets(a, method):
         key, _, value = kv.partition("=")
         if key.startswith("decision."):  # the learner's: no scripted method or oracle has one
             continue
-        if key in ROLLOUT_PREDICTOR_KEYS:
-            out += ["--set", ROLLOUT_PREDICTOR_KEYS[key] + "=" + value]
+        if key in ROLLOUT_KEYS:
+            out += ["--set", ROLLOUT_KEYS[key] + "=" + value]
             continue
         if not key.startswith("sim."):
             sys.exit("--set %s: the scripted and oracle methods run in process (iahrl_rollout), which "
-                     "takes sim.* task parameters and the predictor's %s only"
-                     % (kv, ", ".join(sorted(ROLLOUT_PREDICTOR_KEYS))))
+                     "takes sim.* task parameters and %s only"
+                     % (kv, ", ".join(sorted(ROLLOUT_KEYS))))
         out += ["--set", key[len("sim."):] + "=" + value]
     return out
 

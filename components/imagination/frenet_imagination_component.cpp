@@ -59,6 +59,8 @@ core::PlannerConfig read(Context& ctx) {
   c.max_decel_mps2 = ctx.param<double>("limits.max_decel_mps2", c.max_decel_mps2);
   c.max_curvature_1pm = ctx.param<double>("limits.max_curvature_1pm", c.max_curvature_1pm);
   c.collision_margin_m = ctx.param<double>("collision_margin_m", c.collision_margin_m);
+  c.collision_margin_growth_mps =
+      ctx.param<double>("collision_margin_growth_mps", c.collision_margin_growth_mps);
   c.stitch_distance_m = ctx.param<double>("stitch_distance_m", c.stitch_distance_m);
   c.stitch_speed_mps = ctx.param<double>("stitch_speed_mps", c.stitch_speed_mps);
   c.horizon_s = ctx.param<double>("horizon_s", c.horizon_s);

@@ -28,6 +28,7 @@ imagination:
       max_decel_mps2: 6.0
       max_curvature_1pm: 0.25
     collision_margin_m: 0.6  # the footprint grown by this on every side must not touch a prediction
+    collision_margin_growth_mps: 0.0  # ... and by this much more per second ahead
     stitch_distance_m: 0.5   # plan from the previous cycle's state while the ego is this close to it
     stitch_speed_mps: 1.0
     horizon_s: 6.0           # the full-rate trajectory for the controller (>= 5 s, <= 80 points)

@@ -392,6 +392,37 @@ TEST(Behaviours, ObstaclePointsLimitWhatTheChecksRead) {
   EXPECT_NE(bad.validate().find("obstacle_points"), std::string::npos);
 }
 
+TEST(Behaviours, AGrowingMarginKeepsFartherFromWhatIsFartherAhead) {
+  FrenetFrame frame(straight());
+  PlanInput in;
+  in.frame = &frame;
+  in.ego = {0, 0, 0, 8, 0, 0};
+  in.target_speed_mps = 8;
+  // a vehicle standing beside the path 40 m ahead, a 1.1-m gap from a centred ego: the fixed
+  // 0.6-m margin lets the ego pass it on the centre line, 0.2 m/s more does not (1.5 m by then)
+  in.obstacles = {Mover{40, 2.9, 0, 0}.predict(6, 0.5)};
+  PlannerConfig fixed, growing;
+  growing.collision_margin_growth_mps = 0.2;
+  const Behaviour a = BehaviourPlanner(fixed).plan(Action::kGo, in);
+  const Behaviour b = BehaviourPlanner(growing).plan(Action::kGo, in);
+  ASSERT_TRUE(a.feasible && b.feasible);
+  const double off = fixed.vehicle.length_m / 2 - fixed.vehicle.rear_overhang_m;
+  auto gap = [&](const Behaviour& p, std::size_t k) {
+    const driving::Box e{p.x[k] + off * std::cos(p.yaw[k]), p.y[k] + off * std::sin(p.yaw[k]),
+                         p.yaw[k], fixed.vehicle.length_m, fixed.vehicle.width_m};
+    return driving::box_gap(e, {40, 2.9, 0, 4.5, 1.8});
+  };
+  double closest_a = 1e9;
+  for (std::size_t k = 0; k < a.x.size(); ++k) closest_a = std::min(closest_a, gap(a, k));
+  EXPECT_LT(closest_a, 1.2) << "the fixed margin passes close";
+  for (std::size_t k = 0; k < b.x.size(); ++k)
+    EXPECT_GT(gap(b, k), 0.6 + 0.2 * 0.1 * static_cast<double>(k) - 1e-6)
+        << "the grown margin holds at sample " << k;
+  PlannerConfig bad;
+  bad.collision_margin_growth_mps = -0.1;
+  EXPECT_NE(bad.validate().find("collision_margin_growth_mps"), std::string::npos);
+}
+
 TEST(Behaviours, LazyEvaluationChecksFewCandidatesOnAFreeRoad) {
   FrenetFrame frame(straight());
   BehaviourPlanner planner(PlannerConfig{});

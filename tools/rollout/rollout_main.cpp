@@ -33,7 +33,8 @@
 //
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
-// spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D,
+// spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D, collision_margin_m=M and
+// collision_margin_growth_mps=G (the imagination's),
 // model=constant_speed|constant_accel|car_following (the predictor's motion model) with
 // follow_accel_mps2, follow_decel_mps2, follow_headway_s, follow_min_gap_m (car_following's
 // driver), paths=lanes|routes|signals (what the predictor follows the vehicles along,
@@ -250,6 +251,10 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
       c.env.max_steps = static_cast<int>(x);
     else if (k == "safe_distance_m")  // a box gap below this counts as a collision
       c.env.safe_distance_m = x;
+    else if (k == "collision_margin_m")  // the imagination's margin around every footprint
+      c.planner.collision_margin_m = x;
+    else if (k == "collision_margin_growth_mps")  // ... and its growth per second ahead
+      c.planner.collision_margin_growth_mps = x;
     else if (k == "follow_accel_mps2")  // car_following's driver (perception/README.md)
       c.predictor.accel_mps2 = x;
     else if (k == "follow_decel_mps2")

@@ -51,6 +51,7 @@ std::string PlannerConfig::validate() const {
         max_curvature_1pm > 0))
     o << "limits must be positive (max speed above the split); ";
   if (!(collision_margin_m >= 0)) o << "collision_margin_m must be >= 0; ";
+  if (!(collision_margin_growth_mps >= 0)) o << "collision_margin_growth_mps must be >= 0; ";
   if (!(stitch_distance_m >= 0 && stitch_speed_mps >= 0)) o << "stitch tolerances must be >= 0; ";
   if (!(dt_s > 0 && horizon_s >= 5.0 && horizon_s / dt_s <= 79.0 + 1e-9))
     o << "the full-rate trajectory needs horizon_s >= 5 and at most 80 points; ";
@@ -360,8 +361,13 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   b.imagined_dt_s = c.imagined_dt_s;
   b.candidates_total = cands.size();
   const double centre_off = c.vehicle.length_m / 2 - c.vehicle.rear_overhang_m;
-  const double ego_radius = 0.5 * std::hypot(c.vehicle.length_m + 2 * c.collision_margin_m,
-                                             c.vehicle.width_m + 2 * c.collision_margin_m);
+  // the margin at sample k, and its largest (the broad phase's)
+  const auto margin = [&](std::size_t k) {
+    return c.collision_margin_m + c.collision_margin_growth_mps * c.dt_s * static_cast<double>(k);
+  };
+  const double max_margin = margin(samples > 0 ? samples - 1 : 0);
+  const double ego_radius =
+      0.5 * std::hypot(c.vehicle.length_m + 2 * max_margin, c.vehicle.width_m + 2 * max_margin);
   std::vector<double> x(samples), y(samples), yaw(samples), v(samples), a(samples), kap(samples);
   std::vector<FrenetState> fr(samples);
 
@@ -439,7 +445,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
   // margin keeps the rounding of the comparison from ever mattering).
   std::vector<double> reach2(obstacles.size());
   for (std::size_t o = 0; o < obstacles.size(); ++o) {
-    const double r = ego_radius + obstacles[o].radius + c.collision_margin_m;
+    const double r = ego_radius + obstacles[o].radius + max_margin;
     reach2[o] = r * r;
   }
   auto ref_of = [&](std::size_t lo) -> const RefPoint& {
@@ -459,9 +465,9 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       return false;
     const double cy = std::cos(cs.yaw), sy = std::sin(cs.yaw);
     // the ego's footprint inflated by the margin on every side (conservative at the corners)
+    const double m = margin(k);
     const driving::Box ego{cs.x + centre_off * cy, cs.y + centre_off * sy, cs.yaw,
-                           c.vehicle.length_m + 2 * c.collision_margin_m,
-                           c.vehicle.width_m + 2 * c.collision_margin_m};
+                           c.vehicle.length_m + 2 * m, c.vehicle.width_m + 2 * m};
     bool have_corners = false;
     driving::BoxCorners ego_corners;
     for (std::size_t o = 0; o < obstacles.size(); ++o) {

@@ -41,6 +41,8 @@ struct PlannerConfig {
   double max_speed_mps = 16.7, max_accel_mps2 = 3.0, max_decel_mps2 = 6.0, max_curvature_1pm = 0.25;
   double collision_margin_m =
       0.6;  // the ego's footprint grown by this on every side must not touch a prediction
+  // ... and by this much more per second ahead (predictions err more the farther they reach)
+  double collision_margin_growth_mps = 0.0;
   double stitch_distance_m = 0.5;      // stitching: the ego within this of the previous plan
   double stitch_speed_mps = 1.0;       // ... and within this of its speed
   double horizon_s = 6.0, dt_s = 0.1;  // the full-rate trajectory
