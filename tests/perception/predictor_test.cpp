@@ -503,10 +503,13 @@ TEST(Predictor, CarFollowingEntersASlowerLaneAtItsLimit) {
   for (int i = 1; i < 11; ++i) {
     EXPECT_LE(v.speed[i], v.speed[i - 1] + 1e-9) << i;
     braked = braked || v.speed[i] < 13.9;
-    if (v.x[i] >= 200) EXPECT_LE(v.speed[i], 5.0 + 0.6) << "in the slow lane at " << v.x[i];
+    if (v.x[i] >= 200) {
+      EXPECT_LE(v.speed[i], 5.0 + 0.6) << "in the slow lane at " << v.x[i];
+    }
     const double room = 200 - v.x[i];
-    if (room > 0)
+    if (room > 0) {
       EXPECT_LE(v.speed[i], std::sqrt(25 + 2 * 3.0 * room) + 0.6) << "within braking reach";
+    }
   }
   EXPECT_TRUE(braked);
 }
@@ -526,7 +529,9 @@ TEST(Predictor, CarFollowingKeepsBehindASlowerVehicleWithTheFollowerFirst) {
   for (std::size_t i = 0; i < out[0].x.size(); ++i) {
     EXPECT_NEAR(out[1].x[i], 90 + 3.0 * 0.5 * static_cast<double>(i), 1e-6) << "the leader cruises";
     EXPECT_GE(out[0].speed[i], 0.0);
-    if (i > 0) EXPECT_GE(out[0].x[i], out[0].x[i - 1] - 1e-9) << "never backwards";
+    if (i > 0) {
+      EXPECT_GE(out[0].x[i], out[0].x[i - 1] - 1e-9) << "never backwards";
+    }
     EXPECT_LE(out[0].x[i], out[1].x[i] - 4.5 - min_gap + 0.5) << "keeps behind it, at " << i;
   }
   EXPECT_NEAR(out[0].speed.back(), 3.0, 1.0) << "at the leader's speed by 6 s";
