@@ -8,13 +8,14 @@
 // - constant_speed (the default), constant_accel (never backwards);
 // - car_following: a driver who keeps to the road's speed and to the car ahead. It accelerates
 //   (accel_mps2) towards the speed limit of the lane it is on at each moment, scaled by how much
-//   faster than its present lane's limit it drives now (never below 1, at most 1.3); brakes
+//   faster than its present lane's limit it drives now (at most 1.3; never below 1 unless it
+//   cruises: moving, |accel| < 1 m/s^2, when it keeps its own speed); brakes
 //   (decel_mps2) so as to enter a slower lane (a turn's internal lane) at that lane's speed; and
 //   never drives faster than lets it stop behind the vehicle ahead on its path (Krauss's safe
 //   speed with headway_s and min_gap_m, the leader predicted in the same way). The vehicle ahead
 //   is the nearest vehicle in range whose centre lies within 1.5 m of the path ahead and heads
 //   within 30 degrees of it; the ego is never one (its motion is the choice being made). Speeds
-//   are integrated every 0.1 s.
+//   are integrated in steps of about 0.1 s (dt_s / round(dt_s / 0.1)).
 //
 // Relevant: vehicles on lanes that conflict with the ego's route (a lane, or one it leads to
 // within three lanes, whose centreline comes within the two half widths of a route lane's:
