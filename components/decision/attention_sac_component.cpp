@@ -68,6 +68,7 @@ class AttentionSac {
         vehicles_(static_cast<int>(ctx.param<int64_t>("vehicles", 5))),
         points_(static_cast<int>(ctx.param<int64_t>("points", 6))),
         scale_(ctx.param<double>("position_scale_m", 10.0)),
+        clearance_(ctx.param<bool>("clearance", false)),
         checkpoint_every_(ctx.param<int64_t>("checkpoint_every", 500)),
         snapshot_every_(ctx.param<int64_t>("snapshot_every", 0)),
         updates_per_transition_(ctx.param<int64_t>("sac.updates_per_transition", 1)),
@@ -223,7 +224,9 @@ class AttentionSac {
   }
 
  private:
-  core::ObservationLayout layout() const { return {actions_, vehicles_, points_, scale_}; }
+  core::ObservationLayout layout() const {
+    return {actions_, vehicles_, points_, scale_, clearance_};
+  }
 
   // The observation of this step: ego behaviours and predicted vehicles in the ego frame.
   core::Transition observe() const {
@@ -417,7 +420,7 @@ class AttentionSac {
     std::size_t ego, veh, mask, flat;
   };
   Counts counts() const {
-    const auto d = static_cast<std::size_t>(points_ * 2);
+    const auto d = static_cast<std::size_t>(layout().token_size());
     return {static_cast<std::size_t>(actions_) * d, static_cast<std::size_t>(vehicles_) * d,
             static_cast<std::size_t>(vehicles_), static_cast<std::size_t>(layout().flat_size())};
   }
@@ -715,6 +718,7 @@ class AttentionSac {
   std::string policy_kind_, mode_, role_, checkpoint_, policy_file_;
   int actions_, vehicles_, points_;
   double scale_;
+  bool clearance_;  // the tokens carry their clearance (ObservationLayout::clearance)
   int64_t checkpoint_every_, snapshot_every_, updates_per_transition_, intra_option_stride_;
   double collision_penalty_;  // sac.extra_collision_penalty
   int64_t train_steps_;

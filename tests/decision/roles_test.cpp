@@ -3,7 +3,8 @@
 // publishes its policy on /decision/parameters (transient local, every publish_every updates),
 // and an actor takes the learner's parameters and rejects, naming the publisher, a message of
 // the wrong size, with a bad checksum or of another network. And what an actor learns from: the
-// task's reward less sac.extra_collision_penalty at a collision.
+// task's reward less sac.extra_collision_penalty at a collision, and the wider tokens of
+// clearance: true on the wire.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -211,25 +212,26 @@ TEST_F(DecisionRoles, AnActorRejectsAnotherNetwork) {
   EXPECT_TRUE(logged("actor", {"from publisher", "parameters of another network"})) << lines();
 }
 
-// An episode of three steps that ends in a collision: the option's transition carries
-// r_1 + gamma (r_2 - penalty), the reward the task gave less the extra collision penalty at the
-// collision step, and is terminal. By default (no penalty) it is the task's reward as it came.
-TEST_F(DecisionRoles, AnActorLearnsTheTaskRewardLessTheCollisionPenalty) {
-  for (const double penalty : {8.0, 0.0}) {
-    const std::string name = penalty > 0 ? "actor" : "actor_paper";
+class DecisionActorEpisode : public DecisionRoles {
+ protected:
+  // Loads an actor with `params` and drives it through an episode of three steps that ends in a
+  // collision (task rewards 0, 0.5, -2: the task's lambda_c 2 at the collision); the option's
+  // transition it publishes. Starts a fresh graph afterwards.
+  msg::Transition episode(const std::string& name, const std::string& params) {
     auto& transitions = inbox<msg::Transition>("/decision/transitions");
     auto& decisions = inbox<msg::Decision>("/decision/behavior");
-    load("decision::AttentionSac", name,
-         "{role: actor, policy: iahrl, mode: train, actions: 2, sac: {gamma: 0.5, "
-         "intra_option_stride: 0" +
-             (penalty > 0 ? ", extra_collision_penalty: " + std::to_string(penalty) : "") + "}}");
+    load("decision::AttentionSac", name, params);
     auto behaviors = publisher<msg::Behaviors>("/imagination/behaviors");
     auto predictions = publisher<msg::PredictedObjects>("/perception/predictions");
     auto steps = publisher<msg::StepResult>("/sim/step");
     auto egos = publisher<msg::EgoState>("/sim/ego");
-    ASSERT_TRUE(wait_matched(behaviors) && wait_matched(predictions) && wait_matched(steps) &&
-                wait_matched(egos));
-    const double rewards[3] = {0.0, 0.5, -2.0};  // step 2: the task's lambda_c 2 at a collision
+    msg::Transition t{};
+    if (!(wait_matched(behaviors) && wait_matched(predictions) && wait_matched(steps) &&
+          wait_matched(egos))) {
+      ADD_FAILURE() << "the actor's inputs did not match";
+      return t;
+    }
+    const double rewards[3] = {0.0, 0.5, -2.0};
     for (uint64_t k = 0; k < 3; ++k) {
       msg::StepStamp stamp;
       stamp.step(k);
@@ -255,20 +257,55 @@ TEST_F(DecisionRoles, AnActorLearnsTheTaskRewardLessTheCollisionPenalty) {
       predictions.publish(p);
       steps.publish(r);
       egos.publish(e);
-      ASSERT_TRUE(decisions.wait(k + 1)) << "no decision for step " << k << lines();
+      if (!decisions.wait(k + 1)) {
+        ADD_FAILURE() << "no decision for step " << k << lines();
+        return t;
+      }
     }
-    ASSERT_TRUE(transitions.wait(1)) << lines();
-    const msg::Transition t = transitions.samples()[0];
+    if (transitions.wait(1))
+      t = transitions.samples()[0];
+    else
+      ADD_FAILURE() << "no transition" << lines();
+    start({});  // a fresh graph and fresh inboxes
+    watch_log();
+    return t;
+  }
+};
+
+// The option's transition carries r_1 + gamma (r_2 - penalty), the reward the task gave less the
+// extra collision penalty at the collision step, and is terminal. By default (no penalty) it is
+// the task's reward as it came.
+TEST_F(DecisionActorEpisode, AnActorLearnsTheTaskRewardLessTheCollisionPenalty) {
+  for (const double penalty : {8.0, 0.0}) {
+    const msg::Transition t = episode(
+        penalty > 0 ? "actor" : "actor_paper",
+        "{role: actor, policy: iahrl, mode: train, actions: 2, sac: {gamma: 0.5, "
+        "intra_option_stride: 0" +
+            (penalty > 0 ? ", extra_collision_penalty: " + std::to_string(penalty) : "") + "}}");
     EXPECT_DOUBLE_EQ(t.reward(), 0.5 + 0.5 * (-2.0 - penalty)) << "penalty " << penalty;
     EXPECT_EQ(t.done(), 1u);
     EXPECT_EQ(t.steps(), 2.0);
-    start({});  // the next round: a fresh graph and fresh inboxes
-    watch_log();
   }
   EXPECT_THROW(load("decision::AttentionSac", "bad",
                     "{role: actor, policy: iahrl, mode: train, actions: 2, sac: "
                     "{extra_collision_penalty: -1.0}}"),
                std::exception);
+}
+
+// decision.clearance: every token two numbers wider on the wire (2 behaviours x (12 + 2), 5
+// vehicles x (12 + 2)).
+TEST_F(DecisionActorEpisode, ClearanceWidensEveryTokenOnTheWire) {
+  const msg::Transition plain =
+      episode("actor", "{role: actor, policy: iahrl, mode: train, actions: 2}");
+  EXPECT_EQ(plain.ego_count(), 24u);
+  EXPECT_EQ(plain.vehicle_count(), 60u);
+  const msg::Transition wide = episode(
+      "actor_clear", "{role: actor, policy: iahrl, mode: train, actions: 2, clearance: true}");
+  EXPECT_EQ(wide.ego_count(), 28u);
+  EXPECT_EQ(wide.vehicle_count(), 70u);
+  EXPECT_EQ(wide.mask_count(), 5u);
+  // behaviours without points (the test's are empty): all zeros, their clearance too
+  for (std::size_t i = 0; i < 28; ++i) EXPECT_EQ(wide.ego()[i], 0.0) << i;
 }
 
 }  // namespace

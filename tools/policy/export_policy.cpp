@@ -2,7 +2,9 @@
 // its signature and a CRC-32): what bringup/policies/ ships and what evaluation loads.
 //
 //   iahrl_export_policy --policy iahrl|hctrl --actions N [--vehicles 5] [--points 6] [--hidden H]
-//   CHECKPOINT OUT
+//   [--clearance] CHECKPOINT OUT
+//
+// (the layout as the bringup that trained it: --clearance for decision.clearance true)
 
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +18,7 @@
 int main(int argc, char** argv) {
   std::string policy = "iahrl", in, out;
   int actions = 2, vehicles = 5, points = 6, hidden = -1;
+  bool clearance = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--policy" && i + 1 < argc) {
@@ -28,6 +31,8 @@ int main(int argc, char** argv) {
       points = std::atoi(argv[++i]);
     } else if (a == "--hidden" && i + 1 < argc) {
       hidden = std::atoi(argv[++i]);
+    } else if (a == "--clearance") {
+      clearance = true;
     } else if (in.empty()) {
       in = a;
     } else if (out.empty()) {
@@ -41,13 +46,13 @@ int main(int argc, char** argv) {
     std::fprintf(
         stderr,
         "usage: %s --policy iahrl|hctrl --actions N [--vehicles 5] [--points 6] [--hidden H] "
-        "CHECKPOINT OUT\n",
+        "[--clearance] CHECKPOINT OUT\n",
         argv[0]);
     return 2;
   }
   using namespace iahrl::decision;
   try {
-    const ObservationLayout layout{actions, vehicles, points, 10.0};
+    const ObservationLayout layout{actions, vehicles, points, 10.0, clearance};
     const std::unique_ptr<DiscreteSac> agent =
         make_agent(policy, layout, hidden > 0 ? hidden : 64, SacConfig{});
     DiscreteSac& sac = *agent;

@@ -10,8 +10,8 @@
 // branch (a success, soonest; else no collision; else the highest return); each branch is an exact
 // re-simulation from the episode's seed, so the committed episode is the run the oracle evaluated).
 // file:PATH (a learned high level: the policy network of a checkpoint or policy file, greedy,
-// with --kind iahrl|hctrl and --hidden as its bringup; the observation is decision::observe's, as
-// decision::AttentionSac builds it from the messages).
+// with --kind iahrl|hctrl, --hidden and --clearance as its bringup (decision.clearance); the
+// observation is decision::observe's, as decision::AttentionSac builds it from the messages).
 // `--record FILE` writes one CSV row per decision: the observation the high level saw, the choice
 // it made, and what the oracle found for every behaviour from that state (its ranking key), so a
 // policy can be judged or cloned decision by decision (iahrl_clone_policy). With a policy other
@@ -80,7 +80,7 @@ namespace core = iahrl::decision;
       stderr,
       "iahrl_rollout: %s\n"
       "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle|file:PATH\n"
-      "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--record FILE]\n"
+      "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--clearance] [--record FILE]\n"
       "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
       "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
       "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
@@ -94,7 +94,7 @@ namespace core = iahrl::decision;
 struct Options {
   std::string task, policy, out, stem, method, policy_file, kind = "iahrl", record;
   int hidden = 64;
-  bool explain = false, prediction_error = false;
+  bool explain = false, prediction_error = false, clearance = false;
   int64_t episodes = 100;
   uint64_t seed = 1000000, decision_seed = 1;
   int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
@@ -151,6 +151,8 @@ Options parse(int argc, char** argv) {
       o.kind = value();
     } else if (a == "--hidden") {
       o.hidden = static_cast<int>(integer());
+    } else if (a == "--clearance") {
+      o.clearance = true;
     } else if (a == "--explain") {
       o.explain = true;
     } else if (a == "--prediction-error") {
@@ -189,6 +191,12 @@ Options parse(int argc, char** argv) {
   if (o.kind != "iahrl" && o.kind != "hctrl")
     usage("--kind must be iahrl or hctrl (got '" + o.kind + "')");
   if (o.hidden < 1) usage("--hidden must be >= 1");
+  if (o.clearance && o.policy != "file")
+    usage("--clearance is the observation of a policy file: only with --policy file:PATH");
+  if (o.clearance && !o.record.empty())
+    usage(
+        "--clearance: records hold the plain observation (iahrl_clone_policy reads its layout "
+        "from their columns)");
   if (o.explain && (o.policy == "oracle" || !o.record.empty()))
     usage("--explain follows one run of the episode: not with the oracle or --record");
   if (o.prediction_error && (o.policy == "oracle" || !o.record.empty()))
@@ -327,6 +335,7 @@ class Runner {
     layout_.actions = static_cast<int>(pipe_->action_count());
     if (cfg_.observe_points > 0) layout_.points = static_cast<int>(cfg_.observe_points);
     layout_.vehicles = static_cast<int>(cfg_.predictor.max_vehicles);
+    layout_.clearance = o.clearance;
     if (o.policy == "file") {
       core::SacConfig acting;  // the evaluation graph's arithmetic
       acting.precision = core::kGraphPrecision;
@@ -338,7 +347,7 @@ class Runner {
       if (!record_) throw std::runtime_error("--record " + o.record + ": cannot be written");
       record_ << "seed,decision,episode_step,chosen,best";
       for (int k = 0; k < layout_.actions; ++k) record_ << ",class_" << k << ",value_" << k;
-      const int D = 2 * layout_.points;
+      const int D = layout_.token_size();
       for (int i = 0; i < layout_.actions * D; ++i) record_ << ",ego_" << i;
       for (int i = 0; i < layout_.vehicles * D; ++i) record_ << ",veh_" << i;
       for (int i = 0; i < layout_.vehicles; ++i) record_ << ",mask_" << i;

@@ -27,28 +27,87 @@ Transition observe(const ObservationLayout& layout, const EgoPose& ego,
       out.push_back(ly);
     }
   };
-  t.ego.reserve(static_cast<std::size_t>(layout.actions * layout.points * 2));
-  for (int i = 0; i < layout.actions; ++i) {
-    if (i < static_cast<int>(behaviours.size()))
-      points(behaviours[static_cast<std::size_t>(i)], t.ego);
-    else
-      t.ego.insert(t.ego.end(), static_cast<std::size_t>(layout.points * 2), 0.0);
+  const auto D = static_cast<std::size_t>(2 * layout.points);
+  const int n = layout.actions, m = layout.vehicles;
+  // every token's points first (zeros for a behaviour without points and for padding)
+  std::vector<std::vector<double>> ego_pts(static_cast<std::size_t>(n)),
+      veh_pts(static_cast<std::size_t>(m));
+  std::vector<bool> ego_have(static_cast<std::size_t>(n), false);
+  for (int i = 0; i < n; ++i) {
+    auto& out = ego_pts[static_cast<std::size_t>(i)];
+    if (i < static_cast<int>(behaviours.size())) {
+      const Track& b = behaviours[static_cast<std::size_t>(i)];
+      ego_have[static_cast<std::size_t>(i)] = !b.x.empty() && !b.y.empty();
+      points(b, out);
+    } else {
+      out.assign(D, 0.0);
+    }
   }
-  for (int j = 0; j < layout.vehicles; ++j) {
+  for (int j = 0; j < m; ++j) {
     const Track* v =
         j < static_cast<int>(vehicles.size()) ? &vehicles[static_cast<std::size_t>(j)] : nullptr;
     const bool have = v && v->valid;
     t.mask.push_back(have ? 1.0 : 0.0);
+    auto& out = veh_pts[static_cast<std::size_t>(j)];
     if (have)
-      points(*v, t.veh);
+      points(*v, out);
     else
-      t.veh.insert(t.veh.end(), static_cast<std::size_t>(layout.points * 2), 0.0);
+      out.assign(D, 0.0);
+  }
+  // the clearance of every pair: the least distance at the same k and that k
+  const double cap = ObservationLayout::kClearanceCapM / layout.scale_m;
+  const double last = std::max(1, layout.points - 1);
+  struct Near {
+    double d, k;
+  };
+  std::vector<Near> ego_near(static_cast<std::size_t>(n), {cap, 1.0}),
+      veh_near(static_cast<std::size_t>(m), {cap, 1.0});
+  if (layout.clearance) {
+    for (int i = 0; i < n; ++i) {
+      if (!ego_have[static_cast<std::size_t>(i)]) continue;
+      const auto& e = ego_pts[static_cast<std::size_t>(i)];
+      for (int j = 0; j < m; ++j) {
+        if (t.mask[static_cast<std::size_t>(j)] == 0.0) continue;
+        const auto& v = veh_pts[static_cast<std::size_t>(j)];
+        for (int k = 0; k < layout.points; ++k) {
+          const auto x = static_cast<std::size_t>(2 * k);
+          const double d = std::min(cap, std::hypot(e[x] - v[x], e[x + 1] - v[x + 1]));
+          auto closer = [&](Near& a) {
+            if (d < a.d) a = {d, k / last};
+          };
+          closer(ego_near[static_cast<std::size_t>(i)]);
+          closer(veh_near[static_cast<std::size_t>(j)]);
+        }
+      }
+    }
+  }
+  const auto token_size = static_cast<std::size_t>(layout.token_size());
+  t.ego.reserve(static_cast<std::size_t>(n) * token_size);
+  for (int i = 0; i < n; ++i) {
+    const auto& e = ego_pts[static_cast<std::size_t>(i)];
+    t.ego.insert(t.ego.end(), e.begin(), e.end());
+    if (!layout.clearance) continue;
+    const Near c = ego_have[static_cast<std::size_t>(i)] ? ego_near[static_cast<std::size_t>(i)]
+                                                         : Near{0.0, 0.0};
+    t.ego.insert(t.ego.end(), {c.d, c.k});
+  }
+  t.veh.reserve(static_cast<std::size_t>(m) * token_size);
+  for (int j = 0; j < m; ++j) {
+    const auto& v = veh_pts[static_cast<std::size_t>(j)];
+    t.veh.insert(t.veh.end(), v.begin(), v.end());
+    const bool have = t.mask[static_cast<std::size_t>(j)] != 0.0;
+    if (layout.clearance) {
+      const Near c = have ? veh_near[static_cast<std::size_t>(j)] : Near{0.0, 0.0};
+      t.veh.insert(t.veh.end(), {c.d, c.k});
+    }
+    const Track* v_track =
+        j < static_cast<int>(vehicles.size()) ? &vehicles[static_cast<std::size_t>(j)] : nullptr;
     // H-CtRL's current state: position, speed, heading (relative), validity
     double lx = 0, ly = 0, speed = 0, dyaw = 0;
-    if (have && !v->x.empty() && !v->y.empty()) {
-      local(v->x[0], v->y[0], lx, ly);
-      if (!v->speed.empty()) speed = v->speed[0] / layout.scale_m;
-      if (!v->yaw.empty()) dyaw = std::remainder(v->yaw[0] - ego.yaw, 2 * M_PI) / M_PI;
+    if (have && !v_track->x.empty() && !v_track->y.empty()) {
+      local(v_track->x[0], v_track->y[0], lx, ly);
+      if (!v_track->speed.empty()) speed = v_track->speed[0] / layout.scale_m;
+      if (!v_track->yaw.empty()) dyaw = std::remainder(v_track->yaw[0] - ego.yaw, 2 * M_PI) / M_PI;
     }
     t.flat.insert(t.flat.end(), {lx, ly, speed, dyaw, have ? 1.0 : 0.0});
   }
@@ -70,7 +129,7 @@ std::unique_ptr<DiscreteSac> make_agent(const std::string& kind, const Observati
     AttentionShape s;
     s.n = layout.actions;
     s.m = layout.vehicles;
-    s.D = 2 * layout.points;
+    s.D = layout.token_size();
     s.hidden = hidden;
     pi = make_attention_net(s, config.seed * 2 + 1, config.precision);
     q = make_attention_net(s, config.seed * 2 + 2, config.precision);
