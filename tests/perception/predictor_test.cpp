@@ -455,6 +455,10 @@ TEST(Predictor, ModelsByName) {
   c.headway_s = -1;
   EXPECT_NE(c.validate().find("accel_mps2"), std::string::npos);
   EXPECT_NE(c.validate().find("headway_s"), std::string::npos);
+  PredictorConfig zero;
+  zero.headway_s = 0;  // the safe speed behind a standing leader divides by it
+  EXPECT_NE(zero.validate().find("headway_s"), std::string::npos);
+  EXPECT_EQ(PredictorConfig{}.validate(), "");
 }
 
 // car_following on a straight 200-m lane limited to `limit` (m/s), then a 50-m lane limited to

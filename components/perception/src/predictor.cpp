@@ -19,7 +19,8 @@ std::string PredictorConfig::validate() const {
   if (!(range_m > 0)) o << "range_m must be > 0; ";
   if (!(accel_mps2 > 0)) o << "accel_mps2 must be > 0; ";
   if (!(decel_mps2 > 0)) o << "decel_mps2 must be > 0; ";
-  if (!(headway_s >= 0)) o << "headway_s must be >= 0; ";
+  // (0 would divide by zero in the safe speed of two vehicles at a standstill)
+  if (!(headway_s > 0)) o << "headway_s must be > 0; ";
   if (!(min_gap_m >= 0)) o << "min_gap_m must be >= 0; ";
   std::string s = o.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
@@ -268,6 +269,19 @@ double Predictor::Path::limit_at(double s) const {
   return limit;
 }
 
+double Predictor::reach_m(const Vehicle& v) const {
+  const double horizon = cfg_.dt_s * static_cast<double>(cfg_.points);
+  switch (cfg_.model) {
+    case PredictorConfig::Model::kCarFollowing:
+      return (v.speed + cfg_.accel_mps2 * horizon) * horizon;
+    case PredictorConfig::Model::kConstantAccel:
+      return v.speed * horizon + std::max(0.0, v.accel) * horizon * horizon;
+    case PredictorConfig::Model::kConstantSpeed:
+      break;
+  }
+  return v.speed * horizon;
+}
+
 Predictor::Path Predictor::path_of(const Vehicle& v) const {
   // the centreline ahead: the vehicle's lane, then its next lanes or the straightest successors
   Path path;
@@ -275,15 +289,7 @@ Predictor::Path Predictor::path_of(const Vehicle& v) const {
   std::vector<double> cx, cy;
   int64_t lane = v.lane_index;
   double covered = 0, start = 0;
-  const double horizon = cfg_.dt_s * static_cast<double>(cfg_.points);
-  const double reach =
-      cfg_.model == PredictorConfig::Model::kCarFollowing
-          ? (v.speed + cfg_.accel_mps2 * horizon) * horizon
-          : v.speed * horizon + (cfg_.model == PredictorConfig::Model::kConstantAccel
-                                     ? std::max(0.0, v.accel)
-                                     : 0.0) *
-                                    horizon * horizon;
-  const double needed = reach + 10;
+  const double needed = reach_m(v) + 10;
   bool on_its_route = following();  // until a next lane is missing or not a successor
   for (int hops = 0; hops < 8 && lane >= 0; ++hops) {
     const auto& l = lanes_[static_cast<std::size_t>(lane)];
@@ -439,8 +445,8 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
   const bool signals = cfg_.paths == PredictorConfig::Paths::kSignals;
   std::vector<Vehicle> signalled;
   if (signals) signalled.reserve(vehicles.size());
-  std::vector<std::pair<double, const Vehicle*>> chosen;
-  std::vector<const Vehicle*> in_range;  // car_following: the vehicles that may lead
+  std::vector<const Vehicle*> in_range;                // car_following: the vehicles that may lead
+  std::vector<std::pair<double, std::size_t>> chosen;  // (distance, index into in_range)
   for (const Vehicle& given : vehicles) {
     const double dist = std::hypot(given.x - ego_x, given.y - ego_y);
     if (dist > cfg_.range_m) continue;
@@ -452,10 +458,10 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
         static_cast<std::size_t>(v.lane_index) < on_route_.size() &&
         on_route_[static_cast<std::size_t>(v.lane_index)])
       relevant = driving::project(route_line_, v.x, v.y).s > ego_s;  // ahead on the route
-    if (relevant) chosen.emplace_back(dist, &v);
+    if (relevant) chosen.emplace_back(dist, in_range.size() - 1);
   }
-  std::sort(chosen.begin(), chosen.end(), [](const auto& a, const auto& b) {
-    return a.first != b.first ? a.first < b.first : a.second->id < b.second->id;
+  std::sort(chosen.begin(), chosen.end(), [&](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : in_range[a.second]->id < in_range[b.second]->id;
   });
   std::vector<Prediction> out;
   const auto m = static_cast<std::size_t>(cfg_.max_vehicles);
@@ -482,8 +488,7 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
     state[i] = 1;
     const Vehicle& v = *in_range[i];
     const Path& pv = path(i);
-    const double horizon = cfg_.dt_s * static_cast<double>(cfg_.points);
-    const double reach = (v.speed + cfg_.accel_mps2 * horizon) * horizon + 10;
+    const double reach = reach_m(v) + 10;  // a leader farther than this is not reached
     std::optional<std::size_t> lead;
     double lead_s = 0;
     for (std::size_t j = 0; j < in_range.size() && !pv.chain.empty(); ++j) {
@@ -512,13 +517,12 @@ std::vector<Prediction> Predictor::predict(double ego_x, double ego_y,
   };
   for (std::size_t i = 0; i < chosen.size() && i < m; ++i) {
     Prediction p;
+    const std::size_t at = chosen[i].second;
     if (car_following) {
-      const auto at = static_cast<std::size_t>(
-          std::find(in_range.begin(), in_range.end(), chosen[i].second) - in_range.begin());
       motion(at);
       p = sample(*in_range[at], path(at), dist[at], speed[at], static_cast<std::size_t>(sub));
     } else {
-      p = predict_path(*chosen[i].second);
+      p = predict_path(*in_range[at]);
     }
     if (cfg_.noise_sigma_m > 0) {
       for (std::size_t j = 0; j < p.x.size(); ++j) {

@@ -128,6 +128,9 @@ class Predictor {
     double limit_at(double s) const;
   };
   Path path_of(const Vehicle& v) const;
+  // How far the model can take v within the points' horizon (the path's length needed, less its
+  // 10-m allowance; car_following: its acceleration throughout, the farthest a leader can be).
+  double reach_m(const Vehicle& v) const;
   // How far along its path the vehicle has gone, and its speed, at each point's time (the
   // constant models; car_following in predict()).
   void constant_motion(const Vehicle& v, std::vector<double>& d, std::vector<double>& speed) const;
