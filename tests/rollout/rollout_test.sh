@@ -17,7 +17,9 @@
 #  5. --future frozen: the branches' frozen traffic never leaks into the committed run (labelling
 #     always-go's decisions with frozen branches leaves its episodes as they were), the frozen
 #     oracle records one row per decision, on traffic without randomness it drives exactly the
-#     exact oracle's episodes, and a policy it does not apply to is refused.
+#     exact oracle's episodes, and a policy it does not apply to is refused;
+#  6. --prediction-error does not change the episodes and scores every later point of the
+#     predictions (one line each, t 0.5 to 2.5 s); --clearance needs a policy file.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -148,3 +150,20 @@ if [[ $rc -ne 2 ]] || ! grep -q "only with --policy oracle or --record" "$work/b
   echo "FAIL: --future frozen without the oracle or --record was not refused (exit $rc)"; cat "$work/bad"; exit 1
 fi
 echo "ok: frozen branches leave the committed episodes as they are, equal the exact oracle's on deterministic traffic; $rows frozen oracle decisions"
+
+# 6. --prediction-error, --clearance
+logged "$work/go_scored" "$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 \
+  --seed 1000000 --prediction-error
+if ! diff <(lines "$work/go") <(lines "$work/go_scored"); then
+  echo "FAIL: --prediction-error changed always-go's episodes"; exit 1
+fi
+scored=$(grep -cE '^  t [0-9.]+ s: [1-9][0-9]* points \([0-9]+ gone\), mean [0-9.]+ m' "$work/go_scored" || true)
+if [[ $scored -ne 5 ]] || ! grep -q '^  t 2.5 s: ' "$work/go_scored"; then
+  echo "FAIL: --prediction-error scored $scored points of 5"; grep -A6 '^prediction error' "$work/go_scored"; exit 1
+fi
+rc=0
+"$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --clearance >"$work/bad" 2>&1 || rc=$?
+if [[ $rc -ne 2 ]] || ! grep -q "only with --policy file:PATH" "$work/bad"; then
+  echo "FAIL: --clearance without a policy file was not refused (exit $rc)"; cat "$work/bad"; exit 1
+fi
+echo "ok: --prediction-error leaves the episodes as they are and scores 5 points; --clearance needs a policy file"

@@ -550,6 +550,7 @@ class Runner {
   void observe_predictions() {
     Pipeline& p = *pipe_;
     const uint64_t t = p.episode_step();
+    last_observed_ = t;
     for (const auto& o : p.env().objects()) actual_[o.id][t] = {o.box.cx, o.box.cy, o.speed};
     const auto stride = static_cast<uint64_t>(
         std::max<long>(1, std::lround(cfg_.predictor.dt_s / cfg_.env.step_s)));
@@ -560,7 +561,8 @@ class Runner {
   }
 
   // Each kept prediction against where its vehicle was at the points' times (a vehicle gone by
-  // then, having left the network, is not scored).
+  // then, having left the network, is not scored; a point past the episode's end is neither
+  // scored nor counted gone).
   void score_predictions() {
     const double step_s = cfg_.env.step_s;
     for (const auto& [t, pr] : pending_) {
@@ -571,6 +573,7 @@ class Runner {
       for (std::size_t i = 1; i < pr.x.size(); ++i) {
         const auto at = t + static_cast<uint64_t>(
                                 std::lround(static_cast<double>(i) * cfg_.predictor.dt_s / step_s));
+        if (at > last_observed_) break;
         const auto real = track->second.find(at);
         if (i >= errors_.size()) errors_.resize(i + 1);
         PointErrors& e = errors_[i];
@@ -592,6 +595,7 @@ class Runner {
     }
     pending_.clear();
     actual_.clear();
+    last_observed_ = 0;
   }
 
  public:
@@ -751,6 +755,7 @@ class Runner {
   std::vector<PointErrors> errors_;  // by point index
   std::vector<std::pair<uint64_t, iahrl::perception::Prediction>> pending_;
   std::map<uint64_t, std::map<uint64_t, std::array<double, 3>>> actual_;  // id: step: x, y, v
+  uint64_t last_observed_ = 0;  // the last step observe_predictions() saw
 };
 
 }  // namespace
