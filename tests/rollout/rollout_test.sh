@@ -19,7 +19,9 @@
 #     oracle records one row per decision, on traffic without randomness it drives exactly the
 #     exact oracle's episodes, and a policy it does not apply to is refused;
 #  6. --prediction-error does not change the episodes and scores every later point of the
-#     predictions (one line each, t 0.5 to 2.5 s); --clearance needs a policy file.
+#     predictions (one line each, t 0.5 to 2.5 s); --clearance needs a policy file; --default K
+#     --confidence P with P below any greedy choice's probability drives the greedy episodes, and
+#     one without the other is refused.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -166,4 +168,15 @@ rc=0
 if [[ $rc -ne 2 ]] || ! grep -q "only with --policy file:PATH" "$work/bad"; then
   echo "FAIL: --clearance without a policy file was not refused (exit $rc)"; cat "$work/bad"; exit 1
 fi
-echo "ok: --prediction-error leaves the episodes as they are and scores 5 points; --clearance needs a policy file"
+logged "$work/iahrl_default" "$build/bin/iahrl_rollout" --task four_way \
+  --policy file:bringup/policies/four_way_iahrl.policy --episodes 3 --seed 1000000 --default 1 --confidence 1e-9
+if ! diff "$work/iahrl.a" <(lines "$work/iahrl_default"); then
+  echo "FAIL: --default with a confidence every choice has changed the greedy episodes"; exit 1
+fi
+rc=0
+"$build/bin/iahrl_rollout" --task four_way --policy file:bringup/policies/four_way_iahrl.policy \
+  --default 1 >"$work/bad" 2>&1 || rc=$?
+if [[ $rc -ne 2 ]] || ! grep -q "go together" "$work/bad"; then
+  echo "FAIL: --default without --confidence was not refused (exit $rc)"; cat "$work/bad"; exit 1
+fi
+echo "ok: --prediction-error leaves the episodes as they are and scores 5 points; --clearance needs a policy file; --default/--confidence"

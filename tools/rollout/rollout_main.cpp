@@ -12,6 +12,9 @@
 // file:PATH (a learned high level: the policy network of a checkpoint or policy file, greedy,
 // with --kind iahrl|hctrl, --hidden and --clearance as its bringup (decision.clearance); the
 // observation is decision::observe's, as decision::AttentionSac builds it from the messages).
+// With `--default K --confidence P` the policy's greedy choice is taken only where its
+// probability is at least P, behaviour K elsewhere (a policy that leaves the default behaviour
+// only where it is sure).
 // `--record FILE` writes one CSV row per decision: the observation the high level saw, the choice
 // it made, and what the oracle found for every behaviour from that state (its ranking key), so a
 // policy can be judged or cloned decision by decision (iahrl_clone_policy). With a policy other
@@ -81,6 +84,7 @@ namespace core = iahrl::decision;
       "iahrl_rollout: %s\n"
       "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle|file:PATH\n"
       "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--clearance] [--record FILE]\n"
+      "         [--default K --confidence P]\n"
       "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
       "         [--horizon H (30)] [--lookahead STEPS (0: to the episode's end)]\n"
       "         [--continue K (0)] [--objective metrics|discounted (metrics)]\n"
@@ -95,6 +99,10 @@ struct Options {
   std::string task, policy, out, stem, method, policy_file, kind = "iahrl", record;
   int hidden = 64;
   bool explain = false, prediction_error = false, clearance = false;
+  // --default K --confidence P (file policies): the policy's greedy choice when its probability
+  // is at least P, else behaviour K (-1: always the greedy choice)
+  int64_t default_behaviour = -1;
+  double confidence = 0;
   int64_t episodes = 100;
   uint64_t seed = 1000000, decision_seed = 1;
   int64_t horizon = 30, lookahead = 0, fixed = 0, continuation = 0;
@@ -153,6 +161,10 @@ Options parse(int argc, char** argv) {
       o.hidden = static_cast<int>(integer());
     } else if (a == "--clearance") {
       o.clearance = true;
+    } else if (a == "--default") {
+      o.default_behaviour = integer();
+    } else if (a == "--confidence") {
+      o.confidence = std::strtod(value().c_str(), nullptr);
     } else if (a == "--explain") {
       o.explain = true;
     } else if (a == "--prediction-error") {
@@ -193,6 +205,9 @@ Options parse(int argc, char** argv) {
   if (o.hidden < 1) usage("--hidden must be >= 1");
   if (o.clearance && o.policy != "file")
     usage("--clearance is the observation of a policy file: only with --policy file:PATH");
+  if ((o.default_behaviour >= 0) != (o.confidence > 0) || o.confidence >= 1 ||
+      (o.default_behaviour >= 0 && o.policy != "file"))
+    usage("--default K and --confidence P (0 < P < 1) go together, with --policy file:PATH");
   if (o.clearance && !o.record.empty())
     usage(
         "--clearance: records hold the plain observation (iahrl_clone_policy reads its layout "
@@ -332,6 +347,8 @@ class Runner {
             std::to_string(pipe_->action_count()) + " behaviours");
     if (o.continuation >= static_cast<int64_t>(pipe_->action_count()))
       usage("--continue out of range");
+    if (o.default_behaviour >= static_cast<int64_t>(pipe_->action_count()))
+      usage("--default out of range");
     layout_.actions = static_cast<int>(pipe_->action_count());
     if (cfg_.observe_points > 0) layout_.points = static_cast<int>(cfg_.observe_points);
     layout_.vehicles = static_cast<int>(cfg_.predictor.max_vehicles);
@@ -641,7 +658,12 @@ class Runner {
     if (o_.policy == "fixed") return static_cast<uint32_t>(o_.fixed);
     if (o_.policy == "file") {
       const core::Transition obs = observe();
-      return static_cast<uint32_t>(agent_->act(core::batch_of_one(obs, layout_.actions), true));
+      const auto p = agent_->probabilities(core::batch_of_one(obs, layout_.actions));
+      Eigen::Index best = 0;
+      p.maxCoeff(&best);
+      if (o_.default_behaviour >= 0 && p(best) < o_.confidence)
+        return static_cast<uint32_t>(o_.default_behaviour);
+      return static_cast<uint32_t>(best);
     }
     return static_cast<uint32_t>(rng() % pipe_->action_count());  // h_random
   }
