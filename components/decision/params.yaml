@@ -10,7 +10,7 @@ decision:
     points: 6                # K + 1 points per trajectory (as the imagination and the predictor)
     position_scale_m: 10.0   # ego-frame positions are divided by this
     clearance: false         # each token also carries its least time-aligned distance to the other side's tokens and when
-                             # (a function of the points: README, Results, Levers; policies trained with it need it)
+                             # (a function of the points; README, Results, "What the learner lacks"; policies trained with it need it)
     hidden: 64               # width of the two hidden layers: W_q/W_k/W_v (iahrl), the MLP (hctrl)
     seed: 0
     checkpoint_every: 500    # updates between checkpoints (train)
