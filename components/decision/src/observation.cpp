@@ -15,99 +15,75 @@ Transition observe(const ObservationLayout& layout, const EgoPose& ego,
     lx = (c * dx + s * dy) / layout.scale_m;
     ly = (-s * dx + c * dy) / layout.scale_m;
   };
-  // point k of a track, the last one standing in for the missing (zeros when it has none)
-  auto points = [&](const Track& tr, std::vector<double>& out) {
+  // point k of a track at out[0..2K+1], the last one standing in for the missing (zeros when it
+  // has none)
+  auto points = [&](const Track& tr, double* out) {
     const int count = static_cast<int>(std::min(tr.x.size(), tr.y.size()));
     for (int k = 0; k < layout.points; ++k) {
       const int kk = std::min(k, count - 1);
       double lx = 0, ly = 0;
       if (kk >= 0)
         local(tr.x[static_cast<std::size_t>(kk)], tr.y[static_cast<std::size_t>(kk)], lx, ly);
-      out.push_back(lx);
-      out.push_back(ly);
+      out[2 * k] = lx;
+      out[2 * k + 1] = ly;
     }
   };
-  const auto D = static_cast<std::size_t>(2 * layout.points);
   const int n = layout.actions, m = layout.vehicles;
-  // every token's points first (zeros for a behaviour without points and for padding)
-  std::vector<std::vector<double>> ego_pts(static_cast<std::size_t>(n)),
-      veh_pts(static_cast<std::size_t>(m));
+  const auto token = static_cast<std::size_t>(layout.token_size());
+  // every token in place (zeros for a behaviour without points and for padding)
+  t.ego.assign(static_cast<std::size_t>(n) * token, 0.0);
+  t.veh.assign(static_cast<std::size_t>(m) * token, 0.0);
   std::vector<bool> ego_have(static_cast<std::size_t>(n), false);
-  for (int i = 0; i < n; ++i) {
-    auto& out = ego_pts[static_cast<std::size_t>(i)];
-    if (i < static_cast<int>(behaviours.size())) {
-      const Track& b = behaviours[static_cast<std::size_t>(i)];
-      ego_have[static_cast<std::size_t>(i)] = !b.x.empty() && !b.y.empty();
-      points(b, out);
-    } else {
-      out.assign(D, 0.0);
-    }
+  std::vector<const Track*> slot(static_cast<std::size_t>(m), nullptr);  // valid vehicles
+  for (int i = 0; i < n && i < static_cast<int>(behaviours.size()); ++i) {
+    const Track& b = behaviours[static_cast<std::size_t>(i)];
+    ego_have[static_cast<std::size_t>(i)] = !b.x.empty() && !b.y.empty();
+    points(b, &t.ego[static_cast<std::size_t>(i) * token]);
   }
-  for (int j = 0; j < m; ++j) {
-    const Track* v =
-        j < static_cast<int>(vehicles.size()) ? &vehicles[static_cast<std::size_t>(j)] : nullptr;
-    const bool have = v && v->valid;
-    t.mask.push_back(have ? 1.0 : 0.0);
-    auto& out = veh_pts[static_cast<std::size_t>(j)];
-    if (have)
-      points(*v, out);
-    else
-      out.assign(D, 0.0);
+  for (int j = 0; j < m && j < static_cast<int>(vehicles.size()); ++j) {
+    const Track& v = vehicles[static_cast<std::size_t>(j)];
+    if (!v.valid) continue;
+    slot[static_cast<std::size_t>(j)] = &v;
+    points(v, &t.veh[static_cast<std::size_t>(j) * token]);
   }
-  // the clearance of every pair: the least distance at the same k and that k
-  const double cap = ObservationLayout::kClearanceCapM / layout.scale_m;
-  const double last = std::max(1, layout.points - 1);
-  struct Near {
-    double d, k;
-  };
-  std::vector<Near> ego_near(static_cast<std::size_t>(n), {cap, 1.0}),
-      veh_near(static_cast<std::size_t>(m), {cap, 1.0});
   if (layout.clearance) {
+    // the least distance at the same k over every pair, and that k, after each token's points
+    const double cap = ObservationLayout::kClearanceCapM / layout.scale_m;
+    const double last = std::max(1, layout.points - 1);
+    const auto D = static_cast<std::size_t>(2 * layout.points);
+    auto start = [&](double* near) { near[0] = cap, near[1] = 1.0; };
+    for (int i = 0; i < n; ++i)
+      if (ego_have[static_cast<std::size_t>(i)])
+        start(&t.ego[static_cast<std::size_t>(i) * token + D]);
+    for (int j = 0; j < m; ++j)
+      if (slot[static_cast<std::size_t>(j)]) start(&t.veh[static_cast<std::size_t>(j) * token + D]);
     for (int i = 0; i < n; ++i) {
       if (!ego_have[static_cast<std::size_t>(i)]) continue;
-      const auto& e = ego_pts[static_cast<std::size_t>(i)];
+      const double* e = &t.ego[static_cast<std::size_t>(i) * token];
       for (int j = 0; j < m; ++j) {
-        if (t.mask[static_cast<std::size_t>(j)] == 0.0) continue;
-        const auto& v = veh_pts[static_cast<std::size_t>(j)];
+        if (!slot[static_cast<std::size_t>(j)]) continue;
+        const double* v = &t.veh[static_cast<std::size_t>(j) * token];
+        double* near_e = &t.ego[static_cast<std::size_t>(i) * token + D];
+        double* near_v = &t.veh[static_cast<std::size_t>(j) * token + D];
         for (int k = 0; k < layout.points; ++k) {
-          const auto x = static_cast<std::size_t>(2 * k);
-          const double d = std::min(cap, std::hypot(e[x] - v[x], e[x + 1] - v[x + 1]));
-          auto closer = [&](Near& a) {
-            if (d < a.d) a = {d, k / last};
-          };
-          closer(ego_near[static_cast<std::size_t>(i)]);
-          closer(veh_near[static_cast<std::size_t>(j)]);
+          const double d =
+              std::min(cap, std::hypot(e[2 * k] - v[2 * k], e[2 * k + 1] - v[2 * k + 1]));
+          for (double* near : {near_e, near_v})
+            if (d < near[0]) near[0] = d, near[1] = k / last;
         }
       }
     }
   }
-  const auto token_size = static_cast<std::size_t>(layout.token_size());
-  t.ego.reserve(static_cast<std::size_t>(n) * token_size);
-  for (int i = 0; i < n; ++i) {
-    const auto& e = ego_pts[static_cast<std::size_t>(i)];
-    t.ego.insert(t.ego.end(), e.begin(), e.end());
-    if (!layout.clearance) continue;
-    const Near c = ego_have[static_cast<std::size_t>(i)] ? ego_near[static_cast<std::size_t>(i)]
-                                                         : Near{0.0, 0.0};
-    t.ego.insert(t.ego.end(), {c.d, c.k});
-  }
-  t.veh.reserve(static_cast<std::size_t>(m) * token_size);
   for (int j = 0; j < m; ++j) {
-    const auto& v = veh_pts[static_cast<std::size_t>(j)];
-    t.veh.insert(t.veh.end(), v.begin(), v.end());
-    const bool have = t.mask[static_cast<std::size_t>(j)] != 0.0;
-    if (layout.clearance) {
-      const Near c = have ? veh_near[static_cast<std::size_t>(j)] : Near{0.0, 0.0};
-      t.veh.insert(t.veh.end(), {c.d, c.k});
-    }
-    const Track* v_track =
-        j < static_cast<int>(vehicles.size()) ? &vehicles[static_cast<std::size_t>(j)] : nullptr;
+    const Track* v = slot[static_cast<std::size_t>(j)];
+    const bool have = v != nullptr;
+    t.mask.push_back(have ? 1.0 : 0.0);
     // H-CtRL's current state: position, speed, heading (relative), validity
     double lx = 0, ly = 0, speed = 0, dyaw = 0;
-    if (have && !v_track->x.empty() && !v_track->y.empty()) {
-      local(v_track->x[0], v_track->y[0], lx, ly);
-      if (!v_track->speed.empty()) speed = v_track->speed[0] / layout.scale_m;
-      if (!v_track->yaw.empty()) dyaw = std::remainder(v_track->yaw[0] - ego.yaw, 2 * M_PI) / M_PI;
+    if (have && !v->x.empty() && !v->y.empty()) {
+      local(v->x[0], v->y[0], lx, ly);
+      if (!v->speed.empty()) speed = v->speed[0] / layout.scale_m;
+      if (!v->yaw.empty()) dyaw = std::remainder(v->yaw[0] - ego.yaw, 2 * M_PI) / M_PI;
     }
     t.flat.insert(t.flat.end(), {lx, ly, speed, dyaw, have ? 1.0 : 0.0});
   }
