@@ -360,6 +360,7 @@ ROLLOUT_KEYS = {
     "predictor.min_gap_m": "follow_min_gap_m",
     "imagination.collision_margin_m": "collision_margin_m",
     "imagination.collision_margin_growth_mps": "collision_margin_growth_mps",
+    "imagination.fallback": "fallback",
 }
 
 

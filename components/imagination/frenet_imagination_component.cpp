@@ -69,6 +69,9 @@ core::PlannerConfig read(Context& ctx) {
   c.imagined_dt_s = ctx.param<double>("imagined_dt_s", c.imagined_dt_s);
   c.obstacle_points = ctx.param<int64_t>("obstacle_points", c.obstacle_points);
   c.fast_rejection = ctx.param<bool>("fast_rejection", c.fast_rejection);
+  const std::string fallback = ctx.param<std::string>("fallback", to_string(c.fallback));
+  if (!fallback_of(fallback, c.fallback))
+    throw GraphError("fallback must be stop or longest_safe (got '" + fallback + "')");
   c.vehicle.length_m = ctx.param<double>("vehicle.length_m", c.vehicle.length_m);
   c.vehicle.width_m = ctx.param<double>("vehicle.width_m", c.vehicle.width_m);
   c.vehicle.rear_overhang_m =

@@ -37,6 +37,7 @@ imagination:
     imagined_dt_s: 0.5
     obstacle_points: 0       # points of each prediction the collision checks read (0: all)
     fast_rejection: true     # witness samples first (the same behaviours; false: the full scan)
+    fallback: stop           # no valid candidate: stop (full braking) or longest_safe (the braking if safe, else the trajectory whose first violation comes latest)
     vehicle:
       length_m: 4.5
       width_m: 1.8

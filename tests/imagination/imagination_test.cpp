@@ -258,14 +258,102 @@ TEST(Behaviours, NoValidCandidateIsAFlaggedEmergencyStop) {
   ASSERT_EQ(b.zeta_x.size(), 6u);
 }
 
+// The first sample at which a behaviour's footprint, grown by the margin, comes within reach of a
+// vehicle moving at constant velocity (box gap below the margin: the planner's inflated overlap
+// test is at least as strict along the sides); the sample count when it never does.
+std::size_t first_contact(const Behaviour& b, const Mover& m, double margin) {
+  const PlannerConfig c;
+  const double off = c.vehicle.length_m / 2 - c.vehicle.rear_overhang_m;
+  for (std::size_t k = 0; k < b.x.size(); ++k) {
+    const double t = b.dt_s * static_cast<double>(k);
+    const driving::Box e{b.x[k] + off * std::cos(b.yaw[k]), b.y[k] + off * std::sin(b.yaw[k]),
+                         b.yaw[k], c.vehicle.length_m, c.vehicle.width_m};
+    const driving::Box o{m.x + m.v * std::cos(m.yaw) * t, m.y + m.v * std::sin(m.yaw) * t, m.yaw,
+                         4.5, 1.8};
+    if (driving::box_gap(e, o) < margin) return k;
+  }
+  return b.x.size();
+}
+
+// With nothing valid, the longest-safe fallback drives the trajectory whose first violation
+// comes latest: braking in place in front of a faster vehicle from behind is rear-ended sooner
+// than going on at speed, so it goes on; both are flagged infeasible, and the full scan chooses
+// the same.
+TEST(Behaviours, TheLongestSafeFallbackOutlastsTheStop) {
+  FrenetFrame frame(straight());
+  PlanInput in;
+  in.frame = &frame;
+  in.ego = {30, 0, 0, 8, 0, 0};
+  in.target_speed_mps = 8.33;
+  const Mover behind{16, 0, 0, 14};  // 14 m/s, 14 m behind the rear axle: it reaches any plan
+  in.obstacles = {behind.predict(6, 0.5)};
+  PlannerConfig stop, longest, longest_full;
+  longest.fallback = PlannerConfig::Fallback::kLongestSafe;
+  longest_full = longest;
+  longest_full.fast_rejection = false;
+  const Behaviour s = BehaviourPlanner(stop).plan(Action::kGo, in);
+  const Behaviour l = BehaviourPlanner(longest).plan(Action::kGo, in);
+  const Behaviour r = BehaviourPlanner(longest_full).plan(Action::kGo, in);
+  ASSERT_FALSE(s.feasible);
+  ASSERT_FALSE(l.feasible) << "a fallback stays flagged";
+  EXPECT_TRUE(std::isinf(l.cost));
+  EXPECT_NEAR(s.accel.front(), -stop.max_decel_mps2, 1e-9) << "the stop brakes in full";
+  const std::size_t stop_hit = first_contact(s, behind, stop.collision_margin_m);
+  const std::size_t longest_hit = first_contact(l, behind, stop.collision_margin_m);
+  EXPECT_LT(stop_hit, s.x.size()) << "the stop is rear-ended";
+  EXPECT_GT(longest_hit, stop_hit + 5) << "going on holds the vehicle behind off longer";
+  EXPECT_GT(l.speed.back(), 1.0) << "it does not stop";
+  ASSERT_EQ(l.zeta_x.size(), 6u);
+  EXPECT_EQ(l.x, r.x) << "fast rejection chooses the same fallback";
+  EXPECT_EQ(l.speed, r.speed);
+  EXPECT_EQ(l.curvature, r.curvature);
+  PlannerConfig::Fallback f{};
+  EXPECT_TRUE(fallback_of("longest_safe", f));
+  EXPECT_EQ(f, PlannerConfig::Fallback::kLongestSafe);
+  EXPECT_TRUE(fallback_of("stop", f));
+  EXPECT_EQ(f, PlannerConfig::Fallback::kStop);
+  EXPECT_FALSE(fallback_of("brake", f));
+}
+
+// Where nothing lasts longer than full braking (a standing vehicle too close to stop for), the
+// longest-safe fallback is the emergency stop; and a stop that touches nothing is kept over any
+// candidate.
+TEST(Behaviours, TheLongestSafeFallbackKeepsAStopNothingOutlasts) {
+  FrenetFrame frame(straight());
+  PlannerConfig stop, longest;
+  longest.fallback = PlannerConfig::Fallback::kLongestSafe;
+  PlanInput in;
+  in.frame = &frame;
+  in.ego = {0, 0, 0, 10, 0, 0};
+  in.obstacles.push_back(Mover{9, 0, 0, 0}.predict(6, 0.5));
+  const Behaviour s = BehaviourPlanner(stop).plan(Action::kGo, in);
+  const Behaviour l = BehaviourPlanner(longest).plan(Action::kGo, in);
+  ASSERT_FALSE(l.feasible);
+  EXPECT_EQ(l.x, s.x) << "the stop brakes hardest: nothing comes later";
+  EXPECT_EQ(l.speed, s.speed);
+  // go blocked by a vehicle entering the lane 20 m ahead (1 m/s across it, no lead yet: its
+  // centre 4 m aside), which the stop (5.3 m) never reaches
+  in.ego = {0, 0, 0, 8, 0, 0};
+  in.obstacles = {Mover{20, -4, driving::kPi / 2, 1}.predict(6, 0.5)};
+  const Behaviour s2 = BehaviourPlanner(stop).plan(Action::kGo, in);
+  const Behaviour l2 = BehaviourPlanner(longest).plan(Action::kGo, in);
+  ASSERT_FALSE(s2.feasible) << "every go candidate meets the crossing vehicle";
+  EXPECT_EQ(l2.x, s2.x) << "a safe stop is the fallback";
+}
+
 // Fast rejection (witness samples, per-sample lazy tables, precomputed obstacle corners) is an
 // optimisation only: on random scenes, straight and curved, with stop lines and stitching from
-// the previous cycle, every behaviour equals the reference scan's bit for bit, and in the blocked
+// the previous cycle, every behaviour equals the reference scan's bit for bit (under either
+// fallback), and in the blocked
 // ones the checks test far fewer samples.
-TEST(Behaviours, FastRejectionChoosesWhatTheFullScanChooses) {
-  PlannerConfig ref_cfg;
+class FastRejection : public ::testing::TestWithParam<PlannerConfig::Fallback> {};
+
+TEST_P(FastRejection, ChoosesWhatTheFullScanChooses) {
+  PlannerConfig fast_cfg;
+  fast_cfg.fallback = GetParam();
+  PlannerConfig ref_cfg = fast_cfg;
   ref_cfg.fast_rejection = false;
-  const BehaviourPlanner fast(PlannerConfig{}), reference(ref_cfg);
+  const BehaviourPlanner fast(fast_cfg), reference(ref_cfg);
   const FrenetFrame line(straight()), bend(arc(40, 200));
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
@@ -321,6 +409,11 @@ TEST(Behaviours, FastRejectionChoosesWhatTheFullScanChooses) {
   EXPECT_LT(infeasible, compared * 9 / 10) << "and free ones";
   EXPECT_LT(2 * fast_tests, ref_tests) << "blocked behaviours: witnesses cut the samples tested";
 }
+
+INSTANTIATE_TEST_SUITE_P(Fallbacks, FastRejection,
+                         ::testing::Values(PlannerConfig::Fallback::kStop,
+                                           PlannerConfig::Fallback::kLongestSafe),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
 
 // A blocked lane change holds the lane with the keep-fast plan; offered this cycle's keep-fast
 // plan from the same start, it reuses it instead of planning it again, with the same result.

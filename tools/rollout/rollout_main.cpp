@@ -37,7 +37,7 @@
 // Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
 // spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D, collision_margin_m=M and
-// collision_margin_growth_mps=G (the imagination's),
+// collision_margin_growth_mps=G and fallback=stop|longest_safe (the imagination's),
 // model=constant_speed|constant_accel|car_following (the predictor's motion model) with
 // follow_accel_mps2, follow_decel_mps2, follow_headway_s, follow_min_gap_m (car_following's
 // driver), paths=lanes|routes|signals (what the predictor follows the vehicles along,
@@ -247,6 +247,11 @@ void apply(PipelineConfig& c, const std::map<std::string, std::string>& sets) {
     if (k == "model") {  // the predictor's motion model, by name
       if (!iahrl::perception::model_of(v, c.predictor.model))
         usage("--set model: constant_speed, constant_accel or car_following, not " + v);
+      continue;
+    }
+    if (k == "fallback") {  // the imagination's fallback, by name
+      if (!iahrl::imagination::fallback_of(v, c.planner.fallback))
+        usage("--set fallback: stop or longest_safe, not " + v);
       continue;
     }
     char* end = nullptr;

@@ -64,6 +64,19 @@ std::string PlannerConfig::validate() const {
   return s;
 }
 
+const char* to_string(PlannerConfig::Fallback f) {
+  return f == PlannerConfig::Fallback::kLongestSafe ? "longest_safe" : "stop";
+}
+
+bool fallback_of(const std::string& name, PlannerConfig::Fallback& out) {
+  for (auto f : {PlannerConfig::Fallback::kStop, PlannerConfig::Fallback::kLongestSafe})
+    if (name == to_string(f)) {
+      out = f;
+      return true;
+    }
+  return false;
+}
+
 BehaviourPlanner::BehaviourPlanner(const PlannerConfig& config) : cfg_(config) {}
 
 namespace {
@@ -455,16 +468,10 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     }
     return lon_ref[lo];
   };
-  // One sample of a pair: its state, and whether it keeps the limits and touches no prediction.
-  auto sample_ok = [&](const Candidate& cand, std::size_t k, FrenetState& f, CartesianState& cs) {
-    ++b.samples_tested;
-    const std::size_t la = lat_at(cand.lat, k), lo = lon_at(cand.lon, k);
-    f = {lon_tab.x[lo], lon_tab.v[lo], lon_tab.a[lo], lat_tab.x[la], lat_tab.v[la], lat_tab.a[la]};
-    cs = FrenetFrame::to_cartesian(f, ref_of(lo));
-    if (cs.speed > c.max_speed_mps || (cs.speed > 0.5 && std::abs(cs.kappa) > c.max_curvature_1pm))
-      return false;
+  // Whether the ego at cs, sample k, touches a prediction: its footprint inflated by the margin
+  // on every side (conservative at the corners) against every predicted footprint at that time.
+  auto touches = [&](const CartesianState& cs, std::size_t k) {
     const double cy = std::cos(cs.yaw), sy = std::sin(cs.yaw);
-    // the ego's footprint inflated by the margin on every side (conservative at the corners)
     const double m = margin(k);
     const driving::Box ego{cs.x + centre_off * cy, cs.y + centre_off * sy, cs.yaw,
                            c.vehicle.length_m + 2 * m, c.vehicle.width_m + 2 * m};
@@ -478,9 +485,19 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
         ego_corners = driving::corners_of(ego, cy, sy);
         have_corners = true;
       }
-      if (driving::boxes_overlap(ego_corners, obstacles[o].corners[k])) return false;
+      if (driving::boxes_overlap(ego_corners, obstacles[o].corners[k])) return true;
     }
-    return true;
+    return false;
+  };
+  // One sample of a pair: its state, and whether it keeps the limits and touches no prediction.
+  auto sample_ok = [&](const Candidate& cand, std::size_t k, FrenetState& f, CartesianState& cs) {
+    ++b.samples_tested;
+    const std::size_t la = lat_at(cand.lat, k), lo = lon_at(cand.lon, k);
+    f = {lon_tab.x[lo], lon_tab.v[lo], lon_tab.a[lo], lat_tab.x[la], lat_tab.v[la], lat_tab.a[la]};
+    cs = FrenetFrame::to_cartesian(f, ref_of(lo));
+    if (cs.speed > c.max_speed_mps || (cs.speed > 0.5 && std::abs(cs.kappa) > c.max_curvature_1pm))
+      return false;
+    return !touches(cs, k);
   };
   // Witnesses: the samples at which the last rejected candidates failed. Candidates close in
   // cost are close in shape, so a blocked behaviour's candidates mostly fail where the previous
@@ -532,6 +549,55 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       }
     }
     return true;
+  };
+
+  // The fallback safe the longest, over the emergency stop already in the output arrays: the
+  // stop when it touches no prediction over the horizon; else the candidate within the
+  // longitudinal limits whose first violation (limits or contact) comes latest, taken in cost
+  // order so that a tie keeps the cheaper one, and the stop on a tie with it. Only the samples
+  // before a candidate's first violation are tested: a candidate that fails at the latest first
+  // violation found so far cannot come later, and is dropped at that one sample.
+  auto longest_safe = [&]() {
+    std::size_t latest = samples;
+    for (std::size_t k = 0; k < samples; ++k) {
+      ++b.samples_tested;
+      CartesianState cs;
+      cs.x = x[k];
+      cs.y = y[k];
+      cs.yaw = yaw[k];
+      if (touches(cs, k)) {
+        latest = k;
+        break;
+      }
+    }
+    if (latest == samples) return;  // the stop is safe
+    std::sort(cands.begin(), cands.end(),
+              [&](const Candidate& p, const Candidate& q) { return later(q, p); });
+    const Candidate* chosen = nullptr;
+    FrenetState f;
+    CartesianState cs;
+    for (const Candidate& cand : cands) {
+      if (!lon_valid(cand.lon)) continue;
+      if (!sample_ok(cand, latest, f, cs)) continue;  // its first violation is no later
+      std::size_t k = 0;
+      while (k < samples && (k == latest || sample_ok(cand, k, f, cs))) ++k;
+      if (k <= latest) continue;
+      latest = k;
+      chosen = &cand;
+    }
+    if (!chosen) return;
+    for (std::size_t k = 0; k < samples; ++k) {
+      const std::size_t la = lat_at(chosen->lat, k), lo = lon_at(chosen->lon, k);
+      fr[k] = {lon_tab.x[lo], lon_tab.v[lo], lon_tab.a[lo],
+               lat_tab.x[la], lat_tab.v[la], lat_tab.a[la]};
+      const CartesianState s = FrenetFrame::to_cartesian(fr[k], ref_of(lo));
+      x[k] = s.x;
+      y[k] = s.y;
+      yaw[k] = s.yaw;
+      v[k] = s.speed;
+      a[k] = fr[k].s_dd;
+      kap[k] = s.kappa;
+    }
   };
 
   // The first few from the heap. A behaviour still without a valid candidate then (with fast
@@ -623,6 +689,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       a[k] = f.s_dd;
       kap[k] = 0.0;
     }
+    if (c.fallback == PlannerConfig::Fallback::kLongestSafe) longest_safe();
   }
   b.frenet = std::move(fr);
   b.stitched = stitched;

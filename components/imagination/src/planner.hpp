@@ -3,7 +3,8 @@
 // DDS: candidate end states around the action's target, costs C = k_lat C_lat + k_lon C_lon,
 // kinematic limits, time-indexed oriented-box collision checks against the predicted
 // trajectories; candidates are sorted by cost and checked lazily, so the cheapest valid one is
-// found without checking them all. No valid candidate gives an emergency stop, flagged.
+// found without checking them all. No valid candidate gives a fallback (an emergency stop, or
+// the trajectory safe the longest), flagged.
 
 #include <cstdint>
 #include <string>
@@ -58,9 +59,19 @@ struct PlannerConfig {
   // candidate is checked sample by sample against every prediction (the reference that the tests
   // and the benchmark compare against).
   bool fast_rejection = true;
+  // What a behaviour without a valid candidate drives. kStop: full braking in place, whatever
+  // the braking runs into. kLongestSafe: the braking when it touches no prediction over the
+  // horizon, else of it and the candidates within the limits (by cost) the one whose first
+  // violation comes latest (the braking on a tie). Either is flagged infeasible.
+  enum class Fallback : uint8_t { kStop, kLongestSafe };
+  Fallback fallback = Fallback::kStop;
   driving::VehicleLimits vehicle;  // the footprint
   std::string validate() const;
 };
+
+// "stop", "longest_safe"; fallback_of returns false for any other name.
+const char* to_string(PlannerConfig::Fallback f);
+bool fallback_of(const std::string& name, PlannerConfig::Fallback& out);
 
 struct Obstacle {  // a predicted vehicle (centre of its footprint)
   std::vector<double> x, y, yaw;
@@ -88,8 +99,9 @@ struct PlanInput {
 
 struct Behaviour {
   Action action = Action::kGo;
-  bool feasible = false;  // false: no valid candidate: an emergency stop, or for a lane change
-                          // holding the current lane (an emergency stop if that fails too)
+  bool feasible = false;  // false: no valid candidate: the fallback (PlannerConfig::fallback),
+                          // or for a lane change holding the current lane (the fallback if that
+                          // fails too)
   double cost = 0;
   uint64_t candidates_total = 0;
   uint64_t candidates_checked = 0;  // visited in cost order (all of them when none is valid)
