@@ -606,5 +606,15 @@ TEST_F(FrenetImaginationComponent, OneBehaviourPerActionEveryStep) {
       << "go follows behind the vehicle ahead";
 }
 
+TEST_F(FrenetImaginationComponent, RefusesAFallbackItDoesNotKnow) {
+  EXPECT_THROW(load("imagination::FrenetImagination", "imagination", "{fallback: swerve}"),
+               std::exception);
+}
+
+TEST_F(FrenetImaginationComponent, TakesTheLongestSafeFallback) {
+  EXPECT_NO_THROW(
+      load("imagination::FrenetImagination", "imagination", "{fallback: longest_safe}"));
+}
+
 }  // namespace
 }  // namespace iahrl::imagination
