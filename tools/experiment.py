@@ -122,10 +122,12 @@ def variant_of(method, a):
 
 def graph_sets(a, method):
     """The call's --set overrides as `iahrl launch` arguments (none for a method they leave as it
-    is: variant_of; --set needs --variant)."""
+    is: variant_of; --set needs --variant). The learner's own (decision.*) go to the learning
+    methods only: the random and SUMO graphs' decision components declare none of them."""
     if not variant_of(method, a):
         return []
-    return [x for kv in a.set for x in ("--set", kv)]
+    return [x for kv in a.set if method in LEARNING or not kv.startswith("decision.")
+            for x in ("--set", kv)]
 
 
 def run(iahrl, task, method, seed, a):

@@ -92,6 +92,11 @@ with tempfile.TemporaryDirectory() as tmp:
           "always_0" not in ex.finished_runs(a, "three_way"))
     a.variant, a.set = "sigma0.5", ["predictor.noise_sigma_m=0.5"]
     check("a predictor variant: baselines of its own", ex.variant_of("h_random", a) == "sigma0.5")
+    a.variant, a.set = "mixed", ["predictor.noise_sigma_m=0.5", "decision.sac.intra_option_stride=5"]
+    check("a mixed variant: the learner's settings go to the learners only",
+          ex.graph_sets(a, "h_random") == ["--set", "predictor.noise_sigma_m=0.5"] and
+          ex.graph_sets(a, "hctrl") == ["--set", "predictor.noise_sigma_m=0.5", "--set",
+                                        "decision.sac.intra_option_stride=5"])
     # --report --tables: the tables and figures go where it says, the shared runs stay where they are.
     import subprocess
     tables = os.path.join(tmp, "levers", "v")
