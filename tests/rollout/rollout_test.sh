@@ -21,7 +21,9 @@
 #  6. --prediction-error does not change the episodes and scores every later point of the
 #     predictions (one line each, t 0.5 to 2.5 s); --clearance needs a policy file; --default K
 #     --confidence P with P below any greedy choice's probability drives the greedy episodes, and
-#     one without the other is refused.
+#     one without the other is refused;
+#  7. feasible:K counts one decision per H steps of its episodes (and drives always-K's episodes
+#     where it never leaves K); an out-of-range rule and an unknown fallback are refused.
 # usage: rollout_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -180,3 +182,26 @@ if [[ $rc -ne 2 ]] || ! grep -q "go together" "$work/bad"; then
   echo "FAIL: --default without --confidence was not refused (exit $rc)"; cat "$work/bad"; exit 1
 fi
 echo "ok: --prediction-error leaves the episodes as they are and scores 5 points; --clearance needs a policy file; --default/--confidence"
+
+# 7. feasible:K and the longest-safe fallback
+logged "$work/feasible" "$build/bin/iahrl_rollout" --task four_way --policy feasible:0 --episodes 4 \
+  --seed 1000000 --set fallback=longest_safe
+read -r left of < <(sed -nE 's/^feasible:0 left behaviour 0 at ([0-9]+) of ([0-9]+) decisions$/\1 \2/p' "$work/feasible")
+expected=$(lines "$work/feasible" | awk '{ n += int(($7 + 29) / 30) } END { print n + 0 }')
+if [[ -z ${of:-} || $of -ne $expected || $left -gt $of ]]; then
+  echo "FAIL: feasible:0 counted ${left:-?} of ${of:-?} decisions (its episodes make $expected)"; cat "$work/feasible"; exit 1
+fi
+if [[ $left -eq 0 ]]; then
+  logged "$work/go_ls" "$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 \
+    --seed 1000000 --set fallback=longest_safe
+  if ! diff <(lines "$work/go_ls") <(lines "$work/feasible"); then
+    echo "FAIL: feasible:0 never left go yet drove other episodes than always-go"; exit 1
+  fi
+fi
+for bad in "--policy feasible:2" "--policy fixed:0 --set fallback=brake"; do
+  rc=0
+  # shellcheck disable=SC2086
+  "$build/bin/iahrl_rollout" --task four_way $bad --episodes 1 >"$work/bad" 2>&1 || rc=$?
+  if [[ $rc -ne 2 ]]; then echo "FAIL: '$bad' was not refused (exit $rc)"; cat "$work/bad"; exit 1; fi
+done
+echo "ok: feasible:0 left go at $left of $of decisions (one per 30 steps of its episodes); a bad rule or fallback is refused"

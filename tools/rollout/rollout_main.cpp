@@ -3,7 +3,9 @@
 //
 //   iahrl_rollout --task four_way --policy oracle --episodes 200 --seed 3000000 --out DIR
 //
-// Policies: fixed:K (always behaviour K), h_random (a uniformly random behaviour every H steps,
+// Policies: fixed:K (always behaviour K), feasible:K (behaviour K unless the imagination flags it
+// infeasible, then the first behaviour it flags feasible, K when none is: a rule that reads only
+// the low level's own safety verdict), h_random (a uniformly random behaviour every H steps,
 // drawn as decision::RandomPolicy draws), random (every step), oracle (privileged: at every
 // decision it saves the whole stack, runs each behaviour k for H steps followed by the
 // continuation behaviour until the episode ends or the look-ahead runs out, and commits the best
@@ -82,7 +84,8 @@ namespace core = iahrl::decision;
   std::fprintf(
       stderr,
       "iahrl_rollout: %s\n"
-      "usage: iahrl_rollout --task TASK --policy fixed:K|h_random|random|oracle|file:PATH\n"
+      "usage: iahrl_rollout --task TASK --policy "
+      "fixed:K|feasible:K|h_random|random|oracle|file:PATH\n"
       "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--clearance] [--record FILE]\n"
       "         [--default K --confidence P]\n"
       "         [--episodes N (100)] [--seed S (1000000)] [--decision-seed D (1)]\n"
@@ -183,23 +186,24 @@ Options parse(int argc, char** argv) {
     }
   }
   if (o.task.empty()) usage("--task is required");
-  if (o.policy.rfind("fixed:", 0) == 0) {
-    const std::string k = o.policy.substr(6);
+  for (const std::string name : {"fixed", "feasible"}) {
+    if (o.policy.rfind(name + ":", 0) != 0) continue;
+    const std::string k = o.policy.substr(name.size() + 1);
     char* end = nullptr;
     o.fixed = std::strtoll(k.c_str(), &end, 10);
     if (k.empty() || *end != '\0' || o.fixed < 0)
-      usage("--policy fixed:K needs a behaviour index K >= 0 (got '" + o.policy + "')");
-    o.policy = "fixed";
+      usage("--policy " + name + ":K needs a behaviour index K >= 0 (got '" + o.policy + "')");
+    o.policy = name;
   }
   if (o.policy.rfind("file:", 0) == 0) {
     o.policy_file = o.policy.substr(5);
     if (o.policy_file.empty()) usage("--policy file:PATH needs a path");
     o.policy = "file";
   }
-  if (o.policy != "fixed" && o.policy != "h_random" && o.policy != "random" &&
-      o.policy != "oracle" && o.policy != "file")
-    usage("--policy must be fixed:K, h_random, random, oracle or file:PATH (got '" + o.policy +
-          "')");
+  if (o.policy != "fixed" && o.policy != "feasible" && o.policy != "h_random" &&
+      o.policy != "random" && o.policy != "oracle" && o.policy != "file")
+    usage("--policy must be fixed:K, feasible:K, h_random, random, oracle or file:PATH (got '" +
+          o.policy + "')");
   if (o.kind != "iahrl" && o.kind != "hctrl")
     usage("--kind must be iahrl or hctrl (got '" + o.kind + "')");
   if (o.hidden < 1) usage("--hidden must be >= 1");
@@ -230,9 +234,10 @@ Options parse(int argc, char** argv) {
   if (o.future == "frozen" && o.policy != "oracle" && o.record.empty())
     usage("--future frozen changes the oracle's branches: only with --policy oracle or --record");
   if (o.method.empty())
-    o.method = o.policy == "fixed"  ? "always_" + std::to_string(o.fixed)
-               : o.policy == "file" ? o.kind
-                                    : o.policy;
+    o.method = o.policy == "fixed"      ? "always_" + std::to_string(o.fixed)
+               : o.policy == "feasible" ? "feasible_" + std::to_string(o.fixed)
+               : o.policy == "file"     ? o.kind
+                                        : o.policy;
   if (o.stem.empty()) o.stem = o.task + "_" + o.method;
   return o;
 }
@@ -347,8 +352,9 @@ class Runner {
   explicit Runner(const Options& o) : o_(o), cfg_(iahrl::rollout::reference_config(o.task)) {
     apply(cfg_, o.sets);
     pipe_.emplace(cfg_);
-    if (o.policy == "fixed" && o.fixed >= static_cast<int64_t>(pipe_->action_count()))
-      usage("fixed:" + std::to_string(o.fixed) + " out of range: the task has " +
+    if ((o.policy == "fixed" || o.policy == "feasible") &&
+        o.fixed >= static_cast<int64_t>(pipe_->action_count()))
+      usage(o.policy + ":" + std::to_string(o.fixed) + " out of range: the task has " +
             std::to_string(pipe_->action_count()) + " behaviours");
     if (o.continuation >= static_cast<int64_t>(pipe_->action_count()))
       usage("--continue out of range");
@@ -425,6 +431,9 @@ class Runner {
   }
 
   uint64_t decisions() const noexcept { return decisions_; }
+  // feasible:K: its decisions, and those that left K (K infeasible, another feasible)
+  uint64_t rule_decisions() const noexcept { return rule_decisions_; }
+  uint64_t rule_deviations() const noexcept { return rule_deviations_; }
 
   // --explain: what the collisions were (one line each, then the shares).
   std::string explanation() const {
@@ -661,6 +670,18 @@ class Runner {
   template <typename Observe>
   uint32_t choose(std::mt19937_64& rng, Observe&& observe) {
     if (o_.policy == "fixed") return static_cast<uint32_t>(o_.fixed);
+    if (o_.policy == "feasible") {
+      const auto& b = pipe_->behaviours();
+      const auto k = static_cast<std::size_t>(o_.fixed);
+      ++rule_decisions_;
+      if (b[k].feasible) return static_cast<uint32_t>(k);
+      for (std::size_t i = 0; i < b.size(); ++i)
+        if (b[i].feasible) {
+          ++rule_deviations_;
+          return static_cast<uint32_t>(i);
+        }
+      return static_cast<uint32_t>(k);
+    }
     if (o_.policy == "file") {
       const core::Transition obs = observe();
       const auto p = agent_->probabilities(core::batch_of_one(obs, layout_.actions));
@@ -773,6 +794,7 @@ class Runner {
   uint64_t decision_step_ = 0;
   int collisions_ = 0, standstill_ = 0, gap_only_ = 0, ahead_ = 0, behind_ = 0, predicted_ = 0;
   uint64_t decisions_ = 0;
+  uint64_t rule_decisions_ = 0, rule_deviations_ = 0;
   std::array<uint64_t, 4> chosen_{};
   struct PointErrors {
     std::vector<double> error;
@@ -807,6 +829,11 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(runner.decisions()));
     if (o.policy == "oracle")
       std::fprintf(stderr, "oracle committed%s\n", runner.choices().c_str());
+    if (o.policy == "feasible")
+      std::printf("feasible:%lld left behaviour %lld at %llu of %llu decisions\n",
+                  static_cast<long long>(o.fixed), static_cast<long long>(o.fixed),
+                  static_cast<unsigned long long>(runner.rule_deviations()),
+                  static_cast<unsigned long long>(runner.rule_decisions()));
     if (o.explain) std::printf("%s", runner.explanation().c_str());
     if (o.prediction_error) std::printf("%s", runner.prediction_report().c_str());
   } catch (const std::exception& e) {

@@ -6,6 +6,7 @@
 // no DDS.
 //
 //   iahrl_bench_frenet [--scenes N] [--seed S] [--only fast|reference]
+//                      [--fallback stop|longest_safe]  (both planners' fallback, default stop)
 
 #include <algorithm>
 #include <chrono>
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
   int scenes = 2000;
   uint64_t seed = 1;
   std::string only;  // "fast" or "reference": run one side only (for a profiler)
+  PlannerConfig::Fallback fallback = PlannerConfig::Fallback::kStop;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--scenes") && i + 1 < argc) {
       scenes = std::atoi(argv[++i]);
@@ -68,15 +70,23 @@ int main(int argc, char** argv) {
       only = argv[++i];
     } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (!std::strcmp(argv[i], "--fallback") && i + 1 < argc &&
+               fallback_of(argv[i + 1], fallback)) {
+      ++i;
     } else {
-      std::fprintf(stderr, "usage: %s [--scenes N] [--seed S] [--only fast|reference]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--scenes N] [--seed S] [--only fast|reference] "
+                   "[--fallback stop|longest_safe]\n",
+                   argv[0]);
       return 2;
     }
   }
   const FrenetFrame frame(straight());
-  PlannerConfig reference_config;
+  PlannerConfig fast_config;
+  fast_config.fallback = fallback;
+  PlannerConfig reference_config = fast_config;
   reference_config.fast_rejection = false;
-  const BehaviourPlanner fast(PlannerConfig{}), reference(reference_config);
+  const BehaviourPlanner fast(fast_config), reference(reference_config);
   std::printf(
       "| n | scenes | cycle median (ms) | cycle p99 (ms) | reference median (ms) | reference p99 "
       "(ms) | p99 ratio | candidates per action (min) | checked per cycle (median) | checked "
