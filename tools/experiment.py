@@ -363,6 +363,11 @@ ROLLOUT_KEYS = {
     "imagination.collision_margin_m": "collision_margin_m",
     "imagination.collision_margin_growth_mps": "collision_margin_growth_mps",
     "imagination.fallback": "fallback",
+    # the bridge's background.* parameters, which the rollout names without the group
+    "sim.background.inflow_vph": "inflow_vph",
+    "sim.background.ignore_foe_prob": "ignore_foe_prob",
+    "sim.background.sigma": "sigma",
+    "sim.background.impatience": "impatience",
 }
 
 

@@ -304,6 +304,12 @@ TEST(Behaviours, TheLongestSafeFallbackOutlastsTheStop) {
   EXPECT_GT(longest_hit, stop_hit + 5) << "going on holds the vehicle behind off longer";
   EXPECT_GT(l.speed.back(), 1.0) << "it does not stop";
   ASSERT_EQ(l.zeta_x.size(), 6u);
+  ASSERT_EQ(l.frenet.size(), l.x.size());
+  for (std::size_t k = 0; k < l.x.size(); ++k) {  // the stitching state is the trajectory's
+    const CartesianState c = frame.to_cartesian(l.frenet[k]);
+    EXPECT_NEAR(c.x, l.x[k], 1e-9) << k;
+    EXPECT_NEAR(c.y, l.y[k], 1e-9) << k;
+  }
   EXPECT_EQ(l.x, r.x) << "fast rejection chooses the same fallback";
   EXPECT_EQ(l.speed, r.speed);
   EXPECT_EQ(l.curvature, r.curvature);
@@ -359,6 +365,8 @@ TEST_P(FastRejection, ChoosesWhatTheFullScanChooses) {
   std::uniform_real_distribution<double> u(0, 1);
   int infeasible = 0, compared = 0;
   uint64_t fast_tests = 0, ref_tests = 0;
+  int not_stopped = 0;  // infeasible behaviours whose fallback is not the emergency stop
+  const BehaviourPlanner stop_only{PlannerConfig{}};
   for (int scene = 0; scene < 300; ++scene) {
     const FrenetFrame& frame = scene % 3 == 2 ? bend : line;
     PlanInput in;
@@ -401,6 +409,9 @@ TEST_P(FastRejection, ChoosesWhatTheFullScanChooses) {
         if (!r.feasible) {
           fast_tests += f.samples_tested;
           ref_tests += r.samples_tested;
+          if (GetParam() == PlannerConfig::Fallback::kLongestSafe &&
+              stop_only.plan(action_of(a, n), cycle).x != f.x)
+            ++not_stopped;
         }
       }
     }
@@ -408,6 +419,9 @@ TEST_P(FastRejection, ChoosesWhatTheFullScanChooses) {
   EXPECT_GT(infeasible, compared / 10) << "the scenes include blocked behaviours";
   EXPECT_LT(infeasible, compared * 9 / 10) << "and free ones";
   EXPECT_LT(2 * fast_tests, ref_tests) << "blocked behaviours: witnesses cut the samples tested";
+  if (GetParam() == PlannerConfig::Fallback::kLongestSafe) {
+    EXPECT_GT(not_stopped, 10) << "the scenes include fallbacks that are not the stop";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Fallbacks, FastRejection,

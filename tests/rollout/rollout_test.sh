@@ -186,22 +186,30 @@ echo "ok: --prediction-error leaves the episodes as they are and scores 5 points
 # 7. feasible:K and the longest-safe fallback
 logged "$work/feasible" "$build/bin/iahrl_rollout" --task four_way --policy feasible:0 --episodes 4 \
   --seed 1000000 --set fallback=longest_safe
-read -r left of < <(sed -nE 's/^feasible:0 left behaviour 0 at ([0-9]+) of ([0-9]+) decisions$/\1 \2/p' "$work/feasible")
+counts=$(sed -nE 's/^feasible:0 left behaviour 0 at ([0-9]+) of ([0-9]+) decisions$/\1 \2/p' "$work/feasible")
+left=${counts% *} of=${counts#* }
 expected=$(lines "$work/feasible" | awk '{ n += int(($7 + 29) / 30) } END { print n + 0 }')
-if [[ -z ${of:-} || $of -ne $expected || $left -gt $of ]]; then
-  echo "FAIL: feasible:0 counted ${left:-?} of ${of:-?} decisions (its episodes make $expected)"; cat "$work/feasible"; exit 1
+if [[ -z $counts || $of -ne $expected || $left -gt $of ]]; then
+  echo "FAIL: feasible:0 counted '${counts}' (left, decisions; its episodes make $expected decisions)"
+  cat "$work/feasible"; exit 1
 fi
-if [[ $left -eq 0 ]]; then
-  logged "$work/go_ls" "$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 \
-    --seed 1000000 --set fallback=longest_safe
-  if ! diff <(lines "$work/go_ls") <(lines "$work/feasible"); then
-    echo "FAIL: feasible:0 never left go yet drove other episodes than always-go"; exit 1
+logged "$work/go_ls" "$build/bin/iahrl_rollout" --task four_way --policy fixed:0 --episodes 4 \
+  --seed 1000000 --set fallback=longest_safe
+if [[ $left -eq 0 ]] && ! diff <(lines "$work/go_ls") <(lines "$work/feasible"); then
+  echo "FAIL: feasible:0 never left go yet drove other episodes than always-go"; exit 1
+fi
+if [[ $left -gt 0 ]] && diff -q <(lines "$work/go_ls") <(lines "$work/feasible") >/dev/null; then
+  echo "FAIL: feasible:0 left go at $left decisions yet drove always-go's episodes"; exit 1
+fi
+refused() {  # the message expected, then the arguments
+  local want=$1 rc=0
+  shift
+  "$build/bin/iahrl_rollout" --task four_way "$@" --episodes 1 >"$work/bad" 2>&1 || rc=$?
+  if [[ $rc -ne 2 ]] || ! grep -q "$want" "$work/bad"; then
+    echo "FAIL: '$*' was not refused with '$want' (exit $rc)"; cat "$work/bad"; exit 1
   fi
-fi
-for bad in "--policy feasible:2" "--policy fixed:0 --set fallback=brake"; do
-  rc=0
-  # shellcheck disable=SC2086
-  "$build/bin/iahrl_rollout" --task four_way $bad --episodes 1 >"$work/bad" 2>&1 || rc=$?
-  if [[ $rc -ne 2 ]]; then echo "FAIL: '$bad' was not refused (exit $rc)"; cat "$work/bad"; exit 1; fi
-done
-echo "ok: feasible:0 left go at $left of $of decisions (one per 30 steps of its episodes); a bad rule or fallback is refused"
+}
+refused "out of range" --policy feasible:2
+refused "stop or longest_safe" --policy fixed:0 --set fallback=brake
+refused "not with --record" --policy feasible:0 --record "$work/rec.csv"
+echo "ok: feasible:0 left go at $left of $of decisions (one per 30 steps of its episodes); a bad rule, fallback or record is refused"

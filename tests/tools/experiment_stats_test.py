@@ -93,6 +93,11 @@ with tempfile.TemporaryDirectory() as tmp:
     a.variant, a.set = "sigma0.5", ["predictor.noise_sigma_m=0.5"]
     check("a predictor variant: baselines of its own", ex.variant_of("h_random", a) == "sigma0.5")
     a.variant, a.set = "mixed", ["predictor.noise_sigma_m=0.5", "decision.sac.intra_option_stride=5"]
+    a.variant, a.set = "q500", ["sim.background.inflow_vph=500"]
+    check("the bridge's background.* settings reach the rollout by its names",
+          ex.rollout_sets(a, "always_0") == ["--set", "inflow_vph=500"] and
+          ex.graph_sets(a, "h_random") == ["--set", "sim.background.inflow_vph=500"])
+    a.variant, a.set = "mixed", ["predictor.noise_sigma_m=0.5", "decision.sac.intra_option_stride=5"]
     check("a mixed variant: the learner's settings go to the learners only",
           ex.graph_sets(a, "h_random") == ["--set", "predictor.noise_sigma_m=0.5"] and
           ex.graph_sets(a, "hctrl") == ["--set", "predictor.noise_sigma_m=0.5", "--set",

@@ -231,6 +231,8 @@ Options parse(int argc, char** argv) {
   if (!(o.gamma > 0 && o.gamma <= 1)) usage("--gamma must be in (0, 1]");
   if (o.future != "exact" && o.future != "frozen")
     usage("--future must be exact or frozen (got '" + o.future + "')");
+  if (o.policy == "feasible" && !o.record.empty())
+    usage("--policy feasible:K reads the plans at the decision: not with --record");
   if (o.future == "frozen" && o.policy != "oracle" && o.record.empty())
     usage("--future frozen changes the oracle's branches: only with --policy oracle or --record");
   if (o.method.empty())

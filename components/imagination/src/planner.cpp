@@ -584,6 +584,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       if (k <= latest) continue;
       latest = k;
       chosen = &cand;
+      if (latest == samples) break;  // valid throughout: not reached (the search found none)
     }
     if (!chosen) return;
     for (std::size_t k = 0; k < samples; ++k) {

@@ -61,8 +61,10 @@ struct PlannerConfig {
   bool fast_rejection = true;
   // What a behaviour without a valid candidate drives. kStop: full braking in place, whatever
   // the braking runs into. kLongestSafe: the braking when it touches no prediction over the
-  // horizon, else of it and the candidates within the limits (by cost) the one whose first
-  // violation comes latest (the braking on a tie). Either is flagged infeasible.
+  // horizon, else of it (checked for contact) and the candidates within the longitudinal limits
+  // (checked for contact and the speed and curvature limits, sample by sample) the one whose
+  // first violation comes latest (ties: the braking, then the cheaper candidate). Either is
+  // flagged infeasible.
   enum class Fallback : uint8_t { kStop, kLongestSafe };
   Fallback fallback = Fallback::kStop;
   driving::VehicleLimits vehicle;  // the footprint
