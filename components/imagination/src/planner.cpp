@@ -499,6 +499,16 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
       return false;
     return !touches(cs, k);
   };
+  // Writes sample k of the behaviour into the output arrays.
+  auto store = [&](std::size_t k, const FrenetState& f, const CartesianState& cs) {
+    fr[k] = f;
+    x[k] = cs.x;
+    y[k] = cs.y;
+    yaw[k] = cs.yaw;
+    v[k] = cs.speed;
+    a[k] = f.s_dd;
+    kap[k] = cs.kappa;
+  };
   // Witnesses: the samples at which the last rejected candidates failed. Candidates close in
   // cost are close in shape, so a blocked behaviour's candidates mostly fail where the previous
   // ones did; testing those samples first rejects them at one sample each. A failure there is a
@@ -539,13 +549,7 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
           if (c.fast_rejection) remember(k);
           return false;
         }
-        fr[k] = f;
-        x[k] = cs.x;
-        y[k] = cs.y;
-        yaw[k] = cs.yaw;
-        v[k] = cs.speed;
-        a[k] = f.s_dd;
-        kap[k] = cs.kappa;
+        store(k, f, cs);
       }
     }
     return true;
@@ -589,15 +593,9 @@ Behaviour BehaviourPlanner::plan(Action action, const PlanInput& in) const {
     if (!chosen) return;
     for (std::size_t k = 0; k < samples; ++k) {
       const std::size_t la = lat_at(chosen->lat, k), lo = lon_at(chosen->lon, k);
-      fr[k] = {lon_tab.x[lo], lon_tab.v[lo], lon_tab.a[lo],
-               lat_tab.x[la], lat_tab.v[la], lat_tab.a[la]};
-      const CartesianState s = FrenetFrame::to_cartesian(fr[k], ref_of(lo));
-      x[k] = s.x;
-      y[k] = s.y;
-      yaw[k] = s.yaw;
-      v[k] = s.speed;
-      a[k] = fr[k].s_dd;
-      kap[k] = s.kappa;
+      f = {lon_tab.x[lo], lon_tab.v[lo], lon_tab.a[lo],
+           lat_tab.x[la], lat_tab.v[la], lat_tab.a[la]};
+      store(k, f, FrenetFrame::to_cartesian(f, ref_of(lo)));
     }
   };
 
