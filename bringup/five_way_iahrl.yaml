@@ -12,8 +12,8 @@ containers:
         name: sim
         params: {task: five_way, seed: 1000000}
       - {plugin: route::OmplRoutePlanner, name: route}
-      - {plugin: perception::Predictor, name: predictor}
-      - {plugin: imagination::FrenetImagination, name: imagination}
+      - {plugin: perception::Predictor, name: predictor, params_file: params/junctions.yaml}
+      - {plugin: imagination::FrenetImagination, name: imagination, params_file: params/junctions.yaml}
       - plugin: decision::AttentionSac
         name: decision
         params_file: ../components/decision/params.yaml

@@ -11,8 +11,8 @@ containers:
         name: sim
         params: {task: roundabout, seed: 1000000}
       - {plugin: route::OmplRoutePlanner, name: route}
-      - {plugin: perception::Predictor, name: predictor}
-      - {plugin: imagination::FrenetImagination, name: imagination}
+      - {plugin: perception::Predictor, name: predictor, params_file: params/junctions.yaml}
+      - {plugin: imagination::FrenetImagination, name: imagination, params_file: params/junctions.yaml}
       - plugin: decision::RandomPolicy
         name: decision
         params: {mode: h_random, horizon_steps: 30, seed: 1}

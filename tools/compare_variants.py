@@ -3,9 +3,9 @@
 run records tools/experiment.py keeps (<results>/runs/<task>_<method>[_<variant>]_s<seed>[_<steps>].json).
 
     tools/compare_variants.py --task five_way --method always_0 \
-        --a results/runs: --b results/levers/runs:signals
+        --a results/lanes_setup/runs: --b results/levers/runs:signals
     tools/compare_variants.py --task five_way --method iahrl --seeds 3 \
-        --a results/runs:cp8 --b results/levers/runs:signals
+        --a results/lanes_setup/runs:cp8 --b results/levers/runs:signals
 
 Each side is DIR:VARIANT (an empty variant: the plain runs); --b-method compares another method
 on side B (e.g. the frozen oracle against always-go under one variant). For a learned method

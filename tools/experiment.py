@@ -110,24 +110,35 @@ def run_name(task, method, seed, variant=""):
     return "%s_%s%s_s%d" % (task, method, "_" + variant if variant else "", seed)
 
 
+def touches(method, kv):
+    """Whether a --set COMPONENT.PARAM=VALUE reaches a method's episodes: the learner's own
+    (decision.*) only the learning methods'; SUMO's driver (its graph: the bridge and the metrics)
+    only the task's (sim.*); anything else every method whose stack has the component."""
+    component = kv.lstrip("/").split(".")[0]
+    if component == "decision":
+        return method in LEARNING
+    return method != "sumo" or component in ("sim", "metrics")
+
+
 def variant_of(method, a):
-    """The variant a method's runs are named and kept under. A variant that sets only the learned
-    high level's parameters (decision.*: a learner's settings) or none (distributed actors) leaves
-    the evaluation-only methods (random, always-k, sumo, oracle) as they are: they share the plain
-    runs. Any other setting (the task, the predictor, the planner, the controller) is theirs too."""
-    if method in LEARNING or not all(kv.startswith("decision.") for kv in a.set):
+    """The variant a method's runs are named and kept under. A variant none of whose settings
+    reach an evaluation-only method (touches: the learner's settings, decision.*, or none at all,
+    as for distributed actors; for SUMO's driver anything but the task) leaves it as it is: it
+    shares the plain runs. Any other setting (the task, the predictor, the planner, the
+    controller) makes its runs the variant's too."""
+    if method in LEARNING or any(touches(method, kv) for kv in a.set):
         return a.variant
     return ""
 
 
 def graph_sets(a, method):
     """The call's --set overrides as `iahrl launch` arguments (none for a method they leave as it
-    is: variant_of; --set needs --variant). The learner's own (decision.*) go to the learning
-    methods only: the random and SUMO graphs' decision components declare none of them."""
+    is: variant_of; --set needs --variant): those that reach the method's graph (touches; the
+    random and SUMO graphs' decision components declare none of the learner's parameters, SUMO's
+    graph has no predictor or imagination)."""
     if not variant_of(method, a):
         return []
-    return [x for kv in a.set if method in LEARNING or not kv.startswith("decision.")
-            for x in ("--set", kv)]
+    return [x for kv in a.set if touches(method, kv) for x in ("--set", kv)]
 
 
 def run(iahrl, task, method, seed, a):
@@ -161,14 +172,15 @@ def run(iahrl, task, method, seed, a):
     # The parameter file goes beside the run only when it trains (another budget of the same name
     # may be training in this folder now).
     params_file = os.path.join(out, "params.yaml.%d" % os.getpid())
-    params = graph_params(iahrl, train, params_file, name) if train else None
+    params = graph_params(iahrl, train, params_file, name) if train else \
+        None if method in LEARNING else eval_params(iahrl, task, method, params_file, name, a)
     if not a.force and record and all(record.get(k) == v for k, v in want.items()) and \
             same_params(name, record.get("params"), params):
-        if train:
+        if os.path.exists(params_file):
             os.remove(params_file)
         sys.stderr.write("%-32s cached (%s)\n" % (name, os.path.join(out, "run.json")))
         return record
-    if train:
+    if os.path.exists(params_file):
         os.replace(params_file, os.path.join(out, "params.yaml"))
     sets = []
     t0 = time.time()
@@ -201,6 +213,7 @@ def run(iahrl, task, method, seed, a):
     record = finish(out, want, t0, a)
     if method in LEARNING and not shipped:
         record["curve"] = curve
+    if params is not None:
         record["params"] = params
         save(out, record, a)
     return record
@@ -244,16 +257,34 @@ def param_changes(kept, now):
 
 
 def same_params(name, kept, now):
-    """Whether a finished learning run trained with the parameters this call would train with
-    (records kept before the runs kept their parameters match on their settings alone); a
-    mismatch (a default changed since) is reported and the run redone."""
+    """Whether a finished run ran with the parameters this call would run it with (a learning
+    run's training graph, an evaluation-only run's eval_params; records kept before the runs kept
+    their parameters match on their settings alone); a mismatch (a default changed since) is
+    reported and the run redone."""
     if kept is None or now is None:
         return True
     changes = param_changes(kept, now)
     if changes:
-        sys.stderr.write("%s: its record was trained with other parameters than this call's (a default "
-                         "changed since?), so it is trained again: %s\n" % (name, "; ".join(changes)))
+        sys.stderr.write("%s: its record ran with other parameters than this call's (a default "
+                         "changed since?), so it is run again: %s\n" % (name, "; ".join(changes)))
     return not changes
+
+
+SOURCE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the repository: tools/..
+
+# The nodes whose parameters make an evaluation-only method's episodes: the task and the low level
+# (the decision's are the method itself, the metrics' only count and write).
+EVAL_NODES = {"/sim", "/route", "/predictor", "/imagination", "/controller"}
+
+
+def eval_params(iahrl, task, method, path, name, a):
+    """The parameters in effect for an evaluation-only method's episodes (EVAL_NODES of its graph,
+    graph_params), kept in its record so that a default changed later (a task's bringups, a
+    component's) redoes the run instead of reusing it. The in-process methods (always-k, the
+    oracles) are the H-RANDOM graph's stack (iahrl_rollout's reference_config; tests/rollout)."""
+    graph = os.path.join(SOURCE, "bringup", "%s_%s.yaml" % (task, "h_random" if method in ROLLOUT else method))
+    params = graph_params(iahrl, [graph] + graph_sets(a, "h_random" if method in ROLLOUT else method), path, name)
+    return {node: v for node, v in params.items() if node in EVAL_NODES}
 
 
 def graph_params(iahrl, launch_args, path, name):

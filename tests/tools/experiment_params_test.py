@@ -44,6 +44,30 @@ with tempfile.TemporaryDirectory() as tmp:
     except SystemExit as e:
         check("an undeclared parameter ends the call, naming it", "nonsense" in str(e))
 
+    # An evaluation-only method's record keeps its task's and low level's parameters (eval_params):
+    # the junction tasks' bringups share bringup/params/junctions.yaml, the lane change keeps the
+    # components' defaults, the in-process methods are the H-RANDOM graph's stack, and a variant's
+    # settings reach them.
+    plain = argparse.Namespace(set=[], variant="")
+    go = ex.eval_params(iahrl, "three_way", "always_0", path, "go", plain)
+    check("an evaluation-only run keeps the task's and the low level's nodes",
+          sorted(go) == sorted(ex.EVAL_NODES))
+    check("the junction setup", go["/predictor"].get("paths") == "signals" and
+          go["/predictor"].get("model") == "car_following" and
+          go["/imagination"].get("fallback") == "longest_safe" and
+          go["/imagination"].get("collision_margin_growth_mps") == 0.2)
+    lane = ex.eval_params(iahrl, "lane_change", "h_random", path, "lane", plain)
+    check("the lane change keeps the defaults", lane["/predictor"].get("paths") == "lanes" and
+          lane["/imagination"].get("fallback") == "stop" and lane["/sim"].get("task") == "lane_change")
+    sumo = ex.eval_params(iahrl, "four_way", "sumo", path, "sumo", plain)
+    check("SUMO's driver: its own graph", sumo["/sim"].get("ego_driver") == "sumo" and "/predictor" not in sumo)
+    back = argparse.Namespace(set=["predictor.paths=lanes", "decision.sac.gamma=0.9"], variant="v")
+    lanes = ex.eval_params(iahrl, "three_way", "oracle", path, "v", back)
+    check("a variant's setting reaches an evaluation-only run (the learner's is not declared there)",
+          lanes["/predictor"].get("paths") == "lanes")
+    check("a changed task setup redoes an evaluation-only run",
+          ex.param_changes(go, lanes) == ["/predictor paths: 'signals' -> 'lanes'"])
+
 # --seeds N --first-seed K: the seeds K..N-1 of a learning or random method, none of a
 # deterministic one past seed 0 (two calls with disjoint seeds share the cores).
 calls = {"": (None, 0), "--seeds 3": (3, 0), "--seeds 3 --first-seed 2": (3, 2)}

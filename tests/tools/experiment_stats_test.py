@@ -97,6 +97,13 @@ with tempfile.TemporaryDirectory() as tmp:
     check("the bridge's background.* settings reach the rollout by its names",
           ex.rollout_sets(a, "always_0") == ["--set", "inflow_vph=500"] and
           ex.graph_sets(a, "h_random") == ["--set", "sim.background.inflow_vph=500"])
+    a.variant, a.set = "sigcf", ["predictor.model=car_following", "imagination.fallback=longest_safe"]
+    check("a low-level variant leaves SUMO's driver (no predictor, no imagination) the plain runs",
+          ex.variant_of("sumo", a) == "" and ex.graph_sets(a, "sumo") == [] and
+          ex.variant_of("always_0", a) == "sigcf")
+    a.set = ["predictor.model=car_following", "sim.background.inflow_vph=500"]
+    check("a task setting in it reaches SUMO's driver, alone",
+          ex.variant_of("sumo", a) == "sigcf" and ex.graph_sets(a, "sumo") == ["--set", "sim.background.inflow_vph=500"])
     a.variant, a.set = "mixed", ["predictor.noise_sigma_m=0.5", "decision.sac.intra_option_stride=5"]
     check("a mixed variant: the learner's settings go to the learners only",
           ex.graph_sets(a, "h_random") == ["--set", "predictor.noise_sigma_m=0.5"] and

@@ -31,6 +31,14 @@ PipelineConfig reference_config(const std::string& task) {
   if (!spec) throw sim::ConfigError("unknown task '" + task + "'");
   c.env.task = *spec;
   c.env.reward = sim::reward_for(c.env.task);
+  // The junction tasks' low level, as bringup/params/junctions.yaml gives it to their bringups
+  // (tests/rollout compares this in-process stack with those graphs).
+  if (task == "three_way" || task == "four_way" || task == "five_way" || task == "roundabout") {
+    c.predictor.paths = perception::PredictorConfig::Paths::kSignals;
+    c.predictor.model = perception::PredictorConfig::Model::kCarFollowing;
+    c.planner.collision_margin_growth_mps = 0.2;
+    c.planner.fallback = imagination::PlannerConfig::Fallback::kLongestSafe;
+  }
   return c;
 }
 

@@ -35,7 +35,8 @@ struct PipelineConfig {
 };
 
 // The configuration of every part as the task bringups give it (the components' defaults, the
-// task's reward).
+// task's reward, and on the junction tasks the predictor and imagination settings of
+// bringup/params/junctions.yaml).
 PipelineConfig reference_config(const std::string& task);
 
 class Pipeline {

@@ -36,7 +36,9 @@
 // planner averaging over sampled futures could do better). Deterministic with ignore_foe_prob 0
 // or 1 (the default 1): SUMO draws the other values' ignore decisions at random.
 //
-// Task overrides (as the bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
+// The task's configuration is its bringups' (reference_config: on the junction tasks the
+// predictor and imagination settings of bringup/params/junctions.yaml). Task overrides (as the
+// bringup's sim parameters): --set spawn_count=N, spawn_radius_m=R,
 // ignore_foe_prob=P, sigma=S, impatience=I, inflow_vph=Q, max_steps=T, min_spawn_gap_m=G,
 // spawn_speed_max_mps=V, target_speed_mps=V, safe_distance_m=D, collision_margin_m=M and
 // collision_margin_growth_mps=G and fallback=stop|longest_safe (the imagination's),
