@@ -32,9 +32,9 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import render_episode  # noqa: E402  (the picture of one frame)
+import experiment  # noqa: E402  (its ENV: a DDS domain no other experiment holds, this host only)
 
-ENV = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("IAHRL_EXPERIMENT_DOMAIN", str(100 + os.getpid() % 50)),
-           ROS_LOCALHOST_ONLY="1", SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
+ENV = dict(experiment.ENV, SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
 READ = ["/sim/map", "/sim/task", "/sim/ego", "/sim/objects", "/sim/step", "/perception/predictions",
         "/imagination/behaviors", "/decision/behavior"]
 PARSED = {"/sim/ego", "/perception/predictions", "/decision/behavior", "/sim/map", "/sim/task"}

@@ -63,9 +63,36 @@ EPISODE = re.compile(r"episode (\d+) \(seed \d+\): (\w+) after (\d+) steps, retu
 
 # Every launch of this process on its own DDS domain, discovery on this host only: a graph started
 # beside an experiment on the same domain would otherwise mix its /sim/step and /control/command
-# into the run (seen: "the end of episode 0 was missed").
-ENV = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("IAHRL_EXPERIMENT_DOMAIN", str(100 + os.getpid() % 50)),
-           ROS_LOCALHOST_ONLY="1")
+# into the run (seen: "the end of episode 0 was missed"). The domain is one of 100-149 that no
+# other experiment.py on this host holds (a lock file per domain, held for the process's life:
+# domains drawn from the process id alone collided with five calls sharing the cores);
+# IAHRL_EXPERIMENT_DOMAIN names one instead.
+EXPERIMENT_DOMAINS = range(100, 150)
+_domain_lock = None
+
+
+def experiment_domain():
+    global _domain_lock
+    if "IAHRL_EXPERIMENT_DOMAIN" in os.environ:
+        return int(os.environ["IAHRL_EXPERIMENT_DOMAIN"])
+    import fcntl
+    import tempfile
+    n = len(EXPERIMENT_DOMAINS)
+    for i in range(n):
+        domain = EXPERIMENT_DOMAINS[(os.getpid() + i) % n]
+        f = open(os.path.join(tempfile.gettempdir(), "iahrl-experiment-domain-%d.lock" % domain), "a")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _domain_lock = f  # open until this process ends
+        return domain
+    sys.exit("every experiment domain (%d-%d) is held by another experiment.py on this host; set "
+             "IAHRL_EXPERIMENT_DOMAIN" % (EXPERIMENT_DOMAINS[0], EXPERIMENT_DOMAINS[-1]))
+
+
+ENV = dict(os.environ, ROS_DOMAIN_ID=str(experiment_domain()), ROS_LOCALHOST_ONLY="1")
 
 
 def bar(label, done, total, width=30):

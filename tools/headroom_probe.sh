@@ -15,7 +15,9 @@
 # build/headroom/TASK/ (TASK_frozen/ with FUTURE frozen, and _KEY-VALUE per --set; the records of
 # RECORD_EPISODES episodes, go_N.csv and oracle_N.csv, are reused when present, and always-go's
 # and the oracles' rows by every probe whose settings differ from theirs in observe_points
-# alone). ~20-40 min per task on two cores. README's "Where the headroom is" comes from it.
+# alone; they know nothing of the build that wrote them, so after a change of the task's setup,
+# e.g. bringup/params/junctions.yaml, start from an empty IAHRL_BUILD_DIR/headroom). ~20-40 min per
+# task on two cores. README's "Where the headroom is" comes from it.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"

@@ -24,8 +24,8 @@ behaviour and predicted vehicle (K = 1: the current position only; 0.5 s apart; 
 of each prediction (imagination.obstacle_points) whatever K is, and the predictor and the
 imagination carry max(K, 6) points so the high level's K points are real ones.
 
-Runs of a call share one DDS domain (IAHRL_EXPERIMENT_DOMAIN or experiment.py's default);
-give two calls running side by side different domains.
+Each experiment.py call takes a DDS domain no other on the host holds (experiment.py,
+experiment_domain), so two studies can run side by side; IAHRL_EXPERIMENT_DOMAIN pins one.
 """
 import argparse
 import csv

@@ -89,4 +89,39 @@ check("a changed default is named", ex.param_changes(kept, changed) == ["/decisi
       not ex.same_params("r", kept, changed))
 check("a record kept before the runs kept parameters matches on its settings", ex.same_params("r", None, changed))
 
+# Each experiment.py on the host takes a DDS domain no other holds: with every domain but one held
+# (this process's own among them), another process gets that one; with none left it stops, naming
+# the way out.
+import fcntl
+import subprocess
+held, free = [], None
+for d in ex.EXPERIMENT_DOMAINS:
+    f = open(os.path.join(tempfile.gettempdir(), "iahrl-experiment-domain-%d.lock" % d), "a")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        held.append(f)
+    except OSError:
+        f.close()  # this process's own, or another experiment's
+probe = ("import importlib.util, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
+         "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); print(m.ENV['ROS_DOMAIN_ID'])")
+env = {k: v for k, v in os.environ.items() if k != "IAHRL_EXPERIMENT_DOMAIN"}
+script = os.path.join(source, "tools", "experiment.py")
+if held:
+    last = held.pop()
+    free = int(os.path.basename(last.name).split("-")[-1].split(".")[0])
+    last.close()
+    out = subprocess.run([sys.executable, "-c", probe, script], capture_output=True, text=True, env=env)
+    check("another experiment takes the one domain left (%s)" % (out.stdout.strip() or out.stderr.strip()[-200:]),
+          out.returncode == 0 and out.stdout.strip() == str(free))
+    held.append(open(last.name, "a"))
+    fcntl.flock(held[-1], fcntl.LOCK_EX | fcntl.LOCK_NB)
+out = subprocess.run([sys.executable, "-c", probe, script], capture_output=True, text=True, env=env)
+check("with every domain held it stops, naming IAHRL_EXPERIMENT_DOMAIN",
+      out.returncode != 0 and "IAHRL_EXPERIMENT_DOMAIN" in out.stderr)
+out = subprocess.run([sys.executable, "-c", probe, script], capture_output=True, text=True,
+                     env=dict(env, IAHRL_EXPERIMENT_DOMAIN="142"))
+check("IAHRL_EXPERIMENT_DOMAIN names the domain", out.returncode == 0 and out.stdout.strip() == "142")
+for f in held:
+    f.close()
+
 finish()
