@@ -32,9 +32,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import render_episode  # noqa: E402  (the picture of one frame)
-import experiment  # noqa: E402  (its ENV: a DDS domain no other experiment holds, this host only)
-
-ENV = dict(experiment.ENV, SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo"))
+import experiment  # noqa: E402  (launch_env: a DDS domain no other experiment holds, this host only)
 READ = ["/sim/map", "/sim/task", "/sim/ego", "/sim/objects", "/sim/step", "/perception/predictions",
         "/imagination/behaviors", "/decision/behavior"]
 PARSED = {"/sim/ego", "/perception/predictions", "/decision/behavior", "/sim/map", "/sim/task"}
@@ -57,7 +55,9 @@ def record(task, a):
         rc = subprocess.call([os.path.join(a.build, "bin", "iahrl"), "launch", "bringup/%s_iahrl.yaml" % task,
                               "--set", "metrics.episodes=%d" % a.episodes, "--set", "decision.checkpoint=" + want["policy"],
                               "--set", "metrics.output_dir=" + os.path.join(out, "metrics"), "--record", bag],
-                             stdout=log, stderr=subprocess.STDOUT, env=ENV)
+                             stdout=log, stderr=subprocess.STDOUT,
+                             env=dict(experiment.launch_env(), SUMO_HOME=os.environ.get("SUMO_HOME", "/usr/share/sumo")),
+                             pass_fds=experiment.children_keep_lock())
     if rc != 0:
         sys.exit("recording %s failed (exit %d): see %s" % (task, rc, os.path.join(out, "launch.log")))
     json.dump(want, open(done, "w"))

@@ -26,7 +26,8 @@ and results/<task>.md from every finished run
 of the task, plus results/<task>_learning.png (training returns) and results/summary.png (success
 and collision rates per task) (matplotlib, installed by tools/quickstart.sh). Run from
 the repository root; a killed training resumes from its checkpoint. Each call runs its graphs on one DDS domain of
-its own (100 + pid % 50, or IAHRL_EXPERIMENT_DOMAIN; README, "DDS domains"), discovery on this host only.
+its own (one of 100-149 no other experiment on the host holds, or IAHRL_EXPERIMENT_DOMAIN; README,
+"DDS domains"), discovery on this host only.
 """
 import argparse
 import csv
@@ -63,36 +64,70 @@ EPISODE = re.compile(r"episode (\d+) \(seed \d+\): (\w+) after (\d+) steps, retu
 
 # Every launch of this process on its own DDS domain, discovery on this host only: a graph started
 # beside an experiment on the same domain would otherwise mix its /sim/step and /control/command
-# into the run (seen: "the end of episode 0 was missed"). The domain is one of 100-149 that no
-# other experiment.py on this host holds (a lock file per domain, held for the process's life:
-# domains drawn from the process id alone collided with five calls sharing the cores);
-# IAHRL_EXPERIMENT_DOMAIN names one instead.
+# into the run (seen: "the end of episode 0 was missed", and runs trained or evaluated with
+# another graph's steps when the domain was drawn from the process id). The domain is one of
+# 100-149 that no other experiment on this host holds: a lock file per domain under
+# IAHRL_EXPERIMENT_LOCK_DIR (default /tmp), taken at the first launch and held until this process
+# and the graphs it started have all ended (the launches inherit it). IAHRL_EXPERIMENT_DOMAIN names
+# a domain instead (no lock).
 EXPERIMENT_DOMAINS = range(100, 150)
-_domain_lock = None
+_domain = None
+_domain_fd = None
 
 
 def experiment_domain():
-    global _domain_lock
-    if "IAHRL_EXPERIMENT_DOMAIN" in os.environ:
-        return int(os.environ["IAHRL_EXPERIMENT_DOMAIN"])
+    """This process's DDS domain (above), chosen once."""
+    global _domain, _domain_fd
+    if _domain is not None:
+        return _domain
+    pinned = os.environ.get("IAHRL_EXPERIMENT_DOMAIN")
+    if pinned:
+        if not pinned.isdigit():
+            sys.exit("IAHRL_EXPERIMENT_DOMAIN must be a DDS domain id, not %r" % pinned)
+        _domain = int(pinned)
+        return _domain
+    import errno
     import fcntl
-    import tempfile
-    n = len(EXPERIMENT_DOMAINS)
+    lock_dir = os.environ.get("IAHRL_EXPERIMENT_LOCK_DIR", "/tmp")
+    n, unusable = len(EXPERIMENT_DOMAINS), 0
     for i in range(n):
         domain = EXPERIMENT_DOMAINS[(os.getpid() + i) % n]
-        f = open(os.path.join(tempfile.gettempdir(), "iahrl-experiment-domain-%d.lock" % domain), "a")
+        path = os.path.join(lock_dir, "iahrl-experiment-domain-%d.lock" % domain)
+        try:  # read-only: flock needs no write access, so another user's lock file serves too
+            fd = os.open(path, os.O_RDONLY | os.O_CREAT, 0o666)
+        except OSError as e:
+            if e.errno == errno.EACCES:
+                try:
+                    fd = os.open(path, os.O_RDONLY)
+                except OSError:
+                    unusable += 1
+                    continue
+            else:
+                unusable += 1
+                continue
         try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
-            f.close()
+            os.close(fd)  # held by another experiment
             continue
-        _domain_lock = f  # open until this process ends
-        return domain
-    sys.exit("every experiment domain (%d-%d) is held by another experiment.py on this host; set "
+        os.set_inheritable(fd, True)  # the graphs launched keep it while they run
+        _domain, _domain_fd = domain, fd
+        return _domain
+    if unusable == n:
+        sys.exit("no lock file can be made in %s (IAHRL_EXPERIMENT_LOCK_DIR) to take a DDS domain; set "
+                 "IAHRL_EXPERIMENT_DOMAIN to one no other experiment uses" % lock_dir)
+    sys.exit("every experiment domain (%d-%d) is held by another experiment on this host; set "
              "IAHRL_EXPERIMENT_DOMAIN" % (EXPERIMENT_DOMAINS[0], EXPERIMENT_DOMAINS[-1]))
 
 
-ENV = dict(os.environ, ROS_DOMAIN_ID=str(experiment_domain()), ROS_LOCALHOST_ONLY="1")
+def launch_env():
+    """The environment of every graph this process launches: its domain, this host only."""
+    return dict(os.environ, ROS_DOMAIN_ID=str(experiment_domain()), ROS_LOCALHOST_ONLY="1")
+
+
+def children_keep_lock():
+    """Popen's pass_fds for a launch: the domain's lock stays held while the graph runs."""
+    return (_domain_fd,) if _domain_fd is not None else ()
 
 
 def bar(label, done, total, width=30):
@@ -105,7 +140,9 @@ def launch(args, label, total, unit, log_path, on_episode):
     """Runs `iahrl launch`, showing progress in episodes or steps; returns the exit code."""
     done = 0
     with open(log_path, "w") as log:
-        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
+        env = launch_env()
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+                                pass_fds=children_keep_lock())
         for line in proc.stdout:
             log.write(line)
             m = EPISODE.search(line)
@@ -196,8 +233,9 @@ def run(iahrl, task, method, seed, a):
     if record and method in LEARNING:
         record.setdefault("decision_seed", record.get("seed"))  # runs kept before the key existed
     train = training_args(task, method, seed, name, exp, a) if method in LEARNING and not shipped else None
-    # The parameter file goes beside the run only when it trains (another budget of the same name
-    # may be training in this folder now).
+    # The parameter file (a training graph's, or an evaluation-only run's eval_params) replaces the
+    # run's own only when the run is done again (another budget of the same name may be training
+    # in this folder now).
     params_file = os.path.join(out, "params.yaml.%d" % os.getpid())
     params = graph_params(iahrl, train, params_file, name) if train else \
         None if method in LEARNING else eval_params(iahrl, task, method, params_file, name, a)
@@ -207,6 +245,7 @@ def run(iahrl, task, method, seed, a):
             os.remove(params_file)
         sys.stderr.write("%-32s cached (%s)\n" % (name, os.path.join(out, "run.json")))
         return record
+    in_process = rollout_sets(a, method) if method in ROLLOUT else []  # refused --set end the call here
     if os.path.exists(params_file):
         os.replace(params_file, os.path.join(out, "params.yaml"))
     sets = []
@@ -216,11 +255,14 @@ def run(iahrl, task, method, seed, a):
         future = ["--future", "frozen"] if method == "oracle_frozen" else []
         rollout = os.path.join(a.build, "bin", "iahrl_rollout")
         rc = launch([rollout, "--task", task, "--policy", policy, "--episodes", str(episodes), "--seed", "1000000",
-                     "--method", method, "--out", out, "--stem", "result"] + future + rollout_sets(a, method),
+                     "--method", method, "--out", out, "--stem", "result"] + future + in_process,
                     "eval  " + name, episodes, "episodes", os.path.join(out, "eval.log"), lambda s, r: None)
         if rc != 0:
             sys.exit("evaluating %s failed (exit %d): see %s" % (name, rc, os.path.join(out, "eval.log")))
-        return finish(out, want, t0, a)
+        record = finish(out, want, t0, a)
+        record["params"] = params
+        save(out, record, a)
+        return record
     if train:
         policy = os.path.join(exp, name + ".policy")
         rc = launch([iahrl, "launch"] + train,
@@ -321,7 +363,7 @@ def graph_params(iahrl, launch_args, path, name):
     a run trained with stays known when a default changes later."""
     import yaml  # python3-yaml (tools/deps/debian-packages.txt)
     proc = subprocess.run([iahrl, "graph", launch_args[0], "--params", path] + launch_args[1:],
-                          capture_output=True, text=True, env=ENV)
+                          capture_output=True, text=True, env=launch_env(), pass_fds=children_keep_lock())
     if proc.returncode != 0:
         sys.exit("resolving the parameters of %s failed (exit %d): %s" % (name, proc.returncode, proc.stderr.strip()))
     with open(path) as f:

@@ -68,6 +68,42 @@ with tempfile.TemporaryDirectory() as tmp:
     check("a changed task setup redoes an evaluation-only run",
           ex.param_changes(go, lanes) == ["/predictor paths: 'signals' -> 'lanes'"])
 
+# run() keeps an in-process evaluation's parameters in its record, reuses it while they hold and
+# runs it again when one has changed (a default or a task's bringup): one always-go episode.
+import contextlib
+import io
+import json
+with tempfile.TemporaryDirectory() as tmp:
+    os.symlink(os.path.join(os.path.abspath(build), "bin"), os.path.join(tmp, "bin"))
+    a = argparse.Namespace(build=tmp, results=os.path.join(tmp, "results"), episodes=1, oracle_episodes=1,
+                           steps=0, curve_every=0, shipped_seed0=False, set=[], variant="", force=False,
+                           actors=0)
+    os.environ.setdefault("SUMO_HOME", "/usr/share/sumo")
+
+    def call():
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            record = ex.run(iahrl, "three_way", "always_0", 0, a)
+        return record, err.getvalue()
+    first, _ = call()
+    kept = ex.load_json(ex.kept_path(a, "three_way_always_0_s0", 0))
+    check("an in-process run keeps its parameters (%s)" % sorted(first.get("params", {})),
+          first.get("params", {}).get("/predictor", {}).get("paths") == "signals" and
+          kept is not None and kept.get("params") == first["params"])
+    _, log = call()
+    check("the same parameters: reused", "cached" in log)
+    run_json = os.path.join(tmp, "experiments", "runs", "three_way_always_0_s0", "run.json")
+    for path in (run_json, ex.kept_path(a, "three_way_always_0_s0", 0)):
+        with open(path) as f:
+            r = json.load(f)
+        r["params"]["/predictor"]["paths"] = "lanes"  # as if the task's setup had changed since
+        with open(path, "w") as f:
+            json.dump(r, f)
+    again, log = call()
+    check("a changed parameter: run again, naming it (%s)" % log.strip()[-160:],
+          "cached" not in log and "/predictor paths: 'lanes' -> 'signals'" in log and
+          again["params"]["/predictor"]["paths"] == "signals")
+
 # --seeds N --first-seed K: the seeds K..N-1 of a learning or random method, none of a
 # deterministic one past seed 0 (two calls with disjoint seeds share the cores).
 calls = {"": (None, 0), "--seeds 3": (3, 0), "--seeds 3 --first-seed 2": (3, 2)}
@@ -89,39 +125,69 @@ check("a changed default is named", ex.param_changes(kept, changed) == ["/decisi
       not ex.same_params("r", kept, changed))
 check("a record kept before the runs kept parameters matches on its settings", ex.same_params("r", None, changed))
 
-# Each experiment.py on the host takes a DDS domain no other holds: with every domain but one held
-# (this process's own among them), another process gets that one; with none left it stops, naming
-# the way out.
+# Each experiment on the host takes a DDS domain no other holds (lock files in a folder of this
+# test's own, so that no experiment running beside it is disturbed): with every domain but one
+# held, another process gets that one; with none left it stops, naming the way out; a folder where
+# no lock can be made stops it too; IAHRL_EXPERIMENT_DOMAIN names one; the graphs it launches
+# hold the lock while they run.
 import fcntl
 import subprocess
-held, free = [], None
-for d in ex.EXPERIMENT_DOMAINS:
-    f = open(os.path.join(tempfile.gettempdir(), "iahrl-experiment-domain-%d.lock" % d), "a")
-    try:
-        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        held.append(f)
-    except OSError:
-        f.close()  # this process's own, or another experiment's
 probe = ("import importlib.util, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
-         "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); print(m.ENV['ROS_DOMAIN_ID'])")
-env = {k: v for k, v in os.environ.items() if k != "IAHRL_EXPERIMENT_DOMAIN"}
+         "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); print(m.experiment_domain())")
 script = os.path.join(source, "tools", "experiment.py")
-if held:
-    last = held.pop()
-    free = int(os.path.basename(last.name).split("-")[-1].split(".")[0])
-    last.close()
-    out = subprocess.run([sys.executable, "-c", probe, script], capture_output=True, text=True, env=env)
+with tempfile.TemporaryDirectory() as locks:
+    env = {k: v for k, v in os.environ.items() if k != "IAHRL_EXPERIMENT_DOMAIN"}
+    env["IAHRL_EXPERIMENT_LOCK_DIR"] = locks
+
+    def domain_of(extra=None):
+        return subprocess.run([sys.executable, "-c", probe, script], capture_output=True, text=True,
+                              env=dict(env, **(extra or {})))
+    held = []
+    for d in list(ex.EXPERIMENT_DOMAINS)[:-1]:
+        fd = os.open(os.path.join(locks, "iahrl-experiment-domain-%d.lock" % d), os.O_RDONLY | os.O_CREAT)
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        held.append(fd)
+    out = domain_of()
     check("another experiment takes the one domain left (%s)" % (out.stdout.strip() or out.stderr.strip()[-200:]),
-          out.returncode == 0 and out.stdout.strip() == str(free))
-    held.append(open(last.name, "a"))
-    fcntl.flock(held[-1], fcntl.LOCK_EX | fcntl.LOCK_NB)
-out = subprocess.run([sys.executable, "-c", probe, script], capture_output=True, text=True, env=env)
-check("with every domain held it stops, naming IAHRL_EXPERIMENT_DOMAIN",
-      out.returncode != 0 and "IAHRL_EXPERIMENT_DOMAIN" in out.stderr)
-out = subprocess.run([sys.executable, "-c", probe, script], capture_output=True, text=True,
-                     env=dict(env, IAHRL_EXPERIMENT_DOMAIN="142"))
-check("IAHRL_EXPERIMENT_DOMAIN names the domain", out.returncode == 0 and out.stdout.strip() == "142")
-for f in held:
-    f.close()
+          out.returncode == 0 and out.stdout.strip() == str(ex.EXPERIMENT_DOMAINS[-1]))
+    last = os.open(os.path.join(locks, "iahrl-experiment-domain-%d.lock" % ex.EXPERIMENT_DOMAINS[-1]), os.O_RDONLY)
+    fcntl.flock(last, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    out = domain_of()
+    check("with every domain held it stops, naming IAHRL_EXPERIMENT_DOMAIN",
+          out.returncode != 0 and "IAHRL_EXPERIMENT_DOMAIN" in out.stderr and "held" in out.stderr)
+    out = domain_of({"IAHRL_EXPERIMENT_DOMAIN": "142"})
+    check("IAHRL_EXPERIMENT_DOMAIN names the domain", out.returncode == 0 and out.stdout.strip() == "142")
+    out = domain_of({"IAHRL_EXPERIMENT_DOMAIN": "x"})
+    check("a domain that is not a number is refused", out.returncode != 0 and "'x'" in out.stderr)
+    for fd in held + [last]:
+        os.close(fd)
+    out = domain_of({"IAHRL_EXPERIMENT_LOCK_DIR": os.path.join(locks, "missing")})
+    check("no lock can be made: it stops, naming IAHRL_EXPERIMENT_LOCK_DIR",
+          out.returncode != 0 and "IAHRL_EXPERIMENT_LOCK_DIR" in out.stderr)
+    # a launched graph keeps the domain while it runs, after its experiment has gone
+    keeper = ("import importlib.util, subprocess, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
+              "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); d = m.experiment_domain(); "
+              "p = subprocess.Popen(['sleep', '30'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, "
+              "pass_fds=m.children_keep_lock()); print(d, p.pid)")
+    out = subprocess.run([sys.executable, "-c", keeper, script], capture_output=True, text=True, env=env)
+    domain, child = (int(x) for x in out.stdout.split())
+    fd = os.open(os.path.join(locks, "iahrl-experiment-domain-%d.lock" % domain), os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        check("a launched graph keeps its experiment's domain", False)
+    except OSError:
+        check("a launched graph keeps its experiment's domain", True)
+    os.kill(child, 9)
+    import time as _time
+    for _ in range(50):  # the child is not ours to reap: wait for the kernel to drop its lock
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            freed = True
+            break
+        except OSError:
+            freed = False
+            _time.sleep(0.1)
+    check("... and frees it when it ends", freed)
+    os.close(fd)
 
 finish()
