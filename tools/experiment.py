@@ -75,44 +75,53 @@ _domain = None
 _domain_fd = None
 
 
+def _lock_domain(lock_dir, domain):
+    """The fd of `domain`'s lock file in `lock_dir`, locked; None when another experiment holds
+    it, -1 when no lock file can be opened there."""
+    import fcntl
+    path = os.path.join(lock_dir, "iahrl-experiment-domain-%d.lock" % domain)
+    fd = None
+    for flags in (os.O_RDONLY | os.O_CREAT, os.O_RDONLY):  # read-only: flock needs no write
+        try:                                               # access, so another user's file serves
+            fd = os.open(path, flags, 0o666)
+            break
+        except OSError:
+            pass
+    if fd is None:
+        return -1
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return None
+    os.set_inheritable(fd, True)  # the graphs launched keep it while they run
+    return fd
+
+
 def experiment_domain():
     """This process's DDS domain (above), chosen once."""
     global _domain, _domain_fd
     if _domain is not None:
         return _domain
+    lock_dir = os.environ.get("IAHRL_EXPERIMENT_LOCK_DIR", "/tmp")
     pinned = os.environ.get("IAHRL_EXPERIMENT_DOMAIN")
     if pinned:
         if not pinned.isdigit():
             sys.exit("IAHRL_EXPERIMENT_DOMAIN must be a DDS domain id, not %r" % pinned)
-        _domain = int(pinned)
+        # Locked when the lock folder allows it, so that no automatic pick lands on it; a
+        # pinned domain another experiment holds is still taken: pinning is the user's choice.
+        fd = _lock_domain(lock_dir, int(pinned))
+        _domain, _domain_fd = int(pinned), (fd if fd is not None and fd >= 0 else None)
         return _domain
-    import errno
-    import fcntl
-    lock_dir = os.environ.get("IAHRL_EXPERIMENT_LOCK_DIR", "/tmp")
     n, unusable = len(EXPERIMENT_DOMAINS), 0
     for i in range(n):
         domain = EXPERIMENT_DOMAINS[(os.getpid() + i) % n]
-        path = os.path.join(lock_dir, "iahrl-experiment-domain-%d.lock" % domain)
-        try:  # read-only: flock needs no write access, so another user's lock file serves too
-            fd = os.open(path, os.O_RDONLY | os.O_CREAT, 0o666)
-        except OSError as e:
-            if e.errno == errno.EACCES:
-                try:
-                    fd = os.open(path, os.O_RDONLY)
-                except OSError:
-                    unusable += 1
-                    continue
-            else:
-                unusable += 1
-                continue
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)  # held by another experiment
-            continue
-        os.set_inheritable(fd, True)  # the graphs launched keep it while they run
-        _domain, _domain_fd = domain, fd
-        return _domain
+        fd = _lock_domain(lock_dir, domain)
+        if fd == -1:
+            unusable += 1
+        elif fd is not None:
+            _domain, _domain_fd = domain, fd
+            return _domain
     if unusable == n:
         sys.exit("no lock file can be made in %s (IAHRL_EXPERIMENT_LOCK_DIR) to take a DDS domain; set "
                  "IAHRL_EXPERIMENT_DOMAIN to one no other experiment uses" % lock_dir)
@@ -140,9 +149,8 @@ def launch(args, label, total, unit, log_path, on_episode):
     """Runs `iahrl launch`, showing progress in episodes or steps; returns the exit code."""
     done = 0
     with open(log_path, "w") as log:
-        env = launch_env()
-        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
-                                pass_fds=children_keep_lock())
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                env=launch_env(), pass_fds=children_keep_lock())
         for line in proc.stdout:
             log.write(line)
             m = EPISODE.search(line)
@@ -362,8 +370,9 @@ def graph_params(iahrl, launch_args, path, name):
     name: value}}, and in `path` as a ROS 2 parameter file. A run's record keeps them, so that what
     a run trained with stays known when a default changes later."""
     import yaml  # python3-yaml (tools/deps/debian-packages.txt)
+    # `iahrl graph` starts no DDS participant: no domain (and no lock) is needed for it
     proc = subprocess.run([iahrl, "graph", launch_args[0], "--params", path] + launch_args[1:],
-                          capture_output=True, text=True, env=launch_env(), pass_fds=children_keep_lock())
+                          capture_output=True, text=True)
     if proc.returncode != 0:
         sys.exit("resolving the parameters of %s failed (exit %d): %s" % (name, proc.returncode, proc.stderr.strip()))
     with open(path) as f:

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The in-process stack (iahrl_rollout) against the graph, and the oracle against a constant
 # behaviour, on a few episodes:
-#  1. H-RANDOM on four_way and "always keep lane fast" on the lane change drive exactly the
-#     episodes `iahrl launch` drives (the per-episode lines are compared: outcome, steps, return);
+#  1. H-RANDOM on the four junction tasks and "always keep lane fast" on the lane change drive
+#     exactly the episodes `iahrl launch` drives (the per-episode lines are compared: outcome, steps, return);
 #     the shipped IAHRL and H-CtRL policies (--policy file:) drive the episodes the evaluation
 #     bringups drive (the observation is the component's);
 #  2. the oracle is at least as good as always-go on every episode: it succeeds wherever always-go
@@ -61,6 +61,11 @@ compare() {  # name, rollout args, launch args
 }
 compare h_random "--task four_way --policy h_random --episodes 3 --seed 1000000 --decision-seed 1" \
   "bringup/four_way_h_random.yaml --set metrics.episodes=3"
+# the other junction tasks, whose low level (bringup/params/junctions.yaml) reference_config repeats
+for task in three_way five_way roundabout; do
+  compare "h_random_$task" "--task $task --policy h_random --episodes 2 --seed 1000000 --decision-seed 1" \
+    "bringup/${task}_h_random.yaml --set metrics.episodes=2"
+done
 compare keep_fast "--task lane_change --policy fixed:1 --episodes 2 --seed 1000000" \
   "bringup/lane_change_h_random.yaml --set decision.mode=fixed --set decision.action=1 --set metrics.episodes=2"
 compare iahrl "--task four_way --policy file:bringup/policies/four_way_iahrl.policy --episodes 3 --seed 1000000" \

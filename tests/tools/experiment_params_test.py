@@ -128,8 +128,8 @@ check("a record kept before the runs kept parameters matches on its settings", e
 # Each experiment on the host takes a DDS domain no other holds (lock files in a folder of this
 # test's own, so that no experiment running beside it is disturbed): with every domain but one
 # held, another process gets that one; with none left it stops, naming the way out; a folder where
-# no lock can be made stops it too; IAHRL_EXPERIMENT_DOMAIN names one; the graphs it launches
-# hold the lock while they run.
+# no lock can be made stops it too; IAHRL_EXPERIMENT_DOMAIN names one, and holds it; the graphs it
+# launches hold the lock while they run.
 import fcntl
 import subprocess
 probe = ("import importlib.util, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
@@ -159,7 +159,21 @@ with tempfile.TemporaryDirectory() as locks:
     check("IAHRL_EXPERIMENT_DOMAIN names the domain", out.returncode == 0 and out.stdout.strip() == "142")
     out = domain_of({"IAHRL_EXPERIMENT_DOMAIN": "x"})
     check("a domain that is not a number is refused", out.returncode != 0 and "'x'" in out.stderr)
-    for fd in held + [last]:
+    os.close(last)
+    # a pinned domain is locked too: with it pinned by a running experiment (its launched graph
+    # holding it) and every other held, an automatic pick finds none left
+    pin = ("import importlib.util, subprocess, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
+           "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); d = m.experiment_domain(); "
+           "p = subprocess.Popen(['sleep', '30'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, "
+           "pass_fds=m.children_keep_lock()); print(d, p.pid)")
+    out = subprocess.run([sys.executable, "-c", pin, script], capture_output=True, text=True,
+                         env=dict(env, IAHRL_EXPERIMENT_DOMAIN=str(ex.EXPERIMENT_DOMAINS[-1])))
+    pinned_child = int(out.stdout.split()[1])
+    out = domain_of()
+    check("a pinned domain is held against an automatic pick",
+          out.returncode != 0 and "held" in out.stderr)
+    os.kill(pinned_child, 9)
+    for fd in held:
         os.close(fd)
     out = domain_of({"IAHRL_EXPERIMENT_LOCK_DIR": os.path.join(locks, "missing")})
     check("no lock can be made: it stops, naming IAHRL_EXPERIMENT_LOCK_DIR",

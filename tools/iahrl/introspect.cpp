@@ -88,7 +88,22 @@ struct RawReader : dds::DataReaderListener {
     subscriber = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     reader = subscriber->create_datareader(t, q, this);
     if (!reader) throw graph::GraphError("cannot create a reader on " + topic);
+    topic_entity = t;
   }
+
+  // The reader goes before its listener does: a sample arriving between this object's end and
+  // the probe's would otherwise call on_data_available on a destroyed listener (seen as a SEGV in
+  // Fast DDS's receive thread under ASan, after `topic echo --count` had printed its samples).
+  ~RawReader() override {
+    if (reader) {
+      reader->set_listener(nullptr);
+      subscriber->delete_datareader(reader);
+    }
+    if (subscriber) participant->delete_subscriber(subscriber);
+    if (topic_entity) participant->delete_topic(topic_entity);
+  }
+  RawReader(const RawReader&) = delete;
+  RawReader& operator=(const RawReader&) = delete;
 
   void on_data_available(dds::DataReader* r) override {
     graph::RawSample s;
@@ -105,6 +120,7 @@ struct RawReader : dds::DataReaderListener {
 
   dds::DomainParticipant* participant;
   std::string type_name;
+  dds::Topic* topic_entity = nullptr;
   dds::Subscriber* subscriber = nullptr;
   dds::DataReader* reader = nullptr;
   std::mutex mutex;
