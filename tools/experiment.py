@@ -186,7 +186,8 @@ def touches(method, kv):
     """Whether a --set COMPONENT.PARAM=VALUE reaches a method's episodes: the learner's own
     (decision.*) only the learning methods'; SUMO's driver (its graph: the bridge and the metrics)
     only the task's (sim.*); anything else every method whose stack has the component."""
-    component = kv.lstrip("/").split(".")[0]
+    # the component's name, also of a fully qualified one ("/actor_0/decision.sac.gamma=...")
+    component = kv.split("=", 1)[0].split(".", 1)[0].rsplit("/", 1)[-1]
     if component == "decision":
         return method in LEARNING
     return method != "sumo" or component in ("sim", "metrics")

@@ -114,6 +114,17 @@ check("the seeds a call runs", runs == {("", "iahrl"): [0], ("", "always_0"): [0
                                         ("--seeds 3 --first-seed 2", "iahrl"): [2],
                                         ("--seeds 3 --first-seed 2", "always_0"): []})
 
+# Which --set reaches which method: the learner's settings only the learners (also named by a
+# fully qualified node name), the task's every method, the low level's all but SUMO's driver.
+reach = {kv: sorted(m for m in ("iahrl", "always_0", "sumo") if ex.touches(m, kv))
+         for kv in ("decision.sac.gamma=0.995", "/actor_0/decision.sac.gamma=0.995",
+                    "sim.spawn_count=9", "/driving_1/sim.spawn_count=9", "predictor.paths=signals")}
+check("the settings reach the methods they belong to (%s)" % reach,
+      reach == {"decision.sac.gamma=0.995": ["iahrl"], "/actor_0/decision.sac.gamma=0.995": ["iahrl"],
+                "sim.spawn_count=9": ["always_0", "iahrl", "sumo"],
+                "/driving_1/sim.spawn_count=9": ["always_0", "iahrl", "sumo"],
+                "predictor.paths=signals": ["always_0", "iahrl"]})
+
 # A kept run is reused only if the parameters both graphs know have the same values; the run's
 # own files (checkpoint, policy) and parameters added or dropped since do not count.
 kept = {"/decision": {"sac.gamma": 0.99, "checkpoint": "build/a.ckpt", "old": 1}, "/sim": {"task": "three_way"}}

@@ -58,7 +58,7 @@ struct Options {
                "usage: iahrl_clone_policy --data FILE [--data FILE]... --out P.policy\n"
                "         [--kind iahrl|hctrl (iahrl)] [--hidden N (64)] [--epochs N (60)]\n"
                "         [--batch N (128)] [--lr X (0.001)] [--seed S (0)] [--valid F (0.2)]\n"
-               "         [--critical-weight W (0)] [--fit choice|value (choice)]\n"
+               "         [--critical-weight W (0)] [--fit choice|value|advantage (choice)]\n"
                "         [--step-cost C (0.0005)] [--utility success|key (success)]\n",
                problem.c_str());
   std::exit(2);
