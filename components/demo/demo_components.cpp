@@ -4,6 +4,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "iahrl/graph/component.hpp"
 #include "iahrl_msgs/msg/ping.hpp"
@@ -132,15 +133,24 @@ class Echo {
 class Thrower {
  public:
   explicit Thrower(Context& ctx) : where_(ctx.param<std::string>("where")) {
-    if (where_ != "constructor" && where_ != "callback" && where_ != "timer") {
-      throw std::invalid_argument("where must be constructor, callback or timer, got '" + where_ +
-                                  "'");
+    if (where_ != "constructor" && where_ != "late_constructor" && where_ != "callback" &&
+        where_ != "timer") {
+      throw std::invalid_argument(
+          "where must be constructor, late_constructor, callback or timer, got '" + where_ + "'");
     }
-    ctx.subscribe<Ping>("~/input", [this](const Ping&) {
-      if (where_ == "callback") throw std::runtime_error("thrown in a callback, as asked");
+    // (the handler reads nothing of `this`: under late_constructor a sample that reached it
+    // would find the object gone, and the log line says so instead of undefined behaviour)
+    ctx.subscribe<Ping>("~/input", [&ctx, where = where_](const Ping&) {
+      if (where == "callback") throw std::runtime_error("thrown in a callback, as asked");
+      if (where == "late_constructor")
+        ctx.log().error("a sample reached a component whose constructor threw");
     });
     if (ctx.describing()) return;
     if (where_ == "constructor") throw std::runtime_error("thrown in the constructor, as asked");
+    if (where_ == "late_constructor") {  // samples arrive (and queue) while it still constructs
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      throw std::runtime_error("thrown late in the constructor, as asked");
+    }
     if (where_ == "timer") {
       ctx.timer(std::chrono::milliseconds(20),
                 [] { throw std::runtime_error("thrown in a timer, as asked"); });

@@ -947,26 +947,35 @@ Container::Container(ContainerOptions options, PluginIndex index)
     throw GraphError("container '" + m.options.name + "': cannot create a participant on domain " +
                      std::to_string(m.options.domain_id));
   }
-  m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-  m.discovery = std::make_unique<DiscoveryInfoWriter>(m.participant, m.options.distro);
-  m.start_rosout();
-  if (m.options.parameter_services) m.start_parameter_events();
-  m.executor.start();
+  try {
+    m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    m.discovery = std::make_unique<DiscoveryInfoWriter>(m.participant, m.options.distro);
+    m.start_rosout();
+    if (m.options.parameter_services) m.start_parameter_events();
+    m.executor.start();
 
-  // The container is a node of its own; it holds the /clock subscription.
-  if (m.options.use_sim_time) {
-    Context& self = make_context(m.options.name);
-    SubscriptionOptions<rosgraph_msgs::msg::Clock> clock_options;
-    clock_options.qos = Qos::ros_default().keep_last(1);
-    self.subscribe<rosgraph_msgs::msg::Clock>(
-        "/clock", [&m](const rosgraph_msgs::msg::Clock& c) { m.on_clock(c); }, clock_options);
+    // The container is a node of its own; it holds the /clock subscription.
+    if (m.options.use_sim_time) {
+      Context& self = make_context(m.options.name);
+      SubscriptionOptions<rosgraph_msgs::msg::Clock> clock_options;
+      clock_options.qos = Qos::ros_default().keep_last(1);
+      self.subscribe<rosgraph_msgs::msg::Clock>(
+          "/clock", [&m](const rosgraph_msgs::msg::Clock& c) { m.on_clock(c); }, clock_options);
+    }
+    m.publish_graph();
+  } catch (...) {
+    // e.g. an enclave whose permissions deny /rosout or /clock: no DDS callback may outlive Impl
+    shut_down();
+    throw;
   }
-  m.publish_graph();
 }
 
-Container::~Container() {
+Container::~Container() { shut_down(); }
+
+void Container::shut_down() {
   Impl& m = *impl_;
+  if (!m.participant) return;
   m.executor.stop();
   m.executor.join();
   if (m.profiling()) m.write_profile();
@@ -997,6 +1006,7 @@ Container::~Container() {
   m.discovery.reset();
   m.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
+  m.participant = nullptr;
 }
 
 Context& Container::make_context(const std::string& name, const std::string& ns) {
@@ -1042,6 +1052,9 @@ void Container::add(const ComponentSpec& spec) {
     } catch (...) {
       failure = Failure{false, "an exception that is not a std::exception"};
     }
+    // Before anything else of the group runs: a drain or timer the constructor's subscriptions
+    // queued must not call into the component that has gone.
+    if (failure) rec.failed.store(true);
     done->set_value(std::move(failure));
   });
   if (fut.wait_for(std::chrono::minutes(5)) != std::future_status::ready) {

@@ -249,7 +249,10 @@ struct ParameterServer::Impl {
     rq_qos.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     rq_qos.user_data().data_vec(endpoint_user_data(req_type.type_hash, distro));
     s->reader = subscriber->create_datareader(rq, rq_qos, nullptr);
-    if (!s->reader) throw GraphError("cannot create the request reader of " + path);
+    if (!s->reader) {
+      publisher->delete_datawriter(s->writer);  // its listener is s->matched, going with s
+      throw GraphError("cannot create the request reader of " + path);
+    }
     s->reader->set_listener(s.get());
     readers.push_back(s->reader->guid());
     writers.push_back(s->writer->guid());
@@ -328,85 +331,93 @@ ParameterServer::ParameterServer(dds::Publisher* publisher, dds::Subscriber* sub
   m.params = &params;
   m.distro = distro;
   m.hooks = std::move(hooks);
-  using namespace ri::srv;
-  m.add<ListParameters_Request, ListParameters_Response>(
-      "list_parameters", [&m](const ListParameters_Request& q, ListParameters_Response& r) {
-        ParameterListing l = list_parameters(m.names(), q.prefixes(), q.depth());
-        r.result().names(std::move(l.names));
-        r.result().prefixes(std::move(l.prefixes));
-      });
-  m.add<DescribeParameters_Request, DescribeParameters_Response>(
-      "describe_parameters",
-      [&m](const DescribeParameters_Request& q, DescribeParameters_Response& r) {
-        for (const std::string& n : q.names()) r.descriptors().push_back(m.describe(n));
-      });
-  m.add<GetParameters_Request, GetParameters_Response>(
-      "get_parameters", [&m](const GetParameters_Request& q, GetParameters_Response& r) {
-        for (const std::string& n : q.names()) {
-          const ParamDeclaration* d = m.params->declaration(n);
-          r.values().push_back(d ? to_ros(d->value) : ri::msg::ParameterValue{});
-        }
-      });
-  m.add<GetParameterTypes_Request, GetParameterTypes_Response>(
-      "get_parameter_types",
-      [&m](const GetParameterTypes_Request& q, GetParameterTypes_Response& r) {
-        for (const std::string& n : q.names()) {
-          const ParamDeclaration* d = m.params->declaration(n);
-          r.types().push_back(d ? ros_parameter_type(d->type) : kNotSet);
-        }
-      });
-  m.add<SetParameters_Request, SetParameters_Response>(
-      "set_parameters", [&m](const SetParameters_Request& q, SetParameters_Response& r) {
-        std::vector<std::string> changed;
-        for (const ri::msg::Parameter& p : q.parameters()) {
-          r.results().push_back(m.set_one(p));
-          if (r.results().back().successful()) changed.push_back(p.name());
-        }
-        if (!changed.empty()) m.event({}, changed);
-      });
-  m.add<SetParametersAtomically_Request, SetParametersAtomically_Response>(
-      "set_parameters_atomically",
-      [&m](const SetParametersAtomically_Request& q, SetParametersAtomically_Response& r) {
-        // Every value is checked first; then each is applied, and when a component refuses one
-        // the ones applied before it get their old values back.
-        for (const ri::msg::Parameter& p : q.parameters()) {
-          const std::optional<ParamValue> v = from_ros(p.value());
-          std::optional<std::string> problem =
-              v ? m.params->check_settable(p.name(), *v)
-                : std::optional<std::string>("parameter '" + p.name() + "': no such value type");
-          if (problem) {
-            r.result().successful(false);
-            r.result().reason(*problem);
-            return;
+  try {
+    using namespace ri::srv;
+    m.add<ListParameters_Request, ListParameters_Response>(
+        "list_parameters", [&m](const ListParameters_Request& q, ListParameters_Response& r) {
+          ParameterListing l = list_parameters(m.names(), q.prefixes(), q.depth());
+          r.result().names(std::move(l.names));
+          r.result().prefixes(std::move(l.prefixes));
+        });
+    m.add<DescribeParameters_Request, DescribeParameters_Response>(
+        "describe_parameters",
+        [&m](const DescribeParameters_Request& q, DescribeParameters_Response& r) {
+          for (const std::string& n : q.names()) r.descriptors().push_back(m.describe(n));
+        });
+    m.add<GetParameters_Request, GetParameters_Response>(
+        "get_parameters", [&m](const GetParameters_Request& q, GetParameters_Response& r) {
+          for (const std::string& n : q.names()) {
+            const ParamDeclaration* d = m.params->declaration(n);
+            r.values().push_back(d ? to_ros(d->value) : ri::msg::ParameterValue{});
           }
-        }
-        std::vector<std::pair<std::string, ParamValue>> applied;
-        for (const ri::msg::Parameter& p : q.parameters()) {
-          const ParamValue old = m.params->declaration(p.name())->value;
-          const ri::msg::SetParametersResult one = m.set_one(p);
-          if (!one.successful()) {
-            for (auto it = applied.rbegin(); it != applied.rend(); ++it) {
-              m.params->set_live(it->first, it->second);
+        });
+    m.add<GetParameterTypes_Request, GetParameterTypes_Response>(
+        "get_parameter_types",
+        [&m](const GetParameterTypes_Request& q, GetParameterTypes_Response& r) {
+          for (const std::string& n : q.names()) {
+            const ParamDeclaration* d = m.params->declaration(n);
+            r.types().push_back(d ? ros_parameter_type(d->type) : kNotSet);
+          }
+        });
+    m.add<SetParameters_Request, SetParameters_Response>(
+        "set_parameters", [&m](const SetParameters_Request& q, SetParameters_Response& r) {
+          std::vector<std::string> changed;
+          for (const ri::msg::Parameter& p : q.parameters()) {
+            r.results().push_back(m.set_one(p));
+            if (r.results().back().successful()) changed.push_back(p.name());
+          }
+          if (!changed.empty()) m.event({}, changed);
+        });
+    m.add<SetParametersAtomically_Request, SetParametersAtomically_Response>(
+        "set_parameters_atomically",
+        [&m](const SetParametersAtomically_Request& q, SetParametersAtomically_Response& r) {
+          // Every value is checked first; then each is applied, and when a component refuses one
+          // the ones applied before it get their old values back.
+          for (const ri::msg::Parameter& p : q.parameters()) {
+            const std::optional<ParamValue> v = from_ros(p.value());
+            std::optional<std::string> problem =
+                v ? m.params->check_settable(p.name(), *v)
+                  : std::optional<std::string>("parameter '" + p.name() + "': no such value type");
+            if (problem) {
+              r.result().successful(false);
+              r.result().reason(*problem);
+              return;
             }
-            r.result(one);
-            return;
           }
-          applied.emplace_back(p.name(), old);
-        }
-        r.result().successful(true);
-        std::vector<std::string> changed;
-        for (const auto& [name, old] : applied) changed.push_back(name);
-        if (!changed.empty()) m.event({}, changed);
-      });
+          std::vector<std::pair<std::string, ParamValue>> applied;
+          for (const ri::msg::Parameter& p : q.parameters()) {
+            const ParamValue old = m.params->declaration(p.name())->value;
+            const ri::msg::SetParametersResult one = m.set_one(p);
+            if (!one.successful()) {
+              for (auto it = applied.rbegin(); it != applied.rend(); ++it) {
+                m.params->set_live(it->first, it->second);
+              }
+              r.result(one);
+              return;
+            }
+            applied.emplace_back(p.name(), old);
+          }
+          r.result().successful(true);
+          std::vector<std::string> changed;
+          for (const auto& [name, old] : applied) changed.push_back(name);
+          if (!changed.empty()) m.event({}, changed);
+        });
+  } catch (...) {  // the services made so far: their readers' listeners go with impl_
+    shut_down();
+    throw;
+  }
 }
 
-ParameterServer::~ParameterServer() {
+ParameterServer::~ParameterServer() { shut_down(); }
+
+void ParameterServer::shut_down() {
   close();
   for (auto& s : impl_->services) {
     s->reader->set_listener(nullptr);
     impl_->subscriber->delete_datareader(s->reader);
     impl_->publisher->delete_datawriter(s->writer);
   }
+  impl_->services.clear();
 }
 
 void ParameterServer::close() { impl_->closed.store(true); }

@@ -60,10 +60,17 @@ GraphProbe::GraphProbe(uint32_t domain_id, bool localhost_only, RosDistro distro
   if (!impl_->participant) {
     throw GraphError("cannot create a participant on domain " + std::to_string(domain_id));
   }
-  impl_->nodes = std::make_unique<DiscoveryInfoReader>(impl_->participant, distro);
+  try {
+    impl_->nodes = std::make_unique<DiscoveryInfoReader>(impl_->participant, distro);
+  } catch (...) {  // e.g. permissions that deny ros_discovery_info: the listener is impl_
+    shut_down();
+    throw;
+  }
 }
 
-GraphProbe::~GraphProbe() {
+GraphProbe::~GraphProbe() { shut_down(); }
+
+void GraphProbe::shut_down() {
   impl_->nodes.reset();
   impl_->participant->set_listener(nullptr);
   impl_->participant->delete_contained_entities();

@@ -111,6 +111,41 @@ TEST_F(Container, ConstructorFailureNamesTheComponent) {
   EXPECT_FALSE(container().stopped());
 }
 
+// Samples that queued for a component while its constructor ran are dropped when it throws: no
+// callback reaches the object that has gone (each constructor subscribes, then throws 0.5 s
+// later while pings keep coming).
+TEST_F(Container, SamplesQueuedForAConstructorThatThrowsAreDropped) {
+  // two workers: the queued drain can run on the other the moment the constructor's task ends
+  start({.threads = 2, .on_error = iahrl::graph::OnError::kShutdown, .use_sim_time = false});
+  iahrl::graph::SubscriptionOptions<rcl_interfaces::msg::Log> lopts;
+  lopts.qos = iahrl::graph::Qos::ros_default().keep_last(1000);
+  lopts.copy = true;
+  auto& lines = inbox<rcl_interfaces::msg::Log>("/rosout", lopts);
+  auto pub = publisher<Ping>("/late_input");
+  std::atomic<bool> sending{true};
+  std::thread sender([&] {
+    for (uint64_t i = 0; sending.load(); ++i) {
+      send(pub, i);
+      std::this_thread::sleep_for(2ms);
+    }
+  });
+  // six of them: which of the drain and the failed flag comes first is a race (the drain won 2
+  // of 5 single tries when the flag was set only after the constructor's task had returned)
+  for (int k = 0; k < 6; ++k) {
+    const std::string name = "thrower_" + std::to_string(k);
+    EXPECT_THROW(load("demo::Thrower", name, "{where: late_constructor}", "/",
+                      {{"/" + name + "/input", "/late_input"}}),
+                 GraphError);
+  }
+  std::this_thread::sleep_for(300ms);
+  sending.store(false);
+  sender.join();
+  std::this_thread::sleep_for(100ms);
+  for (const auto& l : lines.samples())
+    EXPECT_EQ(l.msg().find("a sample reached"), std::string::npos) << l.msg();
+  EXPECT_FALSE(container().stopped());
+}
+
 // A flood of bad samples: every one dropped, the good ones after it delivered, and the log gets
 // one line naming the topic and the publisher's GID (rate-limited), not one line per sample.
 TEST_F(Container, RejectedSamplesAreReportedOncePerPeriodWithThePublisher) {

@@ -157,30 +157,35 @@ class Bare {
 };
 
 // Runs a job on the container's executor (a worker thread, as every publish of the graph runs):
-// one timer, ticking every 200 us, calls the current job until it returns false.
+// one timer, ticking every 200 us, calls the current job until it returns false. The timer holds
+// the state it ticks, so a tick after the Driver has gone (it goes before the container that runs
+// the timer) finds it alive, with no job.
 class Driver {
  public:
-  explicit Driver(iahrl::graph::Container& c) {
-    c.make_context("bench_driver").timer(std::chrono::microseconds(200), [this] { tick(); });
+  explicit Driver(iahrl::graph::Container& c) : s_(std::make_shared<State>()) {
+    c.make_context("bench_driver").timer(std::chrono::microseconds(200), [s = s_] { s->tick(); });
   }
   void run(std::function<bool()> job) {
-    std::unique_lock lock(m_);
-    job_ = std::move(job);
-    if (!cv_.wait_for(lock, std::chrono::seconds(60), [this] { return !job_; }))
+    std::unique_lock lock(s_->m);
+    s_->job = std::move(job);
+    if (!s_->cv.wait_for(lock, std::chrono::seconds(60), [this] { return !s_->job; }))
       throw std::runtime_error("the executor did not finish a job");
   }
 
  private:
-  void tick() {
-    std::lock_guard lock(m_);
-    if (job_ && !job_()) {
-      job_ = nullptr;
-      cv_.notify_all();
+  struct State {
+    void tick() {
+      std::lock_guard lock(m);
+      if (job && !job()) {
+        job = nullptr;
+        cv.notify_all();
+      }
     }
-  }
-  std::mutex m_;
-  std::condition_variable cv_;
-  std::function<bool()> job_;
+    std::mutex m;
+    std::condition_variable cv;
+    std::function<bool()> job;
+  };
+  std::shared_ptr<State> s_;
 };
 
 // iahrl: a Publisher and R subscriptions, each in a context of its own (as R components); the

@@ -87,6 +87,9 @@ class Container {
   Context& make_context(const std::string& name, const std::string& ns = "/");
 
  private:
+  // The destructor's work; also where the constructor fails after the participant exists (its
+  // listener, the readers' and the entities point into impl_, which would go with the throw).
+  void shut_down();
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -77,6 +77,7 @@ class ParameterServer {
   void close();
 
  private:
+  void shut_down();  // the destructor's work; also where the constructor fails
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -37,6 +37,7 @@ class GraphProbe {
   eprosima::fastdds::dds::DomainParticipant* participant() const;
 
  private:
+  void shut_down();  // the destructor's work; also where the constructor fails
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
