@@ -149,8 +149,9 @@ def launch(args, label, total, unit, log_path, on_episode):
     """Runs `iahrl launch`, showing progress in episodes or steps; returns the exit code."""
     done = 0
     with open(log_path, "w") as log:
+        env = launch_env()  # takes the domain (and its lock) before the lock is passed on
         proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                env=launch_env(), pass_fds=children_keep_lock())
+                                env=env, pass_fds=children_keep_lock())
         for line in proc.stdout:
             log.write(line)
             m = EPISODE.search(line)
@@ -371,9 +372,11 @@ def graph_params(iahrl, launch_args, path, name):
     name: value}}, and in `path` as a ROS 2 parameter file. A run's record keeps them, so that what
     a run trained with stays known when a default changes later."""
     import yaml  # python3-yaml (tools/deps/debian-packages.txt)
-    # `iahrl graph` starts no DDS participant: no domain (and no lock) is needed for it
+    # `iahrl graph` starts no DDS participant: no domain lock is needed, only a valid domain and
+    # discovery setting, as the launches get (the user's own values could be refused there)
     proc = subprocess.run([iahrl, "graph", launch_args[0], "--params", path] + launch_args[1:],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True,
+                          env=dict(os.environ, ROS_DOMAIN_ID="0", ROS_LOCALHOST_ONLY="1"))
     if proc.returncode != 0:
         sys.exit("resolving the parameters of %s failed (exit %d): %s" % (name, proc.returncode, proc.stderr.strip()))
     with open(path) as f:

@@ -549,7 +549,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     watchers.push_back({&rec, std::move(callback)});
     for (const auto& [key, info] : discovered) {
       executor.post(rec.group, [this, &rec, cb = watchers.back().callback, info = info] {
-        guarded(rec, "topic watch", [&] { cb(info); });
+        if (!rec.failed.load()) guarded(rec, "topic watch", [&] { cb(info); });
       });
     }
   }
@@ -560,7 +560,7 @@ struct Container::Impl : Backend, dds::DomainParticipantListener {
     if (!discovered.emplace(info.topic + "|" + info.type, info).second) return;
     for (const Watcher& w : watchers) {
       executor.post(w.owner->group, [this, w, info] {
-        guarded(*w.owner, "topic watch", [&] { w.callback(info); });
+        if (!w.owner->failed.load()) guarded(*w.owner, "topic watch", [&] { w.callback(info); });
       });
     }
   }
@@ -1068,7 +1068,14 @@ void Container::add(const ComponentSpec& spec) {
     throw GraphError("component '" + spec.name + "' (" + spec.plugin +
                      "): constructor threw: " + failure->what);
   }
-  if (m.options.parameter_services) m.start_parameter_server(rec);
+  if (m.options.parameter_services) {
+    try {
+      m.start_parameter_server(rec);
+    } catch (...) {  // nothing of the component runs any more (as for a constructor that threw)
+      rec.failed.store(true);
+      throw;
+    }
+  }
   m.publish_graph();
 }
 

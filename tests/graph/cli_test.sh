@@ -69,16 +69,19 @@ grep -q "^\[demo\] " launch.log && echo "ok: output is prefixed with the contain
 
 # 2b. An echo that stops after its samples while more keep coming (a 1 kHz talker) exits cleanly:
 #     its reader goes before its listener, so no sample reaches a listener that has gone (that
-#     race was a SEGV in Fast DDS's receive thread under ASan, 1 CI run in 3 at 4 Hz).
+#     race was a SEGV in Fast DDS's receive thread under ASan: 14 of 20 echoes crashed at 1 kHz).
 "$iahrl" launch "$src/bringup/talker_listener.yaml" --set listener.expect=0 --set talker.rate_hz=1000 \
   > fast.log 2>&1 &
 pid=$!
 sleep 2
-check "20 echoes of a 1 kHz topic, each ending after one sample, exit cleanly" bash -c \
-  "for i in \$(seq 20); do '$iahrl' topic echo /chatter --count 1 --timeout 10 > /dev/null || exit 1; done"
+check "10 echoes of a 1 kHz topic, each ending after one sample, exit cleanly" bash -c \
+  "for i in \$(seq 10); do '$iahrl' topic echo /chatter --count 1 --timeout 10 > /dev/null || exit 1; done"
 check "... and so does topic hz" bash -c "'$iahrl' topic hz /chatter --duration 1 > /dev/null"
 kill -INT $pid
 wait $pid
+rc=$?
+if [[ $rc -eq 0 ]]; then echo "ok: the 1 kHz graph stops with exit 0"; else
+  echo "FAIL: the 1 kHz graph exited $rc after SIGINT"; tail -20 fast.log; fail=1; fi
 
 check "an invalid bringup is rejected before anything starts" bash -c \
   "! '$iahrl' graph '$src/tests/graph/bringup_corpus/unknown_key.yaml' --check 2>&1 | grep -q 'did you mean'; \

@@ -122,11 +122,15 @@ TEST_F(Container, SamplesQueuedForAConstructorThatThrowsAreDropped) {
   lopts.copy = true;
   auto& lines = inbox<rcl_interfaces::msg::Log>("/rosout", lopts);
   auto pub = publisher<Ping>("/late_input");
-  std::atomic<bool> sending{true};
+  std::atomic<bool> sending{true}, send_failed{false};
   std::thread sender([&] {
-    for (uint64_t i = 0; sending.load(); ++i) {
-      send(pub, i);
-      std::this_thread::sleep_for(2ms);
+    try {
+      for (uint64_t i = 0; sending.load(); ++i) {
+        send(pub, i);
+        std::this_thread::sleep_for(2ms);
+      }
+    } catch (const std::exception&) {
+      send_failed.store(true);
     }
   });
   // six of them: which of the drain and the failed flag comes first is a race (the drain won 2
@@ -140,6 +144,7 @@ TEST_F(Container, SamplesQueuedForAConstructorThatThrowsAreDropped) {
   std::this_thread::sleep_for(300ms);
   sending.store(false);
   sender.join();
+  EXPECT_FALSE(send_failed.load()) << "the harness could not publish";
   std::this_thread::sleep_for(100ms);
   for (const auto& l : lines.samples())
     EXPECT_EQ(l.msg().find("a sample reached"), std::string::npos) << l.msg();

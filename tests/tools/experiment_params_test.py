@@ -37,6 +37,21 @@ with tempfile.TemporaryDirectory() as tmp:
     check("the bringup's entry", d.get("policy") == "iahrl" and d.get("mode") == "train")
     check("another component's override", p.get("/predictor", {}).get("paths") == "signals")
     check("the task's", p.get("/sim", {}).get("task") == "three_way")
+    # The caller's own domain and discovery settings do not reach `iahrl graph` (the launches
+    # get the experiment's domain; a value the bringup loader refuses must not end the call).
+    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_LOCALHOST_ONLY")}
+    os.environ.update(ROS_DOMAIN_ID="240", ROS_LOCALHOST_ONLY="0")
+    try:
+        q = ex.graph_params(iahrl, [train], path, "env")
+        check("the caller's ROS_DOMAIN_ID=240 does not stop the parameters' resolution",
+              q.get("/sim", {}).get("task") == "three_way")
+    except SystemExit as e:
+        check("the caller's ROS_DOMAIN_ID=240 does not stop the parameters' resolution (%s)" % e, False)
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
     # A graph that does not load ends the call with the reason, not with a record that lacks it.
     try:
         ex.graph_params(iahrl, [train, "--set", "decision.sac.nonsense=1"], path, "bad")
