@@ -39,19 +39,14 @@ with tempfile.TemporaryDirectory() as tmp:
     check("the task's", p.get("/sim", {}).get("task") == "three_way")
     # The caller's own domain and discovery settings do not reach `iahrl graph` (the launches
     # get the experiment's domain; a value the bringup loader refuses must not end the call).
-    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_LOCALHOST_ONLY")}
-    os.environ.update(ROS_DOMAIN_ID="240", ROS_LOCALHOST_ONLY="0")
-    try:
-        q = ex.graph_params(iahrl, [train], path, "env")
-        check("the caller's ROS_DOMAIN_ID=240 does not stop the parameters' resolution",
-              q.get("/sim", {}).get("task") == "three_way")
-    except SystemExit as e:
-        check("the caller's ROS_DOMAIN_ID=240 does not stop the parameters' resolution (%s)" % e, False)
-    for k, v in saved.items():
-        if v is None:
-            os.environ.pop(k, None)
-        else:
-            os.environ[k] = v
+    from unittest import mock
+    with mock.patch.dict(os.environ, ROS_DOMAIN_ID="240", ROS_LOCALHOST_ONLY="0"):
+        try:
+            q = ex.graph_params(iahrl, [train], path, "env")
+            check("the caller's ROS_DOMAIN_ID=240 does not stop the parameters' resolution",
+                  q.get("/sim", {}).get("task") == "three_way")
+        except SystemExit as e:
+            check("the caller's ROS_DOMAIN_ID=240 does not stop the parameters' resolution (%s)" % e, False)
     # A graph that does not load ends the call with the reason, not with a record that lacks it.
     try:
         ex.graph_params(iahrl, [train, "--set", "decision.sac.nonsense=1"], path, "bad")
@@ -161,6 +156,11 @@ import subprocess
 probe = ("import importlib.util, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
          "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); print(m.experiment_domain())")
 script = os.path.join(source, "tools", "experiment.py")
+# takes a domain and leaves a launched child (a stand-in graph) holding its lock; prints both
+keeper = ("import importlib.util, subprocess, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
+          "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); d = m.experiment_domain(); "
+          "p = subprocess.Popen(['sleep', '30'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, "
+          "pass_fds=m.children_keep_lock()); print(d, p.pid)")
 with tempfile.TemporaryDirectory() as locks:
     env = {k: v for k, v in os.environ.items() if k != "IAHRL_EXPERIMENT_DOMAIN"}
     env["IAHRL_EXPERIMENT_LOCK_DIR"] = locks
@@ -188,11 +188,7 @@ with tempfile.TemporaryDirectory() as locks:
     os.close(last)
     # a pinned domain is locked too: with it pinned by a running experiment (its launched graph
     # holding it) and every other held, an automatic pick finds none left
-    pin = ("import importlib.util, subprocess, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
-           "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); d = m.experiment_domain(); "
-           "p = subprocess.Popen(['sleep', '30'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, "
-           "pass_fds=m.children_keep_lock()); print(d, p.pid)")
-    out = subprocess.run([sys.executable, "-c", pin, script], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-c", keeper, script], capture_output=True, text=True,
                          env=dict(env, IAHRL_EXPERIMENT_DOMAIN=str(ex.EXPERIMENT_DOMAINS[-1])))
     pinned_child = int(out.stdout.split()[1])
     out = domain_of()
@@ -205,10 +201,6 @@ with tempfile.TemporaryDirectory() as locks:
     check("no lock can be made: it stops, naming IAHRL_EXPERIMENT_LOCK_DIR",
           out.returncode != 0 and "IAHRL_EXPERIMENT_LOCK_DIR" in out.stderr)
     # a launched graph keeps the domain while it runs, after its experiment has gone
-    keeper = ("import importlib.util, subprocess, sys; spec = importlib.util.spec_from_file_location('e', sys.argv[1]); "
-              "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); d = m.experiment_domain(); "
-              "p = subprocess.Popen(['sleep', '30'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, "
-              "pass_fds=m.children_keep_lock()); print(d, p.pid)")
     out = subprocess.run([sys.executable, "-c", keeper, script], capture_output=True, text=True, env=env)
     domain, child = (int(x) for x in out.stdout.split())
     fd = os.open(os.path.join(locks, "iahrl-experiment-domain-%d.lock" % domain), os.O_RDONLY)
